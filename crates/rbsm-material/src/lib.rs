@@ -1,0 +1,265 @@
+//! Isotropic linear elastic laws for 2D rigid-body-spring models.
+//!
+//! Units: N, mm, MPa. Strain vectors are $[\varepsilon_{xx}, \varepsilon_{yy}, \gamma_{xy}]$ with the
+//! **engineering** shear $\gamma_{xy} = 2\varepsilon_{xy}$ (what the constant-strain triangle's
+//! $\mathbf B$ matrix of [SS16, eq. (15)] produces); stress vectors are
+//! $[\sigma_{xx}, \sigma_{yy}, \sigma_{xy}]$.
+//!
+//! # Plane stress and plane strain
+//! Both hypotheses share the shear modulus $\mu = E / (2(1+\nu))$ and differ in the in-plane Lamé
+//! constant that couples the two normal strains:
+//!
+//! * plane stress (what the paper analyses): $\lambda^* = E\nu/(1-\nu^2)$, so
+//!   $C_{11} = \lambda^* + 2\mu = E/(1-\nu^2)$;
+//! * plane strain: $\lambda = E\nu/((1+\nu)(1-2\nu))$, $C_{11} = \lambda + 2\mu$.
+//!
+//! **The mapping.** A plane-strain formula evaluated with $E^* = E(1+2\nu)/(1+\nu)^2$ and
+//! $\nu^* = \nu/(1+\nu)$ gives the plane-stress law of $(E, \nu)$ exactly: $\mu$ is unchanged and the
+//! plane-strain $\lambda(E^*, \nu^*)$ equals $\lambda^*(E, \nu)$. The paper prints the RBSM spring
+//! constants in plane-strain form [SS16, eqs. (9)–(10)] while analysing plane stress; this mapping is
+//! how the kinematics crate reconciles the two ([`ElasticLaw::plane_strain_equivalent`]).
+//!
+//! [SS16]: Safarnejad M. & Shahbeyk S. (2016), *A rigid body-spring model with FE-based kinematic
+//! assumptions for the elastic analysis of continua*, Modares Civil Engineering Journal.
+
+use thiserror::Error;
+
+/// Errors of the material crate; each names the bad value and what would be valid.
+#[non_exhaustive]
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum MaterialError {
+    /// Young's modulus must be finite and positive.
+    #[error("Young's modulus E = {e} MPa is invalid: it must be finite and > 0")]
+    YoungsModulus {
+        /// The rejected value (MPa).
+        e: f64,
+    },
+    /// Poisson's ratio must lie in the open interval (−1, 0.5).
+    #[error("Poisson's ratio nu = {nu} is invalid: it must be finite and in (-1, 0.5)")]
+    PoissonRatio {
+        /// The rejected value.
+        nu: f64,
+    },
+    /// The thickness must be finite and positive.
+    #[error("thickness t = {t} mm is invalid: it must be finite and > 0")]
+    Thickness {
+        /// The rejected value (mm).
+        t: f64,
+    },
+}
+
+/// The 2D hypothesis on the out-of-plane behaviour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Hypothesis {
+    /// $\sigma_{zz} = 0$ (thin plates; the paper's samples).
+    PlaneStress,
+    /// $\varepsilon_{zz} = 0$ (long bodies).
+    PlaneStrain,
+}
+
+impl Hypothesis {
+    /// `"plane-stress"` or `"plane-strain"`, as used in case files and CSV.
+    pub fn name(self) -> &'static str {
+        match self {
+            Hypothesis::PlaneStress => "plane-stress",
+            Hypothesis::PlaneStrain => "plane-strain",
+        }
+    }
+}
+
+/// An isotropic linear elastic law in 2D, with the thickness of the slab.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElasticLaw {
+    e: f64,
+    nu: f64,
+    thickness: f64,
+    hypothesis: Hypothesis,
+}
+
+impl ElasticLaw {
+    /// Builds a law from Young's modulus `e` (MPa), Poisson's ratio `nu`, the hypothesis and the
+    /// thickness `thickness` (mm).
+    ///
+    /// # Errors
+    /// [`MaterialError`] if `e` ≤ 0, `nu` ∉ (−1, 0.5), `thickness` ≤ 0, or any value is NaN or
+    /// infinite.
+    pub fn try_new(
+        e: f64,
+        nu: f64,
+        hypothesis: Hypothesis,
+        thickness: f64,
+    ) -> Result<Self, MaterialError> {
+        if !(e.is_finite() && e > 0.0) {
+            return Err(MaterialError::YoungsModulus { e });
+        }
+        if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
+            return Err(MaterialError::PoissonRatio { nu });
+        }
+        if !(thickness.is_finite() && thickness > 0.0) {
+            return Err(MaterialError::Thickness { t: thickness });
+        }
+        Ok(Self {
+            e,
+            nu,
+            thickness,
+            hypothesis,
+        })
+    }
+
+    /// Plane stress with unit thickness: the paper's setting.
+    ///
+    /// # Errors
+    /// As [`ElasticLaw::try_new`].
+    pub fn try_plane_stress(e: f64, nu: f64) -> Result<Self, MaterialError> {
+        Self::try_new(e, nu, Hypothesis::PlaneStress, 1.0)
+    }
+
+    /// Young's modulus $E$ (MPa).
+    pub fn e(&self) -> f64 {
+        self.e
+    }
+    /// Poisson's ratio $\nu$.
+    pub fn nu(&self) -> f64 {
+        self.nu
+    }
+    /// Thickness $t$ (mm).
+    pub fn thickness(&self) -> f64 {
+        self.thickness
+    }
+    /// The 2D hypothesis.
+    pub fn hypothesis(&self) -> Hypothesis {
+        self.hypothesis
+    }
+
+    /// Shear modulus $\mu = G = E/(2(1+\nu))$ (MPa), the same in both hypotheses.
+    pub fn mu(&self) -> f64 {
+        self.e / (2.0 * (1.0 + self.nu))
+    }
+
+    /// The in-plane Lamé constant: $\lambda^* = E\nu/(1-\nu^2)$ in plane stress,
+    /// $\lambda = E\nu/((1+\nu)(1-2\nu))$ in plane strain (MPa).
+    pub fn lambda(&self) -> f64 {
+        let (e, nu) = (self.e, self.nu);
+        match self.hypothesis {
+            Hypothesis::PlaneStress => e * nu / (1.0 - nu * nu),
+            Hypothesis::PlaneStrain => e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)),
+        }
+    }
+
+    /// $C_{11} = \lambda + 2\mu$ (MPa): $E/(1-\nu^2)$ in plane stress.
+    pub fn c11(&self) -> f64 {
+        self.lambda() + 2.0 * self.mu()
+    }
+
+    /// The in-plane Poisson ratio $\lambda/(\lambda+2\mu)$ relating the two normal stresses'
+    /// coupling: $\nu$ in plane stress, $\nu/(1-\nu)$ in plane strain.
+    pub fn nu_in_plane(&self) -> f64 {
+        self.lambda() / self.c11()
+    }
+
+    /// The bending modulus of a facet beam, $E_b$: $E$ in plane stress, $E/(1-\nu^2)$ in plane
+    /// strain (MPa).
+    pub fn bending_modulus(&self) -> f64 {
+        match self.hypothesis {
+            Hypothesis::PlaneStress => self.e,
+            Hypothesis::PlaneStrain => self.e / (1.0 - self.nu * self.nu),
+        }
+    }
+
+    /// The constitutive matrix $\mathbf D$ (row-major, MPa) acting on
+    /// $[\varepsilon_{xx}, \varepsilon_{yy}, \gamma_{xy}]$.
+    pub fn d_matrix(&self) -> [[f64; 3]; 3] {
+        let (l, m) = (self.lambda(), self.mu());
+        [[l + 2.0 * m, l, 0.0], [l, l + 2.0 * m, 0.0], [0.0, 0.0, m]]
+    }
+
+    /// $\boldsymbol\sigma = \mathbf D\boldsymbol\varepsilon$ with engineering shear in `eps[2]`.
+    pub fn stress(&self, eps: [f64; 3]) -> [f64; 3] {
+        let (l, m) = (self.lambda(), self.mu());
+        let tr = eps[0] + eps[1];
+        [
+            l * tr + 2.0 * m * eps[0],
+            l * tr + 2.0 * m * eps[1],
+            m * eps[2],
+        ]
+    }
+
+    /// The plane-strain law whose formulas reproduce this plane-stress law exactly:
+    /// $E^* = E(1+2\nu)/(1+\nu)^2$, $\nu^* = \nu/(1+\nu)$. A plane-strain law is returned unchanged.
+    pub fn plane_strain_equivalent(&self) -> ElasticLaw {
+        match self.hypothesis {
+            Hypothesis::PlaneStrain => *self,
+            Hypothesis::PlaneStress => {
+                let nu = self.nu;
+                ElasticLaw {
+                    e: self.e * (1.0 + 2.0 * nu) / ((1.0 + nu) * (1.0 + nu)),
+                    nu: nu / (1.0 + nu),
+                    thickness: self.thickness,
+                    hypothesis: Hypothesis::PlaneStrain,
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * b.abs().max(1.0)
+    }
+
+    #[test]
+    fn plane_stress_constants() {
+        let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap();
+        assert!(close(law.mu(), 12_500.0));
+        assert!(close(law.lambda(), 30_000.0 * 0.2 / 0.96));
+        assert!(close(law.c11(), 30_000.0 / 0.96));
+        assert!(close(law.nu_in_plane(), 0.2));
+        // sigma_zz = 0 means uniaxial stress gives eps_yy = -nu eps_xx.
+        let s = law.stress([1.0, -0.2, 0.0]);
+        assert!(close(s[0], 30_000.0) && s[1].abs() < 1e-9 && s[2] == 0.0);
+    }
+
+    #[test]
+    fn plane_strain_mapping_reproduces_plane_stress() {
+        for &(e, nu) in &[(30_000.0, 0.2), (210_000.0, 0.3), (1.0, -0.5), (5.0, 0.49)] {
+            let ps = ElasticLaw::try_plane_stress(e, nu).unwrap();
+            let pe = ps.plane_strain_equivalent();
+            assert_eq!(pe.hypothesis(), Hypothesis::PlaneStrain);
+            assert!(close(pe.mu(), ps.mu()));
+            assert!(close(pe.lambda(), ps.lambda()));
+            assert!(close(pe.bending_modulus(), ps.bending_modulus()));
+            assert_eq!(pe.d_matrix().map(|r| r.map(|v| (v * 1e6).round())), ps.d_matrix().map(|r| r.map(|v| (v * 1e6).round())));
+        }
+        let pe = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap().plane_strain_equivalent();
+        assert!((pe.e() - 29_166.666_666_666_67).abs() < 1e-8);
+        assert!((pe.nu() - 1.0 / 6.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn plane_strain_constants() {
+        let law = ElasticLaw::try_new(30_000.0, 0.2, Hypothesis::PlaneStrain, 2.0).unwrap();
+        assert!(close(law.lambda(), 30_000.0 * 0.2 / (1.2 * 0.6)));
+        assert!(close(law.nu_in_plane(), 0.25));
+        assert!(close(law.bending_modulus(), 30_000.0 / 0.96));
+        assert_eq!(law.thickness(), 2.0);
+    }
+
+    #[test]
+    fn bad_values_are_rejected_with_their_value() {
+        use Hypothesis::PlaneStress as P;
+        assert_eq!(ElasticLaw::try_new(0.0, 0.2, P, 1.0), Err(MaterialError::YoungsModulus { e: 0.0 }));
+        assert_eq!(ElasticLaw::try_new(-1.0, 0.2, P, 1.0), Err(MaterialError::YoungsModulus { e: -1.0 }));
+        assert!(matches!(ElasticLaw::try_new(f64::NAN, 0.2, P, 1.0), Err(MaterialError::YoungsModulus { .. })));
+        assert!(matches!(ElasticLaw::try_new(f64::INFINITY, 0.2, P, 1.0), Err(MaterialError::YoungsModulus { .. })));
+        assert_eq!(ElasticLaw::try_new(1.0, 0.5, P, 1.0), Err(MaterialError::PoissonRatio { nu: 0.5 }));
+        assert_eq!(ElasticLaw::try_new(1.0, -1.0, P, 1.0), Err(MaterialError::PoissonRatio { nu: -1.0 }));
+        assert!(matches!(ElasticLaw::try_new(1.0, f64::NAN, P, 1.0), Err(MaterialError::PoissonRatio { .. })));
+        assert_eq!(ElasticLaw::try_new(1.0, 0.2, P, 0.0), Err(MaterialError::Thickness { t: 0.0 }));
+        assert!(matches!(ElasticLaw::try_new(1.0, 0.2, P, f64::NAN), Err(MaterialError::Thickness { .. })));
+        let msg = ElasticLaw::try_new(1.0, 0.7, P, 1.0).unwrap_err().to_string();
+        assert!(msg.contains("0.7") && msg.contains("(-1, 0.5)"), "{msg}");
+    }
+}
