@@ -39,7 +39,16 @@ fn main() -> ExitCode {
 fn run_release_bin(package: &str, bin: &str, args: &[String]) -> ExitCode {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let status = Command::new(cargo)
-        .args(["run", "--release", "--quiet", "-p", package, "--bin", bin, "--"])
+        .args([
+            "run",
+            "--release",
+            "--quiet",
+            "-p",
+            package,
+            "--bin",
+            bin,
+            "--",
+        ])
         .args(args)
         .status();
     match status {

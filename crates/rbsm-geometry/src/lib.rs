@@ -1,1 +1,383 @@
-//! placeholder
+//! Geometry of 2D rigid-body-spring models: domains, nuclei, the Delaunay triangulation of the
+//! nuclei and its Voronoi dual (half-facets, facets, cells).
+//!
+//! Units: mm. All coordinates are `f64`.
+//!
+//! # The pipeline
+//! 1. A [`Domain`] describes the body: an outer boundary (rectangle, disc or polygon) with any number
+//!    of circular or polygonal holes. Its boundary parts are tagged (`bottom`, `right`, `top`,
+//!    `left`; `edge0`…; `rim`; `hole0`, `hole0.edge0`…).
+//! 2. [`generate_nuclei`] places the nuclei ("seeds" of the cells): first on the boundary, then
+//!    inside by random sequential addition (RSA) with a minimum distance; [`square_lattice`] gives a
+//!    regular arrangement for exactness tests. The computational domain $\Omega_h$ is the polygon
+//!    through the boundary nuclei (circles become inscribed polygons).
+//! 3. [`Tessellation::try_from_nuclei`] triangulates the nuclei (Delaunay), keeps the triangles
+//!    inside $\Omega_h$ and builds the dual: circumcentres, half-facets with **signed** lengths,
+//!    facets and cells. It is the one way to build a tessellation, from generated or user nuclei.
+//!
+//! # The dual (the paper's Fig. 2)
+//! For a counter-clockwise Delaunay triangle $e$ with circumcentre $\mathbf c_e$ and an edge $(i, j)$
+//! with midpoint $\mathbf m_{ij}$, the **half-facet** is the segment $[\mathbf m_{ij}, \mathbf c_e]$ of
+//! the perpendicular bisector of the edge. Its signed length
+//! $h = (\mathbf c_e - \mathbf m_{ij})\cdot\boldsymbol\nu^{\rm in}_{ij} = \tfrac{l_{ij}}{2}\cot\gamma_k$
+//! ($\boldsymbol\nu^{\rm in}$ the unit normal of the edge pointing into $e$, $\gamma_k$ the angle
+//! opposite the edge) is negative when that angle is obtuse: the circumcentre then lies outside the
+//! triangle, beyond the edge. Signed lengths make every identity exact, obtuse triangles included:
+//! the three sub-triangles $(\mathbf x_i, \mathbf x_j, \mathbf c_e)$ have signed areas
+//! $w = \tfrac12 l h$ summing to the triangle's area, a facet's length is the sum $b$ of its (one or
+//! two) halves, and a cell's area is half the sum of the sub-triangle areas around it. The
+//! FE-RBSM's contact points are the half-facets' midpoints; the RBSM's are the facets' midpoints.
+//!
+//! Boundary nuclei sit on the boundary ("G-B" geometry). Interior nuclei are rejected inside the
+//! diametral disc of every boundary edge, which makes every boundary edge a Gabriel edge: it is
+//! then a Delaunay edge (no constrained triangulation is needed), its opposite angle is at most
+//! 90° (no negative boundary half-facet) and the dual cells coincide with the Voronoi cells
+//! clipped to $\Omega_h$. [`Tessellation::try_from_nuclei`] checks all three and reports a typed
+//! error naming the edge or triangle otherwise (a hole too close to an edge or to another hole is
+//! the usual cause).
+//!
+//! # Determinism
+//! The nuclei depend only on the domain, the parameters and the seed ([`NucleiRng`] is ChaCha8):
+//! the same bits on every machine and thread count. The tessellation is built in a fixed order.
+
+mod domain;
+mod nuclei;
+mod query;
+mod region;
+mod tessellation;
+
+pub use domain::{BoundaryPart, Domain, Hole, Outline, PartKind};
+pub use nuclei::{Nuclei, NucleiParams, NucleiRng, generate_nuclei, square_lattice};
+pub use query::{Line, select_in_band, select_near_circle};
+pub use tessellation::{
+    BoundarySegment, Facet, FacetGeometry, HalfFacet, Ring, Tessellation, Triangle,
+};
+
+use thiserror::Error;
+
+/// A point of the plane (mm).
+pub type Point2 = nalgebra::Point2<f64>;
+/// A vector of the plane (mm).
+pub type Vector2 = nalgebra::Vector2<f64>;
+
+macro_rules! id_type {
+    ($(#[$doc:meta])* $name:ident($int:ty)) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub struct $name(pub $int);
+        impl $name {
+            /// The "no such item" value.
+            pub const NONE: $name = $name(<$int>::MAX);
+            /// The index as `usize`.
+            #[inline]
+            pub fn index(self) -> usize {
+                self.0 as usize
+            }
+            /// Whether this is [`Self::NONE`].
+            #[inline]
+            pub fn is_none(self) -> bool {
+                self == Self::NONE
+            }
+        }
+        impl std::fmt::Display for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "{}", self.0)
+            }
+        }
+    };
+}
+
+id_type!(
+    /// A cell (= a nucleus) of the tessellation.
+    CellId(u32)
+);
+id_type!(
+    /// A Delaunay triangle kept in the tessellation.
+    TriId(u32)
+);
+id_type!(
+    /// A Voronoi facet (one per Delaunay edge of non-zero facet length).
+    FacetId(u32)
+);
+id_type!(
+    /// A half-facet: one per (triangle, edge) pair; id = 3·triangle + local edge.
+    HalfFacetId(u32)
+);
+id_type!(
+    /// A tagged boundary part of a [`Domain`].
+    PartId(u16)
+);
+
+/// Errors of the geometry crate. Each names the offending value, part, nucleus, edge or triangle.
+#[non_exhaustive]
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum GeometryError {
+    /// A coordinate or size is NaN or infinite.
+    #[error("{what} is not finite ({value})")]
+    NonFinite {
+        /// What the value is.
+        what: String,
+        /// The value.
+        value: f64,
+    },
+    /// A size that must be positive is not.
+    #[error("{what} = {value} must be > 0")]
+    NonPositive {
+        /// What the value is.
+        what: String,
+        /// The value.
+        value: f64,
+    },
+    /// A polygon has fewer than 3 vertices or zero area.
+    #[error("{polygon} is degenerate: {why}")]
+    DegeneratePolygon {
+        /// Which polygon.
+        polygon: String,
+        /// Why.
+        why: String,
+    },
+    /// Two edges of a polygon intersect.
+    #[error("{polygon} is self-intersecting: edges {edge_a} and {edge_b} cross")]
+    SelfIntersecting {
+        /// Which polygon.
+        polygon: String,
+        /// First edge index.
+        edge_a: usize,
+        /// Second edge index.
+        edge_b: usize,
+    },
+    /// A hole is not strictly inside the outer boundary.
+    #[error("hole{hole} is not strictly inside the outer boundary")]
+    HoleOutside {
+        /// Hole index.
+        hole: usize,
+    },
+    /// Two holes overlap or touch.
+    #[error("hole{a} and hole{b} overlap or touch")]
+    HolesOverlap {
+        /// First hole.
+        a: usize,
+        /// Second hole.
+        b: usize,
+    },
+    /// The mean cell size exceeds the domain.
+    #[error(
+        "mean cell size s = {s} mm is too large for a domain of area {area} mm² (need s² < area)"
+    )]
+    CellSizeTooLarge {
+        /// Mean cell size (mm).
+        s: f64,
+        /// Domain area (mm²).
+        area: f64,
+    },
+    /// The minimum distance is above the jamming limit of random sequential addition.
+    #[error(
+        "d_min = {d_min} mm is too large for s = {s} mm: random sequential addition jams above d_min ≈ {limit} mm (0.83 s); use d_min ≤ 0.8 s"
+    )]
+    MinDistanceTooLarge {
+        /// Requested minimum distance.
+        d_min: f64,
+        /// Mean cell size.
+        s: f64,
+        /// The limit.
+        limit: f64,
+    },
+    /// A circle would get fewer than 3 boundary nuclei.
+    #[error(
+        "boundary part `{part}` (circle of radius {radius} mm) would get {n} nuclei with s = {s} mm; at least 3 are needed"
+    )]
+    CircleTooFewNuclei {
+        /// Part name.
+        part: String,
+        /// Radius (mm).
+        radius: f64,
+        /// Mean cell size (mm).
+        s: f64,
+        /// Nuclei it would get.
+        n: usize,
+    },
+    /// Random sequential addition stopped placing nuclei.
+    #[error(
+        "random sequential addition stalled: {placed} of {target} nuclei placed after {rejections} consecutive rejections (lower d_min or s)"
+    )]
+    RsaStalled {
+        /// Nuclei placed so far (boundary included).
+        placed: usize,
+        /// Target count.
+        target: usize,
+        /// Consecutive rejections.
+        rejections: usize,
+    },
+    /// The square lattice needs a rectangle without holes.
+    #[error("the square lattice is defined on a rectangle without holes only")]
+    LatticeNeedsRectangle,
+    /// The nuclei and tag arrays differ in length.
+    #[error("{nuclei} nuclei but {tags} tag sets")]
+    TagCountMismatch {
+        /// Number of nuclei.
+        nuclei: usize,
+        /// Number of tag sets.
+        tags: usize,
+    },
+    /// A tag refers to a part the domain does not have.
+    #[error("nucleus {nucleus} is tagged with part {part}, which the domain does not have")]
+    UnknownPart {
+        /// Nucleus index.
+        nucleus: usize,
+        /// Part id.
+        part: u16,
+    },
+    /// A nucleus is tagged with a boundary part it does not lie on.
+    #[error("nucleus {nucleus} at ({x}, {y}) is tagged `{part}` but lies {distance} mm from it")]
+    NucleusOffBoundary {
+        /// Nucleus index.
+        nucleus: usize,
+        /// x (mm).
+        x: f64,
+        /// y (mm).
+        y: f64,
+        /// Part name.
+        part: String,
+        /// Distance to the part (mm).
+        distance: f64,
+    },
+    /// A polygon vertex carries no nucleus (the polygon through the boundary nuclei would cut the corner).
+    #[error("vertex {vertex} of {polygon} at ({x}, {y}) has no boundary nucleus")]
+    MissingCornerNucleus {
+        /// Which polygon.
+        polygon: String,
+        /// Vertex index.
+        vertex: usize,
+        /// x (mm).
+        x: f64,
+        /// y (mm).
+        y: f64,
+    },
+    /// A boundary component has fewer than 3 nuclei.
+    #[error("boundary component `{component}` has {n} nuclei; at least 3 are needed")]
+    TooFewBoundaryNuclei {
+        /// Component name.
+        component: String,
+        /// Count.
+        n: usize,
+    },
+    /// Two nuclei coincide (the Delaunay triangulation would drop one of them silently).
+    #[error("nuclei {a} and {b} coincide (at ({x}, {y}))")]
+    DuplicateNucleus {
+        /// First nucleus.
+        a: usize,
+        /// Second nucleus.
+        b: usize,
+        /// x (mm).
+        x: f64,
+        /// y (mm).
+        y: f64,
+    },
+    /// An untagged nucleus is not strictly inside the domain.
+    #[error(
+        "nucleus {nucleus} at ({x}, {y}) is not tagged as a boundary nucleus and is not strictly inside the domain"
+    )]
+    NucleusOutside {
+        /// Nucleus index.
+        nucleus: usize,
+        /// x (mm).
+        x: f64,
+        /// y (mm).
+        y: f64,
+    },
+    /// A nucleus belongs to no kept triangle.
+    #[error("nucleus {nucleus} at ({x}, {y}) belongs to no triangle of the domain")]
+    NucleusNotTriangulated {
+        /// Nucleus index.
+        nucleus: usize,
+        /// x (mm).
+        x: f64,
+        /// y (mm).
+        y: f64,
+    },
+    /// The nuclei are all collinear, or too few.
+    #[error("the {n} nuclei do not span a triangle")]
+    NoTriangles {
+        /// Number of nuclei.
+        n: usize,
+    },
+    /// An edge of the boundary polygon is not an edge of the Delaunay triangulation.
+    #[error(
+        "boundary edge {a}–{b} of `{part}` is not a Delaunay edge (a nucleus lies in its diametral disc, or a hole is too close)"
+    )]
+    BoundaryEdgeNotDelaunay {
+        /// First nucleus.
+        a: usize,
+        /// Second nucleus.
+        b: usize,
+        /// Part name.
+        part: String,
+    },
+    /// A Delaunay edge on the border of the kept triangles is not on the domain's boundary.
+    #[error(
+        "Delaunay edge {a}–{b} borders the kept triangles but is not a boundary edge of the domain"
+    )]
+    StrayBoundaryEdge {
+        /// First nucleus.
+        a: usize,
+        /// Second nucleus.
+        b: usize,
+    },
+    /// A boundary edge has a negative half-facet (its opposite angle is obtuse).
+    #[error(
+        "boundary edge {a}–{b} of `{part}` has a negative half-facet h = {h} mm (obtuse opposite angle)"
+    )]
+    NegativeBoundaryHalfFacet {
+        /// First nucleus.
+        a: usize,
+        /// Second nucleus.
+        b: usize,
+        /// Part name.
+        part: String,
+        /// Signed length (mm).
+        h: f64,
+    },
+    /// A circumcentre (Voronoi vertex) lies outside the domain.
+    #[error(
+        "the circumcentre ({x}, {y}) of triangle {tri} (nuclei {a}, {b}, {c}) lies outside the domain, beyond its edge {a}–{b}/{b}–{c}/{c}–{a} nearest to it; a hole too close to an edge or to another hole usually causes this"
+    )]
+    CircumcentreOutside {
+        /// Triangle.
+        tri: usize,
+        /// Its nuclei.
+        a: usize,
+        /// Its nuclei.
+        b: usize,
+        /// Its nuclei.
+        c: usize,
+        /// x (mm).
+        x: f64,
+        /// y (mm).
+        y: f64,
+    },
+}
+
+/// `Err(NonFinite)` unless `value` is finite.
+pub(crate) fn check_finite(what: impl Fn() -> String, value: f64) -> Result<(), GeometryError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(GeometryError::NonFinite {
+            what: what(),
+            value,
+        })
+    }
+}
+
+/// `Err(NonFinite | NonPositive)` unless `value` is finite and > 0.
+pub(crate) fn check_positive(what: impl Fn() -> String, value: f64) -> Result<(), GeometryError> {
+    check_finite(&what, value)?;
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(GeometryError::NonPositive {
+            what: what(),
+            value,
+        })
+    }
+}

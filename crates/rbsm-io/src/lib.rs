@@ -254,19 +254,35 @@ mod tests {
     #[test]
     fn table_rows_and_errors() {
         let mut t = CsvTable::new(&["model", "x_mm", "n", "theta"]);
-        t.push("t.csv", vec!["fe-rbsm".into(), 0.5.into(), 3usize.into(), Field::Empty])
-            .unwrap();
-        t.push("t.csv", vec!["a,b".into(), (-2.0).into(), 0usize.into(), None.into()])
-            .unwrap();
+        t.push(
+            "t.csv",
+            vec!["fe-rbsm".into(), 0.5.into(), 3usize.into(), Field::Empty],
+        )
+        .unwrap();
+        t.push(
+            "t.csv",
+            vec!["a,b".into(), (-2.0).into(), 0usize.into(), None.into()],
+        )
+        .unwrap();
         assert_eq!(
             t.as_str(),
             "model,x_mm,n,theta\nfe-rbsm,5.000000000000e-1,3,\n\"a,b\",-2.000000000000e0,0,\n"
         );
         assert_eq!(t.len(), 2);
         let e = t.push("t.csv", vec!["x".into()]).unwrap_err();
-        assert!(matches!(e, IoError::RowLength { got: 1, want: 4, .. }));
+        assert!(matches!(
+            e,
+            IoError::RowLength {
+                got: 1,
+                want: 4,
+                ..
+            }
+        ));
         let e = t
-            .push("t.csv", vec!["x".into(), f64::NAN.into(), 1usize.into(), Field::Empty])
+            .push(
+                "t.csv",
+                vec!["x".into(), f64::NAN.into(), 1usize.into(), Field::Empty],
+            )
             .unwrap_err();
         assert!(e.to_string().contains("x_mm"), "{e}");
         assert_eq!(t.len(), 2);
@@ -280,7 +296,10 @@ mod tests {
         write_atomic(&p, b"one").unwrap();
         write_atomic(&p, b"two").unwrap();
         assert_eq!(fs::read(&p).unwrap(), b"two");
-        let names: Vec<_> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names.len(), 1, "{names:?}");
         // A folder that does not exist: a typed error naming the path, nothing created.
         let bad = dir.join("missing").join("b.csv");

@@ -231,9 +231,14 @@ mod tests {
             assert!(close(pe.mu(), ps.mu()));
             assert!(close(pe.lambda(), ps.lambda()));
             assert!(close(pe.bending_modulus(), ps.bending_modulus()));
-            assert_eq!(pe.d_matrix().map(|r| r.map(|v| (v * 1e6).round())), ps.d_matrix().map(|r| r.map(|v| (v * 1e6).round())));
+            assert_eq!(
+                pe.d_matrix().map(|r| r.map(|v| (v * 1e6).round())),
+                ps.d_matrix().map(|r| r.map(|v| (v * 1e6).round()))
+            );
         }
-        let pe = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap().plane_strain_equivalent();
+        let pe = ElasticLaw::try_plane_stress(30_000.0, 0.2)
+            .unwrap()
+            .plane_strain_equivalent();
         assert!((pe.e() - 29_166.666_666_666_67).abs() < 1e-8);
         assert!((pe.nu() - 1.0 / 6.0).abs() < 1e-15);
     }
@@ -250,16 +255,45 @@ mod tests {
     #[test]
     fn bad_values_are_rejected_with_their_value() {
         use Hypothesis::PlaneStress as P;
-        assert_eq!(ElasticLaw::try_new(0.0, 0.2, P, 1.0), Err(MaterialError::YoungsModulus { e: 0.0 }));
-        assert_eq!(ElasticLaw::try_new(-1.0, 0.2, P, 1.0), Err(MaterialError::YoungsModulus { e: -1.0 }));
-        assert!(matches!(ElasticLaw::try_new(f64::NAN, 0.2, P, 1.0), Err(MaterialError::YoungsModulus { .. })));
-        assert!(matches!(ElasticLaw::try_new(f64::INFINITY, 0.2, P, 1.0), Err(MaterialError::YoungsModulus { .. })));
-        assert_eq!(ElasticLaw::try_new(1.0, 0.5, P, 1.0), Err(MaterialError::PoissonRatio { nu: 0.5 }));
-        assert_eq!(ElasticLaw::try_new(1.0, -1.0, P, 1.0), Err(MaterialError::PoissonRatio { nu: -1.0 }));
-        assert!(matches!(ElasticLaw::try_new(1.0, f64::NAN, P, 1.0), Err(MaterialError::PoissonRatio { .. })));
-        assert_eq!(ElasticLaw::try_new(1.0, 0.2, P, 0.0), Err(MaterialError::Thickness { t: 0.0 }));
-        assert!(matches!(ElasticLaw::try_new(1.0, 0.2, P, f64::NAN), Err(MaterialError::Thickness { .. })));
-        let msg = ElasticLaw::try_new(1.0, 0.7, P, 1.0).unwrap_err().to_string();
+        assert_eq!(
+            ElasticLaw::try_new(0.0, 0.2, P, 1.0),
+            Err(MaterialError::YoungsModulus { e: 0.0 })
+        );
+        assert_eq!(
+            ElasticLaw::try_new(-1.0, 0.2, P, 1.0),
+            Err(MaterialError::YoungsModulus { e: -1.0 })
+        );
+        assert!(matches!(
+            ElasticLaw::try_new(f64::NAN, 0.2, P, 1.0),
+            Err(MaterialError::YoungsModulus { .. })
+        ));
+        assert!(matches!(
+            ElasticLaw::try_new(f64::INFINITY, 0.2, P, 1.0),
+            Err(MaterialError::YoungsModulus { .. })
+        ));
+        assert_eq!(
+            ElasticLaw::try_new(1.0, 0.5, P, 1.0),
+            Err(MaterialError::PoissonRatio { nu: 0.5 })
+        );
+        assert_eq!(
+            ElasticLaw::try_new(1.0, -1.0, P, 1.0),
+            Err(MaterialError::PoissonRatio { nu: -1.0 })
+        );
+        assert!(matches!(
+            ElasticLaw::try_new(1.0, f64::NAN, P, 1.0),
+            Err(MaterialError::PoissonRatio { .. })
+        ));
+        assert_eq!(
+            ElasticLaw::try_new(1.0, 0.2, P, 0.0),
+            Err(MaterialError::Thickness { t: 0.0 })
+        );
+        assert!(matches!(
+            ElasticLaw::try_new(1.0, 0.2, P, f64::NAN),
+            Err(MaterialError::Thickness { .. })
+        ));
+        let msg = ElasticLaw::try_new(1.0, 0.7, P, 1.0)
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains("0.7") && msg.contains("(-1, 0.5)"), "{msg}");
     }
 }

@@ -1,0 +1,526 @@
+//! Properties of the nuclei and the tessellation on every domain kind.
+
+use proptest::prelude::*;
+use rbsm_geometry::*;
+
+fn p(x: f64, y: f64) -> Point2 {
+    Point2::new(x, y)
+}
+
+fn square(side: f64) -> Domain {
+    Domain::try_rectangle(-side / 2.0, -side / 2.0, side / 2.0, side / 2.0).unwrap()
+}
+
+fn plate_with_hole() -> Domain {
+    Domain::try_new(
+        Outline::Rectangle {
+            min: p(-30.0, -30.0),
+            max: p(30.0, 30.0),
+        },
+        vec![Hole::Circle {
+            centre: p(0.0, 0.0),
+            radius: 5.0,
+        }],
+    )
+    .unwrap()
+}
+
+fn l_shape_with_square_hole() -> Domain {
+    Domain::try_new(
+        Outline::Polygon {
+            vertices: vec![
+                p(0.0, 0.0),
+                p(60.0, 0.0),
+                p(60.0, 30.0),
+                p(30.0, 30.0),
+                p(30.0, 60.0),
+                p(0.0, 60.0),
+            ],
+        },
+        vec![Hole::Polygon {
+            vertices: vec![p(10.0, 10.0), p(20.0, 10.0), p(20.0, 20.0), p(10.0, 20.0)],
+        }],
+    )
+    .unwrap()
+}
+
+fn annulus() -> Domain {
+    Domain::try_new(
+        Outline::Disc {
+            centre: p(1.0, 2.0),
+            radius: 30.0,
+        },
+        vec![Hole::Circle {
+            centre: p(1.0, 2.0),
+            radius: 12.0,
+        }],
+    )
+    .unwrap()
+}
+
+fn domains() -> Vec<(&'static str, Domain, f64)> {
+    vec![
+        ("square", square(100.0), 5.0),
+        ("disc", Domain::try_disc(p(0.0, 0.0), 40.0).unwrap(), 4.0),
+        ("plate with hole", plate_with_hole(), 3.0),
+        ("L with square hole", l_shape_with_square_hole(), 3.0),
+        ("annulus", annulus(), 2.5),
+    ]
+}
+
+/// Every structural property the rest of the workspace relies on.
+fn check_tessellation(name: &str, t: &Tessellation) {
+    let s = t.mean_cell_size();
+    let nuclei = t.nuclei();
+    // Cell areas sum to the area of the polygon through the boundary nuclei.
+    let total: f64 = t.cell_areas().iter().sum();
+    assert!(
+        (total - t.area()).abs() <= 1e-12 * t.area(),
+        "{name}: {total} vs {}",
+        t.area()
+    );
+    assert!(
+        t.cell_areas().iter().all(|&a| a > 0.0),
+        "{name}: a cell of non-positive area"
+    );
+    // Sub-triangle areas sum to the triangle's area (signed, obtuse triangles included).
+    for (k, tri) in t.triangles().iter().enumerate() {
+        let w: f64 = (0..3)
+            .map(|e| t.half_facet_weight(HalfFacetId((3 * k + e) as u32)))
+            .sum();
+        assert!(
+            (w - tri.area).abs() <= 1e-12 * tri.area.max(s * s),
+            "{name}: triangle {k}"
+        );
+    }
+    // Facets are perpendicular to their nucleus segment and bisect it.
+    let mut n_boundary = 0;
+    for (f, fc) in t.facets().iter().enumerate() {
+        let g = t.facet_geometry(FacetId(f as u32));
+        let (xi, xj) = (t.nucleus(fc.cells[0]), t.nucleus(fc.cells[1]));
+        assert!(fc.cells[0] < fc.cells[1]);
+        assert!(
+            ((g.ends[1] - g.ends[0]).dot(&g.normal)).abs() <= 1e-9 * s,
+            "{name}: facet {f} not perpendicular"
+        );
+        for e in g.ends {
+            let (di, dj) = ((e - xi).norm(), (e - xj).norm());
+            assert!(
+                (di - dj).abs() <= 1e-9 * s,
+                "{name}: facet {f} does not bisect"
+            );
+        }
+        assert!(
+            ((g.ends[1] - g.ends[0]).norm() - fc.b).abs() <= 1e-9 * s,
+            "{name}: facet {f} length"
+        );
+        if fc.half_facets[1].is_none() {
+            n_boundary += 1;
+        } else {
+            assert_eq!(t.half_facets()[fc.half_facets[1].index()].cells, fc.cells);
+        }
+    }
+    // Each boundary edge has exactly one half-facet; each interior edge two (one facet).
+    let ring_edges: usize = t.rings().iter().map(|r| r.nuclei.len()).sum();
+    let boundary_hf = t
+        .neighbours()
+        .iter()
+        .flat_map(|n| n.iter())
+        .filter(|n| n.is_none())
+        .count();
+    assert_eq!(boundary_hf, ring_edges, "{name}");
+    assert!(n_boundary <= ring_edges);
+    // Boundary edges are Gabriel: no nucleus strictly inside the diametral disc.
+    for r in t.rings() {
+        let m = r.nuclei.len();
+        for k in 0..m {
+            let (a, b) = (t.nucleus(r.nuclei[k]), t.nucleus(r.nuclei[(k + 1) % m]));
+            for (i, x) in nuclei.iter().enumerate() {
+                if CellId(i as u32) == r.nuclei[k] || CellId(i as u32) == r.nuclei[(k + 1) % m] {
+                    continue;
+                }
+                assert!(
+                    (a - x).dot(&(b - x)) >= -1e-12 * s * s,
+                    "{name}: nucleus {i} in a diametral disc"
+                );
+            }
+        }
+    }
+    // Boundary half-facets are non-negative.
+    for (hf, h) in t.half_facets().iter().enumerate() {
+        if t.neighbours()[hf / 3][hf % 3].is_none() {
+            assert!(
+                h.h >= -1e-9 * s,
+                "{name}: boundary half-facet {hf} has h = {}",
+                h.h
+            );
+        }
+    }
+    // Cell polygons enclose the cell area.
+    for c in 0..t.cell_count() {
+        let poly = t.cell_polygon(CellId(c as u32));
+        let n = poly.len();
+        let a: f64 = (0..n)
+            .map(|k| 0.5 * (poly[k].x * poly[(k + 1) % n].y - poly[(k + 1) % n].x * poly[k].y))
+            .sum();
+        let want = t.cell_area(CellId(c as u32));
+        assert!(
+            (a - want).abs() <= 1e-9 * want.max(s * s),
+            "{name}: cell {c} polygon area {a} vs {want}"
+        );
+    }
+    // Cells' facets and neighbours are consistent.
+    for c in 0..t.cell_count() as u32 {
+        for nb in t.cell_neighbours(CellId(c)) {
+            assert!(t.cell_neighbours(nb).any(|x| x == CellId(c)));
+        }
+    }
+}
+
+fn check_min_distance(name: &str, t: &Tessellation, d_min: f64) {
+    let x = t.nuclei();
+    for i in 0..x.len() {
+        if t.is_boundary_cell(CellId(i as u32)) {
+            continue;
+        }
+        for j in 0..x.len() {
+            if i != j {
+                assert!(
+                    (x[i] - x[j]).norm() >= d_min * (1.0 - 1e-12),
+                    "{name}: nuclei {i}, {j} closer than d_min"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn every_domain_kind_tessellates_with_all_properties() {
+    for (name, d, s) in domains() {
+        let params = NucleiParams::new(s, 11);
+        let t = Tessellation::try_random(&d, &params).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let target = (t.area() / (s * s)).round() as usize;
+        assert_eq!(t.cell_count(), target, "{name}");
+        check_tessellation(name, &t);
+        check_min_distance(name, &t, params.d_min());
+        // Obtuse triangles exist and are handled (negative half-facets inside).
+        assert!(
+            t.half_facets().iter().any(|h| h.h < 0.0),
+            "{name}: no obtuse triangle to test"
+        );
+    }
+}
+
+#[test]
+fn same_seed_same_nuclei_and_pinned_first_nuclei() {
+    let d = square(100.0);
+    let a = generate_nuclei(&d, &NucleiParams::new(5.0, 2016)).unwrap();
+    let b = generate_nuclei(&d, &NucleiParams::new(5.0, 2016)).unwrap();
+    assert_eq!(a, b);
+    let c = generate_nuclei(&d, &NucleiParams::new(5.0, 2017)).unwrap();
+    assert_ne!(a.points, c.points);
+    // 80 boundary nuclei (20 per edge), then RSA; the first interior nuclei of seed 2016:
+    assert_eq!(a.points.iter().filter(|_| true).count(), 400);
+    assert!(
+        a.tags[..80].iter().all(|t| !t.is_empty()) && a.tags[80..].iter().all(|t| t.is_empty())
+    );
+    let first: Vec<String> = a.points[80..83]
+        .iter()
+        .map(|q| format!("{:+.15e} {:+.15e}", q.x, q.y))
+        .collect();
+    assert_eq!(first, PINNED, "the nuclei of seed 2016 changed");
+}
+
+const PINNED: [&str; 3] = [
+    "+1.334796520839909e0 -1.402927367549930e1",
+    "+1.118496752746560e1 +2.917426408719614e1",
+    "-4.533608143334761e1 -1.152296910561239e1",
+];
+
+#[test]
+fn corner_nuclei_carry_both_tags() {
+    let d = square(10.0);
+    let n = generate_nuclei(&d, &NucleiParams::new(1.0, 1)).unwrap();
+    let names =
+        |k: usize| -> Vec<&str> { n.tags[k].iter().map(|t| d.part(*t).name.as_str()).collect() };
+    assert_eq!(n.points[0], p(-5.0, -5.0));
+    assert_eq!(names(0), ["bottom", "left"]);
+    assert_eq!(names(1), ["bottom"]);
+    let l = l_shape_with_square_hole();
+    let n = generate_nuclei(&l, &NucleiParams::new(3.0, 1)).unwrap();
+    let k = n.points.iter().position(|q| *q == p(10.0, 10.0)).unwrap();
+    let names: Vec<&str> = n.tags[k].iter().map(|t| l.part(*t).name.as_str()).collect();
+    assert_eq!(names, ["hole0", "hole0.edge0", "hole0.edge3"]);
+}
+
+#[test]
+fn rotated_and_translated_copies_give_the_same_cells() {
+    for (name, d, s) in domains() {
+        let t = Tessellation::try_random(&d, &NucleiParams::new(s, 5)).unwrap();
+        let (angle, shift) = (0.7, Vector2::new(123.0, -45.0));
+        let d2 = d.transformed(angle, shift).unwrap();
+        let (sn, cs) = f64::sin_cos(angle);
+        let x2: Vec<Point2> = t
+            .nuclei()
+            .iter()
+            .map(|q| p(cs * q.x - sn * q.y + shift.x, sn * q.x + cs * q.y + shift.y))
+            .collect();
+        let tags = d2.tag_points(&x2, 1e-9 * s);
+        let t2 = Tessellation::try_from_nuclei(&d2, &x2, &tags)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        for c in 0..t.cell_count() {
+            let (a, b) = (
+                t.cell_area(CellId(c as u32)),
+                t2.cell_area(CellId(c as u32)),
+            );
+            assert!(
+                (a - b).abs() <= 1e-9 * s * s,
+                "{name}: cell {c}: {a} vs {b}"
+            );
+        }
+        assert_eq!(t.facets().len(), t2.facets().len(), "{name}");
+    }
+}
+
+#[test]
+fn square_lattice_skips_zero_length_facets() {
+    let d = square(20.0);
+    let t = Tessellation::try_lattice(&d, 2.0).unwrap();
+    assert_eq!(t.cell_count(), 121);
+    check_tessellation("lattice", &t);
+    // Interior cells are 2 × 2 squares with 4 facets each.
+    for c in 0..t.cell_count() as u32 {
+        if !t.is_boundary_cell(CellId(c)) {
+            assert!((t.cell_area(CellId(c)) - 4.0).abs() < 1e-12);
+            assert_eq!(t.cell_facets(CellId(c)).len(), 4);
+        }
+    }
+    // 100 squares, each with one diagonal of zero length.
+    assert_eq!(
+        t.half_facets().iter().filter(|h| h.facet.is_none()).count(),
+        200
+    );
+}
+
+#[test]
+fn voronator_agrees_on_interior_cell_areas() {
+    let d = square(60.0);
+    let t = Tessellation::try_random(&d, &NucleiParams::new(3.0, 3)).unwrap();
+    let coords: Vec<(f64, f64)> = t.nuclei().iter().map(|q| (q.x, q.y)).collect();
+    let v = voronator::VoronoiDiagram::<voronator::delaunator::Point>::from_tuple(
+        &(-30.0, -30.0),
+        &(30.0, 30.0),
+        &coords,
+    )
+    .expect("voronator triangulates");
+    let mut worst = 0.0f64;
+    let mut compared = 0;
+    for (c, cell) in v.cells().iter().enumerate() {
+        let pts = cell.points();
+        let n = pts.len();
+        if n < 3 {
+            continue;
+        }
+        let a: f64 = (0..n)
+            .map(|k| 0.5 * (pts[k].x * pts[(k + 1) % n].y - pts[(k + 1) % n].x * pts[k].y))
+            .sum();
+        worst = worst.max((a.abs() - t.cell_area(CellId(c as u32))).abs());
+        compared += 1;
+    }
+    assert!(
+        compared as f64 >= 0.95 * t.cell_count() as f64,
+        "voronator gave {compared} cells"
+    );
+    assert!(worst <= 1e-9, "largest cell-area difference {worst} mm²");
+}
+
+#[test]
+fn queries_select_what_they_say() {
+    let t = Tessellation::try_random(&plate_with_hole(), &NucleiParams::new(3.0, 1)).unwrap();
+    let top = t.part_id("top").unwrap();
+    let cells = t.cells_on_part(top);
+    assert_eq!(cells.len(), 21);
+    assert!(cells.iter().all(|c| (t.nucleus(*c).y - 30.0).abs() < 1e-12));
+    let hole = t.part_id("hole0").unwrap();
+    assert_eq!(t.cells_on_part(hole).len(), 10);
+    let arc = t.cells_on_arc(hole, p(0.0, 0.0), 0.0, std::f64::consts::PI);
+    assert!(arc.len() >= 5 && arc.len() <= 6, "{}", arc.len());
+    let band = select_in_band(t.nuclei().iter().copied(), &Line::vertical(0.0), 1.5);
+    assert!(band.iter().all(|&k| t.nuclei()[k].x.abs() <= 1.5));
+    let ring = select_near_circle(t.nuclei().iter().copied(), p(0.0, 0.0), 5.0, 2.0);
+    assert!(
+        ring.len() > 10
+            && ring
+                .iter()
+                .all(|&k| (t.nuclei()[k].coords.norm() - 5.0).abs() <= 2.0)
+    );
+    let c = t
+        .nearest_cell(
+            p(0.2, -30.0),
+            Some(&t.cells_on_part(t.part_id("bottom").unwrap())),
+        )
+        .unwrap();
+    assert!(t.nucleus(c).x.abs() < 1e-12 && t.nucleus(c).y == -30.0);
+    // Boundary segments of a boundary cell: two halves of its boundary edges, domain on the left.
+    let segs = t.boundary_segments(c);
+    assert_eq!(segs.len(), 2);
+    assert!(segs.iter().all(|sg| sg.b.x > sg.a.x));
+    let total: f64 = t
+        .all_boundary_segments()
+        .iter()
+        .map(|sg| (sg.b - sg.a).norm())
+        .sum();
+    let perimeter = 240.0 + 10.0 * 2.0 * 5.0 * (std::f64::consts::PI / 10.0).sin();
+    assert!((total - perimeter).abs() < 1e-9);
+}
+
+#[test]
+fn bad_inputs_return_their_errors() {
+    let d = square(100.0);
+    let e = |params: NucleiParams| generate_nuclei(&d, &params).unwrap_err();
+    assert!(matches!(
+        e(NucleiParams::new(0.0, 1)),
+        GeometryError::NonPositive { .. }
+    ));
+    assert!(matches!(
+        e(NucleiParams::new(f64::NAN, 1)),
+        GeometryError::NonFinite { .. }
+    ));
+    assert!(matches!(
+        e(NucleiParams::new(200.0, 1)),
+        GeometryError::CellSizeTooLarge { .. }
+    ));
+    let mut big = NucleiParams::new(5.0, 1);
+    big.d_min = Some(4.5);
+    assert!(matches!(e(big), GeometryError::MinDistanceTooLarge { .. }));
+    let small_hole = Domain::try_new(
+        Outline::Rectangle {
+            min: p(-50.0, -50.0),
+            max: p(50.0, 50.0),
+        },
+        vec![Hole::Circle {
+            centre: p(0.0, 0.0),
+            radius: 0.5,
+        }],
+    )
+    .unwrap();
+    assert!(matches!(
+        generate_nuclei(&small_hole, &NucleiParams::new(5.0, 1)),
+        Err(GeometryError::CircleTooFewNuclei { n: 1, .. })
+    ));
+    assert!(matches!(
+        square_lattice(&plate_with_hole(), 3.0),
+        Err(GeometryError::LatticeNeedsRectangle)
+    ));
+
+    let good = generate_nuclei(&d, &NucleiParams::new(10.0, 1)).unwrap();
+    let build = |pts: &[Point2], tags: &[Vec<PartId>]| {
+        Tessellation::try_from_nuclei(&d, pts, tags).unwrap_err()
+    };
+    // Lengths differ.
+    assert!(matches!(
+        build(&good.points, &good.tags[1..]),
+        GeometryError::TagCountMismatch { .. }
+    ));
+    // Duplicate interior nucleus.
+    let mut pts = good.points.clone();
+    let mut tags = good.tags.clone();
+    pts.push(pts[50]);
+    tags.push(vec![]);
+    assert!(matches!(
+        build(&pts, &tags),
+        GeometryError::DuplicateNucleus { a: 50, .. }
+    ));
+    // Untagged nucleus outside.
+    let mut pts = good.points.clone();
+    pts[50] = p(70.0, 0.0);
+    assert!(matches!(
+        build(&pts, &good.tags),
+        GeometryError::NucleusOutside { nucleus: 50, .. }
+    ));
+    // NaN.
+    let mut pts = good.points.clone();
+    pts[50] = p(f64::NAN, 0.0);
+    assert!(matches!(
+        build(&pts, &good.tags),
+        GeometryError::NonFinite { .. }
+    ));
+    // A tag on the wrong part.
+    let mut tags = good.tags.clone();
+    tags[50] = vec![d.part_id("top").unwrap()];
+    assert!(matches!(
+        build(&good.points, &tags),
+        GeometryError::NucleusOffBoundary { nucleus: 50, .. }
+    ));
+    // An unknown part.
+    let mut tags = good.tags.clone();
+    tags[50] = vec![PartId(99)];
+    assert!(matches!(
+        build(&good.points, &tags),
+        GeometryError::UnknownPart { nucleus: 50, .. }
+    ));
+    // A corner without a nucleus.
+    let keep: Vec<usize> = (1..good.points.len()).collect();
+    let pts: Vec<Point2> = keep.iter().map(|&k| good.points[k]).collect();
+    let tags: Vec<Vec<PartId>> = keep.iter().map(|&k| good.tags[k].clone()).collect();
+    assert!(matches!(
+        build(&pts, &tags),
+        GeometryError::MissingCornerNucleus { vertex: 0, .. }
+    ));
+    // An interior nucleus inside a boundary edge's diametral disc: the edge is not Delaunay.
+    let mut pts = good.points.clone();
+    let m = Point2::from((good.points[0].coords + good.points[1].coords) / 2.0);
+    let k = (0..pts.len()).find(|&k| good.tags[k].is_empty()).unwrap();
+    pts[k] = p(m.x, m.y + 0.5);
+    let err = build(&pts, &good.tags);
+    assert!(
+        matches!(
+            err,
+            GeometryError::BoundaryEdgeNotDelaunay { .. }
+                | GeometryError::NegativeBoundaryHalfFacet { .. }
+        ),
+        "{err}"
+    );
+    // A hole very close to an edge: the boundary edges cannot all be Gabriel.
+    let tight = Domain::try_new(
+        Outline::Rectangle {
+            min: p(-50.0, -50.0),
+            max: p(50.0, 50.0),
+        },
+        vec![Hole::Circle {
+            centre: p(0.0, 44.5),
+            radius: 5.0,
+        }],
+    )
+    .unwrap();
+    let n = generate_nuclei(&tight, &NucleiParams::new(3.0, 1)).unwrap();
+    let err = Tessellation::try_from_nuclei(&tight, &n.points, &n.tags).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            GeometryError::BoundaryEdgeNotDelaunay { .. }
+                | GeometryError::NegativeBoundaryHalfFacet { .. }
+                | GeometryError::CircumcentreOutside { .. }
+                | GeometryError::StrayBoundaryEdge { .. }
+        ),
+        "{err}"
+    );
+    // Collinear nuclei.
+    let line = Domain::try_rectangle(0.0, 0.0, 1.0, 1.0).unwrap();
+    let pts = [p(0.0, 0.0), p(0.5, 0.0), p(1.0, 0.0)];
+    let tags = line.tag_points(&pts, 1e-9);
+    assert!(Tessellation::try_from_nuclei(&line, &pts, &tags).is_err());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    #[test]
+    fn random_domains_sizes_and_seeds(seed in 0u64..1_000_000, kind in 0usize..5, s in 2.5f64..6.0, dmin in 0.5f64..0.8) {
+        let (name, d, _) = domains().swap_remove(kind);
+        let mut params = NucleiParams::new(s, seed);
+        params.d_min = Some(dmin * s);
+        let t = Tessellation::try_random(&d, &params).map_err(|e| TestCaseError::fail(format!("{name}: {e}")))?;
+        check_tessellation(name, &t);
+        check_min_distance(name, &t, dmin * s);
+    }
+}
