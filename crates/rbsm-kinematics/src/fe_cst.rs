@@ -1,0 +1,183 @@
+//! FE-RBSM: Voronoi cells with translations only, whose contact-point strains come from the
+//! constant-strain triangles (CST) of the Delaunay triangulation of the nuclei
+//! [Safarnejad & Shahbeyk 2016, §3, eqs. (14)–(23)].
+//!
+//! # Contact points
+//! Every half-facet (the segment from a Delaunay edge's midpoint $\mathbf m$ to the circumcentre
+//! $\mathbf c_e$ of one of its triangles, see `rbsm-geometry`) is a CP, at
+//! $(\mathbf m + \mathbf c_e)/2$, with signed length $h$ and area $A_{CP} = h\,t$. Its strain is
+//! that of its **owner** triangle $e$, the one whose circumcentre ends it:
+//! $\boldsymbol\varepsilon = \mathbf B_e\bar{\mathbf u}_e$ (eqs. (14)–(18), engineering shear in the
+//! third row). The paper says "the triangle containing the CP"; for an obtuse triangle the
+//! half-facet of the edge opposite the obtuse angle has $h < 0$ and its CP lies *outside* the owner,
+//! inside the neighbour. Taking the triangle that geometrically contains the CP point instead gives a
+//! different model that is not symmetric and not the CST; the owner rule is the one that makes the
+//! equivalence below hold. Half-facets with $|h| < 10^{-9}\,s$ carry no CP.
+//!
+//! # Where this departs from the printed equations
+//! * Projections (eqs. (19)–(21)): with the engineering shear $\gamma_{xy}$ that $\mathbf B_e$
+//!   produces, $\varepsilon_N = \varepsilon_{xx}n_1^2 + \varepsilon_{yy}n_2^2 + \gamma_{xy}n_1n_2$,
+//!   $\varepsilon_L = \varepsilon_{xx}n_2^2 + \varepsilon_{yy}n_1^2 - \gamma_{xy}n_1n_2$,
+//!   $\varepsilon_T = (\varepsilon_{yy}-\varepsilon_{xx})n_1n_2 + \tfrac12\gamma_{xy}(n_1^2-n_2^2)$
+//!   (tensor). The print is right only if its shear is the tensor component; fed with
+//!   $\gamma_{xy}$ it counts the shear twice.
+//! * Hooke's law (eqs. (22)–(23)): $\sigma_N = \tfrac{E}{1-\nu^2}(\varepsilon_N + \nu\varepsilon_L)$
+//!   and $\sigma_T = \tfrac{E}{1+\nu}\varepsilon_T = G\gamma_T$. The printed $\sigma_T = E\varepsilon_T$
+//!   has the shear modulus $E/2$ instead of $E/(2(1+\nu))$: it is not isotropic, it contradicts the
+//!   RBSM half of the same paper (eq. (10)), and run literally it fails the patch test and gives
+//!   a mean $\nu/\nu_0 \approx 0.78$ instead of the reported 0.9992.
+//! * CP force (the paper: stress × CP area, nodal forces by equilibrium of the contact forces):
+//!   $\mathbf f = A_{CP}(\sigma_N\mathbf n + \sigma_T\mathbf t) = h\,t\,\boldsymbol\sigma_e\mathbf n$ on the
+//!   jump, with the **signed** $h$ (absolute values break the equivalence by 39 % per entry).
+//!
+//! # The key property: FE-RBSM = CST, exactly
+//! Assembled through the jumps, the CP forces of a triangle give each of its nodes exactly the CST
+//! nodal force $A_e t\,\boldsymbol\sigma_e\nabla\varphi_k$. For a counter-clockwise triangle
+//! $(k, a, b)$, node $k$ owns the half-facets of edges $ka$ and $kb$; their force on $k$ is
+//! $-t\,\boldsymbol\sigma_e(h_{ka}\mathbf d_{ka} + h_{kb}\mathbf d_{kb})$ with $\mathbf d$ the unit edge
+//! directions from $k$, and since $\mathbf c - \mathbf m_{ka} = h_{ka}\mathbf R_{+90°}\mathbf d_{ka}$,
+//! $\mathbf c - \mathbf m_{kb} = h_{kb}\mathbf R_{-90°}\mathbf d_{kb}$, the circumcentre cancels:
+//! $h_{ka}\mathbf d_{ka} + h_{kb}\mathbf d_{kb} = \tfrac12\mathbf R_{-90°}(\mathbf x_b - \mathbf x_a)$,
+//! which is $-A_e\nabla\varphi_k$. Signed lengths make this hold for obtuse triangles too. Hence
+//! $\mathbf K_{\rm FE\text{-}RBSM} = \sum_e A_e t\,\mathbf B_e^T\mathbf D\mathbf B_e = \mathbf K_{\rm CST}$:
+//! symmetric, and exact for every uniform strain (the patch test). The stiffness blocks are
+//! therefore the per-triangle CST blocks; the per-CP assembly is kept as a test
+//! (`tests/cst_equivalence.rs`) that must agree to round-off. It is a vertex-centred finite-volume
+//! scheme on the Voronoi dual.
+
+use rbsm_geometry::{HalfFacetId, Tessellation, TriId, Vector2};
+use rbsm_material::ElasticLaw;
+
+use crate::{
+    Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
+    conformance::translation_and_rotation_modes, to_local,
+};
+
+/// The FE-RBSM kinematics (`fe-rbsm`): 2 DOFs per cell, one CP per half-facet.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FeCst;
+
+/// $\mathbf B_e$ of a triangle (3 × 6, row-major over $[u_1, v_1, u_2, v_2, u_3, v_3]$) and its area.
+pub fn cst_b(tess: &Tessellation, tri: TriId) -> ([[f64; 6]; 3], f64) {
+    let t = &tess.triangles()[tri.index()];
+    let [p1, p2, p3] = t.nodes.map(|c| tess.nucleus(c));
+    let det = 2.0 * t.area;
+    let (x1, y1, x2, y2, x3, y3) = (p1.x, p1.y, p2.x, p2.y, p3.x, p3.y);
+    let b = [
+        [y2 - y3, 0.0, y3 - y1, 0.0, y1 - y2, 0.0],
+        [0.0, x3 - x2, 0.0, x1 - x3, 0.0, x2 - x1],
+        [x3 - x2, y2 - y3, x1 - x3, y3 - y1, x2 - x1, y1 - y2],
+    ]
+    .map(|row| row.map(|v| v / det));
+    (b, t.area)
+}
+
+/// The CST strain $[\varepsilon_{xx}, \varepsilon_{yy}, \gamma_{xy}]$ of a triangle.
+pub fn cst_strain(tess: &Tessellation, tri: TriId, u: &[f64]) -> [f64; 3] {
+    let (b, _) = cst_b(tess, tri);
+    let nodes = tess.triangles()[tri.index()].nodes;
+    let ue: [f64; 6] = std::array::from_fn(|k| u[2 * nodes[k / 2].index() + k % 2]);
+    b.map(|row| row.iter().zip(&ue).map(|(b, u)| b * u).sum())
+}
+
+impl Kinematics for FeCst {
+    fn id(&self) -> &'static str {
+        "fe-rbsm"
+    }
+
+    fn dof_components(&self) -> &'static [Component] {
+        &[Component::U, Component::V]
+    }
+
+    fn symmetry(&self) -> Symmetry {
+        Symmetry::Symmetric
+    }
+
+    fn uniform_strain(&self) -> UniformStrain {
+        UniformStrain::Exact
+    }
+
+    fn rigid_modes(&self, tess: &Tessellation) -> Vec<RigidMode> {
+        translation_and_rotation_modes(tess, false)
+    }
+
+    fn contact_points(&self, tess: &Tessellation) -> Vec<ContactPoint> {
+        let tol = 1e-9 * tess.mean_cell_size();
+        tess.half_facets()
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| h.h.abs() >= tol)
+            .map(|(k, h)| {
+                let hf = HalfFacetId(k as u32);
+                let [xi, xj] = h.cells.map(|c| tess.nucleus(c));
+                let d = xj - xi;
+                let l = d.norm();
+                ContactPoint {
+                    cells: h.cells,
+                    x: tess.half_facet_cp(hf),
+                    normal: d / l,
+                    length: h.h,
+                    volume: 0.5 * l * h.h,
+                    facet: h.facet,
+                    half_facet: hf,
+                    owner_tri: h.tri,
+                }
+            })
+            .collect()
+    }
+
+    fn block_count(&self, tess: &Tessellation) -> usize {
+        tess.triangles().len()
+    }
+
+    fn block_dofs_into(&self, tess: &Tessellation, block: usize, dofs: &mut Vec<DofId>) {
+        dofs.clear();
+        for c in tess.triangles()[block].nodes {
+            dofs.extend([DofId(2 * c.0), DofId(2 * c.0 + 1)]);
+        }
+    }
+
+    fn block_values_into(&self, tess: &Tessellation, law: &ElasticLaw, block: usize, k: &mut [f64]) {
+        let (b, area) = cst_b(tess, TriId(block as u32));
+        let d = law.d_matrix();
+        let w = area * law.thickness();
+        // DB (3 × 6), then w Bᵀ (DB).
+        let db: [[f64; 6]; 3] =
+            std::array::from_fn(|r| std::array::from_fn(|c| (0..3).map(|m| d[r][m] * b[m][c]).sum()));
+        for r in 0..6 {
+            for c in 0..6 {
+                k[6 * r + c] = w * (0..3).map(|m| b[m][r] * db[m][c]).sum::<f64>();
+            }
+        }
+    }
+
+    fn internal_force_into(&self, tess: &Tessellation, law: &ElasticLaw, u: &[f64], f: &mut [f64]) {
+        f.iter_mut().for_each(|x| *x = 0.0);
+        for (t, tri) in tess.triangles().iter().enumerate() {
+            let (b, area) = cst_b(tess, TriId(t as u32));
+            let sigma = law.stress(cst_strain(tess, TriId(t as u32), u));
+            let w = area * law.thickness();
+            for (k, node) in tri.nodes.iter().enumerate() {
+                for a in 0..2 {
+                    f[2 * node.index() + a] += w * (0..3).map(|m| b[m][2 * k + a] * sigma[m]).sum::<f64>();
+                }
+            }
+        }
+    }
+
+    fn cp_force(&self, tess: &Tessellation, law: &ElasticLaw, cp: &ContactPoint, u: &[f64]) -> Vector2 {
+        let s = law.stress(cst_strain(tess, cp.owner_tri, u));
+        let n = cp.normal;
+        cp.length * law.thickness() * Vector2::new(s[0] * n.x + s[2] * n.y, s[2] * n.x + s[1] * n.y)
+    }
+
+    fn cp_state(&self, tess: &Tessellation, law: &ElasticLaw, cp: &ContactPoint, u: &[f64]) -> CpState {
+        let e = cst_strain(tess, cp.owner_tri, u);
+        CpState::from_local_strain(law, cp.normal, to_local(cp.normal, [e[0], e[1], 0.5 * e[2]]))
+    }
+
+    fn forces_from_cps_only(&self) -> bool {
+        true
+    }
+}
+
