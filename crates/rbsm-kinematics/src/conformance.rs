@@ -35,7 +35,11 @@ pub struct Failure {
 
 impl std::fmt::Display for Failure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "conformance check `{}` failed: {}", self.check, self.detail)
+        write!(
+            f,
+            "conformance check `{}` failed: {}",
+            self.check, self.detail
+        )
     }
 }
 
@@ -95,7 +99,12 @@ pub fn translation_and_rotation_modes(tess: &Tessellation, with_theta: bool) -> 
 
 /// The affine field $\mathbf u = \mathbf a + \mathbf G\mathbf x$ on every cell, with
 /// $\theta = \omega = (G_{yx} - G_{xy})/2$ where the kinematics has a rotation.
-pub fn affine_field<K: Kinematics + ?Sized>(k: &K, tess: &Tessellation, a: [f64; 2], g: [[f64; 2]; 2]) -> Vec<f64> {
+pub fn affine_field<K: Kinematics + ?Sized>(
+    k: &K,
+    tess: &Tessellation,
+    a: [f64; 2],
+    g: [[f64; 2]; 2],
+) -> Vec<f64> {
     let comps = k.dof_components();
     let nc = comps.len();
     let mut q = vec![0.0; nc * tess.cell_count()];
@@ -112,7 +121,11 @@ pub fn affine_field<K: Kinematics + ?Sized>(k: &K, tess: &Tessellation, a: [f64;
 }
 
 /// The dense stiffness matrix assembled from the blocks (small meshes only).
-pub fn dense_stiffness<K: Kinematics + ?Sized>(k: &K, tess: &Tessellation, law: &ElasticLaw) -> DMatrix<f64> {
+pub fn dense_stiffness<K: Kinematics + ?Sized>(
+    k: &K,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+) -> DMatrix<f64> {
     let n = k.dof_count(tess);
     let mut m = DMatrix::zeros(n, n);
     let mut dofs: Vec<DofId> = Vec::new();
@@ -132,7 +145,12 @@ pub fn dense_stiffness<K: Kinematics + ?Sized>(k: &K, tess: &Tessellation, law: 
 }
 
 /// The CP forces assembled through the jumps: $\sum_{CP}\mathbf G^T\mathbf f$ (translations only).
-pub fn cp_force_assembly<K: Kinematics + ?Sized>(k: &K, tess: &Tessellation, law: &ElasticLaw, u: &[f64]) -> Vec<f64> {
+pub fn cp_force_assembly<K: Kinematics + ?Sized>(
+    k: &K,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    u: &[f64],
+) -> Vec<f64> {
     let nc = k.dof_components().len();
     let mut f = vec![0.0; u.len()];
     for cp in k.contact_points(tess) {
@@ -188,7 +206,11 @@ pub fn run<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw) -> Result<Report, Fa
 ///
 /// # Errors
 /// The first failed check.
-pub fn run_on<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw, tess: &Tessellation) -> Result<Report, Failure> {
+pub fn run_on<K: Kinematics + ?Sized>(
+    k: &K,
+    law: &ElasticLaw,
+    tess: &Tessellation,
+) -> Result<Report, Failure> {
     let mut report = Report::default();
     let ndof = k.dof_count(tess);
     let nc = k.dof_components().len();
@@ -204,7 +226,14 @@ pub fn run_on<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw, tess: &Tessellati
     let mut worst_e = 0.0f64;
     for m in &modes {
         if m.q.len() != ndof {
-            return Err(fail("rigid modes", format!("mode `{}` has {} entries for {ndof} DOFs", m.name, m.q.len())));
+            return Err(fail(
+                "rigid modes",
+                format!(
+                    "mode `{}` has {} entries for {ndof} DOFs",
+                    m.name,
+                    m.q.len()
+                ),
+            ));
         }
         let qmax = max_abs(m.q.iter().copied());
         k.internal_force_into(tess, law, &m.q, &mut f);
@@ -220,12 +249,28 @@ pub fn run_on<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw, tess: &Tessellati
             format!("relative force {worst_f:.3e}, relative CP strain {worst_e:.3e} (limit 1e-12)"),
         ));
     }
-    report.checks.push(("rigid modes", format!("{} modes; force {worst_f:.2e}, CP strain {worst_e:.2e}", modes.len())));
+    report.checks.push((
+        "rigid modes",
+        format!(
+            "{} modes; force {worst_f:.2e}, CP strain {worst_e:.2e}",
+            modes.len()
+        ),
+    ));
 
     // 2. Null space.
     let (values, kind) = match k.symmetry() {
-        Symmetry::Symmetric => (kd.clone().symmetric_eigenvalues().iter().map(|v| v.abs()).collect::<Vec<_>>(), "eigenvalues"),
-        Symmetry::NonSymmetric => (kd.clone().singular_values().iter().copied().collect(), "singular values"),
+        Symmetry::Symmetric => (
+            kd.clone()
+                .symmetric_eigenvalues()
+                .iter()
+                .map(|v| v.abs())
+                .collect::<Vec<_>>(),
+            "eigenvalues",
+        ),
+        Symmetry::NonSymmetric => (
+            kd.clone().singular_values().iter().copied().collect(),
+            "singular values",
+        ),
     };
     let vmax = max_abs(values.iter().copied());
     let mut sorted = values.clone();
@@ -237,20 +282,33 @@ pub fn run_on<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw, tess: &Tessellati
             format!(
                 "{zero} zero {kind} (≤ 1e-10 of the largest) but {} rigid modes; smallest relative {kind}: {:?}",
                 modes.len(),
-                sorted.iter().take(modes.len() + 2).map(|v| format!("{:.2e}", v / vmax)).collect::<Vec<_>>()
+                sorted
+                    .iter()
+                    .take(modes.len() + 2)
+                    .map(|v| format!("{:.2e}", v / vmax))
+                    .collect::<Vec<_>>()
             ),
         ));
     }
     let gap = sorted.get(zero).map_or(f64::NAN, |v| v / vmax);
-    report.checks.push(("null space", format!("{zero} zero {kind}; next smallest {gap:.2e} of the largest")));
+    report.checks.push((
+        "null space",
+        format!("{zero} zero {kind}; next smallest {gap:.2e} of the largest"),
+    ));
 
     // 3. Symmetry.
     let asym = max_abs((&kd - kd.transpose()).iter().copied()) / kmax;
     match k.symmetry() {
         Symmetry::Symmetric if asym > 1e-12 => {
-            return Err(fail("symmetry", format!("declared symmetric, max|K - Kᵀ|/max|K| = {asym:.3e}")));
+            return Err(fail(
+                "symmetry",
+                format!("declared symmetric, max|K - Kᵀ|/max|K| = {asym:.3e}"),
+            ));
         }
-        _ => report.checks.push(("symmetry", format!("{:?}; max|K - Kᵀ|/max|K| = {asym:.2e}", k.symmetry()))),
+        _ => report.checks.push((
+            "symmetry",
+            format!("{:?}; max|K - Kᵀ|/max|K| = {asym:.2e}", k.symmetry()),
+        )),
     }
 
     // 4. Uniform strain.
@@ -267,7 +325,10 @@ pub fn run_on<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw, tess: &Tessellati
     };
     let interior = |c: CellId| !tess.is_boundary_cell(c);
     match exact_mode {
-        None => report.checks.push(("uniform strain", format!("{:?}: not checked at nu = {}", k.uniform_strain(), law.nu()))),
+        None => report.checks.push((
+            "uniform strain",
+            format!("{:?}: not checked at nu = {}", k.uniform_strain(), law.nu()),
+        )),
         Some(tol) => {
             let mut worst = 0.0f64;
             for g in &fields {
@@ -286,7 +347,10 @@ pub fn run_on<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw, tess: &Tessellati
                         }
                         k.internal_force_into(tess, law, &q, &mut f);
                         let fscale = smax * s * law.thickness();
-                        for c in (0..tess.cell_count() as u32).map(CellId).filter(|&c| interior(c)) {
+                        for c in (0..tess.cell_count() as u32)
+                            .map(CellId)
+                            .filter(|&c| interior(c))
+                        {
                             for m in 0..nc {
                                 worst = worst.max(f[nc * c.index() + m].abs() / fscale);
                             }
@@ -295,7 +359,10 @@ pub fn run_on<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw, tess: &Tessellati
                     Some(_) => {
                         let mut mean = [0.0; 3];
                         let mut w = 0.0;
-                        for cp in cps.iter().filter(|cp| interior(cp.cells[0]) && interior(cp.cells[1])) {
+                        for cp in cps
+                            .iter()
+                            .filter(|cp| interior(cp.cells[0]) && interior(cp.cells[1]))
+                        {
                             let st = k.cp_state(tess, law, cp, &q);
                             for m in 0..3 {
                                 mean[m] += cp.volume * st.sigma_xy[m];
@@ -310,9 +377,18 @@ pub fn run_on<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw, tess: &Tessellati
             }
             let limit = tol.unwrap_or(1e-9);
             if worst > limit {
-                return Err(fail("uniform strain", format!("{:?}: worst relative error {worst:.3e} > {limit:.1e}", k.uniform_strain())));
+                return Err(fail(
+                    "uniform strain",
+                    format!(
+                        "{:?}: worst relative error {worst:.3e} > {limit:.1e}",
+                        k.uniform_strain()
+                    ),
+                ));
             }
-            report.checks.push(("uniform strain", format!("{:?}: worst relative error {worst:.2e}", k.uniform_strain())));
+            report.checks.push((
+                "uniform strain",
+                format!("{:?}: worst relative error {worst:.2e}", k.uniform_strain()),
+            ));
         }
     }
 
@@ -320,13 +396,21 @@ pub fn run_on<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw, tess: &Tessellati
     let vol: f64 = cps.iter().map(|c| c.volume).sum();
     let rel = (vol - tess.area()).abs() / tess.area();
     if rel > 1e-12 {
-        return Err(fail("cp volumes", format!("sum {vol} vs area {} (relative {rel:.3e})", tess.area())));
+        return Err(fail(
+            "cp volumes",
+            format!("sum {vol} vs area {} (relative {rel:.3e})", tess.area()),
+        ));
     }
-    report.checks.push(("cp volumes", format!("sum = area to {rel:.2e}")));
+    report
+        .checks
+        .push(("cp volumes", format!("sum = area to {rel:.2e}")));
 
     // 6. Invariance under rotation and translation of the nuclei.
     let (angle, shift) = (0.6_f64, Vector2::new(250.0, -80.0));
-    let d2 = tess.domain().transformed(angle, shift).map_err(|e| fail("invariance", e.to_string()))?;
+    let d2 = tess
+        .domain()
+        .transformed(angle, shift)
+        .map_err(|e| fail("invariance", e.to_string()))?;
     let (sn, cs) = angle.sin_cos();
     let x2: Vec<Point2> = tess
         .nuclei()
@@ -334,7 +418,8 @@ pub fn run_on<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw, tess: &Tessellati
         .map(|p| Point2::new(cs * p.x - sn * p.y + shift.x, sn * p.x + cs * p.y + shift.y))
         .collect();
     let tags = d2.tag_points(&x2, 1e-9 * s);
-    let t2 = Tessellation::try_from_nuclei(&d2, &x2, &tags).map_err(|e| fail("invariance", e.to_string()))?;
+    let t2 = Tessellation::try_from_nuclei(&d2, &x2, &tags)
+        .map_err(|e| fail("invariance", e.to_string()))?;
     let k2 = dense_stiffness(k, &t2, law);
     let mut r = DMatrix::zeros(ndof, ndof);
     for c in 0..tess.cell_count() {
@@ -355,9 +440,14 @@ pub fn run_on<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw, tess: &Tessellati
     }
     let inv = max_abs((&k2 - &r * &kd * r.transpose()).iter().copied()) / kmax;
     if inv > 1e-9 {
-        return Err(fail("invariance", format!("max|K' - R K Rᵀ|/max|K| = {inv:.3e}")));
+        return Err(fail(
+            "invariance",
+            format!("max|K' - R K Rᵀ|/max|K| = {inv:.3e}"),
+        ));
     }
-    report.checks.push(("invariance", format!("max|K' - R K Rᵀ|/max|K| = {inv:.2e}")));
+    report
+        .checks
+        .push(("invariance", format!("max|K' - R K Rᵀ|/max|K| = {inv:.2e}")));
 
     // 7. K u = F_int(u) and finite differences.
     let u = pseudo_random_vector(ndof, 7);
@@ -381,18 +471,29 @@ pub fn run_on<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw, tess: &Tessellati
         }
     }
     if ku_err > 1e-12 || fd_err > 1e-8 {
-        return Err(fail("consistency", format!("|Ku - F_int| {ku_err:.3e}, finite differences {fd_err:.3e}")));
+        return Err(fail(
+            "consistency",
+            format!("|Ku - F_int| {ku_err:.3e}, finite differences {fd_err:.3e}"),
+        ));
     }
-    report.checks.push(("consistency", format!("|Ku - F_int| {ku_err:.2e}; finite differences {fd_err:.2e}")));
+    report.checks.push((
+        "consistency",
+        format!("|Ku - F_int| {ku_err:.2e}; finite differences {fd_err:.2e}"),
+    ));
 
     // 8. CP forces make up F_int.
     if k.forces_from_cps_only() {
         let g = cp_force_assembly(k, tess, law, &u);
         let err = max_abs(g.iter().zip(&f).map(|(a, b)| a - b)) / fmax;
         if err > 1e-12 {
-            return Err(fail("cp forces", format!("|Σ Gᵀ f_CP - F_int| / |F_int| = {err:.3e}")));
+            return Err(fail(
+                "cp forces",
+                format!("|Σ Gᵀ f_CP - F_int| / |F_int| = {err:.3e}"),
+            ));
         }
-        report.checks.push(("cp forces", format!("|Σ Gᵀ f_CP - F_int| = {err:.2e}")));
+        report
+            .checks
+            .push(("cp forces", format!("|Σ Gᵀ f_CP - F_int| = {err:.2e}")));
     }
     Ok(report)
 }

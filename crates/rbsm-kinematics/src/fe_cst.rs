@@ -137,13 +137,20 @@ impl Kinematics for FeCst {
         }
     }
 
-    fn block_values_into(&self, tess: &Tessellation, law: &ElasticLaw, block: usize, k: &mut [f64]) {
+    fn block_values_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        block: usize,
+        k: &mut [f64],
+    ) {
         let (b, area) = cst_b(tess, TriId(block as u32));
         let d = law.d_matrix();
         let w = area * law.thickness();
         // DB (3 × 6), then w Bᵀ (DB).
-        let db: [[f64; 6]; 3] =
-            std::array::from_fn(|r| std::array::from_fn(|c| (0..3).map(|m| d[r][m] * b[m][c]).sum()));
+        let db: [[f64; 6]; 3] = std::array::from_fn(|r| {
+            std::array::from_fn(|c| (0..3).map(|m| d[r][m] * b[m][c]).sum())
+        });
         for r in 0..6 {
             for c in 0..6 {
                 k[6 * r + c] = w * (0..3).map(|m| b[m][r] * db[m][c]).sum::<f64>();
@@ -159,25 +166,41 @@ impl Kinematics for FeCst {
             let w = area * law.thickness();
             for (k, node) in tri.nodes.iter().enumerate() {
                 for a in 0..2 {
-                    f[2 * node.index() + a] += w * (0..3).map(|m| b[m][2 * k + a] * sigma[m]).sum::<f64>();
+                    f[2 * node.index() + a] +=
+                        w * (0..3).map(|m| b[m][2 * k + a] * sigma[m]).sum::<f64>();
                 }
             }
         }
     }
 
-    fn cp_force(&self, tess: &Tessellation, law: &ElasticLaw, cp: &ContactPoint, u: &[f64]) -> Vector2 {
+    fn cp_force(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        cp: &ContactPoint,
+        u: &[f64],
+    ) -> Vector2 {
         let s = law.stress(cst_strain(tess, cp.owner_tri, u));
         let n = cp.normal;
         cp.length * law.thickness() * Vector2::new(s[0] * n.x + s[2] * n.y, s[2] * n.x + s[1] * n.y)
     }
 
-    fn cp_state(&self, tess: &Tessellation, law: &ElasticLaw, cp: &ContactPoint, u: &[f64]) -> CpState {
+    fn cp_state(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        cp: &ContactPoint,
+        u: &[f64],
+    ) -> CpState {
         let e = cst_strain(tess, cp.owner_tri, u);
-        CpState::from_local_strain(law, cp.normal, to_local(cp.normal, [e[0], e[1], 0.5 * e[2]]))
+        CpState::from_local_strain(
+            law,
+            cp.normal,
+            to_local(cp.normal, [e[0], e[1], 0.5 * e[2]]),
+        )
     }
 
     fn forces_from_cps_only(&self) -> bool {
         true
     }
 }
-

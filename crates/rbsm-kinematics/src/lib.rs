@@ -268,7 +268,11 @@ impl RegistryEntry {
                 return Err(KinematicsError::UnknownParameter {
                     kinematics: self.id,
                     name: name.clone(),
-                    known: if known.is_empty() { "none".into() } else { known.join(", ") },
+                    known: if known.is_empty() {
+                        "none".into()
+                    } else {
+                        known.join(", ")
+                    },
                 });
             };
             if !(value >= spec.range.0 && value <= spec.range.1) {
@@ -304,10 +308,17 @@ pub fn registry() -> &'static [RegistryEntry] {
 /// # Errors
 /// [`KinematicsError::UnknownKinematics`] listing the registered ids.
 pub fn lookup(id: &str) -> Result<&'static RegistryEntry, KinematicsError> {
-    registry().iter().find(|e| e.id == id).ok_or_else(|| KinematicsError::UnknownKinematics {
-        id: id.to_owned(),
-        known: registry().iter().map(|e| e.id).collect::<Vec<_>>().join(", "),
-    })
+    registry()
+        .iter()
+        .find(|e| e.id == id)
+        .ok_or_else(|| KinematicsError::UnknownKinematics {
+            id: id.to_owned(),
+            known: registry()
+                .iter()
+                .map(|e| e.id)
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
 }
 
 /// A kinematic formulation: DOFs, contact points, stiffness and CP output.
@@ -418,9 +429,21 @@ pub trait Kinematics: Sync {
     /// volumetric and penalty terms included), overwriting `f`.
     fn internal_force_into(&self, tess: &Tessellation, law: &ElasticLaw, u: &[f64], f: &mut [f64]);
     /// The force of a CP on the jump (N): $+\mathbf f$ acts on `cells[1]`, $-\mathbf f$ on `cells[0]`.
-    fn cp_force(&self, tess: &Tessellation, law: &ElasticLaw, cp: &ContactPoint, u: &[f64]) -> Vector2;
+    fn cp_force(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        cp: &ContactPoint,
+        u: &[f64],
+    ) -> Vector2;
     /// Strain and stress at a CP.
-    fn cp_state(&self, tess: &Tessellation, law: &ElasticLaw, cp: &ContactPoint, u: &[f64]) -> CpState;
+    fn cp_state(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        cp: &ContactPoint,
+        u: &[f64],
+    ) -> CpState;
     /// Whether the CP forces alone make up the internal force (no moments, volumetric or penalty
     /// terms beyond them); the conformance suite then checks that they do.
     fn forces_from_cps_only(&self) -> bool {

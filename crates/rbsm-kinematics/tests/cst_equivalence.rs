@@ -18,7 +18,10 @@ fn cst_stiffness(tess: &Tessellation, law: &ElasticLaw) -> DMatrix<f64> {
         let x = tri.nodes.map(|c| tess.nucleus(c));
         let grad: [[f64; 2]; 3] = std::array::from_fn(|i| {
             let (a, b) = (x[(i + 1) % 3], x[(i + 2) % 3]);
-            [-(b.y - a.y) / (2.0 * tri.area), (b.x - a.x) / (2.0 * tri.area)]
+            [
+                -(b.y - a.y) / (2.0 * tri.area),
+                (b.x - a.x) / (2.0 * tri.area),
+            ]
         });
         // B columns for node i: (gx, 0, gy), (0, gy, gx).
         let bcol = |i: usize, a: usize| -> [f64; 3] {
@@ -30,8 +33,11 @@ fn cst_stiffness(tess: &Tessellation, law: &ElasticLaw) -> DMatrix<f64> {
                 for j in 0..3 {
                     for b in 0..2 {
                         let (bi, bj) = (bcol(i, a), bcol(j, b));
-                        let v: f64 = (0..3).map(|r| (0..3).map(|c| bi[r] * d[r][c] * bj[c]).sum::<f64>()).sum();
-                        k[(2 * tri.nodes[i].index() + a, 2 * tri.nodes[j].index() + b)] += tri.area * law.thickness() * v;
+                        let v: f64 = (0..3)
+                            .map(|r| (0..3).map(|c| bi[r] * d[r][c] * bj[c]).sum::<f64>())
+                            .sum();
+                        k[(2 * tri.nodes[i].index() + a, 2 * tri.nodes[j].index() + b)] +=
+                            tri.area * law.thickness() * v;
                     }
                 }
             }
@@ -41,7 +47,11 @@ fn cst_stiffness(tess: &Tessellation, law: &ElasticLaw) -> DMatrix<f64> {
 }
 
 /// The stiffness of the CP-force assembly, column by column: $\mathbf K\mathbf e_k = \sum_{CP}\mathbf G^T\mathbf f_{CP}(\mathbf e_k)$.
-fn cp_stiffness<K: Kinematics + ?Sized>(k: &K, tess: &Tessellation, law: &ElasticLaw) -> DMatrix<f64> {
+fn cp_stiffness<K: Kinematics + ?Sized>(
+    k: &K,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+) -> DMatrix<f64> {
     let n = k.dof_count(tess);
     let mut m = DMatrix::zeros(n, n);
     let mut e = vec![0.0; n];
@@ -68,7 +78,11 @@ fn meshes() -> Vec<Tessellation> {
     for seed in [1, 2, 3] {
         for (d, s) in [(&square, 4.0), (&disc, 3.5)] {
             // d_min = 0.5 s: irregular meshes with many obtuse triangles.
-            let p = NucleiParams { s, d_min: Some(0.5 * s), seed };
+            let p = NucleiParams {
+                s,
+                d_min: Some(0.5 * s),
+                seed,
+            };
             v.push(Tessellation::try_random(d, &p).unwrap());
         }
     }
@@ -80,14 +94,20 @@ fn cp_force_assembly_equals_the_cst_stiffness() {
     let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap();
     for tess in meshes() {
         let negative = tess.half_facets().iter().filter(|h| h.h < 0.0).count();
-        assert!(negative > 20, "only {negative} negative half-facets: the mesh does not test obtuse triangles");
+        assert!(
+            negative > 20,
+            "only {negative} negative half-facets: the mesh does not test obtuse triangles"
+        );
         let k_cst = cst_stiffness(&tess, &law);
         let k_cp = cp_stiffness(&FeCst, &tess, &law);
         let k_blocks = conformance::dense_stiffness(&FeCst, &tess, &law);
         let e1 = rel_max(&k_cp, &k_cst);
         let e2 = rel_max(&k_blocks, &k_cst);
         let asym = rel_max(&k_cp.transpose(), &k_cp);
-        assert!(e1 < 1e-12, "CP assembly vs CST: {e1:.3e} ({negative} negative half-facets)");
+        assert!(
+            e1 < 1e-12,
+            "CP assembly vs CST: {e1:.3e} ({negative} negative half-facets)"
+        );
         assert!(e2 < 1e-12, "blocks vs CST: {e2:.3e}");
         assert!(asym < 1e-12, "CP assembly asymmetry {asym:.3e}");
     }
@@ -108,30 +128,77 @@ impl Variant {
         if inside(&tess.triangles()[owner.index()]) {
             return owner;
         }
-        tess.triangles().iter().position(inside).map_or(owner, |t| TriId(t as u32))
+        tess.triangles()
+            .iter()
+            .position(inside)
+            .map_or(owner, |t| TriId(t as u32))
     }
 }
 
 impl Kinematics for Variant {
-    fn id(&self) -> &'static str { "variant" }
-    fn dof_components(&self) -> &'static [rbsm_kinematics::Component] { FeCst.dof_components() }
-    fn symmetry(&self) -> rbsm_kinematics::Symmetry { rbsm_kinematics::Symmetry::NonSymmetric }
-    fn uniform_strain(&self) -> rbsm_kinematics::UniformStrain { FeCst.uniform_strain() }
-    fn rigid_modes(&self, t: &Tessellation) -> Vec<rbsm_kinematics::RigidMode> { FeCst.rigid_modes(t) }
-    fn contact_points(&self, t: &Tessellation) -> Vec<rbsm_kinematics::ContactPoint> {
-        FeCst.contact_points(t).into_iter().map(|mut cp| {
-            if self.abs_h { cp.length = cp.length.abs(); }
-            if self.containing_triangle { cp.owner_tri = Self::triangle_containing(t, cp.x, cp.owner_tri); }
-            cp
-        }).collect()
+    fn id(&self) -> &'static str {
+        "variant"
     }
-    fn block_count(&self, t: &Tessellation) -> usize { FeCst.block_count(t) }
-    fn block_dofs_into(&self, t: &Tessellation, b: usize, d: &mut Vec<rbsm_kinematics::DofId>) { FeCst.block_dofs_into(t, b, d) }
-    fn block_values_into(&self, t: &Tessellation, l: &ElasticLaw, b: usize, k: &mut [f64]) { FeCst.block_values_into(t, l, b, k) }
-    fn internal_force_into(&self, t: &Tessellation, l: &ElasticLaw, u: &[f64], f: &mut [f64]) { FeCst.internal_force_into(t, l, u, f) }
-    fn cp_force(&self, t: &Tessellation, l: &ElasticLaw, cp: &rbsm_kinematics::ContactPoint, u: &[f64]) -> rbsm_geometry::Vector2 { FeCst.cp_force(t, l, cp, u) }
-    fn cp_state(&self, t: &Tessellation, l: &ElasticLaw, cp: &rbsm_kinematics::ContactPoint, u: &[f64]) -> rbsm_kinematics::CpState { FeCst.cp_state(t, l, cp, u) }
-    fn forces_from_cps_only(&self) -> bool { true }
+    fn dof_components(&self) -> &'static [rbsm_kinematics::Component] {
+        FeCst.dof_components()
+    }
+    fn symmetry(&self) -> rbsm_kinematics::Symmetry {
+        rbsm_kinematics::Symmetry::NonSymmetric
+    }
+    fn uniform_strain(&self) -> rbsm_kinematics::UniformStrain {
+        FeCst.uniform_strain()
+    }
+    fn rigid_modes(&self, t: &Tessellation) -> Vec<rbsm_kinematics::RigidMode> {
+        FeCst.rigid_modes(t)
+    }
+    fn contact_points(&self, t: &Tessellation) -> Vec<rbsm_kinematics::ContactPoint> {
+        FeCst
+            .contact_points(t)
+            .into_iter()
+            .map(|mut cp| {
+                if self.abs_h {
+                    cp.length = cp.length.abs();
+                }
+                if self.containing_triangle {
+                    cp.owner_tri = Self::triangle_containing(t, cp.x, cp.owner_tri);
+                }
+                cp
+            })
+            .collect()
+    }
+    fn block_count(&self, t: &Tessellation) -> usize {
+        FeCst.block_count(t)
+    }
+    fn block_dofs_into(&self, t: &Tessellation, b: usize, d: &mut Vec<rbsm_kinematics::DofId>) {
+        FeCst.block_dofs_into(t, b, d)
+    }
+    fn block_values_into(&self, t: &Tessellation, l: &ElasticLaw, b: usize, k: &mut [f64]) {
+        FeCst.block_values_into(t, l, b, k)
+    }
+    fn internal_force_into(&self, t: &Tessellation, l: &ElasticLaw, u: &[f64], f: &mut [f64]) {
+        FeCst.internal_force_into(t, l, u, f)
+    }
+    fn cp_force(
+        &self,
+        t: &Tessellation,
+        l: &ElasticLaw,
+        cp: &rbsm_kinematics::ContactPoint,
+        u: &[f64],
+    ) -> rbsm_geometry::Vector2 {
+        FeCst.cp_force(t, l, cp, u)
+    }
+    fn cp_state(
+        &self,
+        t: &Tessellation,
+        l: &ElasticLaw,
+        cp: &rbsm_kinematics::ContactPoint,
+        u: &[f64],
+    ) -> rbsm_kinematics::CpState {
+        FeCst.cp_state(t, l, cp, u)
+    }
+    fn forces_from_cps_only(&self) -> bool {
+        true
+    }
 }
 
 #[test]
@@ -139,15 +206,34 @@ fn absolute_lengths_or_the_containing_triangle_break_the_equivalence() {
     let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap();
     let tess = &meshes()[0];
     let k_cst = cst_stiffness(tess, &law);
-    for (abs_h, containing_triangle, name) in [(true, false, "|h|"), (false, true, "containing triangle")] {
-        let k = cp_stiffness(&Variant { abs_h, containing_triangle }, tess, &law);
+    for (abs_h, containing_triangle, name) in
+        [(true, false, "|h|"), (false, true, "containing triangle")]
+    {
+        let k = cp_stiffness(
+            &Variant {
+                abs_h,
+                containing_triangle,
+            },
+            tess,
+            &law,
+        );
         let e = rel_max(&k, &k_cst);
         let asym = rel_max(&k.transpose(), &k);
         println!("{name}: max entry error {e:.3}, asymmetry {asym:.3}");
-        assert!(e > 0.05 && asym > 0.05, "{name}: error {e:.3e}, asymmetry {asym:.3e}");
+        assert!(
+            e > 0.05 && asym > 0.05,
+            "{name}: error {e:.3e}, asymmetry {asym:.3e}"
+        );
     }
     // And the suite notices: the CP forces no longer make up the internal force.
-    let err = conformance::run_on(&Variant { abs_h: true, containing_triangle: false }, &law, tess);
+    let err = conformance::run_on(
+        &Variant {
+            abs_h: true,
+            containing_triangle: false,
+        },
+        &law,
+        tess,
+    );
     let err = err.unwrap_err();
     assert_eq!(err.check, "cp forces", "{err}");
 }

@@ -2,7 +2,7 @@
 //!
 //! Units: N, mm, MPa. Strain vectors are $[\varepsilon_{xx}, \varepsilon_{yy}, \gamma_{xy}]$ with the
 //! **engineering** shear $\gamma_{xy} = 2\varepsilon_{xy}$ (what the constant-strain triangle's
-//! $\mathbf B$ matrix of [SS16, eq. (15)] produces); stress vectors are
+//! $\mathbf B$ matrix of (SS16, eq. (15)) produces); stress vectors are
 //! $[\sigma_{xx}, \sigma_{yy}, \sigma_{xy}]$.
 //!
 //! # Plane stress and plane strain
@@ -16,10 +16,10 @@
 //! **The mapping.** A plane-strain formula evaluated with $E^* = E(1+2\nu)/(1+\nu)^2$ and
 //! $\nu^* = \nu/(1+\nu)$ gives the plane-stress law of $(E, \nu)$ exactly: $\mu$ is unchanged and the
 //! plane-strain $\lambda(E^*, \nu^*)$ equals $\lambda^*(E, \nu)$. The paper prints the RBSM spring
-//! constants in plane-strain form [SS16, eqs. (9)–(10)] while analysing plane stress; this mapping is
+//! constants in plane-strain form (SS16, eqs. (9)–(10)) while analysing plane stress; this mapping is
 //! how the kinematics crate reconciles the two ([`ElasticLaw::plane_strain_equivalent`]).
 //!
-//! [SS16]: Safarnejad M. & Shahbeyk S. (2016), *A rigid body-spring model with FE-based kinematic
+//! SS16: Safarnejad M. & Shahbeyk S. (2016), *A rigid body-spring model with FE-based kinematic
 //! assumptions for the elastic analysis of continua*, Modares Civil Engineering Journal.
 
 use thiserror::Error;
@@ -186,17 +186,19 @@ impl ElasticLaw {
 
     /// The plane-strain law whose formulas reproduce this plane-stress law exactly:
     /// $E^* = E(1+2\nu)/(1+\nu)^2$, $\nu^* = \nu/(1+\nu)$. A plane-strain law is returned unchanged.
-    pub fn plane_strain_equivalent(&self) -> ElasticLaw {
+    /// `None` for $\nu \le -1/2$, which maps to $\nu^* \le -1$ (no plane-strain law has those
+    /// constants).
+    pub fn plane_strain_equivalent(&self) -> Option<ElasticLaw> {
         match self.hypothesis {
-            Hypothesis::PlaneStrain => *self,
+            Hypothesis::PlaneStrain => Some(*self),
             Hypothesis::PlaneStress => {
                 let nu = self.nu;
-                ElasticLaw {
+                (nu > -0.5).then(|| ElasticLaw {
                     e: self.e * (1.0 + 2.0 * nu) / ((1.0 + nu) * (1.0 + nu)),
                     nu: nu / (1.0 + nu),
                     thickness: self.thickness,
                     hypothesis: Hypothesis::PlaneStrain,
-                }
+                })
             }
         }
     }
@@ -224,21 +226,30 @@ mod tests {
 
     #[test]
     fn plane_strain_mapping_reproduces_plane_stress() {
-        for &(e, nu) in &[(30_000.0, 0.2), (210_000.0, 0.3), (1.0, -0.5), (5.0, 0.49)] {
+        for &(e, nu) in &[(30_000.0, 0.2), (210_000.0, 0.3), (1.0, -0.4), (5.0, 0.49)] {
             let ps = ElasticLaw::try_plane_stress(e, nu).unwrap();
-            let pe = ps.plane_strain_equivalent();
+            let pe = ps.plane_strain_equivalent().unwrap();
             assert_eq!(pe.hypothesis(), Hypothesis::PlaneStrain);
             assert!(close(pe.mu(), ps.mu()));
             assert!(close(pe.lambda(), ps.lambda()));
             assert!(close(pe.bending_modulus(), ps.bending_modulus()));
-            assert_eq!(
-                pe.d_matrix().map(|r| r.map(|v| (v * 1e6).round())),
-                ps.d_matrix().map(|r| r.map(|v| (v * 1e6).round()))
-            );
+            for (r1, r2) in pe.d_matrix().iter().zip(ps.d_matrix().iter()) {
+                for (a, b) in r1.iter().zip(r2) {
+                    assert!((a - b).abs() <= 1e-12 * e, "{a} vs {b}");
+                }
+            }
         }
+        // nu <= -1/2 maps to nu* <= -1: no plane-strain law has those constants.
+        assert!(
+            ElasticLaw::try_plane_stress(1.0, -0.5)
+                .unwrap()
+                .plane_strain_equivalent()
+                .is_none()
+        );
         let pe = ElasticLaw::try_plane_stress(30_000.0, 0.2)
             .unwrap()
-            .plane_strain_equivalent();
+            .plane_strain_equivalent()
+            .unwrap();
         assert!((pe.e() - 29_166.666_666_666_67).abs() < 1e-8);
         assert!((pe.nu() - 1.0 / 6.0).abs() < 1e-15);
     }

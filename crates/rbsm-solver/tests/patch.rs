@@ -1,0 +1,223 @@
+//! End-to-end patch tests on the paper's sample 1 (100 mm square, s = 5 mm, random nuclei) and
+//! the solver's typed errors.
+
+use rbsm_geometry::{CellId, Domain, NucleiParams, Point2, Tessellation};
+use rbsm_kinematics::{Component, FeCst, Kinematics};
+use rbsm_material::ElasticLaw;
+use rbsm_solver::{BoundaryConditions, SolverError, cp_states, solve};
+
+const EPS0: f64 = 1e-4;
+
+fn sample1(seed: u64) -> Tessellation {
+    let d = Domain::try_rectangle(-50.0, -50.0, 50.0, 50.0).unwrap();
+    Tessellation::try_random(&d, &NucleiParams::new(5.0, seed)).unwrap()
+}
+
+fn part(t: &Tessellation, name: &str) -> Vec<CellId> {
+    t.cells_on_part(t.part_id(name).unwrap())
+}
+
+fn law() -> ElasticLaw {
+    ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap()
+}
+
+/// Uniaxial tension along y: v = ε0 y on the top and bottom nuclei, u = 0 at the bottom nucleus
+/// nearest x = 0; σ0 = R/(W t) from the computed reaction on the top edge.
+fn uniaxial<K: Kinematics + ?Sized>(k: &K, t: &Tessellation) -> BoundaryConditions {
+    let mut bcs = BoundaryConditions::new(k, t);
+    let g = [[0.0, 0.0], [0.0, EPS0]];
+    bcs.fix_affine(t, &part(t, "bottom"), Component::V, [0.0; 2], g)
+        .unwrap();
+    bcs.fix_affine(t, &part(t, "top"), Component::V, [0.0; 2], g)
+        .unwrap();
+    let bottom = part(t, "bottom");
+    let c = t
+        .nearest_cell(Point2::new(0.0, -50.0), Some(&bottom))
+        .unwrap();
+    bcs.fix(&[c], Component::U, 0.0).unwrap();
+    bcs
+}
+
+#[test]
+fn uniaxial_tension_is_exact_at_every_contact_point() {
+    let law = law();
+    for seed in [1, 2, 3] {
+        let t = sample1(seed);
+        let k = FeCst;
+        let sol = solve(&k, &t, &law, &uniaxial(&k, &t)).unwrap();
+        let sigma0 = sol.reaction(&part(&t, "top"), Component::V) / (100.0 * law.thickness());
+        // The reactions balance, and the apparent modulus is E.
+        let bottom = sol.reaction(&part(&t, "bottom"), Component::V);
+        assert!((bottom + sigma0 * 100.0).abs() < 1e-9 * sigma0 * 100.0);
+        assert!(
+            (sigma0 / (law.e() * EPS0) - 1.0).abs() < 1e-9,
+            "apparent E/E0 = {}",
+            sigma0 / (law.e() * EPS0)
+        );
+        let cps = k.contact_points(&t);
+        assert!(cps.len() > 2000);
+        let states = cp_states(&k, &t, &law, &cps, &sol.q);
+        let mut worst = 0.0f64;
+        for st in &states {
+            let s = st.sigma_xy.map(|v| v / sigma0);
+            worst = worst
+                .max(s[0].abs())
+                .max((s[1] - 1.0).abs())
+                .max(s[2].abs());
+            worst = worst.max((st.nu_uniaxial_y() / law.nu() - 1.0).abs());
+        }
+        println!("seed {seed}: worst CP error {worst:.3e}");
+        assert!(worst < 1e-9, "seed {seed}: worst CP error {worst:.3e}");
+    }
+}
+
+#[test]
+fn pure_shear_is_exact_at_every_contact_point() {
+    let law = law();
+    for seed in [1, 2, 3] {
+        let t = sample1(seed);
+        let k = FeCst;
+        let mut bcs = BoundaryConditions::new(&k, &t);
+        let g = [[EPS0, 0.0], [0.0, -EPS0]];
+        for side in ["left", "right"] {
+            bcs.fix_affine(&t, &part(&t, side), Component::U, [0.0; 2], g)
+                .unwrap();
+        }
+        for side in ["bottom", "top"] {
+            bcs.fix_affine(&t, &part(&t, side), Component::V, [0.0; 2], g)
+                .unwrap();
+        }
+        let sol = solve(&k, &t, &law, &bcs).unwrap();
+        let sigma0 = sol.reaction(&part(&t, "right"), Component::U) / 100.0;
+        let sigma_y = sol.reaction(&part(&t, "top"), Component::V) / 100.0;
+        assert!((sigma_y / sigma0 + 1.0).abs() < 1e-9);
+        assert!((sigma0 / (2.0 * law.mu() * EPS0) - 1.0).abs() < 1e-9);
+        let cps = k.contact_points(&t);
+        let mut worst = 0.0f64;
+        for st in cp_states(&k, &t, &law, &cps, &sol.q) {
+            let s = st.sigma_xy.map(|v| v / sigma0);
+            worst = worst
+                .max((s[0] - 1.0).abs())
+                .max((s[1] + 1.0).abs())
+                .max(s[2].abs());
+        }
+        println!("seed {seed}: worst CP error {worst:.3e}");
+        assert!(worst < 1e-9, "seed {seed}: worst CP error {worst:.3e}");
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let law = law();
+    let t = sample1(4);
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let sol = solve(&FeCst, &t, &law, &uniaxial(&FeCst, &t)).unwrap();
+                let cps = FeCst.contact_points(&t);
+                (sol.q.clone(), cp_states(&FeCst, &t, &law, &cps, &sol.q))
+            })
+    };
+    let (q1, s1) = run(1);
+    let (q2, s2) = run(2);
+    assert_eq!(q1, q2);
+    assert_eq!(s1, s2);
+}
+
+#[test]
+fn bad_conditions_return_typed_errors() {
+    let law = law();
+    let t = sample1(1);
+    let k = FeCst;
+    // Nothing prescribed: every rigid mode is free, and the error names them.
+    let bcs = BoundaryConditions::new(&k, &t);
+    match solve(&k, &t, &law, &bcs) {
+        Err(SolverError::Unrestrained { rigid_modes }) => {
+            assert_eq!(rigid_modes.len(), 3, "{rigid_modes:?}")
+        }
+        other => panic!("{other:?}"),
+    }
+    // v on top and bottom only: the x translation is free.
+    let mut bcs = BoundaryConditions::new(&k, &t);
+    bcs.fix(&part(&t, "bottom"), Component::V, 0.0).unwrap();
+    bcs.fix(&part(&t, "top"), Component::V, 0.01).unwrap();
+    match solve(&k, &t, &law, &bcs) {
+        Err(e @ SolverError::Unrestrained { .. }) => {
+            assert!(e.to_string().contains("translation x"), "{e}");
+            assert!(!e.to_string().contains("rotation"), "{e}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // Conflicting values on a corner.
+    let mut bcs = BoundaryConditions::new(&k, &t);
+    bcs.fix(&part(&t, "bottom"), Component::V, 0.0).unwrap();
+    assert!(matches!(
+        bcs.fix(&part(&t, "left"), Component::V, 1.0),
+        Err(SolverError::ConflictingConstraint { .. })
+    ));
+    // A component the kinematics lacks, a cell that does not exist, non-finite values.
+    assert!(matches!(
+        bcs.fix(&[CellId(0)], Component::Theta, 0.0),
+        Err(SolverError::MissingComponent { .. })
+    ));
+    assert!(matches!(
+        bcs.fix(&[CellId(1_000_000)], Component::U, 0.0),
+        Err(SolverError::CellOutOfRange { .. })
+    ));
+    assert!(matches!(
+        bcs.fix(&[CellId(3)], Component::U, f64::NAN),
+        Err(SolverError::NonFinite { .. })
+    ));
+    assert!(matches!(
+        bcs.add_force(CellId(3), Component::U, f64::INFINITY),
+        Err(SolverError::NonFinite { .. })
+    ));
+    // Everything prescribed.
+    let mut bcs = BoundaryConditions::new(&k, &t);
+    let all: Vec<CellId> = (0..t.cell_count() as u32).map(CellId).collect();
+    bcs.fix(&all, Component::U, 0.0).unwrap();
+    bcs.fix(&all, Component::V, 0.0).unwrap();
+    assert!(matches!(
+        solve(&k, &t, &law, &bcs),
+        Err(SolverError::NoFreeDofs)
+    ));
+}
+
+#[test]
+fn force_controlled_load_matches_the_displacement_controlled_one() {
+    // Apply the reactions of the uniaxial solve as nodal forces on the top edge (bottom held):
+    // the same displacements follow.
+    let law = law();
+    let t = sample1(2);
+    let k = FeCst;
+    let sol = solve(&k, &t, &law, &uniaxial(&k, &t)).unwrap();
+    let mut bcs = BoundaryConditions::new(&k, &t);
+    bcs.fix_affine(
+        &t,
+        &part(&t, "bottom"),
+        Component::V,
+        [0.0; 2],
+        [[0.0, 0.0], [0.0, EPS0]],
+    )
+    .unwrap();
+    let bottom = part(&t, "bottom");
+    let c = t
+        .nearest_cell(Point2::new(0.0, -50.0), Some(&bottom))
+        .unwrap();
+    bcs.fix(&[c], Component::U, 0.0).unwrap();
+    for cell in part(&t, "top") {
+        bcs.add_force(cell, Component::V, sol.reaction(&[cell], Component::V))
+            .unwrap();
+    }
+    let sol2 = solve(&k, &t, &law, &bcs).unwrap();
+    let worst = sol
+        .q
+        .iter()
+        .zip(&sol2.q)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-12, "{worst:e}");
+}
