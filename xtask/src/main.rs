@@ -12,6 +12,9 @@ usage: cargo xtask <command> [args]
 commands:
   reproduce [--only LIST] [--quick] [--check]
       regenerate the tables and figures of Safarnejad & Shahbeyk (2016) into results/
+  phases [--kinematics ID] [--cells N[,N...]] [--ordering nd|amd]
+      time the pipeline phase by phase (uniaxial tension, square of side sqrt(N) mm, s = 1 mm),
+      one fresh release process per size; default sizes 1e4, 1e5, 1e6, kinematics fe-rbsm
   help
       print this message
 ";
@@ -20,6 +23,7 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("reproduce") => reproduce(&args[1..]),
+        Some("phases") => phases(&args[1..]),
         Some("help") | Some("--help") | Some("-h") => {
             print!("{USAGE}");
             ExitCode::SUCCESS
@@ -75,4 +79,142 @@ fn reproduce(args: &[String]) -> ExitCode {
         return ExitCode::FAILURE;
     }
     run_release_bin("rbsm-paper-safarnejad2016", "reproduce", args)
+}
+
+/// Runs the `phases` binary once per size in a fresh process and prints one table.
+fn phases(args: &[String]) -> ExitCode {
+    let mut sizes: Vec<String> = vec!["10000".into(), "100000".into(), "1000000".into()];
+    let mut pass: Vec<String> = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--cells" => match it.next() {
+                Some(v) => sizes = v.split(',').map(str::to_owned).collect(),
+                None => {
+                    eprintln!("error: --cells needs a value");
+                    return ExitCode::from(2);
+                }
+            },
+            "--kinematics" | "--ordering" | "--seed" => match it.next() {
+                Some(v) => {
+                    pass.push(a.clone());
+                    pass.push(v.clone());
+                }
+                None => {
+                    eprintln!("error: {a} needs a value");
+                    return ExitCode::from(2);
+                }
+            },
+            other => {
+                eprintln!("error: unknown argument `{other}`\n\n{USAGE}");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let build = Command::new(&cargo)
+        .args([
+            "build",
+            "--release",
+            "--quiet",
+            "-p",
+            "rbsm-solver",
+            "--bin",
+            "phases",
+        ])
+        .status();
+    if !matches!(build, Ok(s) if s.success()) {
+        eprintln!("error: could not build the `phases` binary");
+        return ExitCode::FAILURE;
+    }
+    let mut columns: Vec<Vec<(String, String)>> = Vec::new();
+    for n in &sizes {
+        eprintln!("phases: {n} cells ...");
+        let out = Command::new(&cargo)
+            .args([
+                "run",
+                "--release",
+                "--quiet",
+                "-p",
+                "rbsm-solver",
+                "--bin",
+                "phases",
+                "--",
+                "--machine",
+                "--cells",
+                n,
+            ])
+            .args(&pass)
+            .output();
+        let out = match out {
+            Ok(o) if o.status.success() => o,
+            Ok(o) => {
+                eprintln!(
+                    "error: phases --cells {n} failed:\n{}",
+                    String::from_utf8_lossy(&o.stderr)
+                );
+                return ExitCode::FAILURE;
+            }
+            Err(e) => {
+                eprintln!("error: could not start cargo: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
+        let text = String::from_utf8_lossy(&out.stdout);
+        columns.push(
+            text.lines()
+                .filter_map(|l| {
+                    let l = l.strip_prefix("phase ").unwrap_or(l);
+                    let mut w = l.split_whitespace();
+                    Some((w.next()?.to_owned(), w.next()?.to_owned()))
+                })
+                .collect(),
+        );
+    }
+    let rows = [
+        "nuclei",
+        "tessellate",
+        "pattern",
+        "assemble",
+        "order",
+        "factorize",
+        "solve",
+        "post",
+        "total",
+        "peak_mb",
+        "cells",
+        "dofs",
+        "nnz",
+        "factor_len",
+        "cps",
+    ];
+    let value = |col: &Vec<(String, String)>, key: &str| {
+        col.iter()
+            .find(|(k, _)| k == key)
+            .map_or("-".to_owned(), |(_, v)| v.clone())
+    };
+    print!("{:<12}", "phase");
+    for c in &columns {
+        print!("{:>14}", value(c, "cells"));
+    }
+    println!();
+    for r in rows {
+        let unit = match r {
+            "peak_mb" => " MB",
+            "cells" | "dofs" | "nnz" | "factor_len" | "cps" => "",
+            _ => " s",
+        };
+        print!("{:<12}", r);
+        for c in &columns {
+            let v = value(c, r);
+            let v = match v.parse::<f64>() {
+                Ok(x) if unit == " s" => format!("{x:.3}{unit}"),
+                Ok(x) if unit == " MB" => format!("{x:.0}{unit}"),
+                _ => v,
+            };
+            print!("{v:>14}");
+        }
+        println!();
+    }
+    ExitCode::SUCCESS
 }

@@ -306,7 +306,45 @@ pub fn generate_nuclei(domain: &Domain, params: &NucleiParams) -> Result<Nuclei,
         nuclei.points.push(c);
         nuclei.tags.push(Vec::new());
     }
+    // Number the interior nuclei along a Hilbert curve: neighbouring cells get nearby ids, which
+    // keeps every later pass over cells, triangles and matrix columns cache-friendly. (Sorting by
+    // an integer key with the RSA index as tie-break is deterministic.)
+    let nb = nuclei.points.len() - nuclei.tags.iter().filter(|t| t.is_empty()).count();
+    let scale = (1u32 << 16) as f64 - 1.0;
+    let mut keyed: Vec<(u64, Point2)> = nuclei.points[nb..]
+        .iter()
+        .map(|p| {
+            let i = ((p.x - lo.x) / w * scale).clamp(0.0, scale) as u32;
+            let j = ((p.y - lo.y) / h * scale).clamp(0.0, scale) as u32;
+            (hilbert_index(i, j), *p)
+        })
+        .collect();
+    keyed.sort_by_key(|k| k.0);
+    for (k, (_, p)) in keyed.into_iter().enumerate() {
+        nuclei.points[nb + k] = p;
+    }
     Ok(nuclei)
+}
+
+/// Position of grid point `(x, y)` (16-bit coordinates) along the Hilbert curve of order 16.
+fn hilbert_index(mut x: u32, mut y: u32) -> u64 {
+    let n: u32 = 1 << 16;
+    let mut d: u64 = 0;
+    let mut s = n / 2;
+    while s > 0 {
+        let rx = u32::from(x & s > 0);
+        let ry = u32::from(y & s > 0);
+        d += u64::from(s) * u64::from(s) * u64::from((3 * rx) ^ ry);
+        if ry == 0 {
+            if rx == 1 {
+                x = n - 1 - x;
+                y = n - 1 - y;
+            }
+            std::mem::swap(&mut x, &mut y);
+        }
+        s /= 2;
+    }
+    d
 }
 
 fn midpoint(a: Point2, b: Point2) -> Point2 {
@@ -363,16 +401,14 @@ mod tests {
         let u: Vec<String> = (0..3)
             .map(|_| format!("{:.17e}", uniform01(&mut rng)))
             .collect();
-        assert_eq!(u.len(), 3);
-        let again: Vec<String> = {
-            let mut rng = NucleiRng::seed_from_u64(7);
-            (0..3)
-                .map(|_| format!("{:.17e}", uniform01(&mut rng)))
-                .collect()
-        };
-        assert_eq!(u, again);
-        assert!(u.iter().all(|s| s.parse::<f64>().unwrap() < 1.0));
+        assert_eq!(u, PINNED_UNIFORMS, "ChaCha8 draws of seed 7 changed");
     }
+
+    const PINNED_UNIFORMS: [&str; 3] = [
+        "1.57796097020619364e-1",
+        "1.67989362772101303e-1",
+        "7.04276128036456450e-1",
+    ];
 
     #[test]
     fn disc_rim_has_an_even_count_and_both_poles() {

@@ -19,10 +19,21 @@
 //! sparse Cholesky gains within the noise, and a sequential one gives the same bits on any machine
 //! and thread count).
 
-use faer::Side;
+mod ordering;
+mod pattern;
+
+pub use ordering::{FillOrdering, ND_LEAF};
+pub use pattern::Pattern;
+
+use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky,
+};
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Mat, Par, Side};
 use rayon::prelude::*;
 use rbsm_geometry::{CellId, Tessellation};
 use rbsm_kinematics::{Component, CpState, DofId, Kinematics, Symmetry};
@@ -94,6 +105,9 @@ pub enum SolverError {
     /// faer could not allocate or build the matrix.
     #[error("sparse matrix error: {0}")]
     Sparse(String),
+    /// A [`LinearSolver`] was given conditions that prescribe other DOFs than it was built for.
+    #[error("the boundary conditions prescribe other DOFs than the solver's pattern was built for")]
+    PatternMismatch,
 }
 
 /// Prescribed DOF values and nodal forces.
@@ -262,6 +276,10 @@ pub struct Solution {
     pub f_int: Vec<f64>,
     /// The external forces applied.
     pub f_ext: Vec<f64>,
+    /// Seconds per phase: `pattern`, `order`, `assemble`, `factorize`, `solve`.
+    pub timings: Vec<(&'static str, f64)>,
+    /// Relative residual $\|\mathbf F^{\rm int}_f - \mathbf F^{\rm ext}_f\| / \|\mathbf F^{\rm int}\|$.
+    pub residual: f64,
     components: &'static [Component],
 }
 
@@ -344,7 +362,357 @@ pub fn free_rigid_modes<K: Kinematics + ?Sized>(
     free
 }
 
-/// Solves the static problem $\mathbf K\mathbf q = \mathbf F^{\rm ext}$ under `bcs`.
+/// A reusable linear solver for one tessellation, kinematics and set of prescribed DOFs: the
+/// sparsity pattern and the symbolic factorization (ordering included) are computed once by
+/// [`LinearSolver::try_new`]; each [`LinearSolver::solve`] assembles the values, factorizes them
+/// numerically and solves. Load cases with the same prescribed DOFs (other values, other forces,
+/// another law) reuse everything but the numeric work.
+#[derive(Debug)]
+pub struct LinearSolver {
+    pattern: Pattern,
+    prescribed: Vec<bool>,
+    symbolic: SymbolicFactor,
+    ordering: FillOrdering,
+    timings: Vec<(&'static str, f64)>,
+}
+
+#[derive(Debug)]
+enum SymbolicFactor {
+    Cholesky(SymbolicCholesky<u32>),
+    Lu(SymbolicLu<u32>),
+}
+
+fn seconds(t: std::time::Instant) -> f64 {
+    t.elapsed().as_secs_f64()
+}
+
+impl LinearSolver {
+    /// Checks the restraint, builds the pattern and the symbolic factorization.
+    ///
+    /// # Errors
+    /// [`SolverError::Unrestrained`], [`SolverError::NoFreeDofs`], [`SolverError::Sparse`].
+    pub fn try_new<K: Kinematics + ?Sized>(
+        kin: &K,
+        tess: &Tessellation,
+        bcs: &BoundaryConditions,
+        ordering: FillOrdering,
+    ) -> Result<Self, SolverError> {
+        let n = kin.dof_count(tess);
+        assert_eq!(
+            bcs.prescribed.len(),
+            n,
+            "boundary conditions built for another model"
+        );
+        let free_modes = free_rigid_modes(kin, tess, &bcs.prescribed);
+        if !free_modes.is_empty() {
+            return Err(SolverError::Unrestrained {
+                rigid_modes: free_modes,
+            });
+        }
+        let prescribed: Vec<bool> = bcs.prescribed.iter().map(Option::is_some).collect();
+        if prescribed.iter().all(|&p| p) {
+            return Err(SolverError::NoFreeDofs);
+        }
+        let t = std::time::Instant::now();
+        let pattern = Pattern::new(kin, tess, &prescribed);
+        let t_pattern = seconds(t);
+        let t = std::time::Instant::now();
+        let nf = pattern.n_free;
+        let sym_ref =
+            SymbolicSparseColMatRef::new_checked(nf, nf, &pattern.col_ptr, None, &pattern.row_idx);
+        let symbolic = match kin.symmetry() {
+            Symmetry::Symmetric => {
+                let perm = match ordering {
+                    FillOrdering::Amd => None,
+                    FillOrdering::NestedDissection => Some(dof_permutation(kin, tess, &pattern)),
+                };
+                let ord = match &perm {
+                    None => SymmetricOrdering::Amd,
+                    Some((fwd, inv)) => {
+                        SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(fwd, inv, nf))
+                    }
+                };
+                SymbolicFactor::Cholesky(
+                    factorize_symbolic_cholesky(
+                        sym_ref,
+                        Side::Lower,
+                        ord,
+                        CholeskySymbolicParams::default(),
+                    )
+                    .map_err(|e| SolverError::Sparse(format!("{e:?}")))?,
+                )
+            }
+            Symmetry::NonSymmetric => SymbolicFactor::Lu(
+                SymbolicLu::try_new(sym_ref).map_err(|e| SolverError::Sparse(format!("{e:?}")))?,
+            ),
+        };
+        let t_order = seconds(t);
+        Ok(Self {
+            pattern,
+            prescribed,
+            symbolic,
+            ordering,
+            timings: vec![("pattern", t_pattern), ("order", t_order)],
+        })
+    }
+
+    /// The pattern.
+    pub fn pattern(&self) -> &Pattern {
+        &self.pattern
+    }
+
+    /// The fill-reducing ordering in use.
+    pub fn ordering(&self) -> FillOrdering {
+        self.ordering
+    }
+
+    /// Stored values of the factor (a measure of fill; `None` for LU).
+    pub fn factor_len(&self) -> Option<usize> {
+        match &self.symbolic {
+            SymbolicFactor::Cholesky(s) => Some(s.len_val()),
+            SymbolicFactor::Lu(_) => None,
+        }
+    }
+
+    /// Seconds spent on `pattern` and `order` (ordering plus symbolic factorization).
+    pub fn timings(&self) -> &[(&'static str, f64)] {
+        &self.timings
+    }
+
+    /// Assembles the free-DOF matrix and the right-hand side of one load case.
+    ///
+    /// # Errors
+    /// [`SolverError::PatternMismatch`] if `bcs` prescribes other DOFs than the ones this solver
+    /// was built for.
+    pub fn assemble<K: Kinematics + ?Sized>(
+        &self,
+        kin: &K,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        bcs: &BoundaryConditions,
+    ) -> Result<AssembledSystem, SolverError> {
+        let n = kin.dof_count(tess);
+        if bcs.prescribed.len() != n
+            || bcs
+                .prescribed
+                .iter()
+                .zip(&self.prescribed)
+                .any(|(a, &b)| a.is_some() != b)
+        {
+            return Err(SolverError::PatternMismatch);
+        }
+        let q_prescribed: Vec<f64> = bcs.prescribed.iter().map(|p| p.unwrap_or(0.0)).collect();
+        let (values, rhs) = self
+            .pattern
+            .assemble(kin, tess, law, &q_prescribed, &bcs.forces);
+        Ok(AssembledSystem {
+            values,
+            rhs,
+            q_prescribed,
+        })
+    }
+
+    /// Factorizes an assembled matrix numerically (Cholesky or LU, sequential).
+    ///
+    /// # Errors
+    /// [`SolverError::Singular`].
+    pub fn factorize(&self, system: &AssembledSystem) -> Result<NumericFactor<'_>, SolverError> {
+        let nf = self.pattern.n_free;
+        let sym_ref = SymbolicSparseColMatRef::new_checked(
+            nf,
+            nf,
+            &self.pattern.col_ptr,
+            None,
+            &self.pattern.row_idx,
+        );
+        let a = SparseColMatRef::new(sym_ref, &system.values);
+        let par = Par::Seq;
+        let numeric = match &self.symbolic {
+            SymbolicFactor::Cholesky(sym) => {
+                let mut l_values = vec![0.0f64; sym.len_val()];
+                let mut mem = MemBuffer::new(
+                    sym.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+                );
+                sym.factorize_numeric_llt::<f64>(
+                    &mut l_values,
+                    a,
+                    Side::Lower,
+                    Default::default(),
+                    par,
+                    MemStack::new(&mut mem),
+                    Default::default(),
+                )
+                .map_err(|e| SolverError::Singular {
+                    detail: format!("{e:?}"),
+                })?;
+                Numeric::Cholesky(l_values)
+            }
+            SymbolicFactor::Lu(sym) => {
+                faer::set_global_parallelism(par);
+                Numeric::Lu(Lu::try_new_with_symbolic(sym.clone(), a).map_err(|e| {
+                    SolverError::Singular {
+                        detail: format!("{e:?}"),
+                    }
+                })?)
+            }
+        };
+        Ok(NumericFactor {
+            solver: self,
+            numeric,
+        })
+    }
+
+    /// Assembles, factorizes and solves one load case, and checks the residual with the
+    /// kinematics' own internal force.
+    ///
+    /// # Errors
+    /// [`SolverError::PatternMismatch`], [`SolverError::Singular`], [`SolverError::Inaccurate`].
+    pub fn solve<K: Kinematics + ?Sized>(
+        &self,
+        kin: &K,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        bcs: &BoundaryConditions,
+    ) -> Result<Solution, SolverError> {
+        let mut timings = self.timings.clone();
+        let t = std::time::Instant::now();
+        let system = self.assemble(kin, tess, law, bcs)?;
+        timings.push(("assemble", seconds(t)));
+        let t = std::time::Instant::now();
+        let factor = self.factorize(&system)?;
+        timings.push(("factorize", seconds(t)));
+        let t = std::time::Instant::now();
+        let AssembledSystem {
+            rhs, q_prescribed, ..
+        } = system;
+        let mut x = rhs;
+        factor.solve_in_place(&mut x);
+        drop(factor);
+        timings.push(("solve", seconds(t)));
+        let n = q_prescribed.len();
+        let mut q = q_prescribed;
+        for d in 0..n {
+            let f = self.pattern.free_index[d];
+            if f != u32::MAX {
+                q[d] = x[f as usize];
+            }
+        }
+        // Residual from the kinematics' own internal force: checks the solve and, with it, that
+        // the assembled matrix is the operator (a nearly singular matrix can factor without error
+        // and give garbage).
+        let mut f_int = vec![0.0; n];
+        kin.internal_force_into(tess, law, &q, &mut f_int);
+        let (mut r2, mut f2) = (0.0, 0.0);
+        for d in 0..n {
+            f2 += f_int[d] * f_int[d];
+            if !self.prescribed[d] {
+                let r = f_int[d] - bcs.forces[d];
+                r2 += r * r;
+            }
+        }
+        let residual = if f2 > 0.0 {
+            (r2 / f2).sqrt()
+        } else {
+            r2.sqrt()
+        };
+        if !residual.is_finite() || residual > 1e-6 {
+            return Err(SolverError::Inaccurate { residual });
+        }
+        Ok(Solution {
+            q,
+            f_int,
+            f_ext: bcs.forces.clone(),
+            components: kin.dof_components(),
+            timings,
+            residual,
+        })
+    }
+}
+
+/// The values of an assembled free-DOF system.
+#[derive(Debug, Clone)]
+pub struct AssembledSystem {
+    /// Matrix values in the solver's pattern.
+    pub values: Vec<f64>,
+    /// Right-hand side $\mathbf F_f - \mathbf K_{fp}\mathbf q_p$ (free DOFs).
+    pub rhs: Vec<f64>,
+    /// All DOFs, prescribed values in place, zero elsewhere.
+    pub q_prescribed: Vec<f64>,
+}
+
+#[derive(Debug)]
+enum Numeric {
+    Cholesky(Vec<f64>),
+    Lu(Lu<u32, f64>),
+}
+
+/// A numeric factorization, ready to solve.
+#[derive(Debug)]
+pub struct NumericFactor<'a> {
+    solver: &'a LinearSolver,
+    numeric: Numeric,
+}
+
+impl NumericFactor<'_> {
+    /// Overwrites `rhs` (free DOFs) with the solution.
+    pub fn solve_in_place(&self, rhs: &mut [f64]) {
+        let nf = self.solver.pattern.n_free;
+        assert_eq!(rhs.len(), nf, "one value per free DOF");
+        let par = Par::Seq;
+        let mut x = Mat::<f64>::from_fn(nf, 1, |i, _| rhs[i]);
+        match (&self.numeric, &self.solver.symbolic) {
+            (Numeric::Cholesky(l), SymbolicFactor::Cholesky(sym)) => {
+                let llt = LltRef::new(sym, l);
+                let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, par));
+                llt.solve_in_place_with_conj(
+                    faer::Conj::No,
+                    x.as_mut(),
+                    par,
+                    MemStack::new(&mut mem),
+                );
+            }
+            (Numeric::Lu(lu), _) => lu.solve_in_place(x.as_mut()),
+            _ => unreachable!("the numeric factor matches its symbolic factor"),
+        }
+        for (i, r) in rhs.iter_mut().enumerate() {
+            *r = x[(i, 0)];
+        }
+    }
+}
+
+/// The nested-dissection order of the cells expanded to the free DOFs: `(forward, inverse)` with
+/// `forward[new] = old` (free indices).
+fn dof_permutation<K: Kinematics + ?Sized>(
+    kin: &K,
+    tess: &Tessellation,
+    pattern: &Pattern,
+) -> (Vec<u32>, Vec<u32>) {
+    let nc = kin.dof_components().len();
+    let (gptr, gadj) = ordering::cell_graph(
+        tess.cell_count(),
+        nc,
+        pattern.block_ptr(),
+        pattern.block_dofs(),
+    );
+    let cells = ordering::nested_dissection_cells(tess, &gptr, &gadj);
+    let mut fwd = Vec::with_capacity(pattern.n_free);
+    for c in cells {
+        for m in 0..nc {
+            let f = pattern.free_index[nc * c as usize + m];
+            if f != u32::MAX {
+                fwd.push(f);
+            }
+        }
+    }
+    let mut inv = vec![0u32; fwd.len()];
+    for (new, &old) in fwd.iter().enumerate() {
+        inv[old as usize] = new as u32;
+    }
+    (fwd, inv)
+}
+
+/// Solves the static problem $\mathbf K\mathbf q = \mathbf F^{\rm ext}$ under `bcs`
+/// ([`LinearSolver`] with the default ordering, built and used once).
 ///
 /// # Errors
 /// [`SolverError::Unrestrained`] (naming the free rigid modes), [`SolverError::NoFreeDofs`],
@@ -355,118 +723,7 @@ pub fn solve<K: Kinematics + ?Sized>(
     law: &ElasticLaw,
     bcs: &BoundaryConditions,
 ) -> Result<Solution, SolverError> {
-    let n = kin.dof_count(tess);
-    assert_eq!(
-        bcs.prescribed.len(),
-        n,
-        "boundary conditions built for another model"
-    );
-    let free_modes = free_rigid_modes(kin, tess, &bcs.prescribed);
-    if !free_modes.is_empty() {
-        return Err(SolverError::Unrestrained {
-            rigid_modes: free_modes,
-        });
-    }
-    // Free DOF numbering.
-    let mut free_index = vec![u32::MAX; n];
-    let mut nf = 0usize;
-    for d in 0..n {
-        if bcs.prescribed[d].is_none() {
-            free_index[d] = nf as u32;
-            nf += 1;
-        }
-    }
-    if nf == 0 {
-        return Err(SolverError::NoFreeDofs);
-    }
-    let qp: Vec<f64> = bcs.prescribed.iter().map(|p| p.unwrap_or(0.0)).collect();
-    // Blocks in parallel, collected in block order.
-    let blocks: Vec<(Vec<rbsm_kinematics::DofId>, Vec<f64>)> = (0..kin.block_count(tess))
-        .into_par_iter()
-        .map_init(Vec::new, |dofs, b| {
-            kin.block_dofs_into(tess, b, dofs);
-            let mut vals = vec![0.0; dofs.len() * dofs.len()];
-            kin.block_values_into(tess, law, b, &mut vals);
-            (dofs.clone(), vals)
-        })
-        .collect();
-    let mut triplets = Vec::new();
-    let mut rhs: Vec<f64> = (0..n)
-        .filter(|&d| bcs.prescribed[d].is_none())
-        .map(|d| bcs.forces[d])
-        .collect();
-    for (dofs, vals) in &blocks {
-        let m = dofs.len();
-        for (r, dr) in dofs.iter().enumerate() {
-            let fr = free_index[dr.index()];
-            if fr == u32::MAX {
-                continue;
-            }
-            for (c, dc) in dofs.iter().enumerate() {
-                let v = vals[r * m + c];
-                let fc = free_index[dc.index()];
-                if fc == u32::MAX {
-                    rhs[fr as usize] -= v * qp[dc.index()];
-                } else {
-                    triplets.push(Triplet::new(fr as usize, fc as usize, v));
-                }
-            }
-        }
-    }
-    drop(blocks);
-    let kff = SparseColMat::<usize, f64>::try_new_from_triplets(nf, nf, &triplets)
-        .map_err(|e| SolverError::Sparse(format!("{e:?}")))?;
-    drop(triplets);
-    faer::set_global_parallelism(faer::Par::Seq);
-    let b = faer::Mat::<f64>::from_fn(nf, 1, |i, _| rhs[i]);
-    let x = match kin.symmetry() {
-        Symmetry::Symmetric => {
-            let sym = SymbolicLlt::try_new(kff.symbolic(), Side::Lower)
-                .map_err(|e| SolverError::Sparse(format!("{e:?}")))?;
-            let llt = Llt::try_new_with_symbolic(sym, kff.as_ref(), Side::Lower).map_err(|e| {
-                SolverError::Singular {
-                    detail: format!("{e:?}"),
-                }
-            })?;
-            llt.solve(&b)
-        }
-        Symmetry::NonSymmetric => {
-            let sym = SymbolicLu::try_new(kff.symbolic())
-                .map_err(|e| SolverError::Sparse(format!("{e:?}")))?;
-            let lu = Lu::try_new_with_symbolic(sym, kff.as_ref()).map_err(|e| {
-                SolverError::Singular {
-                    detail: format!("{e:?}"),
-                }
-            })?;
-            lu.solve(&b)
-        }
-    };
-    // Residual check: a (nearly) singular matrix can factor without error and give garbage.
-    let r = &kff * &x - &b;
-    let bnorm = b.norm_l2();
-    let residual = if bnorm > 0.0 {
-        r.norm_l2() / bnorm
-    } else {
-        r.norm_l2()
-    };
-    if !residual.is_finite() || residual > 1e-6 {
-        return Err(SolverError::Inaccurate { residual });
-    }
-    let mut q = qp;
-    for d in 0..n {
-        let f = free_index[d];
-        if f != u32::MAX {
-            q[d] = x[(f as usize, 0)];
-        }
-    }
-    let mut f_int = vec![0.0; n];
-    kin.internal_force_into(tess, law, &q, &mut f_int);
-    Ok(Solution {
-        q,
-        f_int,
-        f_ext: bcs.forces.clone(),
-        components: kin.dof_components(),
-    })
+    LinearSolver::try_new(kin, tess, bcs, FillOrdering::default())?.solve(kin, tess, law, bcs)
 }
 
 /// The CP states of a solution, in the order of [`Kinematics::contact_points`].

@@ -221,3 +221,120 @@ fn force_controlled_load_matches_the_displacement_controlled_one() {
         .fold(0.0, f64::max);
     assert!(worst < 1e-12, "{worst:e}");
 }
+
+/// FE-RBSM declared non-symmetric, so that the LU path runs on a problem with a known answer.
+struct AsNonSymmetric;
+
+impl Kinematics for AsNonSymmetric {
+    fn id(&self) -> &'static str {
+        "fe-rbsm-as-lu"
+    }
+    fn dof_components(&self) -> &'static [Component] {
+        FeCst.dof_components()
+    }
+    fn symmetry(&self) -> rbsm_kinematics::Symmetry {
+        rbsm_kinematics::Symmetry::NonSymmetric
+    }
+    fn uniform_strain(&self) -> rbsm_kinematics::UniformStrain {
+        FeCst.uniform_strain()
+    }
+    fn rigid_modes(&self, t: &Tessellation) -> Vec<rbsm_kinematics::RigidMode> {
+        FeCst.rigid_modes(t)
+    }
+    fn contact_points(&self, t: &Tessellation) -> Vec<rbsm_kinematics::ContactPoint> {
+        FeCst.contact_points(t)
+    }
+    fn block_count(&self, t: &Tessellation) -> usize {
+        FeCst.block_count(t)
+    }
+    fn block_dofs_into(&self, t: &Tessellation, b: usize, d: &mut Vec<rbsm_kinematics::DofId>) {
+        FeCst.block_dofs_into(t, b, d)
+    }
+    fn block_values_into(&self, t: &Tessellation, l: &ElasticLaw, b: usize, k: &mut [f64]) {
+        FeCst.block_values_into(t, l, b, k)
+    }
+    fn internal_force_into(&self, t: &Tessellation, l: &ElasticLaw, u: &[f64], f: &mut [f64]) {
+        FeCst.internal_force_into(t, l, u, f)
+    }
+    fn cp_force(
+        &self,
+        t: &Tessellation,
+        l: &ElasticLaw,
+        cp: &rbsm_kinematics::ContactPoint,
+        u: &[f64],
+    ) -> rbsm_geometry::Vector2 {
+        FeCst.cp_force(t, l, cp, u)
+    }
+    fn cp_state(
+        &self,
+        t: &Tessellation,
+        l: &ElasticLaw,
+        cp: &rbsm_kinematics::ContactPoint,
+        u: &[f64],
+    ) -> rbsm_kinematics::CpState {
+        FeCst.cp_state(t, l, cp, u)
+    }
+}
+
+#[test]
+fn orderings_and_the_lu_path_give_the_same_solution() {
+    use rbsm_solver::{FillOrdering, LinearSolver};
+    let law = law();
+    let t = sample1(5);
+    let bcs = uniaxial(&FeCst, &t);
+    let nd = LinearSolver::try_new(&FeCst, &t, &bcs, FillOrdering::NestedDissection)
+        .unwrap()
+        .solve(&FeCst, &t, &law, &bcs)
+        .unwrap();
+    let amd = LinearSolver::try_new(&FeCst, &t, &bcs, FillOrdering::Amd)
+        .unwrap()
+        .solve(&FeCst, &t, &law, &bcs)
+        .unwrap();
+    let lu_bcs = uniaxial(&AsNonSymmetric, &t);
+    let lu = solve(&AsNonSymmetric, &t, &law, &lu_bcs).unwrap();
+    let scale = nd.q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for other in [&amd.q, &lu.q] {
+        let d =
+            nd.q.iter()
+                .zip(other)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+        assert!(d <= 1e-12 * scale, "{d:e}");
+    }
+}
+
+#[test]
+fn one_solver_serves_several_load_cases() {
+    use rbsm_solver::{FillOrdering, LinearSolver};
+    let law = law();
+    let t = sample1(6);
+    let bcs1 = uniaxial(&FeCst, &t);
+    let solver = LinearSolver::try_new(&FeCst, &t, &bcs1, FillOrdering::default()).unwrap();
+    let s1 = solver.solve(&FeCst, &t, &law, &bcs1).unwrap();
+    // Same prescribed DOFs, twice the strain and a stiffer law: twice (and 2x) the reaction.
+    let mut bcs2 = BoundaryConditions::new(&FeCst, &t);
+    let g = [[0.0, 0.0], [0.0, 2.0 * EPS0]];
+    bcs2.fix_affine(&t, &part(&t, "bottom"), Component::V, [0.0; 2], g)
+        .unwrap();
+    bcs2.fix_affine(&t, &part(&t, "top"), Component::V, [0.0; 2], g)
+        .unwrap();
+    let bottom = part(&t, "bottom");
+    let c = t
+        .nearest_cell(Point2::new(0.0, -50.0), Some(&bottom))
+        .unwrap();
+    bcs2.fix(&[c], Component::U, 0.0).unwrap();
+    let law2 = ElasticLaw::try_plane_stress(60_000.0, 0.2).unwrap();
+    let s2 = solver.solve(&FeCst, &t, &law2, &bcs2).unwrap();
+    let (r1, r2) = (
+        s1.reaction(&part(&t, "top"), Component::V),
+        s2.reaction(&part(&t, "top"), Component::V),
+    );
+    assert!((r2 / r1 - 4.0).abs() < 1e-10, "{}", r2 / r1);
+    // Other prescribed DOFs: refused, not solved wrongly.
+    let mut bcs3 = bcs1.clone();
+    bcs3.fix(&[CellId(100)], Component::U, 0.0).unwrap();
+    assert!(matches!(
+        solver.solve(&FeCst, &t, &law, &bcs3),
+        Err(SolverError::PatternMismatch)
+    ));
+}

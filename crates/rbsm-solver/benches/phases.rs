@@ -1,0 +1,104 @@
+//! Criterion benchmarks of the solver phases on the `phases` problem (uniaxial tension on a
+//! square of side √N mm, s = 1 mm): `pattern`, `assemble`, `order` (ordering + symbolic, for both
+//! orderings), `factorize`, `solve`, `post`, per kinematics.
+//!
+//! Sizes 10^3 and 10^4 always; 10^5 and 10^6 only with `RBSM_BENCH_LARGE=1`.
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use rayon::prelude::*;
+use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation};
+use rbsm_kinematics::{Component, Kinematics};
+use rbsm_material::ElasticLaw;
+use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver, Pattern};
+
+fn sizes() -> Vec<usize> {
+    let mut v = vec![1_000, 10_000];
+    if std::env::var("RBSM_BENCH_LARGE").is_ok_and(|v| v == "1") {
+        v.extend([100_000, 1_000_000]);
+    }
+    v
+}
+
+fn problem(kin: &dyn Kinematics, n: usize) -> (Tessellation, BoundaryConditions) {
+    let half = 0.5 * (n as f64).sqrt();
+    let d = Domain::try_rectangle(-half, -half, half, half).expect("square");
+    let t = Tessellation::try_random(&d, &NucleiParams::new(1.0, 1)).expect("tessellation");
+    let mut bcs = BoundaryConditions::new(kin, &t);
+    let g = [[0.0, 0.0], [0.0, 1e-4]];
+    let part = |name: &str| t.cells_on_part(t.part_id(name).expect("part"));
+    let (top, bottom) = (part("top"), part("bottom"));
+    bcs.fix_affine(&t, &bottom, Component::V, [0.0; 2], g)
+        .expect("bc");
+    bcs.fix_affine(&t, &top, Component::V, [0.0; 2], g)
+        .expect("bc");
+    let pin = t
+        .nearest_cell(Point2::new(0.0, -half), Some(&bottom))
+        .expect("pin");
+    bcs.fix(&[pin], Component::U, 0.0).expect("bc");
+    (t, bcs)
+}
+
+fn bench(c: &mut Criterion) {
+    let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).expect("law");
+    for entry in rbsm_kinematics::registry() {
+        let kin = entry.build(&Default::default()).expect("kinematics");
+        let kin = kin.as_ref();
+        let mut g = c.benchmark_group(format!("{}", entry.id));
+        g.sample_size(10);
+        for n in sizes() {
+            let (t, bcs) = problem(kin, n);
+            let prescribed: Vec<bool> = bcs.prescribed().iter().map(Option::is_some).collect();
+            g.bench_with_input(BenchmarkId::new("pattern", n), &n, |b, _| {
+                b.iter(|| Pattern::new(kin, black_box(&t), &prescribed))
+            });
+            for (name, ord) in [
+                ("order-nd", FillOrdering::NestedDissection),
+                ("order-amd", FillOrdering::Amd),
+            ] {
+                g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
+                    b.iter(|| LinearSolver::try_new(kin, black_box(&t), &bcs, ord).expect("solver"))
+                });
+            }
+            let solver =
+                LinearSolver::try_new(kin, &t, &bcs, FillOrdering::default()).expect("solver");
+            g.bench_with_input(BenchmarkId::new("assemble", n), &n, |b, _| {
+                b.iter(|| {
+                    solver
+                        .assemble(kin, black_box(&t), &law, &bcs)
+                        .expect("assembly")
+                })
+            });
+            let system = solver.assemble(kin, &t, &law, &bcs).expect("assembly");
+            g.bench_with_input(BenchmarkId::new("factorize", n), &n, |b, _| {
+                b.iter(|| solver.factorize(black_box(&system)).expect("factor"))
+            });
+            let factor = solver.factorize(&system).expect("factor");
+            g.bench_with_input(BenchmarkId::new("solve", n), &n, |b, _| {
+                b.iter(|| {
+                    let mut x = system.rhs.clone();
+                    factor.solve_in_place(&mut x);
+                    x
+                })
+            });
+            let sol = solver.solve(kin, &t, &law, &bcs).expect("solution");
+            g.bench_with_input(BenchmarkId::new("post", n), &n, |b, _| {
+                b.iter(|| {
+                    let cps = kin.contact_points(&t);
+                    cps.par_chunks(1 << 14)
+                        .map(|ch| {
+                            ch.iter()
+                                .map(|cp| kin.cp_state(&t, &law, cp, &sol.q).sigma_xy[1])
+                                .sum::<f64>()
+                        })
+                        .collect::<Vec<_>>()
+                })
+            });
+        }
+        g.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

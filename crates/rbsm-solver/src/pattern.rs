@@ -1,0 +1,281 @@
+//! The sparsity pattern of the free-DOF stiffness, built once per tessellation, kinematics and
+//! constrained-DOF set from the kinematics' block index sets alone, and the parallel assembly of
+//! values into it.
+//!
+//! * **Pattern.** Each free DOF (a column) collects the free DOFs of the blocks that contain it,
+//!   sorted and deduplicated locally (a column sees a few dozen candidates): no global sort of
+//!   tens of millions of triplets. A symmetric kinematics stores the lower triangle only (rows
+//!   $\ge$ the column), which is all the Cholesky factorization reads.
+//! * **Deterministic parallel scatter.** Blocks are coloured greedily, in block order, so that no
+//!   two blocks of one colour share a DOF. Colours are processed one after the other and the
+//!   blocks of a colour in parallel: every matrix entry and right-hand-side entry then receives
+//!   its contributions in colour order, whatever the number of threads, so the values are the
+//!   same bits on any machine and thread count. (Entries are written through `AtomicU64` holding
+//!   `f64` bits; within a colour no two blocks touch the same entry, so these are plain loads and
+//!   stores, never contended.)
+
+use std::sync::atomic::{AtomicU64, Ordering as AtomicOrdering};
+
+use rayon::prelude::*;
+use rbsm_geometry::Tessellation;
+use rbsm_kinematics::{DofId, Kinematics};
+use rbsm_material::ElasticLaw;
+
+/// The free-DOF sparsity pattern (CSC, `u32` indices) with the block colouring.
+#[derive(Debug, Clone)]
+pub struct Pattern {
+    /// Number of DOFs of the model.
+    pub n_dofs: usize,
+    /// Number of free DOFs (the matrix order).
+    pub n_free: usize,
+    /// Free index of each DOF, `u32::MAX` if prescribed.
+    pub free_index: Vec<u32>,
+    /// Whether only the lower triangle is stored (symmetric kinematics).
+    pub lower_only: bool,
+    /// Column pointers (`n_free + 1`).
+    pub col_ptr: Vec<u32>,
+    /// Row indices, sorted within each column.
+    pub row_idx: Vec<u32>,
+    /// Block → DOF index sets (CSR).
+    block_ptr: Vec<u32>,
+    block_dofs: Vec<u32>,
+    /// Blocks of each colour, in increasing block order.
+    colours: Vec<Vec<u32>>,
+}
+
+impl Pattern {
+    /// Builds the pattern for the DOFs not marked in `prescribed`.
+    pub fn new<K: Kinematics + ?Sized>(kin: &K, tess: &Tessellation, prescribed: &[bool]) -> Self {
+        let n_dofs = kin.dof_count(tess);
+        assert_eq!(prescribed.len(), n_dofs, "one flag per DOF");
+        let mut free_index = vec![u32::MAX; n_dofs];
+        let mut n_free = 0u32;
+        for d in 0..n_dofs {
+            if !prescribed[d] {
+                free_index[d] = n_free;
+                n_free += 1;
+            }
+        }
+        let n_free = n_free as usize;
+        let lower_only = kin.symmetry() == rbsm_kinematics::Symmetry::Symmetric;
+
+        // Block index sets, in parallel, flattened in block order.
+        let nb = kin.block_count(tess);
+        let sets: Vec<Vec<u32>> = (0..nb)
+            .into_par_iter()
+            .map_init(Vec::new, |buf: &mut Vec<DofId>, b| {
+                kin.block_dofs_into(tess, b, buf);
+                buf.iter().map(|d| d.0).collect()
+            })
+            .collect();
+        let mut block_ptr = Vec::with_capacity(nb + 1);
+        block_ptr.push(0u32);
+        let mut total = 0usize;
+        for s in &sets {
+            total += s.len();
+            block_ptr.push(u32::try_from(total).expect("fewer than 2^32 block entries"));
+        }
+        let mut block_dofs = Vec::with_capacity(total);
+        for s in sets {
+            block_dofs.extend_from_slice(&s);
+        }
+
+        // DOF → blocks (counting sort keeps block order within a DOF).
+        let mut dof_ptr = vec![0u32; n_dofs + 1];
+        for &d in &block_dofs {
+            dof_ptr[d as usize + 1] += 1;
+        }
+        for d in 0..n_dofs {
+            dof_ptr[d + 1] += dof_ptr[d];
+        }
+        let mut pos: Vec<u32> = dof_ptr[..n_dofs].to_vec();
+        let mut dof_blocks = vec![0u32; total];
+        for b in 0..nb {
+            for &d in &block_dofs[block_ptr[b] as usize..block_ptr[b + 1] as usize] {
+                dof_blocks[pos[d as usize] as usize] = b as u32;
+                pos[d as usize] += 1;
+            }
+        }
+        drop(pos);
+
+        // Columns: the free DOFs of the blocks around each free DOF.
+        let free_dofs: Vec<u32> = (0..n_dofs as u32)
+            .filter(|&d| !prescribed[d as usize])
+            .collect();
+        let columns: Vec<Vec<u32>> = free_dofs
+            .par_iter()
+            .map(|&d| {
+                let col = free_index[d as usize];
+                let mut rows = Vec::new();
+                for &b in
+                    &dof_blocks[dof_ptr[d as usize] as usize..dof_ptr[d as usize + 1] as usize]
+                {
+                    for &r in &block_dofs
+                        [block_ptr[b as usize] as usize..block_ptr[b as usize + 1] as usize]
+                    {
+                        let fr = free_index[r as usize];
+                        if fr != u32::MAX && (!lower_only || fr >= col) {
+                            rows.push(fr);
+                        }
+                    }
+                }
+                rows.sort_unstable();
+                rows.dedup();
+                rows
+            })
+            .collect();
+        let mut col_ptr = Vec::with_capacity(n_free + 1);
+        col_ptr.push(0u32);
+        let mut nnz = 0usize;
+        for c in &columns {
+            nnz += c.len();
+            col_ptr.push(u32::try_from(nnz).expect("fewer than 2^32 stored entries"));
+        }
+        let mut row_idx = Vec::with_capacity(nnz);
+        for c in columns {
+            row_idx.extend_from_slice(&c);
+        }
+
+        // Greedy colouring in block order (a bit mask of used colours per DOF; blocks that find
+        // all 128 colours taken go to one extra colour processed sequentially).
+        let mut used = vec![0u128; n_dofs];
+        let mut colour_of = vec![0u8; nb];
+        let mut n_colours = 0usize;
+        for b in 0..nb {
+            let dofs = &block_dofs[block_ptr[b] as usize..block_ptr[b + 1] as usize];
+            let taken = dofs.iter().fold(0u128, |m, &d| m | used[d as usize]);
+            let c = (!taken).trailing_zeros() as usize; // 128 when all are taken
+            colour_of[b] = c as u8;
+            if c < 128 {
+                for &d in dofs {
+                    used[d as usize] |= 1u128 << c;
+                }
+            }
+            n_colours = n_colours.max(c + 1);
+        }
+        let mut colours = vec![Vec::new(); n_colours];
+        for b in 0..nb {
+            colours[colour_of[b] as usize].push(b as u32);
+        }
+        Self {
+            n_dofs,
+            n_free,
+            free_index,
+            lower_only,
+            col_ptr,
+            row_idx,
+            block_ptr,
+            block_dofs,
+            colours,
+        }
+    }
+
+    /// Block → DOF pointers (CSR).
+    pub fn block_ptr(&self) -> &[u32] {
+        &self.block_ptr
+    }
+
+    /// Block → DOF indices (CSR).
+    pub fn block_dofs(&self) -> &[u32] {
+        &self.block_dofs
+    }
+
+    /// Number of stored entries.
+    pub fn nnz(&self) -> usize {
+        self.row_idx.len()
+    }
+
+    /// Number of block colours (the sequential steps of the assembly).
+    pub fn colour_count(&self) -> usize {
+        self.colours.len()
+    }
+
+    /// Position of entry `(row, col)` (free indices) in `row_idx`.
+    #[inline]
+    fn position(&self, row: u32, col: u32) -> usize {
+        let (a, b) = (
+            self.col_ptr[col as usize] as usize,
+            self.col_ptr[col as usize + 1] as usize,
+        );
+        a + self.row_idx[a..b]
+            .binary_search(&row)
+            .expect("the pattern holds every entry of every block")
+    }
+
+    /// Assembles the free-DOF stiffness values and the right-hand side
+    /// $\mathbf F_f - \mathbf K_{fp}\mathbf q_p$ (`q` holds the prescribed values; `forces` the nodal
+    /// forces, both over all DOFs).
+    pub fn assemble<K: Kinematics + ?Sized>(
+        &self,
+        kin: &K,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        q: &[f64],
+        forces: &[f64],
+    ) -> (Vec<f64>, Vec<f64>) {
+        let values: Vec<AtomicU64> = (0..self.nnz()).map(|_| AtomicU64::new(0)).collect();
+        let rhs: Vec<AtomicU64> = (0..self.n_dofs)
+            .map(|d| {
+                AtomicU64::new(
+                    if self.free_index[d] == u32::MAX {
+                        0.0f64
+                    } else {
+                        forces[d]
+                    }
+                    .to_bits(),
+                )
+            })
+            .collect();
+        let add = |cell: &AtomicU64, v: f64| {
+            let old = f64::from_bits(cell.load(AtomicOrdering::Relaxed));
+            cell.store((old + v).to_bits(), AtomicOrdering::Relaxed);
+        };
+        let scatter = |scratch: &mut Vec<f64>, b: u32| {
+            let dofs = &self.block_dofs
+                [self.block_ptr[b as usize] as usize..self.block_ptr[b as usize + 1] as usize];
+            let m = dofs.len();
+            scratch.clear();
+            scratch.resize(m * m, 0.0);
+            kin.block_values_into(tess, law, b as usize, scratch);
+            for (r, &dr) in dofs.iter().enumerate() {
+                let fr = self.free_index[dr as usize];
+                if fr == u32::MAX {
+                    continue;
+                }
+                for (c, &dc) in dofs.iter().enumerate() {
+                    let fc = self.free_index[dc as usize];
+                    let v = scratch[r * m + c];
+                    if fc == u32::MAX {
+                        add(&rhs[dr as usize], -v * q[dc as usize]);
+                    } else if !self.lower_only || fr >= fc {
+                        add(&values[self.position(fr, fc)], v);
+                    }
+                }
+            }
+        };
+        for (k, colour) in self.colours.iter().enumerate() {
+            if k == 128 {
+                // Blocks that did not fit the colour masks: sequential, in block order.
+                let mut scratch = Vec::new();
+                colour.iter().for_each(|&b| scatter(&mut scratch, b));
+            } else {
+                colour
+                    .par_iter()
+                    .for_each_init(Vec::new, |scratch, &b| scatter(scratch, b));
+            }
+        }
+        let values = values
+            .into_iter()
+            .map(|a| f64::from_bits(a.into_inner()))
+            .collect();
+        let rhs_all: Vec<f64> = rhs
+            .into_iter()
+            .map(|a| f64::from_bits(a.into_inner()))
+            .collect();
+        let rhs = (0..self.n_dofs)
+            .filter(|&d| self.free_index[d] != u32::MAX)
+            .map(|d| rhs_all[d])
+            .collect();
+        (values, rhs)
+    }
+}
