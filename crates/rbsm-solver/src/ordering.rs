@@ -4,9 +4,12 @@
 //!   AMD), computed inside the symbolic factorization from the matrix graph.
 //! * [`FillOrdering::NestedDissection`]: nested dissection by recursive coordinate bisection of
 //!   the nuclei. The cells are split at the median of the longer extent of their bounding box; the
-//!   cells of the first half with a neighbour in the second half (in the *matrix* graph: cells
-//!   sharing a stiffness block) form the separator. Both halves are ordered recursively and the
-//!   separator last, down to leaves of [`ND_LEAF`] cells. Each cell's free DOFs stay together.
+//!   cells of one half with a neighbour in the other half (in the *matrix* graph: cells sharing a
+//!   stiffness block) form the separator; of nine cut positions between 42 and 58 % of the cells,
+//!   on both axes and with the separator on either side, the smallest separator wins. Both parts
+//!   are ordered recursively and the separator last, down to leaves of [`ND_LEAF`] cells (the
+//!   leaf size hardly matters: 2 to 64 cells changed the factor by 1 % at 10^5 cells). Each cell's
+//!   free DOFs stay together.
 //!   It needs no graph partitioner, costs $O(n\log n)$, and the geometry gives separators of
 //!   $O(\sqrt n)$ cells, the optimal order for planar meshes.
 
@@ -91,65 +94,120 @@ pub(crate) fn cell_graph(
 }
 
 /// The nested-dissection order of the cells (new position → cell).
+///
+/// Each part keeps its cells sorted by $x$ and by $y$ (a stable filter keeps both orders when a
+/// part is split, as in a k-d tree), so a split costs $O(n)$. Eighteen cuts are tried per part (both
+/// axes, nine positions from 42 to 58 % of the cells); only cells within the longest graph edge of a cut can
+/// be adjacent across it, so each candidate separator costs the size of that window. The cut with
+/// the smallest one-sided separator (either side) wins.
 pub(crate) fn nested_dissection_cells(tess: &Tessellation, gptr: &[u32], gadj: &[u32]) -> Vec<u32> {
+    use rayon::prelude::*;
     let n = tess.cell_count();
-    let mut cells: Vec<u32> = (0..n as u32).collect();
+    let x = tess.nuclei();
+    let lmax = (0..n)
+        .into_par_iter()
+        .map(|c| {
+            gadj[gptr[c] as usize..gptr[c + 1] as usize]
+                .iter()
+                .map(|&y| (x[c] - x[y as usize]).norm())
+                .fold(0.0f64, f64::max)
+        })
+        .reduce(|| 0.0, f64::max);
+    let coord = |axis: usize, c: u32| {
+        if axis == 0 {
+            x[c as usize].x
+        } else {
+            x[c as usize].y
+        }
+    };
+    let sorted = |axis: usize| {
+        let mut v: Vec<u32> = (0..n as u32).collect();
+        v.par_sort_unstable_by(|&a, &b| coord(axis, a).total_cmp(&coord(axis, b)).then(a.cmp(&b)));
+        v
+    };
     let mut order = Vec::with_capacity(n);
     let mut mark = vec![0u32; n];
     let mut stamp = 0u32;
-    let x = tess.nuclei();
-    // Explicit stack of tasks: Part(range of a working buffer) or Emit(separator cells).
+    let mut flag = vec![0u8; n];
     enum Task {
-        Part(Vec<u32>),
+        Part([Vec<u32>; 2]),
         Emit(Vec<u32>),
     }
-    let mut stack = vec![Task::Part(std::mem::take(&mut cells))];
+    let mut stack = vec![Task::Part([sorted(0), sorted(1)])];
     while let Some(task) = stack.pop() {
-        match task {
-            Task::Emit(s) => order.extend_from_slice(&s),
-            Task::Part(mut part) => {
-                if part.len() <= ND_LEAF {
-                    order.extend_from_slice(&part);
-                    continue;
+        let lists = match task {
+            Task::Emit(s) => {
+                order.extend_from_slice(&s);
+                continue;
+            }
+            Task::Part(lists) => lists,
+        };
+        let len = lists[0].len();
+        if len <= ND_LEAF {
+            order.extend_from_slice(&lists[0]);
+            continue;
+        }
+        // (separator size, axis, mid, separator on the low side?, separator)
+        let mut best: Option<(usize, usize, bool, Vec<u32>)> = None;
+        for axis in 0..2 {
+            let list = &lists[axis];
+            for pct in [42, 44, 46, 48, 50, 52, 54, 56, 58] {
+                let mid = (len * pct / 100).clamp(1, len - 1);
+                let cut = 0.5 * (coord(axis, list[mid - 1]) + coord(axis, list[mid]));
+                let mut lo = mid;
+                while lo > 0 && coord(axis, list[lo - 1]) >= cut - lmax {
+                    lo -= 1;
                 }
-                let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-                for &c in &part {
-                    let p = x[c as usize];
-                    lo = [lo[0].min(p.x), lo[1].min(p.y)];
-                    hi = [hi[0].max(p.x), hi[1].max(p.y)];
+                let mut hi = mid;
+                while hi < len && coord(axis, list[hi]) <= cut + lmax {
+                    hi += 1;
                 }
-                let axis = usize::from(hi[1] - lo[1] > hi[0] - lo[0]);
-                let key = |c: &u32| {
-                    let p = x[*c as usize];
-                    (if axis == 0 { p.x } else { p.y }, *c)
-                };
-                let mid = part.len() / 2;
-                part.select_nth_unstable_by(mid, |a, b| {
-                    let (ka, kb) = (key(a), key(b));
-                    ka.0.total_cmp(&kb.0).then(ka.1.cmp(&kb.1))
-                });
-                let second: Vec<u32> = part[mid..].to_vec();
-                stamp += 1;
-                for &c in &second {
-                    mark[c as usize] = stamp;
-                }
-                let mut first = Vec::with_capacity(mid);
-                let mut sep = Vec::new();
-                for &c in &part[..mid] {
-                    let nbrs = &gadj[gptr[c as usize] as usize..gptr[c as usize + 1] as usize];
-                    if nbrs.iter().any(|&y| mark[y as usize] == stamp) {
-                        sep.push(c);
-                    } else {
-                        first.push(c);
+                let mut one_sided = |inner: &[u32], outer: &[u32]| {
+                    stamp += 1;
+                    for &c in outer {
+                        mark[c as usize] = stamp;
                     }
+                    inner
+                        .iter()
+                        .copied()
+                        .filter(|&c| {
+                            gadj[gptr[c as usize] as usize..gptr[c as usize + 1] as usize]
+                                .iter()
+                                .any(|&y| mark[y as usize] == stamp)
+                        })
+                        .collect::<Vec<u32>>()
+                };
+                let low = one_sided(&list[lo..mid], &list[mid..hi]);
+                let high = one_sided(&list[mid..hi], &list[lo..mid]);
+                let (on_low, sep) = if low.len() <= high.len() {
+                    (true, low)
+                } else {
+                    (false, high)
+                };
+                if best.as_ref().is_none_or(|b| sep.len() < b.3.len()) {
+                    best = Some((axis, mid, on_low, sep));
                 }
-                sep.sort_unstable();
-                // Processed in stack order: first, then second, then the separator.
-                stack.push(Task::Emit(sep));
-                stack.push(Task::Part(second));
-                stack.push(Task::Part(first));
             }
         }
+        let (axis, mid, _, mut sep) = best.expect("a candidate cut");
+        for (k, &c) in lists[axis].iter().enumerate() {
+            flag[c as usize] = u8::from(k >= mid);
+        }
+        for &c in &sep {
+            flag[c as usize] = 2;
+        }
+        let split = |list: &Vec<u32>, side: u8| {
+            list.iter()
+                .copied()
+                .filter(|&c| flag[c as usize] == side)
+                .collect::<Vec<u32>>()
+        };
+        let first = [split(&lists[0], 0), split(&lists[1], 0)];
+        let second = [split(&lists[0], 1), split(&lists[1], 1)];
+        sep.sort_unstable();
+        stack.push(Task::Emit(sep));
+        stack.push(Task::Part(second));
+        stack.push(Task::Part(first));
     }
     order
 }

@@ -140,9 +140,10 @@ fn run(a: &Args) -> Result<(), String> {
             let mut acc = [0.0, 0.0, 0.0, 0.0];
             for cp in chunk {
                 let s = kin.cp_state(&tess, &law, cp, &sol.q).sigma_xy[1] / sigma0;
+                // Shifted by the exact value 1 to avoid cancellation in the variance.
                 acc[0] += 1.0;
-                acc[1] += s;
-                acc[2] += s * s;
+                acc[1] += s - 1.0;
+                acc[2] += (s - 1.0) * (s - 1.0);
                 acc[3] = acc[3].max((s - 1.0).abs());
             }
             acc
@@ -152,8 +153,11 @@ fn run(a: &Args) -> Result<(), String> {
         [a[0] + p[0], a[1] + p[1], a[2] + p[2], a[3].max(p[3])]
     });
     phases.push(("post", t.elapsed().as_secs_f64()));
-    let mean = acc[1] / acc[0];
-    let std = (acc[2] / acc[0] - mean * mean).max(0.0).sqrt();
+    let shifted_mean = acc[1] / acc[0];
+    let std = (acc[2] / acc[0] - shifted_mean * shifted_mean)
+        .max(0.0)
+        .sqrt();
+    let mean = 1.0 + shifted_mean;
     let total: f64 = phases.iter().map(|p| p.1).sum();
     let peak = peak_rss_mb().unwrap_or(f64::NAN);
 
