@@ -378,7 +378,7 @@ pub struct LinearSolver {
 
 #[derive(Debug)]
 enum SymbolicFactor {
-    Cholesky(SymbolicCholesky<u32>),
+    Cholesky(Box<SymbolicCholesky<u32>>),
     Lu(SymbolicLu<u32>),
 }
 
@@ -432,7 +432,7 @@ impl LinearSolver {
                         SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(fwd, inv, nf))
                     }
                 };
-                SymbolicFactor::Cholesky(
+                SymbolicFactor::Cholesky(Box::new(
                     factorize_symbolic_cholesky(
                         sym_ref,
                         Side::Lower,
@@ -440,7 +440,7 @@ impl LinearSolver {
                         CholeskySymbolicParams::default(),
                     )
                     .map_err(|e| SolverError::Sparse(format!("{e:?}")))?,
-                )
+                ))
             }
             Symmetry::NonSymmetric => SymbolicFactor::Lu(
                 SymbolicLu::try_new(sym_ref).map_err(|e| SolverError::Sparse(format!("{e:?}")))?,
@@ -549,11 +549,13 @@ impl LinearSolver {
             }
             SymbolicFactor::Lu(sym) => {
                 faer::set_global_parallelism(par);
-                Numeric::Lu(Lu::try_new_with_symbolic(sym.clone(), a).map_err(|e| {
-                    SolverError::Singular {
-                        detail: format!("{e:?}"),
-                    }
-                })?)
+                Numeric::Lu(Box::new(
+                    Lu::try_new_with_symbolic(sym.clone(), a).map_err(|e| {
+                        SolverError::Singular {
+                            detail: format!("{e:?}"),
+                        }
+                    })?,
+                ))
             }
         };
         Ok(NumericFactor {
@@ -643,7 +645,7 @@ pub struct AssembledSystem {
 #[derive(Debug)]
 enum Numeric {
     Cholesky(Vec<f64>),
-    Lu(Lu<u32, f64>),
+    Lu(Box<Lu<u32, f64>>),
 }
 
 /// A numeric factorization, ready to solve.
