@@ -45,7 +45,7 @@ fn bench(c: &mut Criterion) {
     for entry in rbsm_kinematics::registry() {
         let kin = entry.build(&Default::default()).expect("kinematics");
         let kin = kin.as_ref();
-        let mut g = c.benchmark_group(format!("{}", entry.id));
+        let mut g = c.benchmark_group(entry.id);
         g.sample_size(10);
         for n in sizes() {
             let (t, bcs) = problem(kin, n);
