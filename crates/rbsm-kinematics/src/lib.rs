@@ -8,6 +8,7 @@
 //! | id | module | DOFs | CPs | uniform strain |
 //! |---|---|---|---|---|
 //! | `fe-rbsm` | [`fe_cst`] | u, v | half-facets | exact |
+//! | `rbsm` | [`beam_particle`] | u, v, θ | facet midpoints | mean only |
 //!
 //! # Sign conventions (shared by all formulations)
 //! A facet or CP joins cells $i < j$; its unit normal $\mathbf n$ points from $i$ to $j$ and its
@@ -27,9 +28,11 @@
 //! conformance test (`tests/conformance.rs`). The trait's documentation carries a complete toy
 //! implementation.
 
+pub mod beam_particle;
 pub mod conformance;
 pub mod fe_cst;
 
+pub use beam_particle::BeamParticle;
 pub use fe_cst::FeCst;
 
 use rbsm_geometry::{CellId, FacetId, HalfFacetId, Point2, Tessellation, TriId, Vector2};
@@ -295,12 +298,29 @@ impl RegistryEntry {
 
 /// Every registered kinematics.
 pub fn registry() -> &'static [RegistryEntry] {
-    &[RegistryEntry {
-        id: "fe-rbsm",
-        summary: "FE-RBSM: Voronoi cells with u, v; CP strain from the owner Delaunay triangle (CST)",
-        params: &[],
-        build_checked: |_| Box::new(FeCst),
-    }]
+    &[
+        RegistryEntry {
+            id: "fe-rbsm",
+            summary: "FE-RBSM: Voronoi cells with u, v; CP strain from the owner Delaunay triangle (CST)",
+            params: &[],
+            build_checked: |_| Box::new(FeCst),
+        },
+        RegistryEntry {
+            id: "rbsm",
+            summary: "RBSM (beam-particle): Voronoi cells with u, v, θ; facet springs with volumetric coupling and a bending beam",
+            params: &[ParamSpec {
+                name: "kth_factor",
+                default: 1.0,
+                range: (0.0, 1000.0),
+                doc: "multiplier of the bending stiffness k_θ = E_b t b³/(12 l)",
+            }],
+            build_checked: |p| {
+                Box::new(BeamParticle {
+                    kth_factor: p["kth_factor"],
+                })
+            },
+        },
+    ]
 }
 
 /// The registry entry with this id.

@@ -1,0 +1,482 @@
+//! RBSM: the beam-particle model of Mariotti (2007) and Monasse & Mariotti (2012), as used by
+//! Safarnejad & Shahbeyk (2016, §2, eqs. (1)–(13)) — rigid Voronoi cells with a translation and a
+//! rotation at the nucleus, joined on every facet by a normal and a tangential spring at the facet
+//! midpoint, coupled through the volumetric strain of the two cells (the Poisson effect), and by a
+//! flexural beam between the two nuclei.
+//!
+//! # Degrees of freedom and contact points
+//! Every cell $I$ has $(u_I, v_I, \theta_I)$ at its nucleus $\mathbf x_I$; a rigid motion moves a
+//! point $\mathbf x$ of the cell by $(u_I - \theta_I(y - y_I),\ v_I + \theta_I(x - x_I))$. Every
+//! facet $f = (i, j)$, $i < j$, of non-zero length carries one CP at its midpoint
+//! $\mathbf x_{CP}$, with the facet's unit normal $\mathbf n$ (from $i$ to $j$), tangent
+//! $\mathbf t = (-n_y, n_x)$, length $b$, area $A = b\,t$ and nucleus distance $l$. The CP stands for
+//! the kite nucleus–facet–nucleus, of area $b\,l/2$ (the kites tile the domain).
+//!
+//! # Displacement jump (eqs. (4)–(8))
+//! The jump of the two rigid motions at the CP is $[\mathbf u_{CP}] = \mathbf J_f\mathbf q_f$ with
+//! $\mathbf q_f = [u_i, v_i, \theta_i, u_j, v_j, \theta_j]^T$ and
+//! $$
+//! \mathbf J_f = \begin{bmatrix} -1 & 0 & y_{CP} - y_i & 1 & 0 & y_j - y_{CP}\\
+//! 0 & -1 & x_i - x_{CP} & 0 & 1 & x_{CP} - x_j \end{bmatrix}
+//! $$
+//! (the printed eq. (7)); $u_N = \mathbf n\cdot[\mathbf u_{CP}] = \varepsilon_N l$ and
+//! $u_T = \mathbf t\cdot[\mathbf u_{CP}] = \varepsilon_T l$ (eqs. (4)–(5)). Under an affine field
+//! $\mathbf u = \mathbf a + (\boldsymbol\varepsilon + \mathbf W)\mathbf x$ with every $\theta_I$ equal to
+//! the rotation $\omega$ of $\mathbf W$, the jump is $l\,\boldsymbol\varepsilon\mathbf n$ everywhere on
+//! the facet, so $\varepsilon_N = \varepsilon_{nn}$ and $\varepsilon_T = \varepsilon_{nt}$, the
+//! **tensor** shear strain.
+//!
+//! # Volumetric strain of a cell (eqs. (11)–(12))
+//! $$
+//! \varepsilon_V^{(I)} = \frac{1}{2V_I}\sum_{f \ni I} A_f\,u_{N,f},\qquad V_I = (\text{cell area})\,t,
+//! \qquad \bar\varepsilon_V^{\,f} = \tfrac12\big(\varepsilon_V^{(i)} + \varepsilon_V^{(j)}\big).
+//! $$
+//! The sum runs over the cell's facets that carry a CP ($u_{N,f}$ does not depend on which cell is
+//! taken first); the thickness cancels. The factor is $1/(2V)$, not $1/V$: by the divergence
+//! theorem, $\varepsilon_V V$ is the flux of the displacement relative to the cell's own rigid
+//! motion (which does not change its area) through the cell's contour. Taking the facet's
+//! displacement as the mean of the two rigid motions, it is $\tfrac12[\mathbf u]$ relative to cell
+//! $I$, affine along the facet, so the facet contributes $\tfrac12 A_f u_{N,f}$. In the boundary
+//! cells of the default geometry (nuclei on the boundary) the boundary edges pass through the
+//! nucleus and carry no CP; no correction for free faces is applied.
+//!
+//! Under an affine field (all $\theta = \omega$) the estimate of an interior cell is
+//! $\varepsilon_V^{(I)} = \operatorname{tr}\boldsymbol\varepsilon - \tfrac1{V_I}\sum_f b_f s_f t\,\varepsilon_{nt,f}$,
+//! where $s_f$ is the offset of the facet midpoint from the nucleus–nucleus segment along the
+//! tangent of the outward normal. It is exact for every affine field on regular square or
+//! hexagonal grids ($s_f = 0$; on the square lattice with nuclei on the edges the boundary cells
+//! are exact too) and for an isotropic strain on any mesh ($\varepsilon_{nt} = 0$). On a random
+//! mesh the error is proportional to the shear strain on the facets, of order 10 % per cell
+//! under uniaxial stress. It is the main source of the RBSM's CP scatter, so this kinematics
+//! declares [`UniformStrain::Mean`], not `Exact`. Even the mean is slightly off: the estimate is unbiased cell by cell on average,
+//! but its error correlates with the facet orientations, so the volume-weighted mean of the CP
+//! stresses over the interior falls short of the deviatoric stress by about 0.6 % on large random
+//! meshes and by 1.1–1.7 % on meshes of about 100 cells (measured; an isotropic stress is exact).
+//! The declared tolerance is therefore 2 %.
+//!
+//! # Facet force (eqs. (1)–(3), (9)–(10), for plane stress)
+//! With the law's in-plane Lamé constants $\mu$ and $\lambda$ ([`ElasticLaw::mu`],
+//! [`ElasticLaw::lambda`]), the force of the two springs is
+//! $$
+//! \mathbf f = f_N\mathbf n + f_T\mathbf t = \frac{2\mu A}{l}[\mathbf u_{CP}] + \lambda A\,\bar\varepsilon_V\,\mathbf n,
+//! $$
+//! i.e. $f_N = k_N[u_N + \nu'(\bar\varepsilon_V l - u_N)]$ with $k_N = (\lambda + 2\mu)A/l$,
+//! $\nu' = \lambda/(\lambda + 2\mu)$, and $f_T = k_T u_T$ with $k_T = 2\mu A/l = EA/((1+\nu)l)$: the
+//! printed eqs. (2), (3), (9), (10) rewritten (Monasse & Mariotti's form). It is the force cell $i$
+//! receives from cell $j$ and acts on the jump; its moments about the two nuclei enter through the
+//! $\theta$ columns of $\mathbf J_f$. The contact stresses are $\sigma_N = f_N/A$ and
+//! $\sigma_T = f_T/A = 2\mu\varepsilon_T$. If $\bar\varepsilon_V$ were exact, $\mathbf f$ would be the
+//! traction $A\boldsymbol\sigma\mathbf n$ of the continuum; its resultant and (the CP being the facet
+//! midpoint) its moment vanish over a closed cell.
+//!
+//! # Bending beam (the lost eq. (13))
+//! The springs already carry the axial and shear forces of the beam joining the two nuclei, so the
+//! beam adds only its bending stiffness against the relative rotation:
+//! $$
+//! U_\theta^f = \tfrac12 k_\theta(\theta_j - \theta_i)^2,\qquad
+//! k_\theta = \kappa\,\frac{E_b\,t\,b^3}{12\,l},
+//! $$
+//! the Euler–Bernoulli stiffness $E_bI/l$ of a bar of length $l$ whose cross-section is the facet
+//! ($I = t b^3/12$), with $E_b = E$ in plane stress and $E/(1-\nu^2)$ in plane strain
+//! ([`ElasticLaw::bending_modulus`]), and $\kappa$ = [`BeamParticle::kth_factor`] (1 by default)
+//! for sensitivity studies. This is the small-rotation, two-dimensional reduction of the flexion
+//! energy of Monasse & Mariotti's three-dimensional links. A full 6 × 6 frame element is not
+//! used on top of the springs: its shear term $12EI/l^3$ would resist a homogeneous shear. The
+//! beam does not act in a homogeneous field (all $\theta$ equal) but stiffens the rotations of
+//! a random mesh and so reduces its scatter.
+//!
+//! # Potential and stiffness
+//! The force derives from
+//! $$
+//! U(\mathbf q) = \sum_f\Big[\frac{\mu A_f}{l_f}\big(u_{N,f}^2 + u_{T,f}^2\big) + \tfrac12 k_{\theta,f}(\theta_j - \theta_i)^2\Big] +
+//! \sum_I \frac{\lambda}{2} V_I\big(\varepsilon_V^{(I)}\big)^2 ,
+//! $$
+//! since $\partial U_{\rm vol}/\partial[\mathbf u]_f = \lambda A_f\bar\varepsilon_V^{\,f}\mathbf n_f$
+//! exactly when $\bar\varepsilon_V$ is the simple mean of eq. (11). With
+//! $\mathbf g_I = \frac{1}{2V_I}\sum_{f\ni I}A_f\mathbf J_f^T\mathbf n_f$ (so
+//! $\varepsilon_V^{(I)} = \mathbf g_I^T\mathbf q$),
+//! $$
+//! \mathbf K = \sum_f\Big[\frac{2\mu A_f}{l_f}\mathbf J_f^T\mathbf J_f +
+//! k_{\theta,f}(\mathbf e_{\theta_j} - \mathbf e_{\theta_i})(\mathbf e_{\theta_j} - \mathbf e_{\theta_i})^T\Big] +
+//! \sum_I \lambda V_I\,\mathbf g_I\mathbf g_I^T ,
+//! $$
+//! symmetric and positive semi-definite, with exactly three zero-energy modes: the two translations
+//! and the rigid rotation $u = -\omega y$, $v = \omega x$, $\theta = \omega$. The stiffness comes in
+//! `facets + cells` blocks: block $f <$ `facets` is the 6 × 6 spring-and-beam block of facet $f$
+//! over $\mathbf q_f$; block `facets` $+ I$ is the volumetric block of cell $I$ over the DOFs of the
+//! cell and of its neighbours (the cell first, then the neighbours in the order of
+//! [`Tessellation::cell_facets`]). The volumetric term couples second neighbours.
+//! [`Kinematics::internal_force_into`] evaluates $\mathbf K\mathbf q = \sum_f\mathbf J_f^T\mathbf f_f$
+//! plus the beam moments from the forces themselves, with all the cells' volumetric strains
+//! computed in one pass.
+//!
+//! # Output at a CP
+//! $\varepsilon_N = u_N/l$, $\varepsilon_T = u_T/l$ (tensor) and $\varepsilon_L = \bar\varepsilon_V - \varepsilon_N$,
+//! the lateral strain that completes the 2D trace; the stresses follow from
+//! [`CpState::from_local_strain`] ($\sigma_N = C_{11}\varepsilon_N + \lambda\varepsilon_L = f_N/A$,
+//! $\sigma_L = C_{11}\varepsilon_L + \lambda\varepsilon_N$, $\sigma_T = 2\mu\varepsilon_T = f_T/A$) and are
+//! rotated to $x, y$. $\sigma_L$ is a post-processed value; no force corresponds to it.
+//!
+//! # Where this follows and where it departs from the printed equations
+//! * **Plane stress (departure).** Eqs. (2) and (9) print the plane-strain constants:
+//!   $k_N(1 - \tfrac{\nu}{1-\nu}) = 2\mu A/l$ and $k_N\tfrac{\nu}{1-\nu}l = \lambda A$ with the
+//!   plane-strain $\lambda = E\nu/((1+\nu)(1-2\nu))$. The paper analyses plane stress, and its own
+//!   results show plane-stress behaviour (mean $\nu/\nu_0 \approx 1$, where the printed constants
+//!   give an in-plane Poisson ratio $\nu/(1-\nu)$, i.e. $\nu/\nu_0 = 1.25$ for $\nu = 0.2$). Only
+//!   $\lambda^* = E\nu/(1-\nu^2)$ reproduces a uniform plane-stress state, so in plane stress the
+//!   law's $\lambda^*$ is used: $k_N = EA/((1-\nu^2)l)$, $f_N = k_N[u_N + \nu(\bar\varepsilon_V l - u_N)]$.
+//!   The printed formulas are recovered with a plane-strain law, and a plane-strain law with
+//!   $E^* = E(1+2\nu)/(1+\nu)^2$, $\nu^* = \nu/(1+\nu)$ gives the same stiffness as the
+//!   plane-stress law with $(E, \nu)$.
+//! * **Eq. (13) (reconstruction).** The beam's stiffness is missing from the text; it is
+//!   reconstructed as the bending stiffness $k_\theta = E_b t b^3/(12 l)$ above.
+//! * **The factor $1/(2V)$ of eq. (12) (kept).** It is right as printed (see the divergence
+//!   argument above); $1/V$ would double every volumetric strain.
+//! * **The simple mean of eq. (11) (kept).** It is the choice that makes the force derive from the
+//!   potential $U$, hence a symmetric stiffness. A mean weighted by the position of the CP between
+//!   the nuclei would not.
+
+use rayon::prelude::*;
+use rbsm_geometry::{CellId, FacetId, HalfFacetId, Point2, Tessellation, TriId, Vector2};
+use rbsm_material::ElasticLaw;
+
+use crate::{
+    Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
+    conformance::translation_and_rotation_modes,
+};
+
+/// The RBSM beam-particle kinematics (`rbsm`): $u, v, \theta$ per cell, one CP per facet.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BeamParticle {
+    /// Multiplier $\kappa$ of the bending stiffness $k_\theta = \kappa\,E_b t b^3/(12 l)$ (1 by
+    /// default; 0 removes the beam).
+    pub kth_factor: f64,
+}
+
+impl Default for BeamParticle {
+    fn default() -> Self {
+        Self { kth_factor: 1.0 }
+    }
+}
+
+/// The geometry of one facet link: its cells, CP, frame, sizes and the jump matrix $\mathbf J_f$.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FacetLink {
+    /// The two cells $i < j$.
+    pub cells: [CellId; 2],
+    /// The CP, at the facet midpoint (mm).
+    pub cp: Point2,
+    /// Unit normal from $i$ to $j$.
+    pub normal: Vector2,
+    /// Unit tangent $(-n_y, n_x)$.
+    pub tangent: Vector2,
+    /// Nucleus distance $l$ (mm).
+    pub l: f64,
+    /// Facet length $b$ (mm).
+    pub b: f64,
+    /// $\mathbf J_f$ (2 × 6, row-major over $[u_i, v_i, \theta_i, u_j, v_j, \theta_j]$).
+    pub jump_matrix: [[f64; 6]; 2],
+}
+
+impl FacetLink {
+    /// The link of facet `f`.
+    pub fn new(tess: &Tessellation, f: FacetId) -> Self {
+        let g = tess.facet_geometry(f);
+        let cells = tess.facets()[f.index()].cells;
+        let (xi, xj) = (tess.nucleus(cells[0]), tess.nucleus(cells[1]));
+        let p = g.midpoint;
+        Self {
+            cells,
+            cp: p,
+            normal: g.normal,
+            tangent: g.tangent,
+            l: g.l,
+            b: g.b,
+            jump_matrix: [
+                [-1.0, 0.0, p.y - xi.y, 1.0, 0.0, xj.y - p.y],
+                [0.0, -1.0, xi.x - p.x, 0.0, 1.0, p.x - xj.x],
+            ],
+        }
+    }
+
+    /// The facet's DOFs $\mathbf q_f$, gathered from the global vector `u`.
+    #[inline]
+    pub fn local_dofs(&self, u: &[f64]) -> [f64; 6] {
+        let [i, j] = self.cells.map(|c| 3 * c.index());
+        [u[i], u[i + 1], u[i + 2], u[j], u[j + 1], u[j + 2]]
+    }
+
+    /// The jump $[\mathbf u_{CP}] = \mathbf J_f\mathbf q_f$ (mm).
+    #[inline]
+    pub fn jump(&self, u: &[f64]) -> Vector2 {
+        let q = self.local_dofs(u);
+        let row = |r: &[f64; 6]| r.iter().zip(&q).map(|(a, b)| a * b).sum::<f64>();
+        Vector2::new(row(&self.jump_matrix[0]), row(&self.jump_matrix[1]))
+    }
+
+    /// $\mathbf J_f^T\mathbf v$ for a vector $\mathbf v$ on the jump (6 entries over $\mathbf q_f$).
+    #[inline]
+    pub fn jump_transpose(&self, v: Vector2) -> [f64; 6] {
+        std::array::from_fn(|k| self.jump_matrix[0][k] * v.x + self.jump_matrix[1][k] * v.y)
+    }
+
+    /// The bending stiffness $k_\theta = \kappa\,E_b t b^3/(12 l)$ (N·mm).
+    #[inline]
+    pub fn k_theta(&self, law: &ElasticLaw, kth_factor: f64) -> f64 {
+        kth_factor * law.bending_modulus() * law.thickness() * self.b.powi(3) / (12.0 * self.l)
+    }
+}
+
+/// The volumetric strain $\varepsilon_V^{(I)} = \frac{1}{2V_I}\sum_{f\ni I}A_f u_{N,f}$ of one cell
+/// (eq. (12); the thickness cancels).
+pub fn volumetric_strain(tess: &Tessellation, cell: CellId, u: &[f64]) -> f64 {
+    let sum: f64 = tess
+        .cell_facets(cell)
+        .iter()
+        .map(|&f| {
+            let link = FacetLink::new(tess, f);
+            link.b * link.jump(u).dot(&link.normal)
+        })
+        .sum();
+    sum / (2.0 * tess.cell_area(cell))
+}
+
+/// The volumetric strains of all cells in one pass over the facets, in cell order.
+pub fn volumetric_strains(tess: &Tessellation, u: &[f64]) -> Vec<f64> {
+    let flux: Vec<f64> = (0..tess.facets().len())
+        .into_par_iter()
+        .map(|f| {
+            let link = FacetLink::new(tess, FacetId(f as u32));
+            link.b * link.jump(u).dot(&link.normal)
+        })
+        .collect();
+    cell_strains_from_fluxes(tess, &flux)
+}
+
+/// $\varepsilon_V^{(I)}$ from the per-facet $b_f u_{N,f}$, summed per cell in `cell_facets` order.
+fn cell_strains_from_fluxes(tess: &Tessellation, flux: &[f64]) -> Vec<f64> {
+    (0..tess.cell_count())
+        .into_par_iter()
+        .map(|c| {
+            let c = CellId(c as u32);
+            let sum: f64 = tess.cell_facets(c).iter().map(|f| flux[f.index()]).sum();
+            sum / (2.0 * tess.cell_area(c))
+        })
+        .collect()
+}
+
+impl BeamParticle {
+    /// The facet force $\mathbf f = \frac{2\mu A}{l}[\mathbf u_{CP}] + \lambda A\bar\varepsilon_V\mathbf n$ (N)
+    /// for a given jump and mean volumetric strain.
+    #[inline]
+    fn spring_force(link: &FacetLink, law: &ElasticLaw, jump: Vector2, eps_v_mean: f64) -> Vector2 {
+        let a = link.b * law.thickness();
+        (2.0 * law.mu() * a / link.l) * jump + (law.lambda() * a * eps_v_mean) * link.normal
+    }
+
+    /// The mean volumetric strain $\bar\varepsilon_V$ of a facet's two cells.
+    fn mean_volumetric_strain(tess: &Tessellation, link: &FacetLink, u: &[f64]) -> f64 {
+        0.5 * (volumetric_strain(tess, link.cells[0], u)
+            + volumetric_strain(tess, link.cells[1], u))
+    }
+}
+
+impl Kinematics for BeamParticle {
+    fn id(&self) -> &'static str {
+        "rbsm"
+    }
+
+    fn dof_components(&self) -> &'static [Component] {
+        &[Component::U, Component::V, Component::Theta]
+    }
+
+    fn symmetry(&self) -> Symmetry {
+        Symmetry::Symmetric
+    }
+
+    fn uniform_strain(&self) -> UniformStrain {
+        UniformStrain::Mean { tol: 0.02 }
+    }
+
+    fn rigid_modes(&self, tess: &Tessellation) -> Vec<RigidMode> {
+        translation_and_rotation_modes(tess, true)
+    }
+
+    fn contact_points(&self, tess: &Tessellation) -> Vec<ContactPoint> {
+        tess.facets()
+            .iter()
+            .enumerate()
+            .map(|(f, fc)| {
+                let g = tess.facet_geometry(FacetId(f as u32));
+                ContactPoint {
+                    cells: fc.cells,
+                    x: g.midpoint,
+                    normal: g.normal,
+                    length: g.b,
+                    volume: 0.5 * g.b * g.l,
+                    facet: FacetId(f as u32),
+                    half_facet: HalfFacetId::NONE,
+                    owner_tri: TriId::NONE,
+                }
+            })
+            .collect()
+    }
+
+    fn block_count(&self, tess: &Tessellation) -> usize {
+        tess.facets().len() + tess.cell_count()
+    }
+
+    fn block_dofs_into(&self, tess: &Tessellation, block: usize, dofs: &mut Vec<DofId>) {
+        dofs.clear();
+        let nf = tess.facets().len();
+        let push = |dofs: &mut Vec<DofId>, c: CellId| {
+            dofs.extend((0..3).map(|m| DofId(3 * c.0 + m)));
+        };
+        if block < nf {
+            for c in tess.facets()[block].cells {
+                push(dofs, c);
+            }
+        } else {
+            let c = CellId((block - nf) as u32);
+            push(dofs, c);
+            for nb in tess.cell_neighbours(c) {
+                push(dofs, nb);
+            }
+        }
+    }
+
+    fn block_values_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        block: usize,
+        k: &mut [f64],
+    ) {
+        let nf = tess.facets().len();
+        if block < nf {
+            // Springs and beam of one facet: (2μA/l) JᵀJ + k_θ (e_θj − e_θi)(e_θj − e_θi)ᵀ.
+            let link = FacetLink::new(tess, FacetId(block as u32));
+            let ks = 2.0 * law.mu() * link.b * law.thickness() / link.l;
+            let kt = link.k_theta(law, self.kth_factor);
+            let jm = &link.jump_matrix;
+            for r in 0..6 {
+                for c in 0..6 {
+                    k[6 * r + c] = ks * (jm[0][r] * jm[0][c] + jm[1][r] * jm[1][c]);
+                }
+            }
+            k[6 * 2 + 2] += kt;
+            k[6 * 5 + 5] += kt;
+            k[6 * 2 + 5] -= kt;
+            k[6 * 5 + 2] -= kt;
+        } else {
+            // Volumetric term of one cell: λ V g gᵀ over the cell and its neighbours.
+            let cell = CellId((block - nf) as u32);
+            let facets = tess.cell_facets(cell);
+            let m = 3 * (1 + facets.len());
+            let v = tess.cell_area(cell) * law.thickness();
+            let mut g = vec![0.0; m];
+            for (pos, &f) in facets.iter().enumerate() {
+                let link = FacetLink::new(tess, f);
+                let w = link.b * law.thickness() / (2.0 * v);
+                let jt = link.jump_transpose(w * link.normal);
+                // The cell's own DOFs are at 0, the neighbour's at 3 (1 + pos).
+                let (own, other) = if link.cells[0] == cell {
+                    (0, 3)
+                } else {
+                    (3, 0)
+                };
+                for a in 0..3 {
+                    g[a] += jt[own + a];
+                    g[3 * (1 + pos) + a] += jt[other + a];
+                }
+            }
+            let lv = law.lambda() * v;
+            for r in 0..m {
+                for c in 0..m {
+                    k[m * r + c] = lv * g[r] * g[c];
+                }
+            }
+        }
+    }
+
+    fn internal_force_into(&self, tess: &Tessellation, law: &ElasticLaw, u: &[f64], f: &mut [f64]) {
+        let nf = tess.facets().len();
+        // Pass 1: the jumps and the per-facet fluxes b u_N of the volumetric strains.
+        let jumps: Vec<(Vector2, f64)> = (0..nf)
+            .into_par_iter()
+            .map(|k| {
+                let link = FacetLink::new(tess, FacetId(k as u32));
+                let jump = link.jump(u);
+                (jump, link.b * jump.dot(&link.normal))
+            })
+            .collect();
+        let flux: Vec<f64> = jumps.iter().map(|j| j.1).collect();
+        let eps_v = cell_strains_from_fluxes(tess, &flux);
+        drop(flux);
+        // Pass 2: each facet's generalised force on q_f, Jᵀ f plus the beam moments.
+        let contributions: Vec<[f64; 6]> = jumps
+            .par_iter()
+            .enumerate()
+            .map(|(k, (jump, _))| {
+                let link = FacetLink::new(tess, FacetId(k as u32));
+                let [i, j] = link.cells.map(|c| c.index());
+                let force = Self::spring_force(&link, law, *jump, 0.5 * (eps_v[i] + eps_v[j]));
+                let mut g = link.jump_transpose(force);
+                let moment = link.k_theta(law, self.kth_factor) * (u[3 * j + 2] - u[3 * i + 2]);
+                g[2] -= moment;
+                g[5] += moment;
+                g
+            })
+            .collect();
+        drop(jumps);
+        // Pass 3: gather per cell, in `cell_facets` order (deterministic, no write conflicts).
+        let facets = tess.facets();
+        f.par_chunks_mut(3).enumerate().for_each(|(c, out)| {
+            let cell = CellId(c as u32);
+            let mut acc = [0.0; 3];
+            for &fid in tess.cell_facets(cell) {
+                let off = if facets[fid.index()].cells[0] == cell {
+                    0
+                } else {
+                    3
+                };
+                let g = &contributions[fid.index()];
+                for a in 0..3 {
+                    acc[a] += g[off + a];
+                }
+            }
+            out.copy_from_slice(&acc);
+        });
+    }
+
+    fn cp_force(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        cp: &ContactPoint,
+        u: &[f64],
+    ) -> Vector2 {
+        let link = FacetLink::new(tess, cp.facet);
+        let eps_v = Self::mean_volumetric_strain(tess, &link, u);
+        Self::spring_force(&link, law, link.jump(u), eps_v)
+    }
+
+    fn cp_state(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        cp: &ContactPoint,
+        u: &[f64],
+    ) -> CpState {
+        let link = FacetLink::new(tess, cp.facet);
+        let jump = link.jump(u);
+        let eps_n = jump.dot(&link.normal) / link.l;
+        let eps_t = jump.dot(&link.tangent) / link.l;
+        let eps_l = Self::mean_volumetric_strain(tess, &link, u) - eps_n;
+        CpState::from_local_strain(law, link.normal, [eps_n, eps_l, eps_t])
+    }
+
+    fn forces_from_cps_only(&self) -> bool {
+        false
+    }
+}
