@@ -52,7 +52,7 @@
 //! but its error correlates with the facet orientations, so the volume-weighted mean of the CP
 //! stresses over the interior falls short of the deviatoric stress by about 0.6 % on large random
 //! meshes and by 1.1–1.7 % on meshes of about 100 cells (measured; an isotropic stress is exact).
-//! The declared tolerance is therefore 2 %.
+//! The declared tolerance is 1 %; the conformance suite checks it on a mesh of about 1100 cells.
 //!
 //! # Facet force (eqs. (1)–(3), (9)–(10), for plane stress)
 //! With the law's in-plane Lamé constants $\mu$ and $\lambda$ ([`ElasticLaw::mu`],
@@ -295,7 +295,7 @@ impl Kinematics for BeamParticle {
     }
 
     fn uniform_strain(&self) -> UniformStrain {
-        UniformStrain::Mean { tol: 0.02 }
+        UniformStrain::Mean { tol: 0.01 }
     }
 
     fn rigid_modes(&self, tess: &Tessellation) -> Vec<RigidMode> {

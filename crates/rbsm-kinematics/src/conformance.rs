@@ -194,12 +194,26 @@ fn fail(check: &'static str, detail: String) -> Failure {
     Failure { check, detail }
 }
 
-/// Runs the whole suite on [`suite_tessellation`] with `law`.
+/// The mesh of the uniform-strain check (no dense matrix is needed there): a random 200 mm square
+/// with s = 6 mm, about 1100 cells. A `Mean` tolerance is a statement about the interior mean,
+/// which a 100-cell mesh (mostly boundary cells) measures poorly.
+pub fn uniform_strain_tessellation() -> Tessellation {
+    let d = Domain::try_rectangle(-100.0, -100.0, 100.0, 100.0).expect("valid square");
+    Tessellation::try_random(&d, &NucleiParams::new(6.0, 20_161)).expect("the suite's mesh builds")
+}
+
+/// Runs the whole suite with `law`: on [`suite_tessellation`], and the uniform-strain check on
+/// [`uniform_strain_tessellation`].
 ///
 /// # Errors
 /// The first failed check.
 pub fn run<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw) -> Result<Report, Failure> {
-    run_on(k, law, &suite_tessellation())
+    run_on_meshes(
+        k,
+        law,
+        &suite_tessellation(),
+        &uniform_strain_tessellation(),
+    )
 }
 
 /// Runs the whole suite on a given tessellation (small: the stiffness is dense).
@@ -210,6 +224,19 @@ pub fn run_on<K: Kinematics + ?Sized>(
     k: &K,
     law: &ElasticLaw,
     tess: &Tessellation,
+) -> Result<Report, Failure> {
+    run_on_meshes(k, law, tess, tess)
+}
+
+/// Runs the suite on `tess`, and its uniform-strain check on `uniform`.
+///
+/// # Errors
+/// The first failed check.
+pub fn run_on_meshes<K: Kinematics + ?Sized>(
+    k: &K,
+    law: &ElasticLaw,
+    tess: &Tessellation,
+    uniform: &Tessellation,
 ) -> Result<Report, Failure> {
     let mut report = Report::default();
     let ndof = k.dof_count(tess);
@@ -323,7 +350,10 @@ pub fn run_on<K: Kinematics + ?Sized>(
         UniformStrain::Restricted { nu } if (law.nu() - nu).abs() <= 1e-12 => Some(None),
         UniformStrain::Restricted { .. } => None,
     };
-    let interior = |c: CellId| !tess.is_boundary_cell(c);
+    // On its own (larger) mesh: see `uniform_strain_tessellation`.
+    let ucps = k.contact_points(uniform);
+    let mut uf = vec![0.0; k.dof_count(uniform)];
+    let interior = |c: CellId| !uniform.is_boundary_cell(c);
     match exact_mode {
         None => report.checks.push((
             "uniform strain",
@@ -332,38 +362,38 @@ pub fn run_on<K: Kinematics + ?Sized>(
         Some(tol) => {
             let mut worst = 0.0f64;
             for g in &fields {
-                let q = affine_field(k, tess, [0.3, -0.2], *g);
+                let q = affine_field(k, uniform, [0.3, -0.2], *g);
                 let eps = [g[0][0], g[1][1], 0.5 * (g[0][1] + g[1][0])];
                 let sig = law.stress([eps[0], eps[1], 2.0 * eps[2]]);
                 let (emax, smax) = (max_abs(eps), max_abs(sig));
                 match tol {
                     None => {
-                        for cp in &cps {
-                            let st = k.cp_state(tess, law, cp, &q);
+                        for cp in &ucps {
+                            let st = k.cp_state(uniform, law, cp, &q);
                             for m in 0..3 {
                                 worst = worst.max((st.eps_xy[m] - eps[m]).abs() / emax);
                                 worst = worst.max((st.sigma_xy[m] - sig[m]).abs() / smax);
                             }
                         }
-                        k.internal_force_into(tess, law, &q, &mut f);
-                        let fscale = smax * s * law.thickness();
-                        for c in (0..tess.cell_count() as u32)
+                        k.internal_force_into(uniform, law, &q, &mut uf);
+                        let fscale = smax * uniform.mean_cell_size() * law.thickness();
+                        for c in (0..uniform.cell_count() as u32)
                             .map(CellId)
                             .filter(|&c| interior(c))
                         {
                             for m in 0..nc {
-                                worst = worst.max(f[nc * c.index() + m].abs() / fscale);
+                                worst = worst.max(uf[nc * c.index() + m].abs() / fscale);
                             }
                         }
                     }
                     Some(_) => {
                         let mut mean = [0.0; 3];
                         let mut w = 0.0;
-                        for cp in cps
+                        for cp in ucps
                             .iter()
                             .filter(|cp| interior(cp.cells[0]) && interior(cp.cells[1]))
                         {
-                            let st = k.cp_state(tess, law, cp, &q);
+                            let st = k.cp_state(uniform, law, cp, &q);
                             for m in 0..3 {
                                 mean[m] += cp.volume * st.sigma_xy[m];
                             }
