@@ -526,7 +526,7 @@ impl LinearSolver {
             &self.pattern.row_idx,
         );
         let a = SparseColMatRef::new(sym_ref, &system.values);
-        let par = Par::Seq;
+        let par = factor_parallelism();
         let numeric = match &self.symbolic {
             SymbolicFactor::Cholesky(sym) => {
                 let mut l_values = vec![0.0f64; sym.len_val()];
@@ -660,7 +660,7 @@ impl NumericFactor<'_> {
     pub fn solve_in_place(&self, rhs: &mut [f64]) {
         let nf = self.solver.pattern.n_free;
         assert_eq!(rhs.len(), nf, "one value per free DOF");
-        let par = Par::Seq;
+        let par = factor_parallelism();
         let mut x = Mat::<f64>::from_fn(nf, 1, |i, _| rhs[i]);
         match (&self.numeric, &self.solver.symbolic) {
             (Numeric::Cholesky(l), SymbolicFactor::Cholesky(sym)) => {
@@ -739,4 +739,12 @@ pub fn cp_states<K: Kinematics + ?Sized>(
     cps.par_iter()
         .map(|cp| kin.cp_state(tess, law, cp, q))
         .collect()
+}
+
+/// The parallelism of the numeric factorization and the triangular solves: sequential. faer's
+/// parallel supernodal Cholesky changes the last bits with the thread count (measured at 3·10^5
+/// cells: largest CP error 8.12e-13 with one thread, 8.82e-13 with two), and on two cores it
+/// gained nothing measurable; a sequential factorization gives the same bits everywhere.
+fn factor_parallelism() -> Par {
+    Par::Seq
 }
