@@ -36,21 +36,25 @@ pub(crate) fn cell_graph(
     block_ptr: &[u32],
     block_dofs: &[u32],
 ) -> (Vec<u32>, Vec<u32>) {
-    // cell -> blocks
+    use rayon::prelude::*;
     let nb = block_ptr.len() - 1;
-    let mut cells_of_block: Vec<Vec<u32>> = Vec::with_capacity(nb);
-    for b in 0..nb {
-        let mut c: Vec<u32> = block_dofs[block_ptr[b] as usize..block_ptr[b + 1] as usize]
-            .iter()
-            .map(|&d| d / n_comp as u32)
-            .collect();
-        c.sort_unstable();
-        c.dedup();
-        cells_of_block.push(c);
-    }
+    let nc = n_comp as u32;
+    // cell -> blocks (counting sort; a block is listed once per cell it touches).
+    let cells_of = |b: usize, out: &mut Vec<u32>| {
+        out.clear();
+        out.extend(
+            block_dofs[block_ptr[b] as usize..block_ptr[b + 1] as usize]
+                .iter()
+                .map(|&d| d / nc),
+        );
+        out.sort_unstable();
+        out.dedup();
+    };
     let mut ptr = vec![0u32; n_cells + 1];
-    for c in &cells_of_block {
-        for &x in c {
+    let mut buf = Vec::new();
+    for b in 0..nb {
+        cells_of(b, &mut buf);
+        for &x in &buf {
             ptr[x as usize + 1] += 1;
         }
     }
@@ -59,47 +63,64 @@ pub(crate) fn cell_graph(
     }
     let mut pos: Vec<u32> = ptr[..n_cells].to_vec();
     let mut blocks = vec![0u32; ptr[n_cells] as usize];
-    for (b, c) in cells_of_block.iter().enumerate() {
-        for &x in c {
+    for b in 0..nb {
+        cells_of(b, &mut buf);
+        for &x in &buf {
             blocks[pos[x as usize] as usize] = b as u32;
             pos[x as usize] += 1;
         }
     }
-    use rayon::prelude::*;
-    let adj: Vec<Vec<u32>> = (0..n_cells)
+    drop(pos);
+    // Neighbours, in chunks of cells (flat buffers, concatenated in order).
+    const CHUNK: usize = 4096;
+    let chunks: Vec<(Vec<u32>, Vec<u32>)> = (0..n_cells.div_ceil(CHUNK))
         .into_par_iter()
-        .map(|x| {
-            let mut nb: Vec<u32> = blocks[ptr[x] as usize..ptr[x + 1] as usize]
-                .iter()
-                .flat_map(|&b| cells_of_block[b as usize].iter().copied())
-                .filter(|&y| y as usize != x)
-                .collect();
-            nb.sort_unstable();
-            nb.dedup();
-            nb
+        .map(|ch| {
+            let (lo, hi) = (ch * CHUNK, ((ch + 1) * CHUNK).min(n_cells));
+            let mut lens = Vec::with_capacity(hi - lo);
+            let mut adj = Vec::new();
+            let mut local = Vec::new();
+            for x in lo..hi {
+                local.clear();
+                for &b in &blocks[ptr[x] as usize..ptr[x + 1] as usize] {
+                    local.extend(
+                        block_dofs
+                            [block_ptr[b as usize] as usize..block_ptr[b as usize + 1] as usize]
+                            .iter()
+                            .map(|&d| d / nc)
+                            .filter(|&y| y as usize != x),
+                    );
+                }
+                local.sort_unstable();
+                local.dedup();
+                lens.push(local.len() as u32);
+                adj.extend_from_slice(&local);
+            }
+            (lens, adj)
         })
         .collect();
     let mut gptr = Vec::with_capacity(n_cells + 1);
     gptr.push(0u32);
-    let mut total = 0u32;
-    for a in &adj {
-        total += a.len() as u32;
-        gptr.push(total);
-    }
-    let mut gadj = Vec::with_capacity(total as usize);
-    for a in adj {
-        gadj.extend_from_slice(&a);
+    let mut gadj = Vec::new();
+    for (lens, adj) in chunks {
+        for l in lens {
+            let last = *gptr.last().expect("non-empty");
+            gptr.push(last + l);
+        }
+        gadj.extend_from_slice(&adj);
     }
     (gptr, gadj)
 }
 
 /// The nested-dissection order of the cells (new position → cell).
 ///
-/// Each part keeps its cells sorted by $x$ and by $y$ (a stable filter keeps both orders when a
-/// part is split, as in a k-d tree), so a split costs $O(n)$. Eighteen cuts are tried per part (both
-/// axes, nine positions from 42 to 58 % of the cells); only cells within the longest graph edge of a cut can
-/// be adjacent across it, so each candidate separator costs the size of that window. The cut with
-/// the smallest one-sided separator (either side) wins.
+/// Each part keeps its cells sorted by $x$ and by $y$ (a part is split by filtering both lists,
+/// which keeps them sorted, as in a k-d tree), so a split costs $O(n)$. Eighteen cuts are tried
+/// per part (both axes, nine positions from 42 to 58 % of the cells); only cells within the
+/// longest graph edge of a cut can be adjacent across it, so each candidate separator costs the
+/// size of that window. The cut with the smallest one-sided separator (either side) wins. The two
+/// halves are independent and are ordered in parallel (`rayon::join`); their orders are
+/// concatenated in a fixed order, so the result does not depend on the thread count.
 pub(crate) fn nested_dissection_cells(tess: &Tessellation, gptr: &[u32], gadj: &[u32]) -> Vec<u32> {
     use rayon::prelude::*;
     let n = tess.cell_count();
@@ -113,101 +134,119 @@ pub(crate) fn nested_dissection_cells(tess: &Tessellation, gptr: &[u32], gadj: &
                 .fold(0.0f64, f64::max)
         })
         .reduce(|| 0.0, f64::max);
-    let coord = |axis: usize, c: u32| {
-        if axis == 0 {
-            x[c as usize].x
-        } else {
-            x[c as usize].y
-        }
+    let ctx = NdContext {
+        x,
+        gptr,
+        gadj,
+        lmax,
     };
     let sorted = |axis: usize| {
         let mut v: Vec<u32> = (0..n as u32).collect();
-        v.par_sort_unstable_by(|&a, &b| coord(axis, a).total_cmp(&coord(axis, b)).then(a.cmp(&b)));
+        v.par_sort_unstable_by(|&a, &b| ctx.cmp(axis, a, b));
         v
     };
+    let (bx, by) = rayon::join(|| sorted(0), || sorted(1));
     let mut order = Vec::with_capacity(n);
-    let mut mark = vec![0u32; n];
-    let mut stamp = 0u32;
-    let mut flag = vec![0u8; n];
-    enum Task {
-        Part([Vec<u32>; 2]),
-        Emit(Vec<u32>),
+    ctx.dissect([bx, by], &mut order);
+    order
+}
+
+struct NdContext<'a> {
+    x: &'a [rbsm_geometry::Point2],
+    gptr: &'a [u32],
+    gadj: &'a [u32],
+    lmax: f64,
+}
+
+impl NdContext<'_> {
+    fn coord(&self, axis: usize, c: u32) -> f64 {
+        let p = self.x[c as usize];
+        if axis == 0 { p.x } else { p.y }
     }
-    let mut stack = vec![Task::Part([sorted(0), sorted(1)])];
-    while let Some(task) = stack.pop() {
-        let lists = match task {
-            Task::Emit(s) => {
-                order.extend_from_slice(&s);
-                continue;
-            }
-            Task::Part(lists) => lists,
-        };
+
+    /// The total order of cells along an axis (coordinate, then id).
+    fn cmp(&self, axis: usize, a: u32, b: u32) -> std::cmp::Ordering {
+        self.coord(axis, a)
+            .total_cmp(&self.coord(axis, b))
+            .then(a.cmp(&b))
+    }
+
+    fn neighbours(&self, c: u32) -> &[u32] {
+        &self.gadj[self.gptr[c as usize] as usize..self.gptr[c as usize + 1] as usize]
+    }
+
+    /// Cells of `inner` with a neighbour in `outer` (`outer` sorted by id).
+    fn one_sided(&self, inner: &[u32], outer_sorted: &[u32]) -> Vec<u32> {
+        inner
+            .iter()
+            .copied()
+            .filter(|&c| {
+                self.neighbours(c)
+                    .iter()
+                    .any(|y| outer_sorted.binary_search(y).is_ok())
+            })
+            .collect()
+    }
+
+    fn dissect(&self, lists: [Vec<u32>; 2], order: &mut Vec<u32>) {
         let len = lists[0].len();
         if len <= ND_LEAF {
             order.extend_from_slice(&lists[0]);
-            continue;
+            return;
         }
-        // (separator size, axis, mid, separator on the low side?, separator)
-        let mut best: Option<(usize, usize, bool, Vec<u32>)> = None;
+        // (axis, mid, separator)
+        let mut best: Option<(usize, usize, Vec<u32>)> = None;
         for axis in 0..2 {
             let list = &lists[axis];
             for pct in [42, 44, 46, 48, 50, 52, 54, 56, 58] {
                 let mid = (len * pct / 100).clamp(1, len - 1);
-                let cut = 0.5 * (coord(axis, list[mid - 1]) + coord(axis, list[mid]));
+                let cut = 0.5 * (self.coord(axis, list[mid - 1]) + self.coord(axis, list[mid]));
                 let mut lo = mid;
-                while lo > 0 && coord(axis, list[lo - 1]) >= cut - lmax {
+                while lo > 0 && self.coord(axis, list[lo - 1]) >= cut - self.lmax {
                     lo -= 1;
                 }
                 let mut hi = mid;
-                while hi < len && coord(axis, list[hi]) <= cut + lmax {
+                while hi < len && self.coord(axis, list[hi]) <= cut + self.lmax {
                     hi += 1;
                 }
-                let mut one_sided = |inner: &[u32], outer: &[u32]| {
-                    stamp += 1;
-                    for &c in outer {
-                        mark[c as usize] = stamp;
-                    }
-                    inner
-                        .iter()
-                        .copied()
-                        .filter(|&c| {
-                            gadj[gptr[c as usize] as usize..gptr[c as usize + 1] as usize]
-                                .iter()
-                                .any(|&y| mark[y as usize] == stamp)
-                        })
-                        .collect::<Vec<u32>>()
-                };
-                let low = one_sided(&list[lo..mid], &list[mid..hi]);
-                let high = one_sided(&list[mid..hi], &list[lo..mid]);
-                let (on_low, sep) = if low.len() <= high.len() {
-                    (true, low)
-                } else {
-                    (false, high)
-                };
-                if best.as_ref().is_none_or(|b| sep.len() < b.3.len()) {
-                    best = Some((axis, mid, on_low, sep));
+                let mut low_win = list[lo..mid].to_vec();
+                let mut high_win = list[mid..hi].to_vec();
+                low_win.sort_unstable();
+                high_win.sort_unstable();
+                let low = self.one_sided(&list[lo..mid], &high_win);
+                let high = self.one_sided(&list[mid..hi], &low_win);
+                let sep = if low.len() <= high.len() { low } else { high };
+                if best.as_ref().is_none_or(|b| sep.len() < b.2.len()) {
+                    best = Some((axis, mid, sep));
                 }
             }
         }
-        let (axis, mid, _, mut sep) = best.expect("a candidate cut");
-        for (k, &c) in lists[axis].iter().enumerate() {
-            flag[c as usize] = u8::from(k >= mid);
-        }
-        for &c in &sep {
-            flag[c as usize] = 2;
-        }
-        let split = |list: &Vec<u32>, side: u8| {
+        let (axis, mid, mut sep) = best.expect("a candidate cut");
+        sep.sort_unstable();
+        let pivot = lists[axis][mid];
+        let in_sep = |c: &u32| sep.binary_search(c).is_ok();
+        let low_side = |c: u32| self.cmp(axis, c, pivot) == std::cmp::Ordering::Less;
+        let split = |list: &[u32], low: bool| -> Vec<u32> {
             list.iter()
                 .copied()
-                .filter(|&c| flag[c as usize] == side)
-                .collect::<Vec<u32>>()
+                .filter(|c| low_side(*c) == low && !in_sep(c))
+                .collect()
         };
-        let first = [split(&lists[0], 0), split(&lists[1], 0)];
-        let second = [split(&lists[0], 1), split(&lists[1], 1)];
-        sep.sort_unstable();
-        stack.push(Task::Emit(sep));
-        stack.push(Task::Part(second));
-        stack.push(Task::Part(first));
+        let first = [split(&lists[0], true), split(&lists[1], true)];
+        let second = [split(&lists[0], false), split(&lists[1], false)];
+        drop(lists);
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        if len > 4096 {
+            rayon::join(
+                || self.dissect(first, &mut a),
+                || self.dissect(second, &mut b),
+            );
+        } else {
+            self.dissect(first, &mut a);
+            self.dissect(second, &mut b);
+        }
+        order.extend_from_slice(&a);
+        order.extend_from_slice(&b);
+        order.extend_from_slice(&sep);
     }
-    order
 }
