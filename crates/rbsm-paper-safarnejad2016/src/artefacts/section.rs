@@ -1,0 +1,162 @@
+//! The figures that plot CP stresses along a line or around the hole (Figs. 8–14), against the
+//! reference at each CP's own position.
+//!
+//! Rows are grouped by model (output order) and load, and sorted along the plot's abscissa
+//! ($y$ for a vertical section, $x$ for a horizontal one, the polar angle around the hole) with
+//! the CP's index as tie-break, so the order is the same on every machine.
+
+use rbsm_geometry::{Line, select_in_band, select_near_circle};
+use rbsm_io::{CsvTable, Field};
+
+use super::{STRESS_COMPONENTS, manifest_row};
+use crate::output::{ArtefactOutput, OutputFile, SummaryRow};
+use crate::{
+    Case, ErrorStats, FAR_FIELD_FACTOR, HOLE_RADIUS, NEAR_HOLE_DISTANCE, PaperError, Sample, Study,
+};
+
+/// Which CPs a figure shows.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Selection {
+    /// The CPs within $s/2$ of a vertical line $x = x_0$ (plotted against $y$).
+    Vertical(f64),
+    /// The CPs within $s/2$ of a horizontal line $y = y_0$ (plotted against $x$).
+    Horizontal(f64),
+    /// The CPs within 2 mm of the hole's circle (plotted against the polar angle).
+    NearHole,
+}
+
+/// A section figure.
+pub(crate) struct SectionSpec<'a> {
+    pub id: &'static str,
+    pub file: &'a str,
+    pub caption: String,
+    pub cases: &'a [Case],
+    pub selection: Selection,
+}
+
+/// The region names of `summary.csv`.
+pub(crate) const ALL: &str = "all";
+pub(crate) const FAR: &str = "far_r_gt_4r0";
+pub(crate) const NEAR: &str = "near_2mm";
+
+pub(crate) fn build(study: &Study, spec: &SectionSpec<'_>) -> Result<ArtefactOutput, PaperError> {
+    let near_hole = matches!(spec.selection, Selection::NearHole);
+    let with_load = spec.cases.iter().any(|c| c.sample == Sample::Disc);
+    let mut header: Vec<&str> = vec!["model", "x_mm", "y_mm"];
+    header.extend(STRESS_COMPONENTS.iter().map(|c| c.1));
+    let refs: Vec<String> = STRESS_COMPONENTS
+        .iter()
+        .map(|c| format!("ref_{}", c.1))
+        .collect();
+    header.extend(refs.iter().map(String::as_str));
+    if near_hole {
+        header.extend(["r_mm", "theta_deg"]);
+    }
+    if with_load {
+        header.push("load");
+    }
+    let mut table = CsvTable::new(&header);
+    let mut summary = Vec::new();
+    let mut manifest = Vec::new();
+    for model in study.model_ids() {
+        for &case in spec.cases {
+            let Some(run) = study.runs(case).iter().find(|r| r.model == model) else {
+                continue;
+            };
+            let half_width = 0.5 * case.sample.cell_size();
+            let points = run.cps.iter().map(|cp| cp.x);
+            let (mut chosen, key): (Vec<usize>, fn(&crate::CpSample) -> f64) = match spec.selection
+            {
+                Selection::Vertical(x0) => (
+                    select_in_band(points, &Line::vertical(x0), half_width),
+                    |cp| cp.x.y,
+                ),
+                Selection::Horizontal(y0) => (
+                    select_in_band(points, &Line::horizontal(y0), half_width),
+                    |cp| cp.x.x,
+                ),
+                Selection::NearHole => (
+                    select_near_circle(
+                        points,
+                        rbsm_geometry::Point2::origin(),
+                        HOLE_RADIUS,
+                        NEAR_HOLE_DISTANCE,
+                    ),
+                    |cp| cp.x.y.atan2(cp.x.x),
+                ),
+            };
+            chosen.sort_by(|&a, &b| {
+                key(&run.cps[a])
+                    .total_cmp(&key(&run.cps[b]))
+                    .then(a.cmp(&b))
+            });
+            let refs: Vec<[f64; 3]> = chosen
+                .iter()
+                .map(|&k| run.reference.at(run.cps[k].x))
+                .collect();
+            for (&k, r) in chosen.iter().zip(&refs) {
+                let cp = &run.cps[k];
+                let mut row: Vec<Field> = vec![model.into(), cp.x.x.into(), cp.x.y.into()];
+                row.extend(cp.sigma.iter().map(|&v| Field::Float(v)));
+                row.extend(r.iter().map(|&v| Field::Float(v)));
+                if near_hole {
+                    row.push(cp.x.x.hypot(cp.x.y).into());
+                    row.push(cp.x.y.atan2(cp.x.x).to_degrees().into());
+                }
+                if with_load {
+                    row.push(case.load.name().into());
+                }
+                table.push(spec.file, row)?;
+            }
+            // Regions of summary.csv.
+            let far = |k: usize| run.cps[k].x.coords.norm() > FAR_FIELD_FACTOR * HOLE_RADIUS;
+            let regions: Vec<(&'static str, Vec<usize>)> = if near_hole {
+                vec![(NEAR, (0..chosen.len()).collect())]
+            } else if case.sample == Sample::HoledPlate {
+                vec![
+                    (ALL, (0..chosen.len()).collect()),
+                    (FAR, (0..chosen.len()).filter(|&m| far(chosen[m])).collect()),
+                ]
+            } else {
+                vec![(ALL, (0..chosen.len()).collect())]
+            };
+            for (region, members) in regions {
+                for (c, (component, _)) in STRESS_COMPONENTS.iter().enumerate() {
+                    let pairs = members
+                        .iter()
+                        .map(|&m| (run.cps[chosen[m]].sigma[c], refs[m][c]));
+                    if let Some(e) = ErrorStats::of(pairs) {
+                        summary.push(SummaryRow {
+                            artefact: spec.id,
+                            model: model.to_owned(),
+                            load: case.load.name(),
+                            region,
+                            component,
+                            n_cp: e.n,
+                            rms_error: e.rms,
+                            max_abs_error: e.max_abs,
+                            reference: run.reference.name(),
+                        });
+                    }
+                }
+            }
+            manifest.push(manifest_row(
+                study,
+                spec.file,
+                spec.id,
+                &spec.caption,
+                run,
+                chosen.len(),
+            ));
+        }
+    }
+    Ok(ArtefactOutput {
+        id: spec.id,
+        files: vec![OutputFile {
+            name: spec.file.to_owned(),
+            table,
+        }],
+        summary,
+        manifest,
+    })
+}

@@ -1,0 +1,257 @@
+//! `reproduce`: regenerate the tables and figures of Safarnejad & Shahbeyk (2016) as CSV.
+//! Normally run as `cargo xtask reproduce [OPTIONS]`; see `--help`.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use rbsm_paper_safarnejad2016::artefacts::{self, Artefact};
+use rbsm_paper_safarnejad2016::output::{self, OutputFile};
+use rbsm_paper_safarnejad2016::{Scale, Study, StudyConfig, check};
+
+const USAGE: &str = "\
+usage: reproduce [--only LIST] [--quick] [--check] [--models LIST] [--arc-half-angle DEG] [--out DIR]
+
+Regenerates the tables and figures of Safarnejad & Shahbeyk (2016) as CSV files.
+
+options:
+  --only LIST            comma-separated artefacts to regenerate (default: all):
+                         table1, table2, fig07, fig08, fig09, fig10, fig11, fig12, fig13, fig14;
+                         summary.csv and MANIFEST.csv keep the other artefacts' rows
+  --quick                the same cell sizes on smaller bodies (plate with a hole 100 mm,
+                         disc 100 mm), written to target/reproduce-quick/, never to results/
+  --check                regenerate everything into a temporary folder and compare with
+                         results/ (same files, headers and row counts, numbers within
+                         1e-9 + 1e-9 |committed|); fails naming the worst file, line and column
+  --models LIST          comma-separated kinematics ids (default: fe-rbsm,rbsm)
+  --arc-half-angle DEG   half-angle of the disc's loaded arcs (default: 5)
+  --out DIR              write into DIR instead of results/ (or target/reproduce-quick/)
+  -h, --help             print this message
+
+Progress goes to stderr. Seeds are fixed and recorded in MANIFEST.csv.
+";
+
+#[derive(Debug)]
+struct Options {
+    only: Option<Vec<&'static Artefact>>,
+    quick: bool,
+    check: bool,
+    models: Option<Vec<String>>,
+    arc_half_angle: Option<f64>,
+    out: Option<PathBuf>,
+}
+
+fn value<'a>(args: &'a [String], k: &mut usize, flag: &str) -> Result<&'a str> {
+    *k += 1;
+    args.get(*k)
+        .map(String::as_str)
+        .with_context(|| format!("`{flag}` needs a value\n\n{USAGE}"))
+}
+
+fn list(text: &str) -> Vec<String> {
+    text.split(',')
+        .map(|s| s.trim().to_owned())
+        .filter(|s| !s.is_empty())
+        .collect()
+}
+
+fn parse(args: &[String]) -> Result<Option<Options>> {
+    let mut o = Options {
+        only: None,
+        quick: false,
+        check: false,
+        models: None,
+        arc_half_angle: None,
+        out: None,
+    };
+    let mut k = 0;
+    while k < args.len() {
+        let a = args[k].as_str();
+        let (flag, inline) = match a.split_once('=') {
+            Some((f, v)) if f.starts_with("--") => (f, Some(v)),
+            _ => (a, None),
+        };
+        let take = |k: &mut usize| -> Result<String> {
+            match inline {
+                Some(v) => Ok(v.to_owned()),
+                None => value(args, k, flag).map(str::to_owned),
+            }
+        };
+        match flag {
+            "-h" | "--help" => return Ok(None),
+            "--quick" => o.quick = true,
+            "--check" => o.check = true,
+            "--only" => {
+                let ids = list(&take(&mut k)?);
+                if ids.is_empty() {
+                    bail!("`--only` needs at least one artefact id");
+                }
+                let mut chosen = Vec::new();
+                for id in &ids {
+                    chosen.push(artefacts::find(id)?);
+                }
+                // Canonical order, no duplicates.
+                chosen.sort_by_key(|a| artefacts::ALL.iter().position(|b| b.id == a.id));
+                chosen.dedup_by_key(|a| a.id);
+                o.only = Some(chosen);
+            }
+            "--models" => {
+                let m = list(&take(&mut k)?);
+                if m.is_empty() {
+                    bail!("`--models` needs at least one kinematics id");
+                }
+                o.models = Some(m);
+            }
+            "--arc-half-angle" => {
+                let v = take(&mut k)?;
+                let deg: f64 = v
+                    .parse()
+                    .with_context(|| format!("`--arc-half-angle {v}` is not a number"))?;
+                if !(deg > 0.0 && deg < 90.0) {
+                    bail!("`--arc-half-angle {v}`: the half-angle must be in (0, 90) degrees");
+                }
+                o.arc_half_angle = Some(deg);
+            }
+            "--out" => o.out = Some(PathBuf::from(take(&mut k)?)),
+            other => bail!("unknown argument `{other}`\n\n{USAGE}"),
+        }
+        if inline.is_some() && matches!(flag, "--quick" | "--check" | "-h" | "--help") {
+            bail!("`{flag}` takes no value");
+        }
+        k += 1;
+    }
+    if o.check {
+        if o.quick {
+            bail!("`--check` compares the full-size results with results/; it refuses `--quick`");
+        }
+        for (given, name) in [
+            (o.only.is_some(), "--only"),
+            (o.models.is_some(), "--models"),
+            (o.arc_half_angle.is_some(), "--arc-half-angle"),
+            (o.out.is_some(), "--out"),
+        ] {
+            if given {
+                bail!("`--check` regenerates the full default set; it refuses `{name}`");
+            }
+        }
+    }
+    Ok(Some(o))
+}
+
+/// The workspace root, two levels above this crate.
+fn workspace_root() -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    root.canonicalize().unwrap_or(root)
+}
+
+fn progress_printer(start: Instant) -> impl Fn(&str) + Sync {
+    move |msg: &str| eprintln!("[reproduce {:6.1} s] {msg}", start.elapsed().as_secs_f64())
+}
+
+fn generate(o: &Options, previous: Option<&Path>, start: Instant) -> Result<Vec<OutputFile>> {
+    let scale = if o.quick { Scale::Quick } else { Scale::Full };
+    let mut config = StudyConfig::paper(scale);
+    if let Some(m) = &o.models {
+        config.models = m.clone();
+    }
+    if let Some(a) = o.arc_half_angle {
+        config.arc_half_angle_deg = a;
+    }
+    let chosen: Vec<&Artefact> = match &o.only {
+        Some(list) => list.clone(),
+        None => artefacts::ALL.iter().collect(),
+    };
+    eprintln!(
+        "[reproduce] {} scale, models {}, artefacts {}",
+        scale.name(),
+        config.models.join(","),
+        chosen.iter().map(|a| a.id).collect::<Vec<_>>().join(",")
+    );
+    let mut study = Study::try_new(config).context("setting up the study")?;
+    let progress = progress_printer(start);
+    let outputs =
+        artefacts::build_all(&mut study, &chosen, &progress).context("computing the artefacts")?;
+    let previous = if o.only.is_some() { previous } else { None };
+    output::assemble(&outputs, previous).context("assembling summary.csv and MANIFEST.csv")
+}
+
+fn run(o: &Options) -> Result<ExitCode> {
+    let start = Instant::now();
+    let root = workspace_root();
+    let results = root.join("results");
+    if o.check {
+        let scratch =
+            std::env::temp_dir().join(format!("rbsm-reproduce-check-{}", std::process::id()));
+        let files = generate(o, None, start)?;
+        output::write_folder(&scratch, &files)
+            .with_context(|| format!("writing the regenerated files to {}", scratch.display()))?;
+        let report = check::compare_folders(&results, &scratch);
+        let _ = std::fs::remove_dir_all(&scratch);
+        let report = report.context("comparing with results/")?;
+        for p in &report.problems {
+            eprintln!("check: {p}");
+        }
+        if let Some(w) = report.worst.as_ref().filter(|w| w.ratio > 0.0) {
+            eprintln!(
+                "check: largest difference: {} line {}, column `{}`: committed {}, regenerated {} ({:.3e} of the tolerance)",
+                w.file, w.line, w.column, w.committed, w.fresh, w.ratio
+            );
+        }
+        if report.passed() {
+            eprintln!(
+                "check: passed: {} files, {} numbers within 1e-9 + 1e-9 |b| ({:.1} s)",
+                report.files,
+                report.numbers,
+                start.elapsed().as_secs_f64()
+            );
+            return Ok(ExitCode::SUCCESS);
+        }
+        let worst = report
+            .worst
+            .as_ref()
+            .filter(|w| w.ratio > 1.0)
+            .map(|w| format!("; worst: {} line {}, column `{}`", w.file, w.line, w.column))
+            .unwrap_or_default();
+        eprintln!(
+            "error: results/ differs from a fresh run: {} structural or text problems, {} of {} numbers outside the tolerance{worst}",
+            report.problems.len(),
+            report.numbers_failed,
+            report.numbers
+        );
+        return Ok(ExitCode::FAILURE);
+    }
+    let out = match (&o.out, o.quick) {
+        (Some(dir), _) => dir.clone(),
+        (None, true) => root.join("target").join("reproduce-quick"),
+        (None, false) => results,
+    };
+    let files = generate(o, Some(&out), start)?;
+    output::write_folder(&out, &files)
+        .with_context(|| format!("writing the results to {}", out.display()))?;
+    eprintln!(
+        "[reproduce] wrote {} files to {} in {:.1} s",
+        files.len(),
+        out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = parse(&args).and_then(|o| match o {
+        None => {
+            print!("{USAGE}");
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(o) => run(&o),
+    });
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

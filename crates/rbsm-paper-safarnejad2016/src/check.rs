@@ -1,0 +1,220 @@
+//! `--check`: compare a freshly generated folder with the committed `results/`.
+//!
+//! The two folders must hold the same CSV files, each with the same header and number of rows.
+//! Fields that both parse as numbers must agree within $|a - b| \le 10^{-9} + 10^{-9}|b|$ ($b$
+//! the committed value): the results are deterministic, and the tolerance only absorbs the last
+//! bits a different CPU's vector instructions may change in the sparse factorization. Other
+//! fields must be equal. The report names the worst number (file, line, column).
+
+use std::fs;
+use std::path::Path;
+
+use crate::{PaperError, parse_csv};
+
+/// Absolute part of the tolerance.
+pub const ABS_TOL: f64 = 1e-9;
+/// Relative part of the tolerance.
+pub const REL_TOL: f64 = 1e-9;
+
+/// The largest numeric difference found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Difference {
+    /// File name.
+    pub file: String,
+    /// One-based line in the file (the header is line 1).
+    pub line: usize,
+    /// Column name.
+    pub column: String,
+    /// The committed text.
+    pub committed: String,
+    /// The regenerated text.
+    pub fresh: String,
+    /// $|a - b| / (10^{-9} + 10^{-9}|b|)$: above 1 fails.
+    pub ratio: f64,
+}
+
+/// The outcome of a comparison.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CheckReport {
+    /// Files compared.
+    pub files: usize,
+    /// Numeric fields compared.
+    pub numbers: usize,
+    /// Structural problems and differing text fields (each a sentence).
+    pub problems: Vec<String>,
+    /// The largest numeric difference, relative to the tolerance.
+    pub worst: Option<Difference>,
+    /// Numbers outside the tolerance.
+    pub numbers_failed: usize,
+}
+
+impl CheckReport {
+    /// Whether the folders agree.
+    pub fn passed(&self) -> bool {
+        self.problems.is_empty() && self.numbers_failed == 0
+    }
+}
+
+fn csv_files(dir: &Path) -> Result<Vec<String>, PaperError> {
+    let entries = fs::read_dir(dir).map_err(|source| PaperError::Read {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut names = Vec::new();
+    for e in entries {
+        let e = e.map_err(|source| PaperError::Read {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.ends_with(".csv") && e.path().is_file() {
+            names.push(name);
+        }
+    }
+    names.sort();
+    Ok(names)
+}
+
+fn read(dir: &Path, name: &str) -> Result<Vec<Vec<String>>, PaperError> {
+    let path = dir.join(name);
+    let text = fs::read_to_string(&path).map_err(|source| PaperError::Read {
+        path: path.clone(),
+        source,
+    })?;
+    parse_csv(name, &text)
+}
+
+/// Compares the CSV files of `fresh` with those of `committed`.
+///
+/// # Errors
+/// [`PaperError::Read`] if a folder or file cannot be read, [`PaperError::Csv`] if a file is
+/// not valid CSV.
+pub fn compare_folders(committed: &Path, fresh: &Path) -> Result<CheckReport, PaperError> {
+    let mut report = CheckReport::default();
+    let (old, new) = (csv_files(committed)?, csv_files(fresh)?);
+    for name in old.iter().filter(|n| !new.contains(n)) {
+        report
+            .problems
+            .push(format!("`{name}` is committed but no longer generated"));
+    }
+    for name in new.iter().filter(|n| !old.contains(n)) {
+        report
+            .problems
+            .push(format!("`{name}` is generated but not committed"));
+    }
+    for name in old.iter().filter(|n| new.contains(n)) {
+        report.files += 1;
+        let (a, b) = (read(committed, name)?, read(fresh, name)?);
+        if a.first() != b.first() {
+            report.problems.push(format!(
+                "`{name}`: header differs: committed `{}`, generated `{}`",
+                a.first().map(|h| h.join(",")).unwrap_or_default(),
+                b.first().map(|h| h.join(",")).unwrap_or_default()
+            ));
+            continue;
+        }
+        if a.len() != b.len() {
+            report.problems.push(format!(
+                "`{name}`: {} data rows committed, {} generated",
+                a.len().saturating_sub(1),
+                b.len().saturating_sub(1)
+            ));
+            continue;
+        }
+        let header = &a[0];
+        for (k, (ra, rb)) in a.iter().zip(&b).enumerate().skip(1) {
+            let line = k + 1;
+            if ra.len() != rb.len() {
+                report.problems.push(format!(
+                    "`{name}` line {line}: {} fields committed, {} generated",
+                    ra.len(),
+                    rb.len()
+                ));
+                continue;
+            }
+            for (c, (fa, fb)) in ra.iter().zip(rb).enumerate() {
+                let column = header.get(c).cloned().unwrap_or_else(|| format!("#{c}"));
+                match (fa.parse::<f64>(), fb.parse::<f64>()) {
+                    (Ok(va), Ok(vb)) => {
+                        report.numbers += 1;
+                        let ratio = (vb - va).abs() / (ABS_TOL + REL_TOL * va.abs());
+                        let ratio = if ratio.is_nan() { f64::INFINITY } else { ratio };
+                        if ratio > 1.0 {
+                            report.numbers_failed += 1;
+                        }
+                        if report.worst.as_ref().is_none_or(|w| ratio > w.ratio) {
+                            report.worst = Some(Difference {
+                                file: name.clone(),
+                                line,
+                                column,
+                                committed: fa.clone(),
+                                fresh: fb.clone(),
+                                ratio,
+                            });
+                        }
+                    }
+                    _ if fa == fb => {}
+                    _ => report.problems.push(format!(
+                        "`{name}` line {line}, column `{column}`: committed `{fa}`, generated `{fb}`"
+                    )),
+                }
+            }
+        }
+    }
+    Ok(report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn folder(tag: &str, files: &[(&str, &str)]) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("rbsm-check-{tag}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        for (n, t) in files {
+            fs::write(dir.join(n), t).unwrap();
+        }
+        dir
+    }
+
+    #[test]
+    fn tolerance_and_worst_difference() {
+        let a = folder("a", &[("x.csv", "m,v,w\nfe,1.0,2.0\nrb,3.0,0.0\n")]);
+        // Within tolerance everywhere.
+        let b = folder(
+            "b",
+            &[("x.csv", "m,v,w\nfe,1.0000000005,2.0\nrb,3.0,1e-10\n")],
+        );
+        let r = compare_folders(&a, &b).unwrap();
+        assert!(r.passed(), "{r:?}");
+        assert_eq!((r.files, r.numbers), (1, 4));
+        // One number off: named by file, line and column.
+        let c = folder("c", &[("x.csv", "m,v,w\nfe,1.0,2.0\nrb,3.0,1e-6\n")]);
+        let r = compare_folders(&a, &c).unwrap();
+        assert!(!r.passed());
+        let w = r.worst.unwrap();
+        assert_eq!(
+            (w.file.as_str(), w.line, w.column.as_str()),
+            ("x.csv", 3, "w")
+        );
+        assert_eq!(r.numbers_failed, 1);
+        for d in [a, b, c] {
+            fs::remove_dir_all(d).unwrap();
+        }
+    }
+
+    #[test]
+    fn structure_must_match() {
+        let a = folder("d", &[("x.csv", "m,v\nfe,1\n"), ("y.csv", "a\n1\n")]);
+        let b = folder("e", &[("x.csv", "m,v\nfe,1\nrb,2\n"), ("z.csv", "a\n1\n")]);
+        let r = compare_folders(&a, &b).unwrap();
+        assert_eq!(r.problems.len(), 3, "{:?}", r.problems);
+        let c = folder("f", &[("x.csv", "m,v\nrb,1\n"), ("y.csv", "b\n1\n")]);
+        let r = compare_folders(&a, &c).unwrap();
+        assert_eq!(r.problems.len(), 2, "{:?}", r.problems);
+        for d in [a, b, c] {
+            fs::remove_dir_all(d).unwrap();
+        }
+    }
+}
