@@ -47,6 +47,7 @@ fn run_release_bin(package: &str, bin: &str, args: &[String]) -> ExitCode {
             "run",
             "--release",
             "--quiet",
+            "--locked",
             "-p",
             package,
             "--bin",
