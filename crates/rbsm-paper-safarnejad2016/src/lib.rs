@@ -68,6 +68,7 @@
 
 pub mod artefacts;
 pub mod check;
+pub mod figures;
 mod csv_text;
 mod disc;
 mod holed_plate;

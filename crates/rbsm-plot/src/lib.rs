@@ -63,7 +63,7 @@ impl Series {
             points,
         }
     }
-    /// A polyline through `points`.
+    /// A polyline through `points`; a non-finite point lifts the pen.
     pub fn line(name: &str, colour: &str, points: Vec<(f64, f64)>) -> Self {
         Self {
             name: name.into(),
@@ -314,21 +314,24 @@ fn chart_svg(c: &Chart, ox: f64, oy: f64, out: &mut String) {
         );
         match &s.kind {
             SeriesKind::Line => {
+                // A non-finite point breaks the line (e.g. across a hole).
                 let mut d = String::new();
-                for (k, &(x, y)) in s
-                    .points
-                    .iter()
-                    .filter(|p| p.0.is_finite() && p.1.is_finite())
-                    .enumerate()
-                {
+                let mut pen_down = false;
+                for &(x, y) in &s.points {
+                    if !(x.is_finite() && y.is_finite()) {
+                        pen_down = false;
+                        continue;
+                    }
                     let _ = write!(
                         d,
                         "{}{:.2},{:.2}",
-                        if k == 0 { "M" } else { " L" },
+                        if pen_down { " L" } else { " M" },
                         px(x),
                         py(y)
                     );
+                    pen_down = true;
                 }
+                let d = d.trim_start();
                 let _ = writeln!(
                     out,
                     r#"<path d="{d}" fill="none" stroke="{}" stroke-width="1.5"/>"#,
@@ -373,10 +376,16 @@ fn chart_svg(c: &Chart, ox: f64, oy: f64, out: &mut String) {
             }
             SeriesKind::Circles(v) => {
                 let sx = pw / (x1 - x0);
+                // Black circles are references: drawn solid and thicker.
+                let (w, op) = if s.colour == "#000000" {
+                    (1.5, 1.0)
+                } else {
+                    (0.6, 0.5)
+                };
                 for &(cx, cy, r) in v {
                     let _ = writeln!(
                         out,
-                        r#"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="none" stroke="{}" stroke-width="0.6" stroke-opacity="0.5"/>"#,
+                        r#"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="none" stroke="{}" stroke-width="{w}" stroke-opacity="{op}"/>"#,
                         px(cx),
                         py(cy),
                         r * sx,
@@ -388,15 +397,37 @@ fn chart_svg(c: &Chart, ox: f64, oy: f64, out: &mut String) {
         let _ = writeln!(out, "</g>");
     }
     let _ = writeln!(out, "</g>");
-    // Legend (top right, inside).
-    let lx = ox + MARGIN_L + pw - 150.0;
-    let mut ly = oy + MARGIN_T + 8.0;
+    // Legend: inside, in the corner with the fewest data points under it.
     let n = c.series.len() as f64;
+    let (lw, lh) = (150.0, 16.0 * n + 8.0);
+    let corners = [
+        (ox + MARGIN_L + pw - lw, oy + MARGIN_T + 4.0),
+        (ox + MARGIN_L + 6.0, oy + MARGIN_T + 4.0),
+        (ox + MARGIN_L + pw - lw, oy + MARGIN_T + ph - lh - 4.0),
+        (ox + MARGIN_L + 6.0, oy + MARGIN_T + ph - lh - 4.0),
+    ];
+    let covered = |(lx, ly): (f64, f64)| {
+        c.series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| {
+                let (x, y) = (px(p.0), py(p.1));
+                x >= lx - 4.0 && x <= lx + lw && y >= ly - 4.0 && y <= ly + lh
+            })
+            .count()
+    };
+    let (lx, ly0) = corners
+        .iter()
+        .copied()
+        .min_by_key(|&k| covered(k))
+        .expect("four corners");
+    let mut ly = ly0 + 4.0;
     let _ = writeln!(
         out,
-        r##"<rect x="{:.2}" y="{:.2}" width="144" height="{:.2}" fill="#ffffff" fill-opacity="0.85" stroke="#999999" stroke-width="0.5"/>"##,
+        r##"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}" fill="#ffffff" fill-opacity="0.85" stroke="#999999" stroke-width="0.5"/>"##,
         lx - 4.0,
         ly - 4.0,
+        lw - 6.0,
         16.0 * n + 4.0
     );
     for s in &c.series {
@@ -406,6 +437,13 @@ fn chart_svg(c: &Chart, ox: f64, oy: f64, out: &mut String) {
                 out,
                 r#"<line x1="{lx:.2}" y1="{y:.2}" x2="{:.2}" y2="{y:.2}" stroke="{}" stroke-width="2"/>"#,
                 lx + 16.0,
+                s.colour
+            ),
+            SeriesKind::Markers(Marker::Square) => writeln!(
+                out,
+                r#"<rect x="{:.2}" y="{:.2}" width="5" height="5" fill="none" stroke="{}" stroke-width="1.2"/>"#,
+                lx + 5.5,
+                y - 2.5,
                 s.colour
             ),
             SeriesKind::Markers(_) => writeln!(
@@ -578,7 +616,7 @@ impl MeshDrawing {
         let _ = writeln!(out, "</g>");
         let nuclei: Vec<&(f64, f64)> = self.nuclei.iter().filter(|p| inside(p)).collect();
         let r = (0.6f64)
-            .max(0.08 * scale * (wx * wy / self.nuclei.len().max(1) as f64).sqrt())
+            .max(0.08 * scale * (wx * wy / nuclei.len().max(1) as f64).sqrt())
             .min(3.0);
         let _ = writeln!(
             out,

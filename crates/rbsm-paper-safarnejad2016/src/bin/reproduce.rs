@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use rbsm_paper_safarnejad2016::artefacts::{self, Artefact};
 use rbsm_paper_safarnejad2016::output::{self, OutputFile};
-use rbsm_paper_safarnejad2016::{Scale, Study, StudyConfig, check};
+use rbsm_paper_safarnejad2016::{Scale, Study, StudyConfig, build_tessellation, check, figures};
 
 const USAGE: &str = "\
 usage: reproduce [--only LIST] [--quick] [--check] [--models LIST] [--arc-half-angle DEG] [--out DIR]
@@ -149,7 +149,7 @@ fn progress_printer(start: Instant) -> impl Fn(&str) + Sync {
     move |msg: &str| eprintln!("[reproduce {:6.1} s] {msg}", start.elapsed().as_secs_f64())
 }
 
-fn generate(o: &Options, previous: Option<&Path>, start: Instant) -> Result<Vec<OutputFile>> {
+fn study_config(o: &Options) -> StudyConfig {
     let scale = if o.quick { Scale::Quick } else { Scale::Full };
     let mut config = StudyConfig::paper(scale);
     if let Some(m) = &o.models {
@@ -158,6 +158,68 @@ fn generate(o: &Options, previous: Option<&Path>, start: Instant) -> Result<Vec<
     if let Some(a) = o.arc_half_angle {
         config.arc_half_angle_deg = a;
     }
+    config
+}
+
+/// The SVG figures: Figs 7–14 drawn from the CSV files in `csv_dir`, Figs 5–6 from the
+/// regenerated tessellations.
+fn draw_figures(config: &StudyConfig, csv_dir: &Path) -> Result<Vec<(String, String)>> {
+    let mut figs = figures::figures_from_csv(csv_dir, config.scale, config.arc_half_angle_deg)
+        .with_context(|| {
+            format!(
+                "drawing the figures from the CSV files in {}",
+                csv_dir.display()
+            )
+        })?;
+    figs.extend(
+        figures::mesh_figures(|s| build_tessellation(config.scale, s, config.seeds.of(s)))
+            .context("drawing the tessellations")?,
+    );
+    Ok(figs)
+}
+
+fn write_figures(dir: &Path, figs: &[(String, String)]) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    for (name, svg) in figs {
+        rbsm_io::write_atomic(&dir.join(name), svg.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// Byte comparison of regenerated figures with the committed ones; returns the problems.
+fn compare_figures(dir: &Path, figs: &[(String, String)]) -> Vec<String> {
+    let mut problems = Vec::new();
+    let committed: Vec<String> = std::fs::read_dir(dir)
+        .map(|rd| {
+            rd.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(".svg"))
+                .collect()
+        })
+        .unwrap_or_default();
+    for (name, svg) in figs {
+        match std::fs::read(dir.join(name)) {
+            Ok(bytes) if bytes == svg.as_bytes() => {}
+            Ok(_) => problems.push(format!(
+                "`figures/{name}` differs from the figure drawn from the committed CSV files"
+            )),
+            Err(_) => problems.push(format!("`figures/{name}` is generated but not committed")),
+        }
+    }
+    for name in committed
+        .iter()
+        .filter(|n| !figs.iter().any(|f| &f.0 == *n))
+    {
+        problems.push(format!(
+            "`figures/{name}` is committed but no longer generated"
+        ));
+    }
+    problems
+}
+
+fn generate(o: &Options, previous: Option<&Path>, start: Instant) -> Result<Vec<OutputFile>> {
+    let config = study_config(o);
+    let scale = config.scale;
     let chosen: Vec<&Artefact> = match &o.only {
         Some(list) => list.clone(),
         None => artefacts::ALL.iter().collect(),
@@ -192,6 +254,20 @@ fn run(o: &Options) -> Result<ExitCode> {
         for p in &report.problems {
             eprintln!("check: {p}");
         }
+        // The figures: drawn again from the committed CSV files, compared byte for byte.
+        let figs = draw_figures(&study_config(o), &results)?;
+        let figure_problems = compare_figures(&results.join(figures::FIGURE_DIR), &figs);
+        for p in &figure_problems {
+            eprintln!("check: {p}");
+        }
+        if !figure_problems.is_empty() {
+            eprintln!(
+                "error: {} figure(s) differ; run `cargo xtask reproduce` and commit results/",
+                figure_problems.len()
+            );
+            return Ok(ExitCode::FAILURE);
+        }
+        eprintln!("check: {} figures identical", figs.len());
         if let Some(w) = report.worst.as_ref().filter(|w| w.ratio > 0.0) {
             eprintln!(
                 "check: largest difference: {} line {}, column `{}`: committed {}, regenerated {} ({:.3e} of the tolerance)",
@@ -229,6 +305,13 @@ fn run(o: &Options) -> Result<ExitCode> {
     let files = generate(o, Some(&out), start)?;
     output::write_folder(&out, &files)
         .with_context(|| format!("writing the results to {}", out.display()))?;
+    let figs = draw_figures(&study_config(o), &out)?;
+    write_figures(&out.join(figures::FIGURE_DIR), &figs)?;
+    eprintln!(
+        "[reproduce] drew {} figures into {}",
+        figs.len(),
+        out.join(figures::FIGURE_DIR).display()
+    );
     eprintln!(
         "[reproduce] wrote {} files to {} in {:.1} s",
         files.len(),

@@ -1,0 +1,502 @@
+//! The paper's figures as SVG, drawn **from the CSV files** (so that every marker is a number of
+//! the tables), with the elasticity solution as a line computed along the section; and the three
+//! tessellations (Figs 5–6) drawn from the regenerated meshes.
+//!
+//! Every figure uses the same axis ranges for both models, so that their scatter is compared by
+//! eye. FE-RBSM points are blue circles, RBSM points red squares, elasticity a black line.
+
+use std::path::Path;
+
+use rbsm_analytic::{BrazilianPointLoad, Hondros, Kirsch, KirschLoad, StressField};
+use rbsm_geometry::{CellId, Tessellation};
+use rbsm_plot::{Chart, Figure, Marker, MeshDrawing, Series};
+
+use crate::{HOLE_RADIUS, PaperError, Sample, Scale, parse_csv};
+
+/// The folder of the figures inside the results folder.
+pub const FIGURE_DIR: &str = "figures";
+
+const COLOURS: [(&str, &str, Marker); 4] = [
+    ("fe-rbsm", "#1f77b4", Marker::Circle),
+    ("rbsm", "#d62728", Marker::Square),
+    ("fe-quad4", "#2ca02c", Marker::Cross),
+    ("spring-network", "#9467bd", Marker::Cross),
+];
+
+fn style(model: &str) -> (&'static str, Marker) {
+    COLOURS
+        .iter()
+        .find(|c| c.0 == model)
+        .map_or(("#7f7f7f", Marker::Cross), |c| (c.1, c.2))
+}
+
+/// A CSV file as header + rows.
+struct Table {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    fn read(dir: &Path, name: &str) -> Result<Self, PaperError> {
+        let path = dir.join(name);
+        let text = std::fs::read_to_string(&path).map_err(|source| PaperError::Read {
+            path: path.clone(),
+            source,
+        })?;
+        let mut recs = parse_csv(name, &text)?;
+        if recs.is_empty() {
+            return Err(PaperError::Csv {
+                file: name.to_owned(),
+                line: 1,
+                why: "empty file".into(),
+            });
+        }
+        let header = recs.remove(0);
+        Ok(Self { header, rows: recs })
+    }
+
+    fn col(&self, name: &str) -> Result<usize, PaperError> {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| PaperError::Csv {
+                file: String::new(),
+                line: 1,
+                why: format!("no column `{name}`"),
+            })
+    }
+
+    /// The models in order of first appearance.
+    fn models(&self) -> Vec<String> {
+        let mut m: Vec<String> = Vec::new();
+        for r in &self.rows {
+            if !m.contains(&r[0]) {
+                m.push(r[0].clone());
+            }
+        }
+        m
+    }
+
+    /// `(x, y)` of the rows of `model` (and `load`, if the table has that column).
+    fn points(
+        &self,
+        model: &str,
+        load: Option<&str>,
+        x: &str,
+        y: &str,
+    ) -> Result<Vec<(f64, f64)>, PaperError> {
+        let (cx, cy) = (self.col(x)?, self.col(y)?);
+        let cl = match load {
+            Some(_) => Some(self.col("load")?),
+            None => None,
+        };
+        Ok(self
+            .rows
+            .iter()
+            .filter(|r| r[0] == model && cl.is_none_or(|c| Some(r[c].as_str()) == load))
+            .map(|r| (num(&r[cx]), num(&r[cy])))
+            .collect())
+    }
+}
+
+fn analytic(
+    sample: u32,
+    load: &'static str,
+) -> impl Fn(rbsm_analytic::AnalyticError) -> PaperError {
+    move |source| PaperError::Analytic {
+        sample,
+        load,
+        source,
+    }
+}
+
+fn num(s: &str) -> f64 {
+    s.parse().unwrap_or(f64::NAN)
+}
+
+/// Common range of a set of series' y values, padded by 5 %.
+fn shared_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo.is_finite() {
+        let pad = 0.05 * (hi - lo).max(1e-3);
+        Some((lo - pad, hi + pad))
+    } else {
+        None
+    }
+}
+
+/// A section figure: σxx/σ0 and σyy/σ0 along a line, per model, with an elasticity line.
+fn section_figure(
+    t: &Table,
+    load: Option<&str>,
+    along: &str,
+    title: &str,
+    line: &[(f64, [f64; 2])],
+    caption: &str,
+) -> Result<Figure, PaperError> {
+    let mut panels = Vec::new();
+    for (k, comp) in ["sigma_xx_over_sigma0", "sigma_yy_over_sigma0"]
+        .iter()
+        .enumerate()
+    {
+        let label = if k == 0 { "σxx/σ0" } else { "σyy/σ0" };
+        let mut c = Chart::new(
+            &format!("{title}: {label}"),
+            &format!("{} (mm)", &along[..1]),
+            label,
+        );
+        for m in t.models() {
+            let (colour, marker) = style(&m);
+            let pts = t.points(&m, load, along, comp)?;
+            c.push(Series::markers(&m, colour, marker, pts));
+        }
+        c.push(Series::line(
+            "elasticity",
+            "#000000",
+            line.iter().map(|&(s, v)| (s, v[k])).collect(),
+        ));
+        panels.push(c);
+    }
+    // Same scale for every model (they share a panel) and, per component, for the figure.
+    for c in &mut panels {
+        c.y_range = shared_range(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
+    }
+    let mut f = Figure::row(panels);
+    f.caption = caption.into();
+    Ok(f)
+}
+
+/// Samples of a reference along a line: `(coordinate, [σxx, σyy])`, NaN where `valid` fails.
+fn along_line(
+    from: f64,
+    to: f64,
+    point: impl Fn(f64) -> (f64, f64),
+    field: &dyn StressField,
+    valid: impl Fn(f64, f64) -> bool,
+) -> Vec<(f64, [f64; 2])> {
+    let n = 600;
+    (0..=n)
+        .map(|k| {
+            let s = from + (to - from) * k as f64 / n as f64;
+            let (x, y) = point(s);
+            if valid(x, y) {
+                let st = field.stress(x, y);
+                (s, [st.xx, st.yy])
+            } else {
+                (s, [f64::NAN, f64::NAN])
+            }
+        })
+        .collect()
+}
+
+/// The section position recorded in the CSV (the mean coordinate of its CPs, to the nearest mm).
+fn section_position(t: &Table, coord: &str) -> Result<f64, PaperError> {
+    let c = t.col(coord)?;
+    let v: Vec<f64> = t
+        .rows
+        .iter()
+        .map(|r| num(&r[c]))
+        .filter(|v| v.is_finite())
+        .collect();
+    // `+ 0.0` turns a rounded −0 into 0 for the captions.
+    Ok((v.iter().sum::<f64>() / v.len().max(1) as f64).round() + 0.0)
+}
+
+/// Every figure of Figs 7–14 drawn from the CSV files in `dir`: `(file name, SVG)`.
+///
+/// # Errors
+/// [`PaperError::Read`] or [`PaperError::Csv`] for a missing or malformed file.
+pub fn figures_from_csv(
+    dir: &Path,
+    scale: Scale,
+    arc_half_angle_deg: f64,
+) -> Result<Vec<(String, String)>, PaperError> {
+    let mut out = Vec::new();
+    // Fig 7: Mohr circles, one panel per model, the same scale, the exact circle.
+    for (file, load, exact) in [
+        ("fig07_mohr_uniaxial.csv", "uniaxial tension", (0.5, 0.5)),
+        ("fig07_mohr_pure_shear.csv", "pure shear", (0.0, 1.0)),
+    ] {
+        let t = Table::read(dir, file)?;
+        let (cc, cr) = (t.col("center_over_sigma0")?, t.col("radius_over_sigma0")?);
+        let mut panels = Vec::new();
+        for m in t.models() {
+            let circles: Vec<(f64, f64, f64)> = t
+                .rows
+                .iter()
+                .filter(|r| r[0] == m)
+                .map(|r| (num(&r[cc]), 0.0, num(&r[cr])))
+                .collect();
+            let mut c = Chart::new(
+                &format!("Fig. 7, {load}: {m} ({} CPs)", circles.len()),
+                "σ/σ0",
+                "τ/σ0",
+            );
+            c.push(Series::circles(&m, style(&m).0, circles));
+            c.push(Series::circles(
+                "elasticity",
+                "#000000",
+                vec![(exact.0, 0.0, exact.1)],
+            ));
+            c.equal_aspect = true;
+            c.x_range = Some((exact.0 - 1.6 * exact.1, exact.0 + 1.6 * exact.1));
+            c.y_range = Some((-1.2 * exact.1, 1.2 * exact.1));
+            panels.push(c);
+        }
+        let mut f = Figure::row(panels);
+        f.caption =
+            format!("Mohr circles of the CP stresses, sample 1, {load} (exact circle in black)");
+        out.push((file.replace(".csv", ".svg"), f.to_svg()));
+    }
+    // Figs 8, 10, 11: sections of the plate with a hole.
+    for (file, load, kload, title) in [
+        (
+            "fig08_biaxial_x0.csv",
+            "equal biaxial",
+            KirschLoad::EqualBiaxial,
+            "Fig. 8, biaxial",
+        ),
+        (
+            "fig10_uniaxial_x0.csv",
+            "uniaxial along x",
+            KirschLoad::UniaxialX,
+            "Fig. 10, uniaxial",
+        ),
+        (
+            "fig11_uniaxial_x75.csv",
+            "uniaxial along x",
+            KirschLoad::UniaxialX,
+            "Fig. 11, uniaxial",
+        ),
+    ] {
+        let t = Table::read(dir, file)?;
+        let xs = section_position(&t, "x_mm")?;
+        let kirsch = Kirsch::try_new(HOLE_RADIUS, 1.0, kload).map_err(analytic(2, load))?;
+        let half = 0.5 * scale.holed_plate_side();
+        let line = along_line(
+            -half,
+            half,
+            |y| (xs, y),
+            &kirsch,
+            |x, y| x.hypot(y) >= HOLE_RADIUS,
+        );
+        let f = section_figure(
+            &t,
+            None,
+            "y_mm",
+            &format!("{title}, x = {xs} mm"),
+            &line,
+            &format!(
+                "Sample 2 ({load}): CPs within s/2 of x = {xs} mm; Kirsch's solution as the line"
+            ),
+        )?;
+        out.push((file.replace(".csv", ".svg"), f.to_svg()));
+    }
+    // Figs 9, 12: CPs near the hole against the polar angle, Kirsch at r = r0 and r0 + 2 mm.
+    for (file, load, kload, title) in [
+        (
+            "fig09_biaxial_near_hole.csv",
+            "equal biaxial",
+            KirschLoad::EqualBiaxial,
+            "Fig. 9, biaxial",
+        ),
+        (
+            "fig12_uniaxial_near_hole.csv",
+            "uniaxial along x",
+            KirschLoad::UniaxialX,
+            "Fig. 12, uniaxial",
+        ),
+    ] {
+        let t = Table::read(dir, file)?;
+        let kirsch = Kirsch::try_new(HOLE_RADIUS, 1.0, kload).map_err(analytic(2, load))?;
+        let mut panels = Vec::new();
+        for (k, comp) in ["sigma_xx_over_sigma0", "sigma_yy_over_sigma0"]
+            .iter()
+            .enumerate()
+        {
+            let label = if k == 0 { "σxx/σ0" } else { "σyy/σ0" };
+            let mut c = Chart::new(&format!("{title}: {label}"), "polar angle θ (deg)", label);
+            for m in t.models() {
+                let (colour, marker) = style(&m);
+                c.push(Series::markers(
+                    &m,
+                    colour,
+                    marker,
+                    t.points(&m, None, "theta_deg", comp)?,
+                ));
+            }
+            for (r, name, colour) in [
+                (HOLE_RADIUS, "elasticity, r = r0", "#000000"),
+                (HOLE_RADIUS + 2.0, "elasticity, r = r0 + 2 mm", "#888888"),
+            ] {
+                let pts = (0..=720)
+                    .map(|i| {
+                        let th = -180.0 + i as f64 * 0.5;
+                        let (s, cth) = th.to_radians().sin_cos();
+                        let st = kirsch.stress(r * cth, r * s);
+                        (th, if k == 0 { st.xx } else { st.yy })
+                    })
+                    .collect();
+                c.push(Series::line(name, colour, pts));
+            }
+            c.x_range = Some((-180.0, 180.0));
+            panels.push(c);
+        }
+        for c in &mut panels {
+            c.y_range = shared_range(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
+        }
+        let mut f = Figure::row(panels);
+        f.caption = format!(
+            "Sample 2 ({load}): CPs within 2 mm of the hole against their polar angle; Kirsch's solution at the hole edge and 2 mm away"
+        );
+        out.push((file.replace(".csv", ".svg"), f.to_svg()));
+    }
+    // Figs 13, 14: disc sections, point load and arc load.
+    let d = scale.disc_diameter();
+    let r = 0.5 * d;
+    let point = BrazilianPointLoad::try_new(d, std::f64::consts::PI * d / 2.0, 1.0)
+        .map_err(analytic(3, "point"))?;
+    let hondros = Hondros::from_resultant(
+        d,
+        std::f64::consts::PI * d / 2.0,
+        arc_half_angle_deg.to_radians(),
+        1.0,
+    )
+    .map_err(analytic(3, "arc"))?;
+    for (file, title) in [
+        ("fig13_brazilian_y0.csv", "Fig. 13"),
+        ("fig14_brazilian_y75.csv", "Fig. 14"),
+    ] {
+        let t = Table::read(dir, file)?;
+        let ys = section_position(&t, "y_mm")?;
+        let xmax = (r * r - ys * ys).max(0.0).sqrt();
+        let mut panels = Vec::new();
+        for (load, field, name) in [
+            ("point", &point as &dyn StressField, "point load"),
+            ("arc", &hondros as &dyn StressField, "arc load"),
+        ] {
+            let line = along_line(
+                -xmax,
+                xmax,
+                |x| (x, ys),
+                field,
+                |x, y| x.hypot(y) < r * (1.0 - 1e-9),
+            );
+            let f = section_figure(
+                &t,
+                Some(load),
+                "x_mm",
+                &format!("{title}, {name}, y = {ys} mm"),
+                &line,
+                "",
+            )?;
+            panels.extend(f.panels);
+        }
+        for comp in 0..2 {
+            let range = shared_range(
+                [comp, comp + 2]
+                    .iter()
+                    .flat_map(|&p| {
+                        panels[p]
+                            .series
+                            .iter()
+                            .flat_map(|s| s.points.iter().map(|q| q.1))
+                    })
+                    .collect::<Vec<_>>()
+                    .into_iter(),
+            );
+            panels[comp].y_range = range;
+            panels[comp + 2].y_range = range;
+        }
+        let mut f = Figure {
+            panels,
+            columns: 2,
+            caption: String::new(),
+        };
+        f.caption = format!(
+            "Sample 3: CPs within s/2 of y = {ys} mm; diametral point load (top) and uniform pressure on two {arc_half_angle_deg}° arcs (bottom), elasticity as the line"
+        );
+        out.push((file.replace(".csv", ".svg"), f.to_svg()));
+    }
+    Ok(out)
+}
+
+fn drawing(tess: &Tessellation, title: &str, window: Option<(f64, f64, f64, f64)>) -> MeshDrawing {
+    let cells = (0..tess.cell_count() as u32)
+        .map(|c| {
+            tess.cell_polygon(CellId(c))
+                .iter()
+                .map(|p| (p.x, p.y))
+                .collect()
+        })
+        .collect();
+    let boundary = tess
+        .rings()
+        .iter()
+        .map(|r| {
+            r.nuclei
+                .iter()
+                .map(|c| (tess.nucleus(*c).x, tess.nucleus(*c).y))
+                .collect()
+        })
+        .collect();
+    MeshDrawing {
+        title: title.into(),
+        cells,
+        nuclei: tess.nuclei().iter().map(|p| (p.x, p.y)).collect(),
+        boundary,
+        window,
+    }
+}
+
+/// Figs 5–6: the three tessellations and a close-up of the hole: `(file name, SVG)`.
+pub fn mesh_figures(
+    tessellation: impl Fn(Sample) -> Result<Tessellation, PaperError>,
+) -> Result<Vec<(String, String)>, PaperError> {
+    let plate = tessellation(Sample::Plate)?;
+    let holed = tessellation(Sample::HoledPlate)?;
+    let disc = tessellation(Sample::Disc)?;
+    let w = 4.0 * HOLE_RADIUS;
+    Ok(vec![
+        (
+            "fig05_sample1_mesh.svg".into(),
+            drawing(
+                &plate,
+                &format!("Fig. 5: sample 1, {} cells", plate.cell_count()),
+                None,
+            )
+            .to_svg(),
+        ),
+        (
+            "fig06a_sample2_mesh.svg".into(),
+            drawing(
+                &holed,
+                &format!("Fig. 6a: sample 2, {} cells", holed.cell_count()),
+                None,
+            )
+            .to_svg(),
+        ),
+        (
+            "fig06b_sample3_mesh.svg".into(),
+            drawing(
+                &disc,
+                &format!("Fig. 6b: sample 3, {} cells", disc.cell_count()),
+                None,
+            )
+            .to_svg(),
+        ),
+        (
+            "fig06c_hole_closeup.svg".into(),
+            drawing(
+                &holed,
+                "Fig. 6c: sample 2 around the hole (±20 mm)",
+                Some((-w, w, -w, w)),
+            )
+            .to_svg(),
+        ),
+    ])
+}
