@@ -9,6 +9,8 @@
 //! |---|---|---|---|---|
 //! | `fe-rbsm` | [`fe_cst`] | u, v | half-facets | exact |
 //! | `rbsm` | [`beam_particle`] | u, v, θ | facet midpoints | mean only |
+//! | `fe-quad4` | [`fe_quad4`] | u, v | half-facets | exact (non-symmetric K) |
+//! | `spring-network` | [`spring_network`] | u, v, θ | facet midpoints | only at ν = 0 |
 //!
 //! # Sign conventions (shared by all formulations)
 //! A facet or CP joins cells $i < j$; its unit normal $\mathbf n$ points from $i$ to $j$ and its
@@ -27,13 +29,21 @@
 //! One new file implementing [`Kinematics`], one entry in [`registry`], one line in the
 //! conformance test (`tests/conformance.rs`). The trait's documentation carries a complete toy
 //! implementation.
+//!
+//! The [`guide`] walks through adding one, with `fe-quad4` as the worked example, and lists what
+//! the conformance suite demands.
 
 pub mod beam_particle;
 pub mod conformance;
 pub mod fe_cst;
+pub mod fe_quad4;
+pub mod guide;
+pub mod spring_network;
 
 pub use beam_particle::BeamParticle;
 pub use fe_cst::FeCst;
+pub use fe_quad4::FeQuad4;
+pub use spring_network::SpringNetwork;
 
 use rbsm_geometry::{CellId, FacetId, HalfFacetId, Point2, Tessellation, TriId, Vector2};
 use rbsm_material::ElasticLaw;
@@ -306,6 +316,12 @@ pub fn registry() -> &'static [RegistryEntry] {
             build_checked: |_| Box::new(FeCst),
         },
         RegistryEntry {
+            id: "fe-quad4",
+            summary: "FE-RBSM with the 4-node element: CP strain from the bilinear quad of the two Delaunay triangles sharing the facet's edge (CST fallback); non-symmetric",
+            params: &[],
+            build_checked: |_| Box::new(FeQuad4),
+        },
+        RegistryEntry {
             id: "rbsm",
             summary: "RBSM (beam-particle): Voronoi cells with u, v, θ; facet springs with volumetric coupling and a bending beam",
             params: &[ParamSpec {
@@ -317,6 +333,30 @@ pub fn registry() -> &'static [RegistryEntry] {
             build_checked: |p| {
                 Box::new(BeamParticle {
                     kth_factor: p["kth_factor"],
+                })
+            },
+        },
+        RegistryEntry {
+            id: "spring-network",
+            summary: "rigid-body-spring network (Kawai RBSM / RBSN): Voronoi cells with u, v, θ; normal, shear and rotational springs, no Poisson coupling",
+            params: &[
+                ParamSpec {
+                    name: "alpha",
+                    default: -1.0,
+                    range: (-1.0, 1000.0),
+                    doc: "shear-to-normal spring ratio k_T/k_N; at least 0.001; negative (default -1): from the law's in-plane ν, α = max(0.001, (1 − 3ν)/(1 + ν))",
+                },
+                ParamSpec {
+                    name: "rot_factor",
+                    default: 1.0,
+                    range: (0.0, 1000.0),
+                    doc: "multiplier of the rotational stiffness k_θ = E_b t b³/(12 l)",
+                },
+            ],
+            build_checked: |p| {
+                Box::new(SpringNetwork {
+                    alpha: (p["alpha"] >= 0.0).then_some(p["alpha"]),
+                    rot_factor: p["rot_factor"],
                 })
             },
         },
