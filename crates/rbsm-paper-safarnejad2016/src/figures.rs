@@ -3,7 +3,8 @@
 //! tessellations (Figs 5–6) drawn from the regenerated meshes.
 //!
 //! Every figure uses the same axis ranges for both models, so that their scatter is compared by
-//! eye. FE-RBSM points are blue circles, RBSM points red squares, elasticity a black line.
+//! eye. FE-RBSM points are blue circles, RBSM points red squares, elasticity a black line. The
+//! figures show the paper's two models; other kinematics appear in the CSV files only.
 
 use std::path::Path;
 
@@ -66,11 +67,12 @@ impl Table {
             })
     }
 
-    /// The models in order of first appearance.
+    /// The paper's models present in the table, in order of first appearance (other
+    /// kinematics are extra rows of the CSV files; the figures keep the paper's comparison).
     fn models(&self) -> Vec<String> {
         let mut m: Vec<String> = Vec::new();
         for r in &self.rows {
-            if !m.contains(&r[0]) {
+            if !m.contains(&r[0]) && crate::PAPER_MODELS.contains(&r[0].as_str()) {
                 m.push(r[0].clone());
             }
         }

@@ -43,6 +43,9 @@ fn rows_per_model(file: &str, load: Option<&str>) -> Vec<(String, usize)> {
                 continue;
             }
         }
+        if !rbsm_paper_safarnejad2016::PAPER_MODELS.contains(&r[0].as_str()) {
+            continue;
+        }
         match out.iter_mut().find(|(m, _)| *m == r[0]) {
             Some(e) => e.1 += 1,
             None => out.push((r[0].clone(), 1)),

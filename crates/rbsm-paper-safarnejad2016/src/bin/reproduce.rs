@@ -24,7 +24,8 @@ options:
   --check                regenerate everything into a temporary folder and compare with
                          results/ (same files, headers and row counts, numbers within
                          1e-9 + 1e-9 |committed|); fails naming the worst file, line and column
-  --models LIST          comma-separated kinematics ids (default: fe-rbsm,rbsm)
+  --models LIST          comma-separated kinematics ids (default: fe-rbsm, rbsm, then every
+                         other registered kinematics)
   --arc-half-angle DEG   half-angle of the disc's loaded arcs (default: 5)
   --out DIR              write into DIR instead of results/ (or target/reproduce-quick/)
   -h, --help             print this message
@@ -152,8 +153,16 @@ fn progress_printer(start: Instant) -> impl Fn(&str) + Sync {
 fn study_config(o: &Options) -> StudyConfig {
     let scale = if o.quick { Scale::Quick } else { Scale::Full };
     let mut config = StudyConfig::paper(scale);
-    if let Some(m) = &o.models {
-        config.models = m.clone();
+    match &o.models {
+        Some(m) => config.models = m.clone(),
+        // The paper's two models first, then every other registered kinematics as extra rows.
+        None => {
+            for entry in rbsm_kinematics::registry() {
+                if !config.models.iter().any(|m| m == entry.id) {
+                    config.models.push(entry.id.to_owned());
+                }
+            }
+        }
     }
     if let Some(a) = o.arc_half_angle {
         config.arc_half_angle_deg = a;
