@@ -1,4 +1,4 @@
-//! Output for rbsm: CSV with a fixed float format and atomic file writing.
+//! Output for rbsm: CSV with a fixed float format, VTU grids ([`vtu`]) and atomic file writing.
 //!
 //! Every writer of the workspace goes through this crate, so that
 //! * floats are written as `{:.12e}` (thirteen significant digits: enough to compare results to
@@ -6,6 +6,10 @@
 //! * a file appears complete or not at all: it is written under a temporary name in the same
 //!   folder and renamed over the target only after a successful flush ([`write_atomic`]). A crash
 //!   or an error mid-way leaves no half-written file behind.
+
+pub mod vtu;
+
+pub use vtu::{DataArray, UnstructuredGrid, VtuError};
 
 use std::fmt::Write as _;
 use std::fs;

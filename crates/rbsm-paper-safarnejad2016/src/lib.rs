@@ -68,9 +68,9 @@
 
 pub mod artefacts;
 pub mod check;
-pub mod figures;
 mod csv_text;
 mod disc;
+pub mod figures;
 mod holed_plate;
 pub mod output;
 pub mod paper;

@@ -38,10 +38,10 @@ fn rows_per_model(file: &str, load: Option<&str>) -> Vec<(String, usize)> {
     let lc = recs[0].iter().position(|h| h == "load");
     let mut out: Vec<(String, usize)> = Vec::new();
     for r in &recs[1..] {
-        if let (Some(l), Some(c)) = (load, lc) {
-            if r[c] != l {
-                continue;
-            }
+        if let (Some(l), Some(c)) = (load, lc)
+            && r[c] != l
+        {
+            continue;
         }
         if !rbsm_paper_safarnejad2016::PAPER_MODELS.contains(&r[0].as_str()) {
             continue;

@@ -1,0 +1,791 @@
+//! The case file: a TOML description of one problem (material, domain, tessellation, boundary
+//! parts, conditions, kinematics, outputs), read with serde and `deny_unknown_fields`
+//! everywhere, so that a misspelt key is an error with its line and column, never silently
+//! ignored.
+//!
+//! Units: N, mm, MPa; angles in degrees in the file. The README's section "The `rbsm` command"
+//! is the reference of the format, with complete examples in `data/cases/`.
+//!
+//! [`Case::resolved`] fills every default (the minimum distance $d_{\min} = 0.8\,s$, the
+//! selector tolerance $10^{-9}\,s$, the vertex count of an ellipse, the centre of an arc, the
+//! kinematics and their parameters); the resolved case is what `summary.json` records, in the
+//! same schema, so that it can be read back as a case.
+
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+
+use rbsm_geometry::NucleiParams;
+use serde::{Deserialize, Serialize};
+
+use crate::error::CliError;
+
+/// A point or vector of the plane, `[x, y]` (mm, or N, MPa for forces and tractions).
+pub type Xy = [f64; 2];
+
+/// The whole case file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// A free title, copied to `summary.json`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub title: Option<String>,
+    /// `[material]`.
+    pub material: MaterialSpec,
+    /// `[domain]`, with its `[[domain.holes]]`.
+    pub domain: DomainSpec,
+    /// `[tessellation]`.
+    pub tessellation: TessellationSpec,
+    /// `[kinematics]`: which to run and their parameters.
+    #[serde(default)]
+    pub kinematics: KinematicsSpec,
+    /// `[parts.<name>]`: boundary parts selected geometrically, beside the domain's own tags.
+    #[serde(default)]
+    pub parts: BTreeMap<String, PartSpec>,
+    /// `[[conditions]]`: displacements, forces, tractions, pressures.
+    #[serde(default)]
+    pub conditions: Vec<ConditionSpec>,
+    /// `[output]`: which files to write.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// `[material]`: an isotropic linear elastic law.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Young's modulus $E$ (MPa), key `E`.
+    #[serde(rename = "E")]
+    pub e: f64,
+    /// Poisson's ratio $\nu$, in $(-1, 0.5)$.
+    pub nu: f64,
+    /// `plane-stress` or `plane-strain`.
+    pub hypothesis: HypothesisSpec,
+    /// Thickness $t$ (mm); default 1.
+    #[serde(default = "one")]
+    pub thickness: f64,
+}
+
+/// The 2D hypothesis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HypothesisSpec {
+    /// $\sigma_{zz} = 0$.
+    PlaneStress,
+    /// $\varepsilon_{zz} = 0$.
+    PlaneStrain,
+}
+
+/// `[domain]`: the outer boundary, by `kind`, and its holes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum DomainSpec {
+    /// An axis-aligned rectangle; tags `bottom`, `right`, `top`, `left`.
+    Rectangle {
+        /// Lower-left corner (mm).
+        min: Xy,
+        /// Upper-right corner (mm).
+        max: Xy,
+        /// Holes.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        holes: Vec<HoleSpec>,
+    },
+    /// A disc; tag `rim`.
+    Disc {
+        /// Centre (mm).
+        centre: Xy,
+        /// Radius (mm).
+        radius: f64,
+        /// Holes.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        holes: Vec<HoleSpec>,
+    },
+    /// A simple polygon, either orientation; tags `edge0` … from its first vertex.
+    Polygon {
+        /// Vertices (mm).
+        vertices: Vec<Xy>,
+        /// Holes.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        holes: Vec<HoleSpec>,
+    },
+}
+
+impl DomainSpec {
+    /// The holes.
+    pub fn holes(&self) -> &[HoleSpec] {
+        match self {
+            DomainSpec::Rectangle { holes, .. }
+            | DomainSpec::Disc { holes, .. }
+            | DomainSpec::Polygon { holes, .. } => holes,
+        }
+    }
+
+    fn holes_mut(&mut self) -> &mut Vec<HoleSpec> {
+        match self {
+            DomainSpec::Rectangle { holes, .. }
+            | DomainSpec::Disc { holes, .. }
+            | DomainSpec::Polygon { holes, .. } => holes,
+        }
+    }
+
+    /// The centre of the circle tagged `tag` (`rim` of a disc, `hole<k>` of a circular hole).
+    pub fn circle_centre(&self, tag: &str) -> Option<Xy> {
+        if let (DomainSpec::Disc { centre, .. }, "rim") = (self, tag) {
+            return Some(*centre);
+        }
+        let k: usize = tag.strip_prefix("hole")?.parse().ok()?;
+        match self.holes().get(k)? {
+            HoleSpec::Circle { centre, .. } => Some(*centre),
+            _ => None,
+        }
+    }
+}
+
+/// `[[domain.holes]]`: a hole, by `kind`; hole `k` is tagged `hole<k>` (polygonal holes also
+/// `hole<k>.edge<m>` edge by edge).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum HoleSpec {
+    /// A circular hole.
+    Circle {
+        /// Centre (mm).
+        centre: Xy,
+        /// Radius (mm).
+        radius: f64,
+    },
+    /// A polygonal hole, either orientation.
+    Polygon {
+        /// Vertices (mm).
+        vertices: Vec<Xy>,
+    },
+    /// An elliptical hole, discretised as a polygon with vertices equally spaced in arc length,
+    /// the first at the end of the first semi-axis.
+    Ellipse {
+        /// Centre (mm).
+        centre: Xy,
+        /// Semi-axes $(a, b)$ (mm), $a$ along the direction `angle_deg`.
+        semi_axes: Xy,
+        /// Direction of the first semi-axis, degrees counter-clockwise from $x$; default 0.
+        #[serde(default)]
+        angle_deg: f64,
+        /// Number of polygon vertices (3 to [`MAX_ELLIPSE_VERTICES`]); default
+        /// $\mathrm{round}(P/s)$ with $P$ the perimeter, so that each polygon edge gets one
+        /// boundary cell, kept within 8 to [`MAX_ELLIPSE_VERTICES`].
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        vertices: Option<usize>,
+    },
+}
+
+/// `[tessellation]`: how the nuclei are placed, by `kind`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum TessellationSpec {
+    /// Boundary nuclei every $s$ along the boundary, interior nuclei by random sequential
+    /// addition with minimum distance $d_{\min}$; the mean cell area is $s^2$.
+    Random {
+        /// Mean cell size $s$ (mm).
+        s: f64,
+        /// Minimum distance between nuclei (mm); default $0.8\,s$, at most $0.83\,s$.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        d_min: Option<f64>,
+        /// Seed of the random generator (ChaCha8); default 1.
+        #[serde(default = "one_u64")]
+        seed: u64,
+    },
+    /// The square lattice of spacing about $s$ (a rectangle without holes only).
+    Lattice {
+        /// Spacing (mm).
+        s: f64,
+    },
+}
+
+impl TessellationSpec {
+    /// The mean cell size $s$ (mm).
+    pub fn s(&self) -> f64 {
+        match self {
+            TessellationSpec::Random { s, .. } | TessellationSpec::Lattice { s } => *s,
+        }
+    }
+}
+
+/// `[kinematics]`: `ids` to run (default `["fe-rbsm"]`) and one `[kinematics.<id>]` table of
+/// parameters per kinematics (see `rbsm list`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KinematicsSpec {
+    /// The kinematics to run, in order; `--kinematics` overrides it.
+    #[serde(default = "default_ids")]
+    pub ids: Vec<String>,
+    /// Parameters by kinematics id.
+    #[serde(flatten)]
+    pub params: BTreeMap<String, BTreeMap<String, f64>>,
+}
+
+impl Default for KinematicsSpec {
+    fn default() -> Self {
+        Self {
+            ids: default_ids(),
+            params: BTreeMap::new(),
+        }
+    }
+}
+
+/// `[parts.<name>]`: a boundary part selected geometrically, by `kind`. Line, segment and circle
+/// select the **boundary** nuclei within `tol` (default $10^{-9}\,s$) of the shape.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PartSpec {
+    /// The union of domain tags or other (non-union) parts.
+    Union {
+        /// The parts.
+        of: Vec<String>,
+    },
+    /// An infinite line through `point` along `direction`.
+    Line {
+        /// A point of the line (mm).
+        point: Xy,
+        /// Its direction (need not be unit).
+        direction: Xy,
+        /// Tolerance (mm).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        tol: Option<f64>,
+    },
+    /// The segment from `a` to `b`.
+    Segment {
+        /// Start (mm).
+        a: Xy,
+        /// End (mm).
+        b: Xy,
+        /// Tolerance (mm).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        tol: Option<f64>,
+    },
+    /// A circle.
+    Circle {
+        /// Centre (mm).
+        centre: Xy,
+        /// Radius (mm).
+        radius: f64,
+        /// Tolerance (mm).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        tol: Option<f64>,
+    },
+    /// The nuclei of the domain tag `of` whose polar angle about `centre` lies in the arc from
+    /// `from_deg` to `to_deg` (counter-clockwise).
+    Arc {
+        /// A domain tag (`rim`, `hole0`, …).
+        of: String,
+        /// Centre (mm); default the centre of the circle `of`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        centre: Option<Xy>,
+        /// Start angle (degrees).
+        from_deg: f64,
+        /// End angle (degrees).
+        to_deg: f64,
+    },
+}
+
+/// A displacement component that an affine field can prescribe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UvComponent {
+    /// Along $x$.
+    U,
+    /// Along $y$.
+    V,
+}
+
+/// `[[conditions]]`: one boundary condition, by `kind`. `on` names a domain tag or a
+/// `[parts.<name>]`; `at = [x, y]` narrows the condition to the one nucleus nearest that point
+/// (among the nuclei of `on`, or all nuclei).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ConditionSpec {
+    /// Prescribed components (mm, rad); θ applies only to kinematics that have it.
+    Displacement {
+        /// The part.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        on: Option<String>,
+        /// The nucleus nearest this point (mm).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        at: Option<Xy>,
+        /// $u$ (mm).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        u: Option<f64>,
+        /// $v$ (mm).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        v: Option<f64>,
+        /// $\theta$ (rad).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        theta: Option<f64>,
+    },
+    /// The affine field $\mathbf u = \mathbf a + \mathbf B\mathbf x$ at the nuclei.
+    Affine {
+        /// The part.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        on: Option<String>,
+        /// The nucleus nearest this point (mm).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        at: Option<Xy>,
+        /// $\mathbf a$ (mm); default 0.
+        #[serde(default)]
+        a: Xy,
+        /// $\mathbf B$, row by row: $u = a_x + B_{00}x + B_{01}y$, $v = a_y + B_{10}x + B_{11}y$.
+        #[serde(rename = "B")]
+        b: [Xy; 2],
+        /// Which components to prescribe; default both.
+        #[serde(default = "both_components")]
+        components: Vec<UvComponent>,
+    },
+    /// A radial displacement $\mathbf u = u_r(\mathbf x - \mathbf c)/|\mathbf x - \mathbf c|$.
+    Radial {
+        /// The part.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        on: Option<String>,
+        /// The nucleus nearest this point (mm).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        at: Option<Xy>,
+        /// Centre $\mathbf c$ (mm).
+        centre: Xy,
+        /// $u_r$ (mm), positive outwards from the centre.
+        u_r: f64,
+    },
+    /// A point force on the nucleus nearest `at`.
+    Force {
+        /// Restricts the search to this part.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        on: Option<String>,
+        /// The point (mm).
+        at: Xy,
+        /// The force $(F_x, F_y)$ (N).
+        f: Xy,
+    },
+    /// A uniform traction $\mathbf t$ (MPa) on the boundary edges of a part.
+    Traction {
+        /// The part.
+        on: String,
+        /// $(t_x, t_y)$ (MPa).
+        t: Xy,
+    },
+    /// A uniform pressure $p$ (MPa) on the boundary edges of a part, along the inward normal
+    /// (positive pushes into the body).
+    Pressure {
+        /// The part.
+        on: String,
+        /// $p$ (MPa).
+        p: f64,
+    },
+}
+
+impl ConditionSpec {
+    /// `displacement`, `affine`, …
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ConditionSpec::Displacement { .. } => "displacement",
+            ConditionSpec::Affine { .. } => "affine",
+            ConditionSpec::Radial { .. } => "radial",
+            ConditionSpec::Force { .. } => "force",
+            ConditionSpec::Traction { .. } => "traction",
+            ConditionSpec::Pressure { .. } => "pressure",
+        }
+    }
+
+    /// The part it refers to, if any.
+    pub fn on(&self) -> Option<&str> {
+        match self {
+            ConditionSpec::Displacement { on, .. }
+            | ConditionSpec::Affine { on, .. }
+            | ConditionSpec::Radial { on, .. }
+            | ConditionSpec::Force { on, .. } => on.as_deref(),
+            ConditionSpec::Traction { on, .. } | ConditionSpec::Pressure { on, .. } => Some(on),
+        }
+    }
+
+    /// The point whose nearest nucleus it applies to, if any.
+    pub fn at(&self) -> Option<Xy> {
+        match self {
+            ConditionSpec::Displacement { at, .. }
+            | ConditionSpec::Affine { at, .. }
+            | ConditionSpec::Radial { at, .. } => *at,
+            ConditionSpec::Force { at, .. } => Some(*at),
+            ConditionSpec::Traction { .. } | ConditionSpec::Pressure { .. } => None,
+        }
+    }
+}
+
+/// `[output]`: which files `rbsm run` writes (`summary.json` always).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// `cells.csv`; default true.
+    #[serde(default = "yes")]
+    pub cells: bool,
+    /// `contact_points.csv` (one row per CP and kinematics); default true.
+    #[serde(default = "yes")]
+    pub contact_points: bool,
+    /// `triangles.csv`; default true.
+    #[serde(default = "yes")]
+    pub triangles: bool,
+    /// `reactions.csv`; default true.
+    #[serde(default = "yes")]
+    pub reactions: bool,
+    /// `<id>.cells.vtu` and `<id>.cps.vtu` per kinematics (`mesh.vtu` for `rbsm mesh`);
+    /// default false.
+    #[serde(default)]
+    pub vtu: bool,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            cells: true,
+            contact_points: true,
+            triangles: true,
+            reactions: true,
+            vtu: false,
+        }
+    }
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn one_u64() -> u64 {
+    1
+}
+fn yes() -> bool {
+    true
+}
+fn default_ids() -> Vec<String> {
+    vec!["fe-rbsm".to_owned()]
+}
+fn both_components() -> Vec<UvComponent> {
+    vec![UvComponent::U, UvComponent::V]
+}
+
+/// The most vertices an ellipse may have (the domain's validation is quadratic in them).
+pub const MAX_ELLIPSE_VERTICES: usize = 20_000;
+
+/// The default tolerance of geometric selectors, relative to $s$.
+pub const SELECTOR_TOLERANCE: f64 = 1e-9;
+
+impl Case {
+    /// Parses a case file's text; `path` names it in messages.
+    ///
+    /// # Errors
+    /// [`CliError::Syntax`] with toml's message: line, column and the offending text, for
+    /// syntax errors, unknown keys, missing values and wrong types.
+    pub fn from_toml(text: &str, path: &str) -> Result<Self, CliError> {
+        toml::from_str(text).map_err(|e| CliError::Syntax {
+            path: path.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })
+    }
+
+    /// The case with every default filled in, running `ids` (or the case's own list).
+    ///
+    /// # Errors
+    /// [`CliError::Kinematics`] for an unknown id or parameter, a parameter out of range;
+    /// [`CliError::Invalid`] for an empty or repeated id list, a non-positive or non-finite
+    /// `s` or tolerance, an ellipse with fewer than 3 vertices, an arc without a centre.
+    pub fn resolved(&self, ids: Option<&[String]>) -> Result<Case, CliError> {
+        let mut case = self.clone();
+        if let Some(ids) = ids {
+            case.kinematics.ids = ids.to_vec();
+        }
+        if case.kinematics.ids.is_empty() {
+            return Err(CliError::invalid(
+                "[kinematics] ids",
+                "the list is empty; name at least one kinematics (see `rbsm list`)",
+            ));
+        }
+        for (k, id) in case.kinematics.ids.iter().enumerate() {
+            if case.kinematics.ids[..k].contains(id) {
+                return Err(CliError::invalid(
+                    "[kinematics] ids",
+                    format!("`{id}` is listed twice"),
+                ));
+            }
+            rbsm_kinematics::lookup(id).map_err(CliError::Kinematics)?;
+        }
+        for (id, params) in &case.kinematics.params {
+            let entry = rbsm_kinematics::lookup(id).map_err(CliError::Kinematics)?;
+            entry.build(params).map_err(CliError::Kinematics)?;
+        }
+        for id in case.kinematics.ids.clone() {
+            let entry = rbsm_kinematics::lookup(&id).map_err(CliError::Kinematics)?;
+            if entry.params.is_empty() {
+                continue;
+            }
+            let params = case.kinematics.params.entry(id).or_default();
+            for spec in entry.params {
+                params.entry(spec.name.to_owned()).or_insert(spec.default);
+            }
+        }
+
+        let s = case.tessellation.s();
+        if !(s.is_finite() && s > 0.0) {
+            return Err(CliError::invalid(
+                "[tessellation] s",
+                format!("the mean cell size s = {s} mm must be finite and > 0"),
+            ));
+        }
+        if let TessellationSpec::Random { s, d_min, seed } = &mut case.tessellation {
+            *d_min = Some(
+                NucleiParams {
+                    s: *s,
+                    d_min: *d_min,
+                    seed: *seed,
+                }
+                .d_min(),
+            );
+        }
+        let tol_default = SELECTOR_TOLERANCE * s;
+        let domain = case.domain.clone();
+        for (name, part) in &mut case.parts {
+            let what = format!("[parts.{name}]");
+            match part {
+                PartSpec::Line { tol, .. }
+                | PartSpec::Segment { tol, .. }
+                | PartSpec::Circle { tol, .. } => {
+                    let t = tol.unwrap_or(tol_default);
+                    if !(t.is_finite() && t >= 0.0) {
+                        return Err(CliError::invalid(
+                            what,
+                            format!("tol = {t} mm must be finite and >= 0"),
+                        ));
+                    }
+                    *tol = Some(t);
+                }
+                PartSpec::Arc { of, centre, .. } => {
+                    if centre.is_none() {
+                        *centre = Some(domain.circle_centre(of).ok_or_else(|| {
+                            CliError::invalid(
+                                what,
+                                format!(
+                                    "`{of}` is not a circle of the domain (`rim` of a disc or a circular `hole<k>`): give `centre = [x, y]`"
+                                ),
+                            )
+                        })?);
+                    }
+                }
+                PartSpec::Union { .. } => {}
+            }
+        }
+        for (k, hole) in case.domain.holes_mut().iter_mut().enumerate() {
+            if let HoleSpec::Ellipse {
+                semi_axes,
+                vertices,
+                ..
+            } = hole
+            {
+                let [a, b] = *semi_axes;
+                if !(a.is_finite() && b.is_finite() && a > 0.0 && b > 0.0) {
+                    return Err(CliError::invalid(
+                        format!("[[domain.holes]] {k} (ellipse)"),
+                        format!("semi_axes = [{a}, {b}] mm must be finite and > 0"),
+                    ));
+                }
+                let n = vertices.unwrap_or_else(|| {
+                    ((ellipse_perimeter(a, b) / s).round() as usize).clamp(8, MAX_ELLIPSE_VERTICES)
+                });
+                if !(3..=MAX_ELLIPSE_VERTICES).contains(&n) {
+                    return Err(CliError::invalid(
+                        format!("[[domain.holes]] {k} (ellipse)"),
+                        format!(
+                            "vertices = {n}: between 3 and {MAX_ELLIPSE_VERTICES} are supported (the default is the perimeter over s)"
+                        ),
+                    ));
+                }
+                *vertices = Some(n);
+            }
+        }
+        Ok(case)
+    }
+}
+
+impl Case {
+    /// The expected number of cells before any nucleus is placed: the area of the domain as
+    /// written (holes subtracted, an ellipse as an ellipse) over $s^2$; for the lattice, its node
+    /// count over the bounding box.
+    pub fn estimated_cells(&self) -> f64 {
+        let shoelace = |v: &[Xy]| {
+            let n = v.len();
+            (0..n)
+                .map(|k| {
+                    let (p, q) = (v[k], v[(k + 1) % n]);
+                    p[0] * q[1] - q[0] * p[1]
+                })
+                .sum::<f64>()
+                .abs()
+                * 0.5
+        };
+        let (outer, (lo, hi)) = match &self.domain {
+            DomainSpec::Rectangle { min, max, .. } => {
+                ((max[0] - min[0]) * (max[1] - min[1]), (*min, *max))
+            }
+            DomainSpec::Disc { centre, radius, .. } => (
+                PI * radius * radius,
+                (
+                    [centre[0] - radius, centre[1] - radius],
+                    [centre[0] + radius, centre[1] + radius],
+                ),
+            ),
+            DomainSpec::Polygon { vertices, .. } => {
+                let fold = |f: fn(f64, f64) -> f64, init: f64, k: usize| {
+                    vertices.iter().map(|v| v[k]).fold(init, f)
+                };
+                (
+                    shoelace(vertices),
+                    (
+                        [fold(f64::min, f64::MAX, 0), fold(f64::min, f64::MAX, 1)],
+                        [fold(f64::max, f64::MIN, 0), fold(f64::max, f64::MIN, 1)],
+                    ),
+                )
+            }
+        };
+        let holes: f64 = self
+            .domain
+            .holes()
+            .iter()
+            .map(|h| match h {
+                HoleSpec::Circle { radius, .. } => PI * radius * radius,
+                HoleSpec::Polygon { vertices } => shoelace(vertices),
+                HoleSpec::Ellipse { semi_axes, .. } => PI * semi_axes[0] * semi_axes[1],
+            })
+            .sum();
+        match &self.tessellation {
+            TessellationSpec::Random { s, .. } => (outer - holes).abs() / (s * s),
+            TessellationSpec::Lattice { s } => {
+                ((hi[0] - lo[0]).abs() / s + 1.0) * ((hi[1] - lo[1]).abs() / s + 1.0)
+            }
+        }
+    }
+}
+
+/// The perimeter of an ellipse of semi-axes $a$, $b$ (Ramanujan's second approximation,
+/// relative error below $10^{-9}$ for $b/a > 0.1$ and $4\times10^{-5}$ at worst).
+pub fn ellipse_perimeter(a: f64, b: f64) -> f64 {
+    let h = ((a - b) / (a + b)).powi(2);
+    PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()))
+}
+
+/// `n` points on the ellipse of centre `centre`, semi-axes `(a, b)` rotated by `angle` (rad),
+/// equally spaced in arc length (to about $10^{-6}$ of the spacing), counter-clockwise from the
+/// end of the first semi-axis.
+pub fn ellipse_vertices(centre: Xy, semi_axes: Xy, angle: f64, n: usize) -> Vec<Xy> {
+    let [a, b] = semi_axes;
+    let at = |t: f64| (a * t.cos(), b * t.sin());
+    // Arc length on a fine parameter grid, then inverted by linear interpolation.
+    let m = (256 * n.max(1)).min(1 << 22);
+    let mut cum = Vec::with_capacity(m + 1);
+    cum.push(0.0);
+    let mut prev = at(0.0);
+    for k in 1..=m {
+        let p = at(2.0 * PI * k as f64 / m as f64);
+        let d = ((p.0 - prev.0).powi(2) + (p.1 - prev.1).powi(2)).sqrt();
+        cum.push(cum[k - 1] + d);
+        prev = p;
+    }
+    let total = cum[m];
+    let (sa, ca) = angle.sin_cos();
+    let mut j = 0;
+    (0..n)
+        .map(|k| {
+            let target = total * k as f64 / n as f64;
+            while j + 1 < m && cum[j + 1] < target {
+                j += 1;
+            }
+            let span = cum[j + 1] - cum[j];
+            let f = if span > 0.0 {
+                ((target - cum[j]) / span).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let t = 2.0 * PI * (j as f64 + f) / m as f64;
+            let (x, y) = at(t);
+            [centre[0] + ca * x - sa * y, centre[1] + sa * x + ca * y]
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = r#"
+[material]
+E = 30000
+nu = 0.2
+hypothesis = "plane-stress"
+
+[domain]
+kind = "rectangle"
+min = [0, 0]
+max = [10, 10]
+
+[tessellation]
+kind = "random"
+s = 2.0
+"#;
+
+    #[test]
+    fn defaults_are_filled_and_the_resolved_case_reads_back() {
+        let case = Case::from_toml(MINIMAL, "t.toml").unwrap();
+        assert_eq!(case.material.thickness, 1.0);
+        assert_eq!(case.kinematics.ids, ["fe-rbsm"]);
+        let r = case.resolved(Some(&["rbsm".to_owned()])).unwrap();
+        assert_eq!(
+            r.tessellation,
+            TessellationSpec::Random {
+                s: 2.0,
+                d_min: Some(1.6),
+                seed: 1
+            }
+        );
+        assert_eq!(r.kinematics.params["rbsm"]["kth_factor"], 1.0);
+        let json = serde_json::to_string(&r).unwrap();
+        let back: Case = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, r);
+    }
+
+    #[test]
+    fn unknown_keys_and_missing_values_name_line_and_column() {
+        let e = Case::from_toml(
+            &MINIMAL.replace("nu = 0.2", "nu = 0.2\nrho = 2.4"),
+            "t.toml",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("rho") && e.contains("line 5"), "{e}");
+        let e = Case::from_toml(&MINIMAL.replace("nu = 0.2\n", ""), "t.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("nu"), "{e}");
+    }
+
+    #[test]
+    fn ellipse_vertices_are_on_the_ellipse_and_evenly_spaced() {
+        let v = ellipse_vertices([1.0, -2.0], [6.0, 2.0], 0.5, 40);
+        assert_eq!(v.len(), 40);
+        let (s, c) = 0.5f64.sin_cos();
+        for p in &v {
+            let (dx, dy) = (p[0] - 1.0, p[1] + 2.0);
+            let (x, y) = (c * dx + s * dy, -s * dx + c * dy);
+            assert!(((x / 6.0).powi(2) + (y / 2.0).powi(2) - 1.0).abs() < 1e-12);
+        }
+        let d: Vec<f64> = (0..40)
+            .map(|k| {
+                let (p, q) = (v[k], v[(k + 1) % 40]);
+                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+            })
+            .collect();
+        let (lo, hi) = d
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+        // Equal arcs: the chords differ only by the curvature (about 4 % here).
+        assert!(hi / lo < 1.06, "chords {lo}..{hi}");
+        let chords: f64 = d.iter().sum();
+        let p = ellipse_perimeter(6.0, 2.0);
+        assert!(chords < p && chords > 0.99 * p, "{chords} vs {p}");
+        assert!((ellipse_perimeter(3.0, 3.0) - 6.0 * PI).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,142 @@
+//! The errors of the `rbsm` command: each names the section, part or condition of the case file
+//! that is wrong and what would be valid.
+
+use std::path::PathBuf;
+
+use rbsm_geometry::GeometryError;
+use rbsm_io::{IoError, VtuError};
+use rbsm_kinematics::KinematicsError;
+use rbsm_material::MaterialError;
+use rbsm_solver::SolverError;
+use thiserror::Error;
+
+/// Everything that can go wrong between reading a case file and writing its outputs.
+#[non_exhaustive]
+#[derive(Debug, Error)]
+pub enum CliError {
+    /// The case file cannot be read.
+    #[error("cannot read the case file `{path}`: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The case file is not valid TOML, has an unknown key, misses a required value or has a
+    /// value of the wrong type. The message carries the line and column.
+    #[error("{path}: {message}")]
+    Syntax {
+        /// The file (as given).
+        path: String,
+        /// toml's message, with line, column and the offending text.
+        message: String,
+    },
+    /// `[material]` is invalid.
+    #[error("[material]: {0}")]
+    Material(#[source] MaterialError),
+    /// `[domain]` is invalid (bad sizes, holes outside the domain or overlapping, …).
+    #[error("[domain]: {0}")]
+    Domain(#[source] GeometryError),
+    /// The nuclei or the tessellation cannot be built.
+    #[error("[tessellation]: {0}")]
+    Tessellation(#[source] GeometryError),
+    /// `[kinematics]` names an unknown kinematics or an unknown or out-of-range parameter.
+    #[error("[kinematics]: {0}")]
+    Kinematics(#[source] KinematicsError),
+    /// A value that is well-formed but not acceptable.
+    #[error("{what}: {why}")]
+    Invalid {
+        /// Where in the case file (`[parts.top_arc]`, `conditions[2] (pressure)`, …).
+        what: String,
+        /// What is wrong and what would be valid.
+        why: String,
+    },
+    /// A condition or part refers to a part that neither the domain nor `[parts]` defines.
+    #[error("{by}: there is no boundary part `{name}`; defined parts: {known}")]
+    UnknownPart {
+        /// The referring item.
+        by: String,
+        /// The name used.
+        name: String,
+        /// The tags of the domain and the names of `[parts]`.
+        known: String,
+    },
+    /// A part selects no nucleus.
+    #[error("{by}: part `{part}` selects no nucleus{hint}")]
+    EmptySelection {
+        /// The referring item.
+        by: String,
+        /// The part.
+        part: String,
+        /// A hint (the tolerance in force, …), starting with `; ` or empty.
+        hint: String,
+    },
+    /// A condition cannot be applied (a component the kinematics lacks, two conditions
+    /// prescribing different values on one DOF, a non-finite value).
+    #[error("{context}: {source}")]
+    Condition {
+        /// The condition and the kinematics.
+        context: String,
+        /// The solver's error.
+        #[source]
+        source: SolverError,
+    },
+    /// The solve failed; [`SolverError::Unrestrained`] names the free rigid modes.
+    #[error("kinematics `{kinematics}`: {source}{hint}")]
+    Solve {
+        /// The kinematics.
+        kinematics: String,
+        /// The solver's error.
+        #[source]
+        source: SolverError,
+        /// A hint on what to change, starting with `; ` or empty.
+        hint: String,
+    },
+    /// The case would need more memory than the machine has available.
+    #[error(
+        "the case is too large for this machine: about {cells:.3e} cells need an estimated {estimate_mb:.0} MB ({bytes_per_cell:.0} bytes per cell), but only {available_mb:.0} MB are available (MemAvailable); use a larger mean cell size s (the cell count scales as area/s²)"
+    )]
+    TooLarge {
+        /// Estimated cell count.
+        cells: f64,
+        /// Estimated peak memory (MB).
+        estimate_mb: f64,
+        /// Bytes per cell used for the estimate.
+        bytes_per_cell: f64,
+        /// Available memory (MB).
+        available_mb: f64,
+    },
+    /// The output folder cannot be created or written.
+    #[error("cannot write the output folder `{path}`: {why}")]
+    Output {
+        /// The folder or file.
+        path: PathBuf,
+        /// Why.
+        why: String,
+    },
+    /// A CSV or atomic write failed.
+    #[error(transparent)]
+    Io(#[from] IoError),
+    /// A VTU write failed.
+    #[error(transparent)]
+    Vtu(#[from] VtuError),
+}
+
+impl CliError {
+    /// An [`CliError::Invalid`] error.
+    pub fn invalid(what: impl Into<String>, why: impl Into<String>) -> Self {
+        CliError::Invalid {
+            what: what.into(),
+            why: why.into(),
+        }
+    }
+
+    /// An [`CliError::Output`] error from an I/O error.
+    pub fn output(path: impl Into<PathBuf>, err: impl std::fmt::Display) -> Self {
+        CliError::Output {
+            path: path.into(),
+            why: err.to_string(),
+        }
+    }
+}

@@ -1,0 +1,27 @@
+//! The `rbsm` command for users' own problems: a TOML case file in, CSV, JSON and VTU out.
+//!
+//! Units: N, mm, MPa (angles in degrees in the case file, rotations in radians in the output).
+//!
+//! * [`case`]: the case file's schema and its defaults;
+//! * [`problem`]: the law, domain, kinematics, tessellation, parts and boundary conditions,
+//!   with the consistent nodal forces of tractions and pressures;
+//! * [`pipeline`]: the commands `run`, `mesh`, `check` and `list`;
+//! * [`output`]: the atomically written output folder and streamed CSV;
+//! * [`memory`]: the up-front memory estimate and the measured peak;
+//! * [`progress`]: progress on stderr for runs longer than a second.
+//!
+//! The binary (`src/main.rs`) only parses the command line and prints; everything it does is
+//! here, so that tests can call it directly.
+
+pub mod case;
+pub mod error;
+pub mod memory;
+pub mod output;
+pub mod pipeline;
+pub mod problem;
+pub mod progress;
+
+pub use case::Case;
+pub use error::CliError;
+pub use pipeline::{Options, Report, check, list_text, mesh, run};
+pub use problem::Problem;

@@ -1,0 +1,138 @@
+//! `rbsm`: rigid-body-spring models (FE-RBSM, RBSM) of 2D elastic problems described in a TOML
+//! case file. Units N, mm, MPa. See the README's section "The `rbsm` command".
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::Context as _;
+use clap::{Args, Parser, Subcommand};
+use rbsm_cli::Options;
+
+/// Rigid-body-spring models of 2D elastic continua (units N, mm, MPa).
+#[derive(Debug, Parser)]
+#[command(name = "rbsm", version, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Solve a case with each kinematics and write cells.csv, contact_points.csv,
+    /// triangles.csv, reactions.csv, summary.json (and .vtu files if asked) into a folder.
+    Run {
+        #[command(flatten)]
+        common: Common,
+        /// Output folder, written atomically (default: rbsm-out/NAME, NAME the case file's stem).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Kinematics to run, comma-separated (overrides `ids` of the case's `kinematics`
+        /// table; see `rbsm list`).
+        #[arg(long, value_name = "IDS", value_delimiter = ',')]
+        kinematics: Option<Vec<String>>,
+    },
+    /// Build the nuclei and the tessellation only; write cells.csv, triangles.csv,
+    /// summary.json (and mesh.vtu if asked).
+    Mesh {
+        #[command(flatten)]
+        common: Common,
+        /// Output folder, written atomically (default: rbsm-out/NAME, NAME the case file's stem).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
+    /// Validate a case (file, material, domain, tessellation, parts, conditions, restraint
+    /// against rigid motion) without solving it.
+    Check {
+        #[command(flatten)]
+        common: Common,
+        /// Kinematics to check, comma-separated (overrides `ids` of the case's `kinematics`
+        /// table).
+        #[arg(long, value_name = "IDS", value_delimiter = ',')]
+        kinematics: Option<Vec<String>>,
+    },
+    /// List the registered kinematics with their parameters, the domain kinds, boundary tags,
+    /// part selectors and condition kinds a case file can use.
+    List,
+}
+
+#[derive(Debug, Args)]
+struct Common {
+    /// The case file (TOML).
+    #[arg(value_name = "CASE.toml")]
+    case: PathBuf,
+    /// Print no progress on stderr.
+    #[arg(long, short)]
+    quiet: bool,
+    /// Run even if the estimated memory exceeds what the machine has available.
+    #[arg(long)]
+    ignore_memory_estimate: bool,
+}
+
+impl Common {
+    fn options(&self, kinematics: Option<Vec<String>>) -> Options {
+        Options {
+            kinematics,
+            quiet: self.quiet,
+            ignore_memory_estimate: self.ignore_memory_estimate,
+        }
+    }
+}
+
+fn default_out(case: &Path) -> PathBuf {
+    let stem = case
+        .file_stem()
+        .map_or_else(|| "case".into(), |s| s.to_string_lossy().into_owned());
+    Path::new("rbsm-out").join(stem)
+}
+
+fn print(report: &rbsm_cli::Report) {
+    for line in &report.lines {
+        println!("{line}");
+    }
+}
+
+fn execute(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Run {
+            common,
+            out,
+            kinematics,
+        } => {
+            let out = out.unwrap_or_else(|| default_out(&common.case));
+            let report = rbsm_cli::run(&common.case, &out, &common.options(kinematics))
+                .with_context(|| format!("rbsm run {}", common.case.display()))?;
+            print(&report);
+        }
+        Command::Mesh { common, out } => {
+            let out = out.unwrap_or_else(|| default_out(&common.case));
+            let report = rbsm_cli::mesh(&common.case, &out, &common.options(None))
+                .with_context(|| format!("rbsm mesh {}", common.case.display()))?;
+            print(&report);
+        }
+        Command::Check { common, kinematics } => {
+            let report = rbsm_cli::check(&common.case, &common.options(kinematics))
+                .with_context(|| format!("rbsm check {}", common.case.display()))?;
+            print(&report);
+        }
+        Command::List => print!("{}", rbsm_cli::list_text()),
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match execute(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // The context line and the error itself: every `CliError` message already carries
+            // its cause, so the deeper chain would only repeat it.
+            let mut chain = e.chain();
+            let top = chain.next().map(ToString::to_string).unwrap_or_default();
+            match chain.next() {
+                Some(cause) => eprintln!("error: {top}: {cause}"),
+                None => eprintln!("error: {top}"),
+            }
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,866 @@
+//! The commands: `run` (solve and write every output), `mesh` (geometry only), `check`
+//! (validate everything without solving) and `list` (what a case file can name).
+//!
+//! Every command validates in the same order, cheapest first, so that a bad case fails in
+//! milliseconds: the file (syntax, unknown keys, missing values), the kinematics and their
+//! parameters, the material, the domain, the part and condition names, the memory estimate, the
+//! output folder; then the nuclei and the tessellation, the parts' selections and the restraint
+//! of every kinematics against rigid motion. Only then does `run` solve, one kinematics after the
+//! other on the one tessellation.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use rbsm_geometry::{CellId, Tessellation};
+use rbsm_io::{CsvTable, Field, UnstructuredGrid, write_atomic};
+use rbsm_kinematics::{Component, ContactPoint, CpState, Kinematics};
+use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver, Solution, SolverError};
+use serde::Serialize;
+
+use crate::case::Case;
+use crate::error::CliError;
+use crate::memory::{self, MemoryEstimate};
+use crate::output::{CsvStream, OutputFolder};
+use crate::problem::{AppliedCondition, Problem, boundary_conditions};
+use crate::progress::Progress;
+
+/// Command-line options shared by the commands.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// Kinematics to run instead of the case's `[kinematics] ids`.
+    pub kinematics: Option<Vec<String>>,
+    /// No progress on stderr.
+    pub quiet: bool,
+    /// Run even if the memory estimate exceeds `MemAvailable`.
+    pub ignore_memory_estimate: bool,
+}
+
+/// Column names of `cells.csv` (`rbsm run`).
+pub const CELLS_HEADER: [&str; 9] = [
+    "model",
+    "cell",
+    "x_mm",
+    "y_mm",
+    "area_mm2",
+    "boundary",
+    "u_mm",
+    "v_mm",
+    "theta_rad",
+];
+
+/// Column names of `cells.csv` written by `rbsm mesh`.
+pub const MESH_CELLS_HEADER: [&str; 5] = ["cell", "x_mm", "y_mm", "area_mm2", "boundary"];
+
+/// Column names of `contact_points.csv`.
+pub const CONTACT_POINTS_HEADER: [&str; 19] = [
+    "model",
+    "cp",
+    "cell_i",
+    "cell_j",
+    "owner_tri",
+    "x_mm",
+    "y_mm",
+    "nx",
+    "ny",
+    "area_mm2",
+    "eps_n",
+    "eps_t",
+    "eps_l",
+    "sigma_n_mpa",
+    "sigma_t_mpa",
+    "sigma_l_mpa",
+    "sigma_xx_mpa",
+    "sigma_yy_mpa",
+    "sigma_xy_mpa",
+];
+
+/// Column names of `triangles.csv`.
+pub const TRIANGLES_HEADER: [&str; 4] = ["tri", "cell_a", "cell_b", "cell_c"];
+
+/// Column names of `reactions.csv`.
+pub const REACTIONS_HEADER: [&str; 5] =
+    ["model", "part", "component", "prescribed_mm", "reaction_n"];
+
+/// The time of one phase.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PhaseRecord {
+    /// Phase name (`nuclei`, `tessellate`, `factorize`, `write contact_points.csv`, …).
+    pub phase: String,
+    /// The kinematics, for per-kinematics phases.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<String>,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+struct Phases<'p> {
+    records: Vec<PhaseRecord>,
+    progress: &'p Progress,
+}
+
+impl<'p> Phases<'p> {
+    fn new(progress: &'p Progress) -> Self {
+        Self {
+            records: Vec::new(),
+            progress,
+        }
+    }
+
+    fn time<T>(&mut self, phase: &str, model: Option<&str>, f: impl FnOnce() -> T) -> T {
+        self.progress.begin(&label(phase, model));
+        let t = Instant::now();
+        let r = f();
+        self.progress.end();
+        self.record(phase, model, t.elapsed().as_secs_f64());
+        r
+    }
+
+    fn record(&mut self, phase: &str, model: Option<&str>, seconds: f64) {
+        self.records.push(PhaseRecord {
+            phase: phase.to_owned(),
+            model: model.map(str::to_owned),
+            seconds,
+        });
+    }
+}
+
+fn label(phase: &str, model: Option<&str>) -> String {
+    match model {
+        Some(m) => format!("{phase} [{m}]"),
+        None => phase.to_owned(),
+    }
+}
+
+/// Counts of the tessellation.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Counts {
+    /// Cells (= nuclei).
+    pub cells: usize,
+    /// Cells whose nucleus is on the boundary.
+    pub boundary_cells: usize,
+    /// Delaunay triangles.
+    pub triangles: usize,
+    /// Voronoi facets.
+    pub facets: usize,
+    /// Area of the model, the polygon through the boundary nuclei (mm²).
+    pub area_mm2: f64,
+}
+
+/// What one kinematics' solve produced.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelSummary {
+    /// The kinematics.
+    pub id: String,
+    /// DOFs.
+    pub dofs: usize,
+    /// Free (unknown) DOFs.
+    pub free_dofs: usize,
+    /// Stored entries of the free-DOF stiffness.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_entries: Option<usize>,
+    /// Stored values of the Cholesky factor (none for LU).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub factor_values: Option<usize>,
+    /// Contact points (when computed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_points: Option<usize>,
+    /// Relative residual of the solve.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub residual: Option<f64>,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// `rbsm`.
+    pub program: &'static str,
+    /// Its version.
+    pub version: &'static str,
+    /// `run` or `mesh`.
+    pub command: &'static str,
+    /// The case file as given.
+    pub case_file: String,
+    /// Worker threads.
+    pub threads: usize,
+    /// Tessellation counts.
+    pub counts: Counts,
+    /// One entry per kinematics.
+    pub models: Vec<ModelSummary>,
+    /// Seconds per phase, in order.
+    pub phases: Vec<PhaseRecord>,
+    /// Seconds from start to the summary.
+    pub total_seconds: f64,
+    /// The memory estimate and the peak resident memory (`VmHWM`, MB).
+    pub memory: MemorySummary,
+    /// The files written, besides `summary.json`.
+    pub files: Vec<String>,
+    /// The case with every default filled in.
+    pub resolved_case: Case,
+}
+
+/// Memory in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MemorySummary {
+    /// The estimate made before the run.
+    pub estimate: MemoryEstimate,
+    /// `VmHWM` when the summary was written (MB).
+    pub peak_mb: Option<f64>,
+}
+
+/// What a command reports on stdout.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// Lines to print.
+    pub lines: Vec<String>,
+    /// The output folder written, if any.
+    pub folder: Option<PathBuf>,
+}
+
+/// Reads and validates a case file (no nuclei yet), checking the memory estimate of `stage`
+/// before the domain is built.
+///
+/// # Errors
+/// [`CliError::Read`], [`CliError::Syntax`], [`CliError::TooLarge`] and those of
+/// [`Problem::try_new`].
+fn load(
+    case_path: &Path,
+    stage: Stage,
+    opts: &Options,
+) -> Result<(Problem, MemoryEstimate), CliError> {
+    let text = std::fs::read_to_string(case_path).map_err(|source| CliError::Read {
+        path: case_path.to_path_buf(),
+        source,
+    })?;
+    let case = Case::from_toml(&text, &case_path.display().to_string())?;
+    let mut estimate = None;
+    let problem = Problem::try_new_gated(&case, opts.kinematics.as_deref(), |case, models| {
+        let fp = match stage {
+            Stage::Mesh => memory::GEOMETRY,
+            _ => models
+                .iter()
+                .map(|m| memory::footprint(m.as_ref()))
+                .max_by(|a, b| a.bytes_per_cell.total_cmp(&b.bytes_per_cell))
+                .unwrap_or(memory::GEOMETRY),
+        };
+        estimate = Some(memory::check(
+            case.estimated_cells(),
+            fp,
+            opts.ignore_memory_estimate,
+        )?);
+        Ok(())
+    })?;
+    Ok((problem, estimate.expect("the gate ran")))
+}
+
+fn counts(tess: &Tessellation) -> Counts {
+    Counts {
+        cells: tess.cell_count(),
+        boundary_cells: (0..tess.cell_count() as u32)
+            .filter(|&c| tess.is_boundary_cell(CellId(c)))
+            .count(),
+        triangles: tess.triangles().len(),
+        facets: tess.facets().len(),
+        area_mm2: tess.area(),
+    }
+}
+
+fn restraint(
+    kin: &dyn Kinematics,
+    tess: &Tessellation,
+    bcs: &BoundaryConditions,
+) -> Result<(), CliError> {
+    let free = rbsm_solver::free_rigid_modes(kin, tess, bcs.prescribed());
+    if free.is_empty() {
+        Ok(())
+    } else {
+        Err(solve_error(
+            kin.id(),
+            SolverError::Unrestrained { rigid_modes: free },
+        ))
+    }
+}
+
+fn solve_error(id: &str, e: SolverError) -> CliError {
+    let hint = match &e {
+        SolverError::Unrestrained { .. } => {
+            "; prescribe enough displacements to hold the body (for example `v = 0` at one nucleus against the translation along y, or a second nucleus against the rotation)"
+        }
+        SolverError::NoFreeDofs => "; leave some DOFs free",
+        _ => "",
+    };
+    CliError::Solve {
+        kinematics: id.to_owned(),
+        source: e,
+        hint: hint.to_owned(),
+    }
+}
+
+/// Everything `check`, `mesh` and `run` share up to the boundary conditions.
+struct Prepared {
+    problem: Problem,
+    tess: Tessellation,
+    applied: Vec<AppliedCondition>,
+    bcs: Vec<BoundaryConditions>,
+    memory: MemoryEstimate,
+    folder: Option<OutputFolder>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Stage {
+    Check,
+    Mesh,
+    Run,
+}
+
+fn prepare(
+    case_path: &Path,
+    out: Option<&Path>,
+    stage: Stage,
+    opts: &Options,
+    phases: &mut Phases<'_>,
+) -> Result<Prepared, CliError> {
+    let (problem, memory) = phases.time("read case", None, || load(case_path, stage, opts))?;
+    // The output folder before the expensive work, so that an unwritable one fails at once.
+    let folder = out.map(OutputFolder::create).transpose()?;
+    let nuclei = phases.time("nuclei", None, || problem.nuclei())?;
+    let tess = phases.time("tessellate", None, || problem.tessellate(&nuclei))?;
+    drop(nuclei);
+    let (applied, bcs) = if stage == Stage::Mesh {
+        (Vec::new(), Vec::new())
+    } else {
+        let applied = phases.time("conditions", None, || problem.apply_conditions(&tess))?;
+        let bcs = phases.time("restraint", None, || {
+            problem
+                .models
+                .iter()
+                .map(|kin| {
+                    let bcs = boundary_conditions(kin.as_ref(), &tess, &applied)?;
+                    restraint(kin.as_ref(), &tess, &bcs)?;
+                    Ok(bcs)
+                })
+                .collect::<Result<Vec<_>, CliError>>()
+        })?;
+        (applied, bcs)
+    };
+    Ok(Prepared {
+        problem,
+        tess,
+        applied,
+        bcs,
+        memory,
+        folder,
+    })
+}
+
+fn tags_text(tess: &Tessellation, c: CellId) -> String {
+    tess.cell_tags(c)
+        .iter()
+        .map(|p| tess.domain().part(*p).name.as_str())
+        .collect::<Vec<_>>()
+        .join(";")
+}
+
+/// `rbsm check`: validates the case without solving.
+///
+/// # Errors
+/// Every validation error of the case (see the module docs).
+pub fn check(case_path: &Path, opts: &Options) -> Result<Report, CliError> {
+    let progress = Progress::new(!opts.quiet);
+    let mut phases = Phases::new(&progress);
+    let p = prepare(case_path, None, Stage::Check, opts, &mut phases)?;
+    let c = counts(&p.tess);
+    let mut lines = vec![format!(
+        "{}: valid; {} cells ({} on the boundary), {} triangles, area {:.6e} mm²; memory estimate {:.0} MB",
+        case_path.display(),
+        c.cells,
+        c.boundary_cells,
+        c.triangles,
+        c.area_mm2,
+        p.memory.estimate_mb
+    )];
+    for a in &p.applied {
+        lines.push(format!(
+            "  {}: {} {}{}",
+            a.label,
+            a.cells.len(),
+            if a.cells.len() == 1 {
+                "nucleus"
+            } else {
+                "nuclei"
+            },
+            if a.forces.is_empty() {
+                String::new()
+            } else {
+                format!(", {} loaded", a.forces.len())
+            }
+        ));
+    }
+    for (kin, bcs) in p.problem.models.iter().zip(&p.bcs) {
+        let prescribed = bcs.prescribed().iter().filter(|v| v.is_some()).count();
+        lines.push(format!(
+            "  {}: {} DOFs, {} prescribed; restrained against rigid motion",
+            kin.id(),
+            kin.dof_count(&p.tess),
+            prescribed
+        ));
+    }
+    Ok(Report {
+        lines,
+        folder: None,
+    })
+}
+
+fn write_triangles(tess: &Tessellation, path: &Path) -> Result<(), CliError> {
+    let mut s = CsvStream::create(path, &TRIANGLES_HEADER)?;
+    let tris = tess.triangles();
+    s.write_rows(tris.len(), |t| {
+        let n = tris[t].nodes;
+        vec![t.into(), n[0].0.into(), n[1].0.into(), n[2].0.into()]
+    })?;
+    s.finish()?;
+    Ok(())
+}
+
+fn cell_grid(tess: &Tessellation) -> UnstructuredGrid {
+    let mut g = UnstructuredGrid::new();
+    for c in 0..tess.cell_count() as u32 {
+        let poly: Vec<[f64; 2]> = tess
+            .cell_polygon(CellId(c))
+            .iter()
+            .map(|p| [p.x, p.y])
+            .collect();
+        g.add_polygon(&poly);
+    }
+    g
+}
+
+fn write_grid(g: &UnstructuredGrid, path: &Path) -> Result<(), CliError> {
+    let f = std::fs::File::create(path).map_err(|e| CliError::output(path, e))?;
+    let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+    g.write_to(&mut w)?;
+    let f = w
+        .into_inner()
+        .map_err(|e| CliError::output(path, e.error()))?;
+    f.sync_all().map_err(|e| CliError::output(path, e))?;
+    Ok(())
+}
+
+fn write_summary(folder: &OutputFolder, summary: &Summary) -> Result<(), CliError> {
+    let path = folder.file("summary.json");
+    let mut text = serde_json::to_string_pretty(summary).map_err(|e| CliError::output(&path, e))?;
+    text.push('\n');
+    write_atomic(&path, text.as_bytes())?;
+    Ok(())
+}
+
+/// `rbsm mesh`: the nuclei and the tessellation only: `cells.csv` (geometry columns),
+/// `triangles.csv`, `mesh.vtu` if asked, `summary.json`.
+///
+/// # Errors
+/// Validation errors of the geometry, [`CliError::Output`].
+pub fn mesh(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliError> {
+    let progress = Progress::new(!opts.quiet);
+    let mut phases = Phases::new(&progress);
+    let p = prepare(case_path, Some(out), Stage::Mesh, opts, &mut phases)?;
+    let folder = p.folder.expect("mesh has an output folder");
+    let tess = &p.tess;
+    let mut files = Vec::new();
+    phases.time("write cells.csv", None, || -> Result<(), CliError> {
+        let mut s = CsvStream::create(&folder.file("cells.csv"), &MESH_CELLS_HEADER)?;
+        s.write_rows(tess.cell_count(), |i| {
+            let c = CellId(i as u32);
+            let x = tess.nucleus(c);
+            vec![
+                i.into(),
+                x.x.into(),
+                x.y.into(),
+                tess.cell_area(c).into(),
+                tags_text(tess, c).into(),
+            ]
+        })?;
+        s.finish()?;
+        Ok(())
+    })?;
+    files.push("cells.csv".to_owned());
+    if p.problem.case.output.triangles {
+        phases.time("write triangles.csv", None, || {
+            write_triangles(tess, &folder.file("triangles.csv"))
+        })?;
+        files.push("triangles.csv".to_owned());
+    }
+    if p.problem.case.output.vtu {
+        phases.time("write mesh.vtu", None, || -> Result<(), CliError> {
+            let mut g = cell_grid(tess);
+            let n = tess.cell_count();
+            g.add_cell_data("cell", 1, (0..n).map(|c| c as f64).collect())?;
+            g.add_cell_data("area_mm2", 1, tess.cell_areas().to_vec())?;
+            write_grid(&g, &folder.file("mesh.vtu"))
+        })?;
+        files.push("mesh.vtu".to_owned());
+    }
+    let summary = Summary {
+        program: "rbsm",
+        version: env!("CARGO_PKG_VERSION"),
+        command: "mesh",
+        case_file: case_path.display().to_string(),
+        threads: rayon::current_num_threads(),
+        counts: counts(tess),
+        models: Vec::new(),
+        phases: phases.records.clone(),
+        total_seconds: progress.elapsed(),
+        memory: MemorySummary {
+            estimate: p.memory,
+            peak_mb: memory::peak_resident_mb(),
+        },
+        files,
+        resolved_case: p.problem.case.clone(),
+    };
+    write_summary(&folder, &summary)?;
+    let target = folder.commit()?;
+    Ok(Report {
+        lines: vec![format!(
+            "{} cells, {} triangles; wrote {}",
+            summary.counts.cells,
+            summary.counts.triangles,
+            target.display()
+        )],
+        folder: Some(target),
+    })
+}
+
+/// `rbsm run`: solves the case with each kinematics on one tessellation and writes the outputs.
+///
+/// # Errors
+/// Every validation error, [`CliError::Solve`], [`CliError::Output`].
+pub fn run(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliError> {
+    let progress = Progress::new(!opts.quiet);
+    let mut phases = Phases::new(&progress);
+    let p = prepare(case_path, Some(out), Stage::Run, opts, &mut phases)?;
+    let folder = p.folder.as_ref().expect("run has an output folder");
+    let (tess, law) = (&p.tess, &p.problem.law);
+    let output = p.problem.case.output.clone();
+    let mut files = Vec::new();
+    let mut lines = Vec::new();
+
+    if output.triangles {
+        phases.time("write triangles.csv", None, || {
+            write_triangles(tess, &folder.file("triangles.csv"))
+        })?;
+        files.push("triangles.csv".to_owned());
+    }
+    let mut cells_csv = output
+        .cells
+        .then(|| CsvStream::create(&folder.file("cells.csv"), &CELLS_HEADER))
+        .transpose()?;
+    let mut cps_csv = output
+        .contact_points
+        .then(|| CsvStream::create(&folder.file("contact_points.csv"), &CONTACT_POINTS_HEADER))
+        .transpose()?;
+    let mut reactions = CsvTable::new(&REACTIONS_HEADER);
+    let mut models = Vec::new();
+
+    for (kin, bcs) in p.problem.models.iter().zip(&p.bcs) {
+        let kin = kin.as_ref();
+        let id = kin.id();
+        progress.begin(&label("symbolic analysis (pattern, ordering)", Some(id)));
+        let solver = LinearSolver::try_new(kin, tess, bcs, FillOrdering::default())
+            .map_err(|e| solve_error(id, e));
+        progress.end();
+        let solver = solver?;
+        progress.begin(&label("assemble, factorize, solve", Some(id)));
+        let sol = solver
+            .solve(kin, tess, law, bcs)
+            .map_err(|e| solve_error(id, e));
+        progress.end();
+        let sol = sol?;
+        for (name, secs) in &sol.timings {
+            phases.record(name, Some(id), *secs);
+        }
+        let mut summary = ModelSummary {
+            id: id.to_owned(),
+            dofs: kin.dof_count(tess),
+            free_dofs: solver.pattern().n_free,
+            stiffness_entries: Some(solver.pattern().nnz()),
+            factor_values: solver.factor_len(),
+            contact_points: None,
+            residual: Some(sol.residual),
+        };
+        drop(solver);
+
+        phases.time("reactions", Some(id), || {
+            reaction_rows(kin, &p.applied, &sol, &mut reactions)
+        })?;
+        if let Some(s) = cells_csv.as_mut() {
+            phases.time("write cells.csv", Some(id), || {
+                write_cells(s, kin, tess, &sol)
+            })?;
+        }
+        if output.contact_points || output.vtu {
+            let cps = phases.time("contact points", Some(id), || kin.contact_points(tess));
+            summary.contact_points = Some(cps.len());
+            if let Some(s) = cps_csv.as_mut() {
+                phases.time("write contact_points.csv", Some(id), || {
+                    write_contact_points(s, kin, tess, law, &cps, &sol.q)
+                })?;
+            }
+            if output.vtu {
+                phases.time("write vtu", Some(id), || -> Result<(), CliError> {
+                    let states = rbsm_solver::cp_states(kin, tess, law, &cps, &sol.q);
+                    write_grid(
+                        &cells_vtu(kin, tess, &sol)?,
+                        &folder.file(&format!("{id}.cells.vtu")),
+                    )?;
+                    write_grid(
+                        &cps_vtu(&cps, &states)?,
+                        &folder.file(&format!("{id}.cps.vtu")),
+                    )
+                })?;
+                files.push(format!("{id}.cells.vtu"));
+                files.push(format!("{id}.cps.vtu"));
+            }
+        }
+        lines.push(format!(
+            "{id}: {} cells, {} DOFs ({} free), relative residual {:.1e}",
+            tess.cell_count(),
+            summary.dofs,
+            summary.free_dofs,
+            sol.residual
+        ));
+        models.push(summary);
+    }
+    if let Some(s) = cells_csv {
+        s.finish()?;
+        files.push("cells.csv".to_owned());
+    }
+    if let Some(s) = cps_csv {
+        phases.time("close contact_points.csv", None, || s.finish())?;
+        files.push("contact_points.csv".to_owned());
+    }
+    if output.reactions {
+        reactions.write(&folder.file("reactions.csv"))?;
+        files.push("reactions.csv".to_owned());
+    }
+    let summary = Summary {
+        program: "rbsm",
+        version: env!("CARGO_PKG_VERSION"),
+        command: "run",
+        case_file: case_path.display().to_string(),
+        threads: rayon::current_num_threads(),
+        counts: counts(tess),
+        models,
+        phases: phases.records.clone(),
+        total_seconds: progress.elapsed(),
+        memory: MemorySummary {
+            estimate: p.memory,
+            peak_mb: memory::peak_resident_mb(),
+        },
+        files,
+        resolved_case: p.problem.case.clone(),
+    };
+    write_summary(folder, &summary)?;
+    let Prepared { folder, .. } = p;
+    let target = folder.expect("run has an output folder").commit()?;
+    progress.note(&format!("wrote {}", target.display()));
+    lines.push(format!(
+        "wrote {} in {:.2} s (peak memory {})",
+        target.display(),
+        summary.total_seconds,
+        summary
+            .memory
+            .peak_mb
+            .map_or("unknown".to_owned(), |m| format!("{m:.0} MB"))
+    ));
+    Ok(Report {
+        lines,
+        folder: Some(target),
+    })
+}
+
+/// One row per prescribed component of each displacement condition: the prescribed value when
+/// it is the same on every cell of the part (empty otherwise), and the reaction
+/// $\sum(F^{\rm int} - F^{\rm ext})$ over the part (N; for θ, rad and N·mm).
+fn reaction_rows(
+    kin: &dyn Kinematics,
+    applied: &[AppliedCondition],
+    sol: &Solution,
+    table: &mut CsvTable,
+) -> Result<(), CliError> {
+    for a in applied {
+        for (comp, values) in &a.fixes {
+            if !kin.dof_components().contains(comp) {
+                continue;
+            }
+            let uniform = values
+                .first()
+                .copied()
+                .filter(|v0| values.iter().all(|v| v == v0));
+            table.push(
+                "reactions.csv",
+                vec![
+                    kin.id().into(),
+                    a.part.clone().into(),
+                    comp.name().into(),
+                    uniform.into(),
+                    sol.reaction(&a.cells, *comp).into(),
+                ],
+            )?;
+        }
+    }
+    Ok(())
+}
+
+fn write_cells(
+    s: &mut CsvStream,
+    kin: &dyn Kinematics,
+    tess: &Tessellation,
+    sol: &Solution,
+) -> Result<(), CliError> {
+    let has_theta = kin.dof_components().contains(&Component::Theta);
+    s.write_rows(tess.cell_count(), |i| {
+        let c = CellId(i as u32);
+        let x = tess.nucleus(c);
+        vec![
+            kin.id().into(),
+            i.into(),
+            x.x.into(),
+            x.y.into(),
+            tess.cell_area(c).into(),
+            tags_text(tess, c).into(),
+            sol.value(c, Component::U).into(),
+            sol.value(c, Component::V).into(),
+            has_theta.then(|| sol.value(c, Component::Theta)).into(),
+        ]
+    })
+}
+
+fn cp_row(id: &str, k: usize, cp: &ContactPoint, st: &CpState, thickness: f64) -> Vec<Field> {
+    vec![
+        id.into(),
+        k.into(),
+        cp.cells[0].0.into(),
+        cp.cells[1].0.into(),
+        if cp.owner_tri.is_none() {
+            Field::Empty
+        } else {
+            cp.owner_tri.0.into()
+        },
+        cp.x.x.into(),
+        cp.x.y.into(),
+        cp.normal.x.into(),
+        cp.normal.y.into(),
+        (cp.length * thickness).into(),
+        st.eps_nlt[0].into(),
+        st.eps_nlt[2].into(),
+        st.eps_nlt[1].into(),
+        st.sigma_nlt[0].into(),
+        st.sigma_nlt[2].into(),
+        st.sigma_nlt[1].into(),
+        st.sigma_xy[0].into(),
+        st.sigma_xy[1].into(),
+        st.sigma_xy[2].into(),
+    ]
+}
+
+fn write_contact_points(
+    s: &mut CsvStream,
+    kin: &dyn Kinematics,
+    tess: &Tessellation,
+    law: &rbsm_material::ElasticLaw,
+    cps: &[ContactPoint],
+    q: &[f64],
+) -> Result<(), CliError> {
+    let t = law.thickness();
+    s.write_rows(cps.len(), |k| {
+        let st = kin.cp_state(tess, law, &cps[k], q);
+        cp_row(kin.id(), k, &cps[k], &st, t)
+    })
+}
+
+fn cells_vtu(
+    kin: &dyn Kinematics,
+    tess: &Tessellation,
+    sol: &Solution,
+) -> Result<UnstructuredGrid, CliError> {
+    let mut g = cell_grid(tess);
+    let n = tess.cell_count();
+    let cells = (0..n as u32).map(CellId);
+    g.add_cell_data("cell", 1, (0..n).map(|c| c as f64).collect())?;
+    g.add_cell_data(
+        "displacement_mm",
+        3,
+        cells
+            .clone()
+            .flat_map(|c| [sol.value(c, Component::U), sol.value(c, Component::V), 0.0])
+            .collect(),
+    )?;
+    if kin.dof_components().contains(&Component::Theta) {
+        g.add_cell_data(
+            "theta_rad",
+            1,
+            cells.map(|c| sol.value(c, Component::Theta)).collect(),
+        )?;
+    }
+    Ok(g)
+}
+
+fn cps_vtu(cps: &[ContactPoint], states: &[CpState]) -> Result<UnstructuredGrid, CliError> {
+    let mut g = UnstructuredGrid::new();
+    for cp in cps {
+        g.add_vertex([cp.x.x, cp.x.y]);
+    }
+    let column = |f: fn(&CpState) -> f64| states.iter().map(f).collect::<Vec<f64>>();
+    g.add_point_data("sigma_xx_mpa", 1, column(|s| s.sigma_xy[0]))?;
+    g.add_point_data("sigma_yy_mpa", 1, column(|s| s.sigma_xy[1]))?;
+    g.add_point_data("sigma_xy_mpa", 1, column(|s| s.sigma_xy[2]))?;
+    g.add_point_data("sigma_n_mpa", 1, column(|s| s.sigma_nlt[0]))?;
+    g.add_point_data("sigma_t_mpa", 1, column(|s| s.sigma_nlt[2]))?;
+    Ok(g)
+}
+
+/// `rbsm list`: the registered kinematics with their parameters, the domain and hole kinds
+/// with their boundary tags, the part selectors and the condition kinds.
+pub fn list_text() -> String {
+    let mut s = String::new();
+    s.push_str("Kinematics ([kinematics] ids = [...], parameters in [kinematics.<id>]):\n");
+    for e in rbsm_kinematics::registry() {
+        s.push_str(&format!("  {}\n      {}\n", e.id, e.summary));
+        if e.params.is_empty() {
+            s.push_str("      (no parameters)\n");
+        }
+        for p in e.params {
+            s.push_str(&format!(
+                "      {} = {} (range [{}, {}]): {}\n",
+                p.name, p.default, p.range.0, p.range.1, p.doc
+            ));
+        }
+    }
+    s.push_str(
+        "\nDomains ([domain] kind = ...) and their boundary tags:\n\
+         \x20 rectangle  min = [x, y], max = [x, y]       tags bottom, right, top, left\n\
+         \x20 disc       centre = [x, y], radius = r      tag rim\n\
+         \x20 polygon    vertices = [[x, y], ...]         tags edge0, edge1, ... (from the first vertex)\n\
+         \nHoles ([[domain.holes]] kind = ...), hole k tagged hole<k>:\n\
+         \x20 circle     centre, radius\n\
+         \x20 polygon    vertices                         also hole<k>.edge0, ...\n\
+         \x20 ellipse    centre, semi_axes = [a, b], angle_deg = 0, vertices = round(perimeter/s)\n\
+         \x20                                             also hole<k>.edge0, ...\n\
+         \nTessellations ([tessellation] kind = ...):\n\
+         \x20 random     s, d_min = 0.8 s, seed = 1\n\
+         \x20 lattice    s (a rectangle without holes)\n\
+         \nParts ([parts.<name>] kind = ...), beside the domain's tags:\n\
+         \x20 line       point, direction, tol = 1e-9 s   boundary nuclei near the line\n\
+         \x20 segment    a, b, tol = 1e-9 s               boundary nuclei near the segment\n\
+         \x20 circle     centre, radius, tol = 1e-9 s     boundary nuclei near the circle\n\
+         \x20 arc        of = <tag>, from_deg, to_deg, centre = the circle's\n\
+         \x20 union      of = [<part>, ...]\n\
+         \nConditions ([[conditions]] kind = ...; on = <part>, at = [x, y] for the nearest nucleus):\n\
+         \x20 displacement  u, v, theta (any of them; mm, rad)\n\
+         \x20 affine        a = [0, 0], B = [[Bxx, Bxy], [Byx, Byy]], components = [\"u\", \"v\"]\n\
+         \x20 radial        centre, u_r (mm, outwards)\n\
+         \x20 force         at, f = [Fx, Fy] (N), on optional\n\
+         \x20 traction      on, t = [tx, ty] (MPa)\n\
+         \x20 pressure      on, p (MPa, positive pushes into the body)\n\
+         \nOutputs ([output]): cells, contact_points, triangles, reactions (default true), vtu (default false)\n",
+    );
+    s
+}

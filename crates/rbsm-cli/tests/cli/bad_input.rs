@@ -1,0 +1,282 @@
+//! Bad input: a clear message on stderr, exit code 1 (never a panic), and no output folder, not
+//! even a partial or temporary one.
+
+use crate::{SMALL, Scratch, rbsm, texts};
+
+/// Runs `rbsm run` on `case` and checks that it is refused with every one of `expect` in the
+/// message and nothing left beside the case file. Returns stderr.
+fn refused(name: &str, case: &str, expect: &[&str]) -> String {
+    let dir = Scratch::new(&format!("bad-{name}"));
+    let path = dir.case("case.toml", case);
+    let o = rbsm(&["run", &path, "--out", &dir.arg("out"), "--quiet"]);
+    let (stdout, stderr) = texts(&o);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "stdout: {stdout}\nstderr: {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.starts_with("error: "), "{stderr}");
+    for e in expect {
+        assert!(stderr.contains(e), "expected `{e}` in: {stderr}");
+    }
+    assert_eq!(dir.entries(), ["case.toml"], "no output left behind");
+    // `check` refuses it with the same message.
+    let o = rbsm(&["check", &path, "--quiet"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(dir.entries(), ["case.toml"]);
+    stderr
+}
+
+#[test]
+fn syntax_error_names_line_and_column() {
+    let case = SMALL.replace("nu = 0.25", "nu = 0.25.1");
+    refused("syntax", &case, &["line 4, column", "nu = 0.25.1"]);
+    let case = SMALL.replace("[tessellation]", "[tessellation");
+    refused("syntax-table", &case, &["line 12, column"]);
+}
+
+#[test]
+fn unknown_keys_are_refused_with_their_position() {
+    let case = SMALL.replace("seed = 5", "seed = 5\nsize = 3.0");
+    // The position is that of the table holding the key (serde's internally tagged tables).
+    let e = refused(
+        "unknown-key",
+        &case,
+        &["unknown field `size`", "line 12", "[tessellation]"],
+    );
+    assert!(e.contains("`d_min`"), "lists the valid keys: {e}");
+    let case = SMALL.replace("kind = \"traction\"", "kind = \"tracton\"");
+    refused(
+        "unknown-kind",
+        &case,
+        &["unknown variant `tracton`", "pressure", "line 29, column 8"],
+    );
+    let case = SMALL.replace(
+        "[[conditions]]\nkind = \"traction\"",
+        "[[condition]]\nkind = \"traction\"",
+    );
+    refused("unknown-section", &case, &["unknown field `condition`"]);
+}
+
+#[test]
+fn missing_required_values_are_named() {
+    refused(
+        "missing-nu",
+        &SMALL.replace("nu = 0.25\n", ""),
+        &["missing field `nu`", "[material]"],
+    );
+    refused(
+        "missing-s",
+        &SMALL.replace("s = 2.0\n", ""),
+        &["missing field `s`"],
+    );
+    refused(
+        "missing-domain",
+        &SMALL.replace("[domain]", "[domains]"),
+        &["domains"],
+    );
+}
+
+#[test]
+fn out_of_range_material_constants_are_refused() {
+    refused(
+        "nu",
+        &SMALL.replace("nu = 0.25", "nu = 0.5"),
+        &["[material]", "nu = 0.5", "(-1, 0.5)"],
+    );
+    refused(
+        "e",
+        &SMALL.replace("E = 1000.0", "E = -3.0"),
+        &["[material]", "E = -3", "> 0"],
+    );
+    refused(
+        "thickness",
+        &SMALL.replace(
+            "hypothesis = \"plane-stress\"",
+            "hypothesis = \"plane-stress\"\nthickness = 0",
+        ),
+        &["thickness t = 0"],
+    );
+    refused(
+        "hypothesis",
+        &SMALL.replace("plane-stress", "plane-stres"),
+        &["unknown variant `plane-stres`", "plane-strain"],
+    );
+}
+
+#[test]
+fn holes_outside_the_domain_or_overlapping_are_refused() {
+    let hole = |x: f64, r: f64| {
+        format!("[[domain.holes]]\nkind = \"circle\"\ncentre = [{x}, 5.0]\nradius = {r}\n")
+    };
+    let with = |holes: &str| SMALL.replace("[tessellation]", &format!("{holes}\n[tessellation]"));
+    refused(
+        "outside",
+        &with(&hole(19.0, 2.0)),
+        &["[domain]", "hole0 is not strictly inside"],
+    );
+    refused(
+        "overlap",
+        &with(&(hole(8.0, 2.0) + &hole(11.0, 1.5))),
+        &["[domain]", "hole0 and hole1 overlap"],
+    );
+    let ellipse =
+        "[[domain.holes]]\nkind = \"ellipse\"\ncentre = [10.0, 5.0]\nsemi_axes = [12.0, 2.0]\n";
+    refused(
+        "ellipse-outside",
+        &with(ellipse),
+        &["hole0 is not strictly inside"],
+    );
+}
+
+#[test]
+fn a_part_that_selects_nothing_is_refused() {
+    let case = SMALL.replace("on = \"right\"", "on = \"far\"")
+        + "\n[parts.far]\nkind = \"line\"\npoint = [30.0, 0.0]\ndirection = [0.0, 1.0]\n";
+    refused(
+        "empty-line",
+        &case,
+        &[
+            "conditions[2] (traction on `far`)",
+            "part `far` selects no nucleus",
+            "tol",
+        ],
+    );
+    let case = SMALL.replace("on = \"right\"", "on = \"nowhere\"");
+    refused(
+        "unknown-part",
+        &case,
+        &[
+            "there is no boundary part `nowhere`",
+            "bottom, right, top, left",
+        ],
+    );
+}
+
+#[test]
+fn an_unrestrained_problem_names_its_free_modes() {
+    // Only u on the left: free to translate along y.
+    let case = SMALL.replace("at = [0.0, 0.0]\nv = 0.0", "at = [0.0, 0.0]\nu = 0.0");
+    refused(
+        "unrestrained",
+        &case,
+        &[
+            "fe-rbsm",
+            "not restrained against rigid motion",
+            "translation y",
+        ],
+    );
+    // Nothing at all, for both kinematics.
+    let bare = SMALL.split("[[conditions]]").next().unwrap().to_owned()
+        + "[kinematics]\nids = [\"rbsm\"]\n";
+    refused(
+        "bare",
+        &bare,
+        &["rbsm", "translation x", "translation y", "rotation"],
+    );
+}
+
+#[test]
+fn conflicting_and_incomplete_conditions_are_refused() {
+    let case =
+        SMALL.to_owned() + "\n[[conditions]]\nkind = \"displacement\"\non = \"bottom\"\nu = 1.0\n";
+    refused("conflict", &case, &["conditions[3]", "prescribed twice"]);
+    let case = SMALL.to_owned() + "\n[[conditions]]\nkind = \"displacement\"\nu = 1.0\n";
+    refused(
+        "no-target",
+        &case,
+        &["conditions[3] (displacement)", "give the part"],
+    );
+    let case = SMALL.to_owned() + "\n[[conditions]]\nkind = \"displacement\"\non = \"top\"\n";
+    refused("nothing", &case, &["prescribes nothing"]);
+    let case = SMALL.replace("t = [1.0, 0.0]", "t = [nan, 0.0]");
+    refused("nan", &case, &["NaN is not a finite number"]);
+}
+
+#[test]
+fn unknown_kinematics_and_bad_parameters_are_refused() {
+    refused(
+        "unknown-kinematics",
+        &(SMALL.to_owned() + "\n[kinematics]\nids = [\"abcd\"]\n"),
+        &["[kinematics]", "unknown kinematics `abcd`", "fe-rbsm"],
+    );
+    refused(
+        "bad-parameter",
+        &(SMALL.to_owned()
+            + "\n[kinematics]\nids = [\"rbsm\"]\n\n[kinematics.rbsm]\nkth_factor = -1.0\n"),
+        &["kth_factor", "outside its range"],
+    );
+    refused(
+        "unknown-parameter",
+        &(SMALL.to_owned() + "\n[kinematics.fe-rbsm]\nalpha = 1.0\n"),
+        &["has no parameter `alpha`"],
+    );
+    let dir = Scratch::new("bad-cli-kinematics");
+    let path = dir.case("case.toml", SMALL);
+    let o = rbsm(&[
+        "run",
+        &path,
+        "--out",
+        &dir.arg("out"),
+        "--kinematics",
+        "fe-rbsm,nope",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(texts(&o).1.contains("unknown kinematics `nope`"));
+    assert_eq!(dir.entries(), ["case.toml"]);
+}
+
+#[test]
+fn an_output_folder_that_cannot_be_written_is_refused() {
+    let dir = Scratch::new("bad-output");
+    let path = dir.case("case.toml", SMALL);
+    std::fs::write(dir.path("file"), "a file, not a folder").unwrap();
+    // Its parent is a file.
+    let o = rbsm(&["run", &path, "--out", &dir.arg("file/out"), "-q"]);
+    let (_, e) = texts(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("cannot write the output folder") && e.contains("file/out"),
+        "{e}"
+    );
+    // It is a file.
+    let o = rbsm(&["run", &path, "--out", &dir.arg("file"), "-q"]);
+    assert!(texts(&o).1.contains("not a folder"));
+    // A folder of the user's own is never replaced.
+    std::fs::create_dir(dir.path("mine")).unwrap();
+    std::fs::write(dir.path("mine/notes.txt"), "keep me").unwrap();
+    let o = rbsm(&["run", &path, "--out", &dir.arg("mine"), "-q"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(texts(&o).1.contains("refusing to replace it"));
+    assert_eq!(
+        std::fs::read_to_string(dir.path("mine/notes.txt")).unwrap(),
+        "keep me"
+    );
+    assert_eq!(dir.entries(), ["case.toml", "file", "mine"]);
+}
+
+#[test]
+fn a_case_too_large_for_the_memory_is_refused_up_front() {
+    // 10^12 cells: refused from the estimate, before any nucleus is placed.
+    let case = SMALL
+        .replace("max = [20.0, 10.0]", "max = [1.0e6, 1.0e6]")
+        .replace("s = 2.0", "s = 1.0");
+    refused(
+        "too-large",
+        &case,
+        &[
+            "too large for this machine",
+            "1.000e12 cells",
+            "MB",
+            "MemAvailable",
+        ],
+    );
+}
+
+#[test]
+fn a_missing_case_file_is_refused() {
+    let o = rbsm(&["check", "/nonexistent/case.toml"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(texts(&o).1.contains("cannot read the case file"));
+}

@@ -1,0 +1,285 @@
+//! The example cases of `data/cases/`, run as the README runs them, with checks of their
+//! physics: reactions against the applied load, Lamé's ring, the Brazilian supports, the VTU
+//! files against the CSV.
+
+use std::collections::HashMap;
+
+use rbsm_io::UnstructuredGrid;
+
+use crate::{Csv, Scratch, example, rbsm, texts};
+
+/// Runs an example into a scratch folder; returns the folder and the parsed summary.
+fn run_example(name: &str) -> (Scratch, serde_json::Value) {
+    let dir = Scratch::new(&format!("example-{name}"));
+    let case = example(&format!("{name}.toml"));
+    let o = rbsm(&["check", &case, "-q"]);
+    assert!(o.status.success(), "check {name}: {}", texts(&o).1);
+    let o = rbsm(&["run", &case, "--out", &dir.arg("out"), "-q"]);
+    let (out, err) = texts(&o);
+    assert!(o.status.success(), "run {name}: {err}");
+    assert!(out.contains("wrote"), "{out}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path("out/summary.json")).unwrap())
+            .unwrap();
+    // Every file the summary lists exists, and nothing else is there.
+    let mut listed: Vec<String> = summary["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap().to_owned())
+        .chain(["summary.json".to_owned()])
+        .collect();
+    listed.sort();
+    let mut present: Vec<String> = std::fs::read_dir(dir.path("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    present.sort();
+    assert_eq!(listed, present);
+    check_tables(&dir, &summary);
+    (dir, summary)
+}
+
+/// Headers and row counts of the CSV files against the summary.
+fn check_tables(dir: &Scratch, summary: &serde_json::Value) {
+    let n_cells = summary["counts"]["cells"].as_u64().unwrap() as usize;
+    let models: Vec<&serde_json::Value> = summary["models"].as_array().unwrap().iter().collect();
+    let cells = Csv::read(&dir.path("out/cells.csv"));
+    assert_eq!(
+        cells.header,
+        [
+            "model",
+            "cell",
+            "x_mm",
+            "y_mm",
+            "area_mm2",
+            "boundary",
+            "u_mm",
+            "v_mm",
+            "theta_rad"
+        ]
+    );
+    assert_eq!(cells.rows.len(), n_cells * models.len());
+    // One tessellation for all kinematics: the same nuclei in the same order.
+    for (k, r) in cells.rows.iter().enumerate() {
+        let first = &cells.rows[k % n_cells];
+        assert_eq!((&r["x_mm"], &r["y_mm"]), (&first["x_mm"], &first["y_mm"]));
+    }
+    let tris = Csv::read(&dir.path("out/triangles.csv"));
+    assert_eq!(tris.header, ["tri", "cell_a", "cell_b", "cell_c"]);
+    assert_eq!(
+        tris.rows.len() as u64,
+        summary["counts"]["triangles"].as_u64().unwrap()
+    );
+    // Counter-clockwise.
+    let xy: Vec<(f64, f64)> = cells.rows[..n_cells]
+        .iter()
+        .map(|r| (Csv::f(r, "x_mm"), Csv::f(r, "y_mm")))
+        .collect();
+    for t in &tris.rows {
+        let p = ["cell_a", "cell_b", "cell_c"].map(|k| xy[t[k].parse::<usize>().unwrap()]);
+        let cross = (p[1].0 - p[0].0) * (p[2].1 - p[0].1) - (p[1].1 - p[0].1) * (p[2].0 - p[0].0);
+        assert!(cross > 0.0);
+    }
+    if dir.path("out/contact_points.csv").exists() {
+        let cps = Csv::read(&dir.path("out/contact_points.csv"));
+        assert_eq!(cps.header.len(), 19);
+        assert_eq!(cps.header[9], "area_mm2");
+        let expected: u64 = models
+            .iter()
+            .map(|m| m["contact_points"].as_u64().unwrap())
+            .sum();
+        assert_eq!(cps.rows.len() as u64, expected);
+    }
+    let reactions = Csv::read(&dir.path("out/reactions.csv"));
+    assert_eq!(
+        reactions.header,
+        ["model", "part", "component", "prescribed_mm", "reaction_n"]
+    );
+}
+
+fn reaction(dir: &Scratch, model: &str, part: &str, component: &str) -> f64 {
+    let r = Csv::read(&dir.path("out/reactions.csv"));
+    let row = r
+        .rows
+        .iter()
+        .find(|r| r["model"] == model && r["part"] == part && r["component"] == component)
+        .unwrap_or_else(|| panic!("{model} {part} {component}"));
+    Csv::f(row, "reaction_n")
+}
+
+#[test]
+fn plate_with_hole_sample_2() {
+    let (dir, summary) = run_example("plate_with_hole");
+    assert!((9_900..10_100).contains(&summary["counts"]["cells"].as_u64().unwrap()));
+    // Far-field sigma0 = E eps0 = 3 MPa over 300 mm: 900 N, less a little for the hole.
+    for model in ["fe-rbsm", "rbsm"] {
+        let right = reaction(&dir, model, "right", "u");
+        let left = reaction(&dir, model, "left", "u");
+        assert!((right - 900.0).abs() < 5.0, "{model}: {right}");
+        assert!((right + left).abs() < 1e-8 * right, "{model}: balance");
+    }
+    // The stress concentration at (0, ±r0): sigma_xx near 3 sigma0 at the CPs next to the hole
+    // (FE-RBSM), and about sigma0 far from it.
+    let cps = Csv::read(&dir.path("out/contact_points.csv"));
+    let fe: Vec<&HashMap<String, String>> = cps
+        .rows
+        .iter()
+        .filter(|r| r["model"] == "fe-rbsm")
+        .collect();
+    let r = |row: &HashMap<String, String>| Csv::f(row, "x_mm").hypot(Csv::f(row, "y_mm"));
+    let near_pole = fe
+        .iter()
+        .filter(|c| r(c) < 7.0 && Csv::f(c, "x_mm").abs() < 1.5)
+        .map(|c| Csv::f(c, "sigma_xx_mpa"))
+        .fold(0.0f64, f64::max);
+    assert!(
+        near_pole > 2.0 * 3.0 && near_pole < 3.5 * 3.0,
+        "{near_pole}"
+    );
+    let far: Vec<f64> = fe
+        .iter()
+        .filter(|c| r(c) > 60.0 && r(c) < 100.0)
+        .map(|c| Csv::f(c, "sigma_xx_mpa"))
+        .collect();
+    let mean = far.iter().sum::<f64>() / far.len() as f64;
+    assert!((mean / 3.0 - 1.0).abs() < 0.01, "{mean}");
+}
+
+#[test]
+fn brazilian_disc_with_vtu() {
+    let (dir, summary) = run_example("brazilian_disc");
+    let cells = Csv::read(&dir.path("out/cells.csv"));
+    for (k, model) in ["fe-rbsm", "rbsm"].iter().enumerate() {
+        // The pressure balances itself: the supports carry round-off only.
+        let r = Csv::read(&dir.path("out/reactions.csv"));
+        for row in r.rows.iter().filter(|r| r["model"] == *model) {
+            assert!(Csv::f(row, "reaction_n").abs() < 1e-8, "{row:?}");
+        }
+        // The cells VTU against cells.csv.
+        let grid = UnstructuredGrid::parse(
+            &std::fs::read_to_string(dir.path(&format!("out/{model}.cells.vtu"))).unwrap(),
+        )
+        .unwrap();
+        let n = summary["counts"]["cells"].as_u64().unwrap() as usize;
+        assert_eq!(grid.cell_count(), n);
+        let d = &grid.cell_array("displacement_mm").unwrap().values;
+        for c in 0..n {
+            let row = &cells.rows[k * n + c];
+            assert_eq!(row["model"], *model);
+            assert_eq!(d[3 * c], Csv::f(row, "u_mm"));
+            assert_eq!(d[3 * c + 1], Csv::f(row, "v_mm"));
+        }
+        // The CP VTU: one vertex per CP with the five stresses.
+        let cps = UnstructuredGrid::parse(
+            &std::fs::read_to_string(dir.path(&format!("out/{model}.cps.vtu"))).unwrap(),
+        )
+        .unwrap();
+        let m = &summary["models"][k];
+        assert_eq!(m["id"], *model);
+        assert_eq!(
+            cps.point_count() as u64,
+            m["contact_points"].as_u64().unwrap()
+        );
+        for name in [
+            "sigma_xx_mpa",
+            "sigma_yy_mpa",
+            "sigma_xy_mpa",
+            "sigma_n_mpa",
+            "sigma_t_mpa",
+        ] {
+            assert_eq!(
+                cps.point_array(name).unwrap().values.len(),
+                cps.point_count()
+            );
+        }
+        // Compression along y: the poles move towards each other.
+        let v_top = cells.rows[k * n..(k + 1) * n]
+            .iter()
+            .find(|r| Csv::f(r, "y_mm") == 75.0)
+            .map(|r| Csv::f(r, "v_mm"))
+            .unwrap();
+        assert!(v_top < 0.0);
+    }
+}
+
+#[test]
+fn elliptical_hole_under_traction() {
+    let (dir, summary) = run_example("elliptical_hole");
+    // t = 1 MPa on 200 mm × 10 mm: the bottom edge holds 2000 N.
+    let v = reaction(&dir, "fe-rbsm", "edge0", "v");
+    assert!((v + 2000.0).abs() < 1e-9, "{v}");
+    let hole = &summary["resolved_case"]["domain"]["holes"][0];
+    assert_eq!(hole["kind"], "ellipse");
+    assert!(
+        hole["vertices"].as_u64().unwrap() >= 8,
+        "the default vertex count is recorded"
+    );
+}
+
+#[test]
+fn annulus_matches_lame() {
+    let (dir, _) = run_example("annulus");
+    let (e, nu, a, b, p) = (30_000.0, 0.2, 40.0, 100.0, 10.0);
+    let big_a = p * a * a / (b * b - a * a);
+    let u_r = |r: f64| ((1.0 - nu) * big_a * r + (1.0 + nu) * big_a * b * b / r) / e;
+    let cells = Csv::read(&dir.path("out/cells.csv"));
+    let mut worst = 0.0f64;
+    for row in cells
+        .rows
+        .iter()
+        .filter(|r| r["boundary"] == "rim" || r["boundary"] == "hole0")
+    {
+        let (x, y) = (Csv::f(row, "x_mm"), Csv::f(row, "y_mm"));
+        let r = x.hypot(y);
+        let ur = (Csv::f(row, "u_mm") * x + Csv::f(row, "v_mm") * y) / r;
+        worst = worst.max((ur / u_r(r) - 1.0).abs());
+    }
+    assert!(
+        worst < 0.03,
+        "largest relative error of u_r on the boundaries: {worst}"
+    );
+}
+
+#[test]
+fn the_readme_runs_the_examples_as_written() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    let section = readme
+        .split("## The `rbsm` command")
+        .nth(1)
+        .expect("the README has a section on the rbsm command")
+        .split("\n## ")
+        .next()
+        .unwrap();
+    // Every `rbsm run data/cases/…` command names an existing case that `check` accepts.
+    let mut ran = Vec::new();
+    for line in section.lines() {
+        if let Some(pos) = line.find("data/cases/") {
+            let name: String = line[pos..]
+                .chars()
+                .take_while(|c| !c.is_whitespace() && *c != '`' && *c != ')')
+                .collect();
+            if line.contains(" run ") && name.ends_with(".toml") && !name.contains("large") {
+                let path = example(name.trim_start_matches("data/cases/"));
+                let o = rbsm(&["check", &path, "-q"]);
+                assert!(o.status.success(), "{name}: {}", texts(&o).1);
+                ran.push(name);
+            }
+        }
+    }
+    for case in ["plate_with_hole", "brazilian_disc", "elliptical_hole"] {
+        assert!(
+            ran.iter().any(|n| n.contains(case)),
+            "the README runs {case}: {ran:?}"
+        );
+    }
+    // Its TOML snippets are valid (partial) case files: each parses inside a minimal case.
+    for block in section.split("```toml").skip(1) {
+        let text = block.split("```").next().unwrap();
+        if text.contains("[material]") {
+            rbsm_cli::Case::from_toml(text, "README")
+                .unwrap_or_else(|e| panic!("README snippet: {e}\n{text}"));
+        }
+    }
+}

@@ -1,0 +1,152 @@
+//! Integration tests of the `rbsm` binary: the example cases of `data/cases/` as the README runs
+//! them, every kind of bad input, and the output files read back.
+
+mod bad_input;
+mod commands;
+mod examples;
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The built binary.
+pub fn rbsm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rbsm"))
+        .args(args)
+        .output()
+        .expect("the rbsm binary runs")
+}
+
+/// stdout and stderr as text.
+pub fn texts(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// A fresh, empty scratch folder for one test, removed by [`Scratch::drop`].
+pub struct Scratch(pub PathBuf);
+
+impl Scratch {
+    /// The folder `name` under this test run's temporary folder, emptied.
+    pub fn new(name: &str) -> Self {
+        let p = std::env::temp_dir().join(format!("rbsm-cli-test-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).unwrap();
+        Self(p)
+    }
+    /// A path inside the folder.
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+    /// A path inside the folder, as a command-line argument.
+    pub fn arg(&self, name: &str) -> String {
+        self.path(name).display().to_string()
+    }
+    /// Writes a case file and returns its path.
+    pub fn case(&self, name: &str, text: &str) -> String {
+        let p = self.path(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    }
+    /// The names in the folder, sorted.
+    pub fn entries(&self) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(&self.0)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// The repository's `data/cases/<name>`.
+pub fn example(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/cases")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+/// A CSV file as its header and rows of named fields (our files quote nothing they need).
+pub struct Csv {
+    /// Column names.
+    pub header: Vec<String>,
+    /// Rows by column name.
+    pub rows: Vec<HashMap<String, String>>,
+}
+
+impl Csv {
+    /// Reads a file.
+    pub fn read(path: &Path) -> Self {
+        let text =
+            std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut lines = text.lines();
+        let header: Vec<String> = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .map(str::to_owned)
+            .collect();
+        let rows = lines
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                assert_eq!(f.len(), header.len(), "{l}");
+                header
+                    .iter()
+                    .cloned()
+                    .zip(f.iter().map(|s| (*s).to_owned()))
+                    .collect()
+            })
+            .collect();
+        Self { header, rows }
+    }
+    /// A field as a float.
+    pub fn f(row: &HashMap<String, String>, key: &str) -> f64 {
+        row[key]
+            .parse()
+            .unwrap_or_else(|_| panic!("{key} = `{}`", row[key]))
+    }
+}
+
+/// A small valid case: a 20 × 10 mm plate, s = 2 mm, uniaxial tension along x.
+pub const SMALL: &str = r#"
+[material]
+E = 1000.0
+nu = 0.25
+hypothesis = "plane-stress"
+
+[domain]
+kind = "rectangle"
+min = [0.0, 0.0]
+max = [20.0, 10.0]
+
+[tessellation]
+kind = "random"
+s = 2.0
+seed = 5
+
+[[conditions]]
+kind = "displacement"
+on = "left"
+u = 0.0
+
+[[conditions]]
+kind = "displacement"
+on = "left"
+at = [0.0, 0.0]
+v = 0.0
+
+[[conditions]]
+kind = "traction"
+on = "right"
+t = [1.0, 0.0]
+"#;
