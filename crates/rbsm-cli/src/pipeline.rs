@@ -421,19 +421,6 @@ fn write_triangles(tess: &Tessellation, path: &Path) -> Result<(), CliError> {
     Ok(())
 }
 
-fn cell_grid(tess: &Tessellation) -> UnstructuredGrid {
-    let mut g = UnstructuredGrid::new();
-    for c in 0..tess.cell_count() as u32 {
-        let poly: Vec<[f64; 2]> = tess
-            .cell_polygon(CellId(c))
-            .iter()
-            .map(|p| [p.x, p.y])
-            .collect();
-        g.add_polygon(&poly);
-    }
-    g
-}
-
 fn write_grid(g: &UnstructuredGrid, path: &Path) -> Result<(), CliError> {
     let f = std::fs::File::create(path).map_err(|e| CliError::output(path, e))?;
     let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
@@ -490,7 +477,7 @@ pub fn mesh(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliE
     }
     if p.problem.case.output.vtu {
         phases.time("write mesh.vtu", None, || -> Result<(), CliError> {
-            let mut g = cell_grid(tess);
+            let mut g = rbsm_solver::vtk::cell_grid(tess);
             let n = tess.cell_count();
             g.add_cell_data("cell", 1, (0..n).map(|c| c as f64).collect())?;
             g.add_cell_data("area_mm2", 1, tess.cell_areas().to_vec())?;
@@ -607,11 +594,11 @@ pub fn run(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliEr
                 phases.time("write vtu", Some(id), || -> Result<(), CliError> {
                     let states = rbsm_solver::cp_states(kin, tess, law, &cps, &sol.q);
                     write_grid(
-                        &cells_vtu(kin, tess, &sol)?,
+                        &rbsm_solver::vtk::cells_vtu(kin, tess, &sol, &cps, &states)?,
                         &folder.file(&format!("{id}.cells.vtu")),
                     )?;
                     write_grid(
-                        &cps_vtu(&cps, &states)?,
+                        &rbsm_solver::vtk::cps_vtu(&cps, &states)?,
                         &folder.file(&format!("{id}.cps.vtu")),
                     )
                 })?;
@@ -774,47 +761,6 @@ fn write_contact_points(
         let st = kin.cp_state(tess, law, &cps[k], q);
         cp_row(kin.id(), k, &cps[k], &st, t)
     })
-}
-
-fn cells_vtu(
-    kin: &dyn Kinematics,
-    tess: &Tessellation,
-    sol: &Solution,
-) -> Result<UnstructuredGrid, CliError> {
-    let mut g = cell_grid(tess);
-    let n = tess.cell_count();
-    let cells = (0..n as u32).map(CellId);
-    g.add_cell_data("cell", 1, (0..n).map(|c| c as f64).collect())?;
-    g.add_cell_data(
-        "displacement_mm",
-        3,
-        cells
-            .clone()
-            .flat_map(|c| [sol.value(c, Component::U), sol.value(c, Component::V), 0.0])
-            .collect(),
-    )?;
-    if kin.dof_components().contains(&Component::Theta) {
-        g.add_cell_data(
-            "theta_rad",
-            1,
-            cells.map(|c| sol.value(c, Component::Theta)).collect(),
-        )?;
-    }
-    Ok(g)
-}
-
-fn cps_vtu(cps: &[ContactPoint], states: &[CpState]) -> Result<UnstructuredGrid, CliError> {
-    let mut g = UnstructuredGrid::new();
-    for cp in cps {
-        g.add_vertex([cp.x.x, cp.x.y]);
-    }
-    let column = |f: fn(&CpState) -> f64| states.iter().map(f).collect::<Vec<f64>>();
-    g.add_point_data("sigma_xx_mpa", 1, column(|s| s.sigma_xy[0]))?;
-    g.add_point_data("sigma_yy_mpa", 1, column(|s| s.sigma_xy[1]))?;
-    g.add_point_data("sigma_xy_mpa", 1, column(|s| s.sigma_xy[2]))?;
-    g.add_point_data("sigma_n_mpa", 1, column(|s| s.sigma_nlt[0]))?;
-    g.add_point_data("sigma_t_mpa", 1, column(|s| s.sigma_nlt[2]))?;
-    Ok(g)
 }
 
 /// `rbsm list`: the registered kinematics with their parameters, the domain and hole kinds

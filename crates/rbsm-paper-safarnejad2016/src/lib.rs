@@ -350,6 +350,9 @@ pub enum PaperError {
     /// Writing a CSV table failed.
     #[error(transparent)]
     Io(#[from] rbsm_io::IoError),
+    /// Building or writing a VTU file failed.
+    #[error(transparent)]
+    Vtu(#[from] rbsm_io::VtuError),
     /// A file could not be read or a folder listed.
     #[error("cannot read `{path}`")]
     Read {

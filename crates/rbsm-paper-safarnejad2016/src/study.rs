@@ -72,6 +72,8 @@ pub struct Run {
     pub n_dofs: usize,
     /// Every CP, in the model's CP order.
     pub cps: Vec<CpSample>,
+    /// The solution (DOFs, internal forces).
+    pub solution: Solution,
 }
 
 /// A solved load case before its CPs are evaluated.
@@ -341,7 +343,50 @@ impl Study {
             n_cells: tess.cell_count(),
             n_dofs: kin.dof_count(tess),
             cps: samples,
+            solution: solved.solution,
         })
+    }
+
+    /// Writes every solved case as ParaView files into `dir`:
+    /// `sample<n>_<load>_<model>.cells.vtu` and `….cps.vtu`; returns the file names.
+    ///
+    /// # Errors
+    /// [`PaperError::Io`] or [`PaperError::Vtu`].
+    pub fn write_vtk(&self, dir: &std::path::Path) -> Result<Vec<String>, PaperError> {
+        std::fs::create_dir_all(dir).map_err(|source| {
+            PaperError::Io(rbsm_io::IoError::Write {
+                path: dir.to_path_buf(),
+                source,
+            })
+        })?;
+        let mut names = Vec::new();
+        for (case, runs) in &self.runs {
+            let tess = self.tessellation(case.sample);
+            for run in runs {
+                let kin = self
+                    .models
+                    .iter()
+                    .find(|m| m.id() == run.model)
+                    .expect("every run's model is in the study");
+                let cps = kin.contact_points(tess);
+                let states = cp_states(kin.as_ref(), tess, &self.law, &cps, &run.solution.q);
+                let stem = format!(
+                    "sample{}_{}_{}",
+                    case.sample.number(),
+                    case.load.name(),
+                    run.model
+                );
+                let cells =
+                    rbsm_solver::vtk::cells_vtu(kin.as_ref(), tess, &run.solution, &cps, &states)?;
+                let points = rbsm_solver::vtk::cps_vtu(&cps, &states)?;
+                for (suffix, grid) in [("cells", cells), ("cps", points)] {
+                    let name = format!("{stem}.{suffix}.vtu");
+                    grid.write(&dir.join(&name))?;
+                    names.push(name);
+                }
+            }
+        }
+        Ok(names)
     }
 }
 

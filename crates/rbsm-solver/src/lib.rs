@@ -21,6 +21,7 @@
 
 mod ordering;
 mod pattern;
+pub mod vtk;
 
 pub use ordering::{FillOrdering, ND_LEAF};
 pub use pattern::Pattern;

@@ -28,6 +28,8 @@ options:
                          other registered kinematics)
   --arc-half-angle DEG   half-angle of the disc's loaded arcs (default: 5)
   --out DIR              write into DIR instead of results/ (or target/reproduce-quick/)
+  --vtk                  also write every sample, load case and model as ParaView files
+                         (cells and contact points, .vtu) into target/vtk/
   -h, --help             print this message
 
 Progress goes to stderr. Seeds are fixed and recorded in MANIFEST.csv.
@@ -41,6 +43,7 @@ struct Options {
     models: Option<Vec<String>>,
     arc_half_angle: Option<f64>,
     out: Option<PathBuf>,
+    vtk: bool,
 }
 
 fn value<'a>(args: &'a [String], k: &mut usize, flag: &str) -> Result<&'a str> {
@@ -65,6 +68,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
         models: None,
         arc_half_angle: None,
         out: None,
+        vtk: false,
     };
     let mut k = 0;
     while k < args.len() {
@@ -83,6 +87,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
             "-h" | "--help" => return Ok(None),
             "--quick" => o.quick = true,
             "--check" => o.check = true,
+            "--vtk" => o.vtk = true,
             "--only" => {
                 let ids = list(&take(&mut k)?);
                 if ids.is_empty() {
@@ -117,7 +122,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
             "--out" => o.out = Some(PathBuf::from(take(&mut k)?)),
             other => bail!("unknown argument `{other}`\n\n{USAGE}"),
         }
-        if inline.is_some() && matches!(flag, "--quick" | "--check" | "-h" | "--help") {
+        if inline.is_some() && matches!(flag, "--quick" | "--check" | "--vtk" | "-h" | "--help") {
             bail!("`{flag}` takes no value");
         }
         k += 1;
@@ -131,6 +136,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
             (o.models.is_some(), "--models"),
             (o.arc_half_angle.is_some(), "--arc-half-angle"),
             (o.out.is_some(), "--out"),
+            (o.vtk, "--vtk"),
         ] {
             if given {
                 bail!("`--check` regenerates the full default set; it refuses `{name}`");
@@ -243,6 +249,15 @@ fn generate(o: &Options, previous: Option<&Path>, start: Instant) -> Result<Vec<
     let progress = progress_printer(start);
     let outputs =
         artefacts::build_all(&mut study, &chosen, &progress).context("computing the artefacts")?;
+    if o.vtk {
+        let dir = workspace_root().join("target").join("vtk");
+        let names = study.write_vtk(&dir).context("writing the VTU files")?;
+        eprintln!(
+            "[reproduce] wrote {} VTU files into {}",
+            names.len(),
+            dir.display()
+        );
+    }
     let previous = if o.only.is_some() { previous } else { None };
     output::assemble(&outputs, previous).context("assembling summary.csv and MANIFEST.csv")
 }
