@@ -227,6 +227,33 @@ impl FacetLink {
     }
 }
 
+/// Gathers per-facet contributions `[cell i: u, v, θ | cell j: u, v, θ]` into the cells' force
+/// vectors, cell by cell in `cell_facets` order: deterministic, and free of write conflicts
+/// when run in parallel.
+pub(crate) fn gather_facet_contributions(
+    tess: &Tessellation,
+    contributions: &[[f64; 6]],
+    f: &mut [f64],
+) {
+    let facets = tess.facets();
+    f.par_chunks_mut(3).enumerate().for_each(|(c, out)| {
+        let cell = CellId(c as u32);
+        let mut acc = [0.0; 3];
+        for &fid in tess.cell_facets(cell) {
+            let off = if facets[fid.index()].cells[0] == cell {
+                0
+            } else {
+                3
+            };
+            let g = &contributions[fid.index()];
+            for a in 0..3 {
+                acc[a] += g[off + a];
+            }
+        }
+        out.copy_from_slice(&acc);
+    });
+}
+
 /// The volumetric strain $\varepsilon_V^{(I)} = \frac{1}{2V_I}\sum_{f\ni I}A_f u_{N,f}$ of one cell
 /// (eq. (12); the thickness cancels).
 pub fn volumetric_strain(tess: &Tessellation, cell: CellId, u: &[f64]) -> f64 {
@@ -429,24 +456,8 @@ impl Kinematics for BeamParticle {
             })
             .collect();
         drop(jumps);
-        // Pass 3: gather per cell, in `cell_facets` order (deterministic, no write conflicts).
-        let facets = tess.facets();
-        f.par_chunks_mut(3).enumerate().for_each(|(c, out)| {
-            let cell = CellId(c as u32);
-            let mut acc = [0.0; 3];
-            for &fid in tess.cell_facets(cell) {
-                let off = if facets[fid.index()].cells[0] == cell {
-                    0
-                } else {
-                    3
-                };
-                let g = &contributions[fid.index()];
-                for a in 0..3 {
-                    acc[a] += g[off + a];
-                }
-            }
-            out.copy_from_slice(&acc);
-        });
+        // Pass 3: gather per cell (deterministic, no write conflicts).
+        gather_facet_contributions(tess, &contributions, f);
     }
 
     fn cp_force(

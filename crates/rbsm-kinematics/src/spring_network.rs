@@ -145,7 +145,7 @@
 //! the forces.
 
 use rayon::prelude::*;
-use rbsm_geometry::{CellId, FacetId, HalfFacetId, Tessellation, TriId, Vector2};
+use rbsm_geometry::{FacetId, HalfFacetId, Tessellation, TriId, Vector2};
 use rbsm_material::ElasticLaw;
 
 use crate::{
@@ -361,23 +361,7 @@ impl Kinematics for SpringNetwork {
                 g
             })
             .collect();
-        let facets = tess.facets();
-        f.par_chunks_mut(3).enumerate().for_each(|(c, out)| {
-            let cell = CellId(c as u32);
-            let mut acc = [0.0; 3];
-            for &fid in tess.cell_facets(cell) {
-                let off = if facets[fid.index()].cells[0] == cell {
-                    0
-                } else {
-                    3
-                };
-                let g = &contributions[fid.index()];
-                for a in 0..3 {
-                    acc[a] += g[off + a];
-                }
-            }
-            out.copy_from_slice(&acc);
-        });
+        crate::beam_particle::gather_facet_contributions(tess, &contributions, f);
     }
 
     fn cp_force(
