@@ -4,27 +4,15 @@
 //! error near the hole is measured against Kirsch's solution, next to the FE-RBSM and the RBSM
 //! (`cargo test -p rbsm-solver --test fe_quad4 -- --nocapture` prints it).
 
+mod common;
+use common::*;
+
 use rbsm_analytic::{Kirsch, KirschLoad};
-use rbsm_geometry::{CellId, Domain, Hole, NucleiParams, Outline, Point2, Tessellation};
+use rbsm_geometry::{Domain, Hole, NucleiParams, Outline, Point2, Tessellation};
 use rbsm_kinematics::fe_quad4::cp_operator;
 use rbsm_kinematics::{BeamParticle, Component, FeCst, FeQuad4, Kinematics, Symmetry};
 use rbsm_material::ElasticLaw;
 use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver, Solution, cp_states};
-
-const EPS0: f64 = 1e-4;
-
-fn sample1(seed: u64) -> Tessellation {
-    let d = Domain::try_rectangle(-50.0, -50.0, 50.0, 50.0).unwrap();
-    Tessellation::try_random(&d, &NucleiParams::new(5.0, seed)).unwrap()
-}
-
-fn part(t: &Tessellation, name: &str) -> Vec<CellId> {
-    t.cells_on_part(t.part_id(name).unwrap())
-}
-
-fn law() -> ElasticLaw {
-    ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap()
-}
 
 /// Solves through a [`LinearSolver`] and checks that it took the LU path (no Cholesky factor).
 fn solve_lu<K: Kinematics>(k: &K, t: &Tessellation, bcs: &BoundaryConditions) -> Solution {
@@ -44,16 +32,8 @@ fn uniaxial_tension_is_exact_at_every_contact_point() {
         let t = sample1(seed);
         let k = FeQuad4;
         // v = ε0 y on the top and bottom nuclei, u = 0 at the bottom nucleus nearest x = 0.
-        let mut bcs = BoundaryConditions::new(&k, &t);
-        let g = [[0.0, 0.0], [0.0, EPS0]];
+        let bcs = uniaxial_bcs(&k, &t);
         let (bottom, top) = (part(&t, "bottom"), part(&t, "top"));
-        bcs.fix_affine(&t, &bottom, Component::V, [0.0; 2], g)
-            .unwrap();
-        bcs.fix_affine(&t, &top, Component::V, [0.0; 2], g).unwrap();
-        let c = t
-            .nearest_cell(Point2::new(0.0, -50.0), Some(&bottom))
-            .unwrap();
-        bcs.fix(&[c], Component::U, 0.0).unwrap();
         let sol = solve_lu(&k, &t, &bcs);
         let sigma0 = sol.reaction(&top, Component::V) / (100.0 * law.thickness());
         let r_bottom = sol.reaction(&bottom, Component::V) / (100.0 * law.thickness());

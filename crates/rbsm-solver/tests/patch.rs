@@ -1,42 +1,13 @@
 //! End-to-end patch tests on the paper's sample 1 (100 mm square, s = 5 mm, random nuclei) and
 //! the solver's typed errors.
 
-use rbsm_geometry::{CellId, Domain, NucleiParams, Point2, Tessellation};
+mod common;
+use common::*;
+
+use rbsm_geometry::{CellId, Point2, Tessellation};
 use rbsm_kinematics::{Component, FeCst, Kinematics};
 use rbsm_material::ElasticLaw;
 use rbsm_solver::{BoundaryConditions, SolverError, cp_states, solve};
-
-const EPS0: f64 = 1e-4;
-
-fn sample1(seed: u64) -> Tessellation {
-    let d = Domain::try_rectangle(-50.0, -50.0, 50.0, 50.0).unwrap();
-    Tessellation::try_random(&d, &NucleiParams::new(5.0, seed)).unwrap()
-}
-
-fn part(t: &Tessellation, name: &str) -> Vec<CellId> {
-    t.cells_on_part(t.part_id(name).unwrap())
-}
-
-fn law() -> ElasticLaw {
-    ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap()
-}
-
-/// Uniaxial tension along y: v = ε0 y on the top and bottom nuclei, u = 0 at the bottom nucleus
-/// nearest x = 0; σ0 = R/(W t) from the computed reaction on the top edge.
-fn uniaxial<K: Kinematics + ?Sized>(k: &K, t: &Tessellation) -> BoundaryConditions {
-    let mut bcs = BoundaryConditions::new(k, t);
-    let g = [[0.0, 0.0], [0.0, EPS0]];
-    bcs.fix_affine(t, &part(t, "bottom"), Component::V, [0.0; 2], g)
-        .unwrap();
-    bcs.fix_affine(t, &part(t, "top"), Component::V, [0.0; 2], g)
-        .unwrap();
-    let bottom = part(t, "bottom");
-    let c = t
-        .nearest_cell(Point2::new(0.0, -50.0), Some(&bottom))
-        .unwrap();
-    bcs.fix(&[c], Component::U, 0.0).unwrap();
-    bcs
-}
 
 #[test]
 fn uniaxial_tension_is_exact_at_every_contact_point() {
@@ -44,7 +15,7 @@ fn uniaxial_tension_is_exact_at_every_contact_point() {
     for seed in [1, 2, 3] {
         let t = sample1(seed);
         let k = FeCst;
-        let sol = solve(&k, &t, &law, &uniaxial(&k, &t)).unwrap();
+        let sol = solve(&k, &t, &law, &uniaxial_bcs(&k, &t)).unwrap();
         let sigma0 = sol.reaction(&part(&t, "top"), Component::V) / (100.0 * law.thickness());
         // The reactions balance, and the apparent modulus is E.
         let bottom = sol.reaction(&part(&t, "bottom"), Component::V);
@@ -116,7 +87,7 @@ fn results_do_not_depend_on_the_thread_count() {
             .build()
             .unwrap()
             .install(|| {
-                let sol = solve(&FeCst, &t, &law, &uniaxial(&FeCst, &t)).unwrap();
+                let sol = solve(&FeCst, &t, &law, &uniaxial_bcs(&FeCst, &t)).unwrap();
                 let cps = FeCst.contact_points(&t);
                 (sol.q.clone(), cp_states(&FeCst, &t, &law, &cps, &sol.q))
             })
@@ -193,7 +164,7 @@ fn force_controlled_load_matches_the_displacement_controlled_one() {
     let law = law();
     let t = sample1(2);
     let k = FeCst;
-    let sol = solve(&k, &t, &law, &uniaxial(&k, &t)).unwrap();
+    let sol = solve(&k, &t, &law, &uniaxial_bcs(&k, &t)).unwrap();
     let mut bcs = BoundaryConditions::new(&k, &t);
     bcs.fix_affine(
         &t,
@@ -281,7 +252,7 @@ fn orderings_and_the_lu_path_give_the_same_solution() {
     use rbsm_solver::{FillOrdering, LinearSolver};
     let law = law();
     let t = sample1(5);
-    let bcs = uniaxial(&FeCst, &t);
+    let bcs = uniaxial_bcs(&FeCst, &t);
     let nd = LinearSolver::try_new(&FeCst, &t, &bcs, FillOrdering::NestedDissection)
         .unwrap()
         .solve(&FeCst, &t, &law, &bcs)
@@ -290,7 +261,7 @@ fn orderings_and_the_lu_path_give_the_same_solution() {
         .unwrap()
         .solve(&FeCst, &t, &law, &bcs)
         .unwrap();
-    let lu_bcs = uniaxial(&AsNonSymmetric, &t);
+    let lu_bcs = uniaxial_bcs(&AsNonSymmetric, &t);
     let lu = solve(&AsNonSymmetric, &t, &law, &lu_bcs).unwrap();
     let scale = nd.q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     for other in [&amd.q, &lu.q] {
@@ -308,7 +279,7 @@ fn one_solver_serves_several_load_cases() {
     use rbsm_solver::{FillOrdering, LinearSolver};
     let law = law();
     let t = sample1(6);
-    let bcs1 = uniaxial(&FeCst, &t);
+    let bcs1 = uniaxial_bcs(&FeCst, &t);
     let solver = LinearSolver::try_new(&FeCst, &t, &bcs1, FillOrdering::default()).unwrap();
     let s1 = solver.solve(&FeCst, &t, &law, &bcs1).unwrap();
     // Same prescribed DOFs, twice the strain and a stiffer law: twice (and 2x) the reaction.

@@ -6,38 +6,13 @@
 //! The statistics of uniaxial tension and pure shear are printed for comparison with Tables 1–2
 //! (`cargo test -p rbsm-solver --test rbsm -- --nocapture`).
 
-use rbsm_geometry::{CellId, Domain, NucleiParams, Point2, Tessellation};
+mod common;
+use common::*;
+
 use rbsm_kinematics::{BeamParticle, Component, CpState, Kinematics};
-use rbsm_material::ElasticLaw;
 use rbsm_solver::{BoundaryConditions, cp_states, solve};
 
-const EPS0: f64 = 1e-4;
 const SEEDS: [u64; 3] = [1, 2, 3];
-
-fn sample1(seed: u64) -> Tessellation {
-    let d = Domain::try_rectangle(-50.0, -50.0, 50.0, 50.0).unwrap();
-    let mut p = NucleiParams::new(5.0, seed);
-    p.d_min = Some(0.8 * 5.0);
-    Tessellation::try_random(&d, &p).unwrap()
-}
-
-fn part(t: &Tessellation, name: &str) -> Vec<CellId> {
-    t.cells_on_part(t.part_id(name).unwrap())
-}
-
-fn law() -> ElasticLaw {
-    ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap()
-}
-
-/// Mean and population standard deviation.
-fn mean_std(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    (
-        m,
-        (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / n).sqrt(),
-    )
-}
 
 /// Mean, std, max, min of one CP quantity, as a table row.
 fn row(name: &str, v: &[f64]) -> String {
@@ -56,16 +31,8 @@ fn normalised(states: &[CpState], sigma0: f64) -> [Vec<f64>; 3] {
 /// nearest x = 0, θ free. Returns σ0/(E0 ε0), the CP stresses σ/σ0 and the per-CP ν/ν0.
 fn uniaxial(seed: u64) -> (f64, [Vec<f64>; 3], Vec<f64>) {
     let (law, t, k) = (law(), sample1(seed), BeamParticle::default());
-    let mut bcs = BoundaryConditions::new(&k, &t);
-    let g = [[0.0, 0.0], [0.0, EPS0]];
+    let bcs = uniaxial_bcs(&k, &t);
     let (bottom, top) = (part(&t, "bottom"), part(&t, "top"));
-    bcs.fix_affine(&t, &bottom, Component::V, [0.0; 2], g)
-        .unwrap();
-    bcs.fix_affine(&t, &top, Component::V, [0.0; 2], g).unwrap();
-    let c = t
-        .nearest_cell(Point2::new(0.0, -50.0), Some(&bottom))
-        .unwrap();
-    bcs.fix(&[c], Component::U, 0.0).unwrap();
     let sol = solve(&k, &t, &law, &bcs).unwrap();
     let sigma0 = sol.reaction(&top, Component::V) / (100.0 * law.thickness());
     // The two loaded edges carry opposite reactions; the moments of the free θ balance.

@@ -8,49 +8,22 @@
 //! estimate 2E_n(1+α)/(3+α) and within 20 % of it, ν above the affine estimate (1−α)/(3+α) for
 //! α < 1. The table is printed (`cargo test -p rbsm-solver --test spring_network -- --nocapture`).
 
-use rbsm_geometry::{CellId, Domain, NucleiParams, Point2, Tessellation};
+mod common;
+use common::*;
+
+use rbsm_geometry::CellId;
 use rbsm_kinematics::spring_network::{ALPHA_MIN, affine_constants};
 use rbsm_kinematics::{Component, Kinematics, SpringNetwork};
 use rbsm_material::ElasticLaw;
-use rbsm_solver::{BoundaryConditions, cp_states, solve};
+use rbsm_solver::{cp_states, solve};
 
-const EPS0: f64 = 1e-4;
 const SEEDS: [u64; 3] = [1, 2, 3];
-
-fn sample1(seed: u64) -> Tessellation {
-    let d = Domain::try_rectangle(-50.0, -50.0, 50.0, 50.0).unwrap();
-    let mut p = NucleiParams::new(5.0, seed);
-    p.d_min = Some(0.8 * 5.0);
-    Tessellation::try_random(&d, &p).unwrap()
-}
-
-fn part(t: &Tessellation, name: &str) -> Vec<CellId> {
-    t.cells_on_part(t.part_id(name).unwrap())
-}
-
-/// Mean and population standard deviation.
-fn mean_std(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().sum::<f64>() / n;
-    (
-        m,
-        (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / n).sqrt(),
-    )
-}
 
 /// Apparent E (MPa), apparent ν and the std of the CP σyy/σ0 under uniaxial tension.
 fn uniaxial(k: &SpringNetwork, law: &ElasticLaw, seed: u64) -> (f64, f64, f64) {
     let t = sample1(seed);
-    let mut bcs = BoundaryConditions::new(k, &t);
-    let g = [[0.0, 0.0], [0.0, EPS0]];
+    let bcs = uniaxial_bcs(k, &t);
     let (bottom, top) = (part(&t, "bottom"), part(&t, "top"));
-    bcs.fix_affine(&t, &bottom, Component::V, [0.0; 2], g)
-        .unwrap();
-    bcs.fix_affine(&t, &top, Component::V, [0.0; 2], g).unwrap();
-    let c = t
-        .nearest_cell(Point2::new(0.0, -50.0), Some(&bottom))
-        .unwrap();
-    bcs.fix(&[c], Component::U, 0.0).unwrap();
     let sol = solve(k, &t, law, &bcs).unwrap();
     let sigma0 = sol.reaction(&top, Component::V) / (100.0 * law.thickness());
     let r_bottom = sol.reaction(&bottom, Component::V) / (100.0 * law.thickness());
