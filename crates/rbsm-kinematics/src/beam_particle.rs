@@ -227,6 +227,28 @@ impl FacetLink {
     }
 }
 
+/// One contact point per facet, at its midpoint (length b, volume b·l/2): the CPs of the
+/// facet-spring kinematics (`rbsm`, `spring-network`).
+pub(crate) fn facet_contact_points(tess: &Tessellation) -> Vec<ContactPoint> {
+    tess.facets()
+        .iter()
+        .enumerate()
+        .map(|(f, fc)| {
+            let g = tess.facet_geometry(FacetId(f as u32));
+            ContactPoint {
+                cells: fc.cells,
+                x: g.midpoint,
+                normal: g.normal,
+                length: g.b,
+                volume: 0.5 * g.b * g.l,
+                facet: FacetId(f as u32),
+                half_facet: HalfFacetId::NONE,
+                owner_tri: TriId::NONE,
+            }
+        })
+        .collect()
+}
+
 /// Gathers per-facet contributions `[cell i: u, v, θ | cell j: u, v, θ]` into the cells' force
 /// vectors, cell by cell in `cell_facets` order: deterministic, and free of write conflicts
 /// when run in parallel.
@@ -330,23 +352,7 @@ impl Kinematics for BeamParticle {
     }
 
     fn contact_points(&self, tess: &Tessellation) -> Vec<ContactPoint> {
-        tess.facets()
-            .iter()
-            .enumerate()
-            .map(|(f, fc)| {
-                let g = tess.facet_geometry(FacetId(f as u32));
-                ContactPoint {
-                    cells: fc.cells,
-                    x: g.midpoint,
-                    normal: g.normal,
-                    length: g.b,
-                    volume: 0.5 * g.b * g.l,
-                    facet: FacetId(f as u32),
-                    half_facet: HalfFacetId::NONE,
-                    owner_tri: TriId::NONE,
-                }
-            })
-            .collect()
+        facet_contact_points(tess)
     }
 
     fn block_count(&self, tess: &Tessellation) -> usize {

@@ -145,7 +145,7 @@
 //! the forces.
 
 use rayon::prelude::*;
-use rbsm_geometry::{FacetId, HalfFacetId, Tessellation, TriId, Vector2};
+use rbsm_geometry::{FacetId, Tessellation, Vector2};
 use rbsm_material::ElasticLaw;
 
 use crate::{
@@ -291,23 +291,7 @@ impl Kinematics for SpringNetwork {
     }
 
     fn contact_points(&self, tess: &Tessellation) -> Vec<ContactPoint> {
-        tess.facets()
-            .iter()
-            .enumerate()
-            .map(|(f, fc)| {
-                let g = tess.facet_geometry(FacetId(f as u32));
-                ContactPoint {
-                    cells: fc.cells,
-                    x: g.midpoint,
-                    normal: g.normal,
-                    length: g.b,
-                    volume: 0.5 * g.b * g.l,
-                    facet: FacetId(f as u32),
-                    half_facet: HalfFacetId::NONE,
-                    owner_tri: TriId::NONE,
-                }
-            })
-            .collect()
+        crate::beam_particle::facet_contact_points(tess)
     }
 
     fn block_count(&self, tess: &Tessellation) -> usize {

@@ -64,17 +64,7 @@ fn pure_shear_is_exact_at_every_contact_point() {
     for seed in [1, 2, 3] {
         let t = sample1(seed);
         let k = FeQuad4;
-        // u = ε0 x on the lateral nuclei, v = -ε0 y on the top and bottom ones.
-        let mut bcs = BoundaryConditions::new(&k, &t);
-        let g = [[EPS0, 0.0], [0.0, -EPS0]];
-        for side in ["left", "right"] {
-            bcs.fix_affine(&t, &part(&t, side), Component::U, [0.0; 2], g)
-                .unwrap();
-        }
-        for side in ["bottom", "top"] {
-            bcs.fix_affine(&t, &part(&t, side), Component::V, [0.0; 2], g)
-                .unwrap();
-        }
+        let bcs = pure_shear_bcs(&k, &t);
         let sol = solve_lu(&k, &t, &bcs);
         let sigma0 = sol.reaction(&part(&t, "right"), Component::U) / 100.0;
         let sigma_y = sol.reaction(&part(&t, "top"), Component::V) / 100.0;

@@ -10,7 +10,7 @@ mod common;
 use common::*;
 
 use rbsm_kinematics::{BeamParticle, Component, CpState, Kinematics};
-use rbsm_solver::{BoundaryConditions, cp_states, solve};
+use rbsm_solver::{cp_states, solve};
 
 const SEEDS: [u64; 3] = [1, 2, 3];
 
@@ -51,16 +51,7 @@ fn uniaxial(seed: u64) -> (f64, [Vec<f64>; 3], Vec<f64>) {
 /// Returns σ0/(2G ε0) with σ0 = R_x/(H t), R_y/(W t σ0), and the CP stresses σ/σ0.
 fn pure_shear(seed: u64) -> (f64, f64, [Vec<f64>; 3]) {
     let (law, t, k) = (law(), sample1(seed), BeamParticle::default());
-    let mut bcs = BoundaryConditions::new(&k, &t);
-    let g = [[EPS0, 0.0], [0.0, -EPS0]];
-    for side in ["left", "right"] {
-        bcs.fix_affine(&t, &part(&t, side), Component::U, [0.0; 2], g)
-            .unwrap();
-    }
-    for side in ["bottom", "top"] {
-        bcs.fix_affine(&t, &part(&t, side), Component::V, [0.0; 2], g)
-            .unwrap();
-    }
+    let bcs = pure_shear_bcs(&k, &t);
     let sol = solve(&k, &t, &law, &bcs).unwrap();
     let sigma0 = sol.reaction(&part(&t, "right"), Component::U) / (100.0 * law.thickness());
     let sigma_y = sol.reaction(&part(&t, "top"), Component::V) / (100.0 * law.thickness());
