@@ -10,6 +10,7 @@
 //! | `fe-rbsm` | [`fe_cst`] | u, v | half-facets | exact |
 //! | `rbsm` | [`beam_particle`] | u, v, θ | facet midpoints | mean only |
 //! | `fe-quad4` | [`fe_quad4`] | u, v | half-facets | exact (non-symmetric K) |
+//! | `fe-allman` | [`fe_allman`] | u, v, θ | half-facets | exact |
 //! | `spring-network` | [`spring_network`] | u, v, θ | facet midpoints | only at ν = 0 |
 //!
 //! # Sign conventions (shared by all formulations)
@@ -35,12 +36,14 @@
 
 pub mod beam_particle;
 pub mod conformance;
+pub mod fe_allman;
 pub mod fe_cst;
 pub mod fe_quad4;
 pub mod guide;
 pub mod spring_network;
 
 pub use beam_particle::BeamParticle;
+pub use fe_allman::FeAllman;
 pub use fe_cst::FeCst;
 pub use fe_quad4::FeQuad4;
 pub use spring_network::SpringNetwork;
@@ -320,6 +323,22 @@ pub fn registry() -> &'static [RegistryEntry] {
             summary: "FE-RBSM with the 4-node element: CP strain from the bilinear quad of the two Delaunay triangles sharing the facet's edge (CST fallback); non-symmetric",
             params: &[],
             build_checked: |_| Box::new(FeQuad4),
+        },
+        RegistryEntry {
+            id: "fe-allman",
+            summary: "FE-RBSM with rotations: Voronoi cells with u, v, θ; CP strain from Allman's linear-strain triangle on the Delaunay triangulation, drilling penalty",
+            params: &[ParamSpec {
+                name: "drill_factor",
+                default: 1.0,
+                range: (1e-6, 1e6),
+                doc: "drilling penalty γ = drill_factor · μ tying the cells' rotation to the continuum rotation at each triangle's centroid",
+            }],
+            build_checked: |p| {
+                Box::new(FeAllman {
+                    drill_factor: p["drill_factor"],
+                    ..FeAllman::default()
+                })
+            },
         },
         RegistryEntry {
             id: "rbsm",

@@ -7,8 +7,7 @@
 mod common;
 use common::*;
 
-use rbsm_analytic::{Kirsch, KirschLoad};
-use rbsm_geometry::{Domain, Hole, NucleiParams, Outline, Point2, Tessellation};
+use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation};
 use rbsm_kinematics::fe_quad4::cp_operator;
 use rbsm_kinematics::{BeamParticle, Component, FeCst, FeQuad4, Kinematics, Symmetry};
 use rbsm_material::ElasticLaw;
@@ -27,29 +26,11 @@ fn solve_lu<K: Kinematics>(k: &K, t: &Tessellation, bcs: &BoundaryConditions) ->
 
 #[test]
 fn uniaxial_tension_is_exact_at_every_contact_point() {
-    let law = law();
     for seed in [1, 2, 3] {
         let t = sample1(seed);
-        let k = FeQuad4;
-        // v = ε0 y on the top and bottom nuclei, u = 0 at the bottom nucleus nearest x = 0.
-        let bcs = uniaxial_bcs(&k, &t);
-        let (bottom, top) = (part(&t, "bottom"), part(&t, "top"));
-        let sol = solve_lu(&k, &t, &bcs);
-        let sigma0 = sol.reaction(&top, Component::V) / (100.0 * law.thickness());
-        let r_bottom = sol.reaction(&bottom, Component::V) / (100.0 * law.thickness());
-        assert!((r_bottom + sigma0).abs() < 1e-9 * sigma0);
-        assert!((sigma0 / (law.e() * EPS0) - 1.0).abs() < 1e-9);
-        let cps = k.contact_points(&t);
-        assert!(cps.len() > 2000);
-        let mut worst = 0.0f64;
-        for st in cp_states(&k, &t, &law, &cps, &sol.q) {
-            let s = st.sigma_xy.map(|v| v / sigma0);
-            worst = worst
-                .max(s[0].abs())
-                .max((s[1] - 1.0).abs())
-                .max(s[2].abs())
-                .max((st.nu_uniaxial_y() / law.nu() - 1.0).abs());
-        }
+        assert!(FeQuad4.contact_points(&t).len() > 2000);
+        let sol = solve_lu(&FeQuad4, &t, &uniaxial_bcs(&FeQuad4, &t));
+        let worst = uniaxial_patch_error(&FeQuad4, &t, &law(), &sol);
         println!(
             "seed {seed}: worst CP error {worst:.3e} (residual {:.1e})",
             sol.residual
@@ -60,101 +41,32 @@ fn uniaxial_tension_is_exact_at_every_contact_point() {
 
 #[test]
 fn pure_shear_is_exact_at_every_contact_point() {
-    let law = law();
     for seed in [1, 2, 3] {
         let t = sample1(seed);
-        let k = FeQuad4;
-        let bcs = pure_shear_bcs(&k, &t);
-        let sol = solve_lu(&k, &t, &bcs);
-        let sigma0 = sol.reaction(&part(&t, "right"), Component::U) / 100.0;
-        let sigma_y = sol.reaction(&part(&t, "top"), Component::V) / 100.0;
-        assert!((sigma_y / sigma0 + 1.0).abs() < 1e-9);
-        assert!((sigma0 / (2.0 * law.mu() * EPS0) - 1.0).abs() < 1e-9);
-        let cps = k.contact_points(&t);
-        let mut worst = 0.0f64;
-        for st in cp_states(&k, &t, &law, &cps, &sol.q) {
-            let s = st.sigma_xy.map(|v| v / sigma0);
-            worst = worst
-                .max((s[0] - 1.0).abs())
-                .max((s[1] + 1.0).abs())
-                .max(s[2].abs());
-        }
+        let sol = solve_lu(&FeQuad4, &t, &pure_shear_bcs(&FeQuad4, &t));
+        let worst = pure_shear_patch_error(&FeQuad4, &t, &law(), &sol);
         println!("seed {seed}: worst CP error {worst:.3e}");
         assert!(worst < 1e-9, "seed {seed}: worst CP error {worst:.3e}");
     }
 }
 
-/// The plate with a hole: a 100 mm square with a central hole r0 = 5 mm, s = 3 mm.
-fn holed_plate(seed: u64) -> Tessellation {
-    let d = Domain::try_new(
-        Outline::Rectangle {
-            min: Point2::new(-50.0, -50.0),
-            max: Point2::new(50.0, 50.0),
-        },
-        vec![Hole::Circle {
-            centre: Point2::origin(),
-            radius: R0,
-        }],
-    )
-    .unwrap();
-    Tessellation::try_random(&d, &NucleiParams::new(3.0, seed)).unwrap()
-}
-
-const R0: f64 = 5.0;
-
-/// The near-hole errors of one solution: the root-mean-square of (σ - σ_Kirsch)/σ0 per component
-/// over the CPs within 2 mm of the hole (all of them, and split by whether `fe-quad4` uses its
-/// Q4 element there), with their counts.
+/// The near-hole errors of one solution, over all CPs within 2 mm of the hole and split by
+/// whether `fe-quad4` uses its Q4 element there.
 struct NearHole {
     all: ([f64; 3], usize),
     q4: ([f64; 3], usize),
     fallback: ([f64; 3], usize),
 }
 
-fn rms(acc: ([f64; 3], usize)) -> ([f64; 3], usize) {
-    (acc.0.map(|s| (s / acc.1.max(1) as f64).sqrt()), acc.1)
-}
-
-/// Uniaxial tension along x (u = ε0 x on the lateral edges, v free, v = 0 at the left-edge
-/// nucleus nearest y = 0), σ0 = R/(H t) from the reaction on the right edge, compared with
-/// Kirsch at each CP (radius clamped to r0).
 fn near_hole_errors(k: &dyn Kinematics, t: &Tessellation, law: &ElasticLaw) -> NearHole {
-    const SIDE: f64 = 100.0;
-    let mut bcs = BoundaryConditions::new(k, t);
-    let g = [[EPS0, 0.0], [0.0, 0.0]];
-    let (left, right) = (part(t, "left"), part(t, "right"));
-    bcs.fix_affine(t, &left, Component::U, [0.0; 2], g).unwrap();
-    bcs.fix_affine(t, &right, Component::U, [0.0; 2], g)
-        .unwrap();
-    let anchor = t
-        .nearest_cell(Point2::new(-0.5 * SIDE, 0.0), Some(&left))
-        .unwrap();
-    bcs.fix(&[anchor], Component::V, 0.0).unwrap();
-    let sol = rbsm_solver::solve(k, t, law, &bcs).unwrap();
-    let sigma0 = sol.reaction(&right, Component::U) / (SIDE * law.thickness());
-    let kirsch = Kirsch::try_new(R0, sigma0, KirschLoad::UniaxialX).unwrap();
-    let cps = k.contact_points(t);
-    let states = cp_states(k, t, law, &cps, &sol.q);
-    let mut acc = [([0.0; 3], 0usize); 3];
-    for (cp, st) in cps.iter().zip(&states) {
-        if cp.x.coords.norm() - R0 > 2.0 {
-            continue;
+    let [all, q4, fallback] = near_hole_rms(k, t, law, |cp| {
+        if !cp.half_facet.is_none() && cp_operator(t, cp.half_facet).rule.is_q4() {
+            1
+        } else {
+            2
         }
-        let exact = kirsch.stress_clamped(cp.x.x, cp.x.y);
-        let exact = [exact.xx, exact.yy, exact.xy];
-        let q4 = !cp.half_facet.is_none() && cp_operator(t, cp.half_facet).rule.is_q4();
-        for slot in [0, if q4 { 1 } else { 2 }] {
-            for m in 0..3 {
-                acc[slot].0[m] += ((st.sigma_xy[m] - exact[m]) / sigma0).powi(2);
-            }
-            acc[slot].1 += 1;
-        }
-    }
-    NearHole {
-        all: rms(acc[0]),
-        q4: rms(acc[1]),
-        fallback: rms(acc[2]),
-    }
+    });
+    NearHole { all, q4, fallback }
 }
 
 #[test]
@@ -178,7 +90,7 @@ fn plate_with_hole_near_hole_error_is_measured() {
     let seeds = [1, 2, 3];
     let mut mean = [[0.0; 3]; 3];
     for seed in seeds {
-        let t = holed_plate(seed);
+        let t = holed_plate(3.0, seed);
         for (m, (name, k)) in models.iter().enumerate() {
             let e = near_hole_errors(*k, &t, &law);
             println!(
