@@ -113,37 +113,36 @@ fn plate_with_hole_sample_2() {
     let (dir, summary) = run_example("plate_with_hole");
     assert!((9_900..10_100).contains(&summary["counts"]["cells"].as_u64().unwrap()));
     // Far-field sigma0 = E eps0 = 3 MPa over 300 mm: 900 N, less a little for the hole.
-    for model in ["fe-rbsm", "rbsm"] {
+    for model in ["fe-rbsm", "rbsm", "fe-allman"] {
         let right = reaction(&dir, model, "right", "u");
         let left = reaction(&dir, model, "left", "u");
         assert!((right - 900.0).abs() < 5.0, "{model}: {right}");
         assert!((right + left).abs() < 1e-8 * right, "{model}: balance");
     }
     // The stress concentration at (0, ±r0): sigma_xx near 3 sigma0 at the CPs next to the hole
-    // (FE-RBSM), and about sigma0 far from it.
+    // (FE-RBSM and fe-allman), and about sigma0 far from it.
     let cps = Csv::read(&dir.path("out/contact_points.csv"));
-    let fe: Vec<&HashMap<String, String>> = cps
-        .rows
-        .iter()
-        .filter(|r| r["model"] == "fe-rbsm")
-        .collect();
     let r = |row: &HashMap<String, String>| Csv::f(row, "x_mm").hypot(Csv::f(row, "y_mm"));
-    let near_pole = fe
-        .iter()
-        .filter(|c| r(c) < 7.0 && Csv::f(c, "x_mm").abs() < 1.5)
-        .map(|c| Csv::f(c, "sigma_xx_mpa"))
-        .fold(0.0f64, f64::max);
-    assert!(
-        near_pole > 2.0 * 3.0 && near_pole < 3.5 * 3.0,
-        "{near_pole}"
-    );
-    let far: Vec<f64> = fe
-        .iter()
-        .filter(|c| r(c) > 60.0 && r(c) < 100.0)
-        .map(|c| Csv::f(c, "sigma_xx_mpa"))
-        .collect();
-    let mean = far.iter().sum::<f64>() / far.len() as f64;
-    assert!((mean / 3.0 - 1.0).abs() < 0.01, "{mean}");
+    for model in ["fe-rbsm", "fe-allman"] {
+        let fe: Vec<&HashMap<String, String>> =
+            cps.rows.iter().filter(|r| r["model"] == model).collect();
+        let near_pole = fe
+            .iter()
+            .filter(|c| r(c) < 7.0 && Csv::f(c, "x_mm").abs() < 1.5)
+            .map(|c| Csv::f(c, "sigma_xx_mpa"))
+            .fold(0.0f64, f64::max);
+        assert!(
+            near_pole > 2.0 * 3.0 && near_pole < 3.5 * 3.0,
+            "{model}: {near_pole}"
+        );
+        let far: Vec<f64> = fe
+            .iter()
+            .filter(|c| r(c) > 60.0 && r(c) < 100.0)
+            .map(|c| Csv::f(c, "sigma_xx_mpa"))
+            .collect();
+        let mean = far.iter().sum::<f64>() / far.len() as f64;
+        assert!((mean / 3.0 - 1.0).abs() < 0.01, "{model}: {mean}");
+    }
 }
 
 #[test]
