@@ -107,7 +107,7 @@ use rbsm_material::ElasticLaw;
 
 use crate::{
     Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
-    conformance::translation_and_rotation_modes, fe_cst::FeCst, to_local,
+    conformance::translation_and_rotation_modes, fe_cst::FeCst, traction_force,
 };
 
 /// Allman's triangle with a drilling penalty (`fe-allman`): 3 DOFs per cell, the FE-RBSM's CPs.
@@ -371,10 +371,7 @@ impl Kinematics for FeAllman {
         cp: &ContactPoint,
         u: &[f64],
     ) -> Vector2 {
-        let e = self.element(tess, cp.owner_tri);
-        let s = law.stress(e.strain_at(cp.x, u));
-        let n = cp.normal;
-        cp.length * law.thickness() * Vector2::new(s[0] * n.x + s[2] * n.y, s[2] * n.x + s[1] * n.y)
+        traction_force(law, cp, self.element(tess, cp.owner_tri).strain_at(cp.x, u))
     }
 
     fn cp_state(
@@ -384,11 +381,10 @@ impl Kinematics for FeAllman {
         cp: &ContactPoint,
         u: &[f64],
     ) -> CpState {
-        let e = self.element(tess, cp.owner_tri).strain_at(cp.x, u);
-        CpState::from_local_strain(
+        CpState::from_engineering_strain(
             law,
             cp.normal,
-            to_local(cp.normal, [e[0], e[1], 0.5 * e[2]]),
+            self.element(tess, cp.owner_tri).strain_at(cp.x, u),
         )
     }
 }

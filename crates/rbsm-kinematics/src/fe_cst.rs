@@ -50,7 +50,7 @@ use rbsm_material::ElasticLaw;
 
 use crate::{
     Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
-    conformance::translation_and_rotation_modes, to_local,
+    conformance::translation_and_rotation_modes, traction_force,
 };
 
 /// The FE-RBSM kinematics (`fe-rbsm`): 2 DOFs per cell, one CP per half-facet.
@@ -180,9 +180,7 @@ impl Kinematics for FeCst {
         cp: &ContactPoint,
         u: &[f64],
     ) -> Vector2 {
-        let s = law.stress(cst_strain(tess, cp.owner_tri, u));
-        let n = cp.normal;
-        cp.length * law.thickness() * Vector2::new(s[0] * n.x + s[2] * n.y, s[2] * n.x + s[1] * n.y)
+        traction_force(law, cp, cst_strain(tess, cp.owner_tri, u))
     }
 
     fn cp_state(
@@ -192,12 +190,7 @@ impl Kinematics for FeCst {
         cp: &ContactPoint,
         u: &[f64],
     ) -> CpState {
-        let e = cst_strain(tess, cp.owner_tri, u);
-        CpState::from_local_strain(
-            law,
-            cp.normal,
-            to_local(cp.normal, [e[0], e[1], 0.5 * e[2]]),
-        )
+        CpState::from_engineering_strain(law, cp.normal, cst_strain(tess, cp.owner_tri, u))
     }
 
     fn forces_from_cps_only(&self) -> bool {

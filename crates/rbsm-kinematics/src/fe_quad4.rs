@@ -119,7 +119,7 @@ use rbsm_material::ElasticLaw;
 
 use crate::{
     Component, ContactPoint, CpState, DofId, FeCst, Kinematics, RigidMode, Symmetry, UniformStrain,
-    conformance::translation_and_rotation_modes, fe_cst::cst_b, to_local,
+    conformance::translation_and_rotation_modes, fe_cst::cst_b, traction_force,
 };
 
 /// The `fe-quad4` kinematics: 2 DOFs per cell, one CP per half-facet, CP strain from the
@@ -487,9 +487,7 @@ impl Kinematics for FeQuad4 {
         cp: &ContactPoint,
         u: &[f64],
     ) -> Vector2 {
-        let s = law.stress(cp_operator(tess, cp.half_facet).strain(u));
-        let n = cp.normal;
-        cp.length * law.thickness() * Vector2::new(s[0] * n.x + s[2] * n.y, s[2] * n.x + s[1] * n.y)
+        traction_force(law, cp, cp_operator(tess, cp.half_facet).strain(u))
     }
 
     fn cp_state(
@@ -499,12 +497,7 @@ impl Kinematics for FeQuad4 {
         cp: &ContactPoint,
         u: &[f64],
     ) -> CpState {
-        let e = cp_operator(tess, cp.half_facet).strain(u);
-        CpState::from_local_strain(
-            law,
-            cp.normal,
-            to_local(cp.normal, [e[0], e[1], 0.5 * e[2]]),
-        )
+        CpState::from_engineering_strain(law, cp.normal, cp_operator(tess, cp.half_facet).strain(u))
     }
 
     fn forces_from_cps_only(&self) -> bool {

@@ -198,10 +198,26 @@ impl CpState {
         }
     }
 
+    /// The state from a strain in $x, y$ with the **engineering** shear,
+    /// $(\varepsilon_{xx}, \varepsilon_{yy}, \gamma_{xy})$ (what a strain-displacement matrix
+    /// $\mathbf B$ gives), through the local frame of $\mathbf n$.
+    pub fn from_engineering_strain(law: &ElasticLaw, n: Vector2, e: [f64; 3]) -> Self {
+        Self::from_local_strain(law, n, to_local(n, [e[0], e[1], 0.5 * e[2]]))
+    }
+
     /// Per-CP Poisson ratio for a uniaxial stress along $y$: $-\varepsilon_{xx}/\varepsilon_{yy}$.
     pub fn nu_uniaxial_y(&self) -> f64 {
         -self.eps_xy[0] / self.eps_xy[1]
     }
+}
+
+/// The force of a CP whose strain is $(\varepsilon_{xx}, \varepsilon_{yy}, \gamma_{xy})$
+/// (engineering shear): the traction $\boldsymbol\sigma\mathbf n$ times the signed CP area
+/// `length · t`.
+pub fn traction_force(law: &ElasticLaw, cp: &ContactPoint, e: [f64; 3]) -> Vector2 {
+    let s = law.stress(e);
+    let n = cp.normal;
+    cp.length * law.thickness() * Vector2::new(s[0] * n.x + s[2] * n.y, s[2] * n.x + s[1] * n.y)
 }
 
 /// Errors of the kinematics crate.
