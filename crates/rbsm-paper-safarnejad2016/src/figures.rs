@@ -4,7 +4,8 @@
 //!
 //! Every figure uses the same axis ranges for both models, so that their scatter is compared by
 //! eye. FE-RBSM points are blue circles, RBSM points red squares, elasticity a black line. The
-//! figures show the paper's two models; other kinematics appear in the CSV files only.
+//! figures of the paper show its two models; other kinematics appear in the CSV files only. The
+//! convergence figure ([`hole_convergence_figure`], not in the paper) shows every model.
 
 use std::path::Path;
 
@@ -17,12 +18,17 @@ use crate::{HOLE_RADIUS, PaperError, Sample, Scale, parse_csv};
 /// The folder of the figures inside the results folder.
 pub const FIGURE_DIR: &str = "figures";
 
-const COLOURS: [(&str, &str, Marker); 4] = [
+const COLOURS: [(&str, &str, Marker); 5] = [
     ("fe-rbsm", "#1f77b4", Marker::Circle),
     ("rbsm", "#d62728", Marker::Square),
     ("fe-quad4", "#2ca02c", Marker::Cross),
     ("spring-network", "#9467bd", Marker::Cross),
+    ("fe-allman", "#ff7f0e", Marker::Circle),
 ];
+
+/// Colours for models without one of their own, in order of appearance (figures that show every
+/// model, such as the convergence figure).
+const EXTRA_COLOURS: [&str; 5] = ["#17a589", "#8c564b", "#e377c2", "#17becf", "#bcbd22"];
 
 fn style(model: &str) -> (&'static str, Marker) {
     COLOURS
@@ -207,6 +213,19 @@ fn section_position(t: &Table, coord: &str) -> Result<f64, PaperError> {
     // `+ 0.0` turns a rounded −0 into 0 for the captions.
     Ok((v.iter().sum::<f64>() / v.len().max(1) as f64).round() + 0.0)
 }
+
+/// The CSV files [`figures_from_csv`] draws from.
+pub const FIGURE_SOURCES: [&str; 9] = [
+    "fig07_mohr_uniaxial.csv",
+    "fig07_mohr_pure_shear.csv",
+    "fig08_biaxial_x0.csv",
+    "fig09_biaxial_near_hole.csv",
+    "fig10_uniaxial_x0.csv",
+    "fig11_uniaxial_x75.csv",
+    "fig12_uniaxial_near_hole.csv",
+    "fig13_brazilian_y0.csv",
+    "fig14_brazilian_y75.csv",
+];
 
 /// Every figure of Figs 7–14 drawn from the CSV files in `dir`: `(file name, SVG)`.
 ///
@@ -425,6 +444,118 @@ pub fn figures_from_csv(
         out.push((file.replace(".csv", ".svg"), f.to_svg()));
     }
     Ok(out)
+}
+
+/// The file of the convergence figure inside [`FIGURE_DIR`].
+pub const HOLE_CONVERGENCE_FIGURE: &str = "hole_convergence.svg";
+
+/// The near-hole convergence figure, drawn from
+/// [`hole_convergence::MEAN_FILE`](crate::artefacts::hole_convergence::MEAN_FILE) in `dir`:
+/// three panels ($\sigma_{xx}, \sigma_{yy}, \sigma_{xy}$), the rms error against Kirsch over the
+/// CPs within 2 mm of the hole (mean over the seeds) against the mean cell size $s$, both as
+/// decimal logarithms (the plots have linear axes), one line per model (every model in the file,
+/// not only the paper's two) and a line of slope 1 for reference. `(file name, SVG)`.
+///
+/// # Errors
+/// [`PaperError::Read`] or [`PaperError::Csv`] for a missing or malformed file.
+pub fn hole_convergence_figure(dir: &Path) -> Result<(String, String), PaperError> {
+    use crate::artefacts::hole_convergence::MEAN_FILE;
+    let t = Table::read(dir, MEAN_FILE)?;
+    let (cs, cr, cc, cm) = (
+        t.col("s_mm")?,
+        t.col("region")?,
+        t.col("component")?,
+        t.col("rms_error_mean")?,
+    );
+    let cn = t.col("n_seeds")?;
+    let near: Vec<&Vec<String>> = t.rows.iter().filter(|r| r[cr] == "near_2mm").collect();
+    let mut models: Vec<&str> = Vec::new();
+    let mut sizes: Vec<f64> = Vec::new();
+    for r in &near {
+        if !models.contains(&r[0].as_str()) {
+            models.push(&r[0]);
+        }
+        let s = num(&r[cs]);
+        if s.is_finite() && !sizes.contains(&s) {
+            sizes.push(s);
+        }
+    }
+    sizes.sort_by(f64::total_cmp);
+    let seeds = near.iter().map(|r| num(&r[cn])).fold(0.0f64, f64::max);
+    let mut extra = EXTRA_COLOURS.iter().copied();
+    let colours: Vec<&str> = models
+        .iter()
+        .map(|m| {
+            if COLOURS.iter().any(|c| c.0 == *m) {
+                style(m).0
+            } else {
+                extra.next().unwrap_or("#7f7f7f")
+            }
+        })
+        .collect();
+    let (lo, hi) = (
+        sizes.first().copied().unwrap_or(1.0).log10(),
+        sizes.last().copied().unwrap_or(1.0).log10(),
+    );
+    let mut panels = Vec::new();
+    for (comp, label) in [
+        ("sigma_xx", "σxx"),
+        ("sigma_yy", "σyy"),
+        ("sigma_xy", "σxy"),
+    ] {
+        let mut c = Chart::new(
+            &format!("near the hole: {label}"),
+            "log10(s / mm)",
+            &format!("log10(rms error of {label} / σ0)"),
+        );
+        let mut coarsest = Vec::new();
+        for (m, colour) in models.iter().zip(&colours) {
+            let mut pts: Vec<(f64, f64)> = near
+                .iter()
+                .filter(|r| r[0] == *m && r[cc] == comp)
+                .map(|r| (num(&r[cs]).log10(), num(&r[cm]).log10()))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if let Some(p) = pts.last().filter(|p| p.0 == hi && p.1.is_finite()) {
+                coarsest.push(p.1);
+            }
+            c.push(Series::line(m, colour, pts));
+        }
+        // Slope 1 through the models' mean at the coarsest mesh.
+        if !coarsest.is_empty() && hi > lo {
+            let y = coarsest.iter().sum::<f64>() / coarsest.len() as f64;
+            c.push(Series::line(
+                "slope 1",
+                "#000000",
+                vec![(lo, y - (hi - lo)), (hi, y)],
+            ));
+        }
+        c.x_range = Some((lo - 0.05, hi + 0.05));
+        panels.push(c);
+    }
+    let range = shared_range(
+        panels
+            .iter()
+            .flat_map(|c| c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)))
+            .collect::<Vec<_>>()
+            .into_iter(),
+    );
+    for c in &mut panels {
+        c.y_range = range;
+    }
+    let mut f = Figure::row(panels);
+    let listed = sizes
+        .iter()
+        .rev()
+        .map(|s| format!("{s} mm ({:.2})", s.log10()))
+        .collect::<Vec<_>>()
+        .join(", ");
+    f.caption = format!(
+        "Sample 2, uniaxial tension along x: rms error against Kirsch of the CPs within 2 mm of \
+         the hole, mean over {seeds} seed(s), against the mean cell size s = {listed}; decimal \
+         logarithms on both axes"
+    );
+    Ok((HOLE_CONVERGENCE_FIGURE.to_owned(), f.to_svg()))
 }
 
 fn drawing(tess: &Tessellation, title: &str, window: Option<(f64, f64, f64, f64)>) -> MeshDrawing {

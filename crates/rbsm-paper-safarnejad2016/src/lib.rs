@@ -15,7 +15,7 @@
 //! | sample | body | mean cell size $s$ | loads | artefacts |
 //! |---|---|---|---|---|
 //! | 1 | square $[-50, 50]^2$ | 5 mm | uniaxial tension along $y$; "pure shear" $\sigma_{xx} = -\sigma_{yy}$ | Table 1, Table 2, Fig. 7 |
-//! | 2 | square $[-150, 150]^2$ with a hole $r_0 = 5$ mm at the origin | 3 mm | equal biaxial tension; uniaxial tension along $x$ | Figs. 8–12 |
+//! | 2 | square $[-150, 150]^2$ with a hole $r_0 = 5$ mm at the origin | 3 mm | equal biaxial tension; uniaxial tension along $x$ | Figs. 8–12; `hole_convergence` (also $s = 6$, 1.5 mm) |
 //! | 3 | disc $D = 300$ mm | 3 mm | diametral compression along $y$: point load, or pressure on two arcs | Figs. 13, 14 |
 //!
 //! Nuclei lie on the boundary (on every edge and on the circles) and inside by random sequential
@@ -60,8 +60,17 @@
 //! sample 2 the CPs with $r > 4 r_0$. Statistics are unweighted over CPs, with the population
 //! standard deviation.
 //!
+//! # Beyond the paper: near-hole convergence
+//! [`artefacts::hole_convergence`] (id `hole_convergence`) meshes sample 2 again with
+//! $s = 6, 3, 1.5$ mm ($d_{\min} = 0.8\,s$) on three seeds (the sample's own, then 1002 and
+//! 2002), solves the uniaxial case with every model of the study and writes the rms and largest
+//! error against Kirsch of the near-hole set and the far field, per mesh
+//! (`hole_convergence.csv`) and averaged over the seeds (`hole_convergence_mean.csv`, drawn as
+//! `figures/hole_convergence.svg`). Its $s = 3$ mm row of the sample's own seed is Fig. 12's.
+//! `--quick`: the 100 mm plate, $s = 6, 3$ mm, one seed.
+//!
 //! # Modules
-//! One module per table or figure in [`artefacts`]; [`Study`] builds the tessellations and
+//! One module per table or figure in [`artefacts`] (and one for the convergence study); [`Study`] builds the tessellations and
 //! solves each load case once for every model; [`output`] assembles `summary.csv` and
 //! `MANIFEST.csv` and writes a folder without ever leaving a half-written file; [`check`]
 //! compares a regenerated folder with a committed one.
@@ -101,6 +110,9 @@ pub const HOLE_RADIUS: f64 = 5.0;
 pub const NEAR_HOLE_DISTANCE: f64 = 2.0;
 /// The far field of sample 2: CPs with $r > $ this factor $\times\, r_0$.
 pub const FAR_FIELD_FACTOR: f64 = 4.0;
+/// The minimum distance between nuclei of every mesh, as a fraction of the mean cell size:
+/// $d_{\min} = 0.8\,s$.
+pub const D_MIN_FACTOR: f64 = 0.8;
 /// Default half-angle $\alpha_c$ of the loaded arcs of the disc (degrees).
 pub const DEFAULT_ARC_HALF_ANGLE_DEG: f64 = 5.0;
 /// The models of the paper, by registry id, in output order.
@@ -173,7 +185,7 @@ impl Sample {
     }
     /// Minimum distance between nuclei, $d_{\min} = 0.8\,s$ (mm).
     pub fn d_min(self) -> f64 {
-        0.8 * self.cell_size()
+        D_MIN_FACTOR * self.cell_size()
     }
 }
 

@@ -15,8 +15,8 @@ use rbsm_material::ElasticLaw;
 use rbsm_solver::{Solution, cp_states};
 
 use crate::{
-    Case, DEFAULT_ARC_HALF_ANGLE_DEG, E0, NU0, PAPER_MODELS, PaperError, Reference, Sample, Scale,
-    Seeds, disc, holed_plate, plate,
+    Case, D_MIN_FACTOR, DEFAULT_ARC_HALF_ANGLE_DEG, E0, NU0, PAPER_MODELS, PaperError, Reference,
+    Sample, Scale, Seeds, disc, holed_plate, plate,
 };
 
 /// What to compute: the scale, the seeds, the models and the arc load's half-angle.
@@ -41,6 +41,18 @@ impl StudyConfig {
             models: PAPER_MODELS.iter().map(|m| (*m).to_owned()).collect(),
             arc_half_angle_deg: DEFAULT_ARC_HALF_ANGLE_DEG,
         }
+    }
+
+    /// [`StudyConfig::paper`] with every registered kinematics: the paper's two models first,
+    /// then the others in registry order (the default of `reproduce`).
+    pub fn every_model(scale: Scale) -> Self {
+        let mut config = Self::paper(scale);
+        for entry in rbsm_kinematics::registry() {
+            if !config.models.iter().any(|m| m == entry.id) {
+                config.models.push(entry.id.to_owned());
+            }
+        }
+        config
     }
 }
 
@@ -287,64 +299,19 @@ impl Study {
     }
 
     fn solve_case(&self, case: Case, kin: &dyn Kinematics) -> Result<Run, PaperError> {
-        let tess = self.tessellation(case.sample);
-        let scale = self.config.scale;
-        let law = &self.law;
-        let solved = match case.sample {
-            Sample::Plate => plate::solve_load(kin, tess, law, scale, case.load),
-            Sample::HoledPlate => holed_plate::solve_load(kin, tess, law, scale, case.load),
-            Sample::Disc => disc::solve_load(
-                kin,
-                tess,
-                law,
-                scale,
-                case.load,
-                self.config.arc_half_angle_deg.to_radians(),
-            ),
-        }
-        .map_err(|e| match e {
-            CaseError::Solver(source) => PaperError::Solver {
-                sample: case.sample.number(),
-                load: case.load.name(),
-                model: kin.id().to_owned(),
-                source,
-            },
-            CaseError::Analytic(source) => PaperError::Analytic {
-                sample: case.sample.number(),
-                load: case.load.name(),
-                source,
-            },
-        })?;
-        let sigma0 = solved.sigma0;
-        if !(sigma0.is_finite() && sigma0 > 0.0) {
-            return Err(PaperError::BadNormalisation {
-                sample: case.sample.number(),
-                load: case.load.name(),
-                model: kin.id().to_owned(),
-                sigma0,
-            });
-        }
-        let cps = kin.contact_points(tess);
-        let states = cp_states(kin, tess, law, &cps, &solved.solution.q);
-        let samples = cps
-            .iter()
-            .zip(&states)
-            .map(|(cp, st)| CpSample {
-                x: cp.x,
-                sigma: st.sigma_xy.map(|s| s / sigma0),
-                eps: st.eps_xy,
-            })
-            .collect();
-        Ok(Run {
+        solve_on(
+            kin,
+            self.tessellation(case.sample),
+            &self.law,
+            self.config.scale,
             case,
-            model: kin.id(),
-            sigma0,
-            reference: solved.reference,
-            n_cells: tess.cell_count(),
-            n_dofs: kin.dof_count(tess),
-            cps: samples,
-            solution: solved.solution,
-        })
+            self.config.arc_half_angle_deg,
+        )
+    }
+
+    /// The models, built from the registry, in output order.
+    pub(crate) fn kinematics(&self) -> &[Box<dyn Kinematics>] {
+        &self.models
     }
 
     /// Writes every solved case as ParaView files into `dir`:
@@ -390,6 +357,74 @@ impl Study {
     }
 }
 
+/// Solves one load case with one model on a given tessellation of its sample and evaluates every
+/// CP, normalised by the case's $\sigma_0$ (what [`Study::prepare`] does for each case and model;
+/// the convergence study calls it on tessellations of other cell sizes).
+pub(crate) fn solve_on(
+    kin: &dyn Kinematics,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    scale: Scale,
+    case: Case,
+    arc_half_angle_deg: f64,
+) -> Result<Run, PaperError> {
+    let solved = match case.sample {
+        Sample::Plate => plate::solve_load(kin, tess, law, scale, case.load),
+        Sample::HoledPlate => holed_plate::solve_load(kin, tess, law, scale, case.load),
+        Sample::Disc => disc::solve_load(
+            kin,
+            tess,
+            law,
+            scale,
+            case.load,
+            arc_half_angle_deg.to_radians(),
+        ),
+    }
+    .map_err(|e| match e {
+        CaseError::Solver(source) => PaperError::Solver {
+            sample: case.sample.number(),
+            load: case.load.name(),
+            model: kin.id().to_owned(),
+            source,
+        },
+        CaseError::Analytic(source) => PaperError::Analytic {
+            sample: case.sample.number(),
+            load: case.load.name(),
+            source,
+        },
+    })?;
+    let sigma0 = solved.sigma0;
+    if !(sigma0.is_finite() && sigma0 > 0.0) {
+        return Err(PaperError::BadNormalisation {
+            sample: case.sample.number(),
+            load: case.load.name(),
+            model: kin.id().to_owned(),
+            sigma0,
+        });
+    }
+    let cps = kin.contact_points(tess);
+    let states = cp_states(kin, tess, law, &cps, &solved.solution.q);
+    let samples = cps
+        .iter()
+        .zip(&states)
+        .map(|(cp, st)| CpSample {
+            x: cp.x,
+            sigma: st.sigma_xy.map(|s| s / sigma0),
+            eps: st.eps_xy,
+        })
+        .collect();
+    Ok(Run {
+        case,
+        model: kin.id(),
+        sigma0,
+        reference: solved.reference,
+        n_cells: tess.cell_count(),
+        n_dofs: kin.dof_count(tess),
+        cps: samples,
+        solution: solved.solution,
+    })
+}
+
 /// The random tessellation of a sample.
 ///
 /// # Errors
@@ -398,6 +433,21 @@ pub fn build_tessellation(
     scale: Scale,
     sample: Sample,
     seed: u64,
+) -> Result<Tessellation, PaperError> {
+    build_tessellation_sized(scale, sample, seed, sample.cell_size())
+}
+
+/// The random tessellation of a sample's body with the mean cell size `s` (mm) instead of the
+/// sample's, and $d_{\min} = 0.8\,s$ as the samples use; with `s = sample.cell_size()` it is
+/// [`build_tessellation`]'s, bit for bit.
+///
+/// # Errors
+/// [`PaperError::Geometry`] with the sample and seed (also for a bad `s`).
+pub(crate) fn build_tessellation_sized(
+    scale: Scale,
+    sample: Sample,
+    seed: u64,
+    s: f64,
 ) -> Result<Tessellation, PaperError> {
     let wrap = |source| PaperError::Geometry {
         sample: sample.number(),
@@ -411,8 +461,8 @@ pub fn build_tessellation(
     }
     .map_err(wrap)?;
     let params = NucleiParams {
-        s: sample.cell_size(),
-        d_min: Some(sample.d_min()),
+        s,
+        d_min: Some(D_MIN_FACTOR * s),
         seed,
     };
     Tessellation::try_random(&domain, &params).map_err(wrap)

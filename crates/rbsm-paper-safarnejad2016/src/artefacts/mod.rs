@@ -1,5 +1,6 @@
-//! One module per table and figure of \[SS16\], each with its [`Artefact`] entry: the load cases
-//! it needs, the files it writes and how it builds them from a [`Study`].
+//! One module per table and figure of \[SS16\], and one for a study the paper did not make
+//! (near-hole convergence), each with its [`Artefact`] entry: the load cases it needs, the files
+//! it writes and how it builds them from a [`Study`].
 //!
 //! | id | file(s) | what |
 //! |---|---|---|
@@ -13,6 +14,7 @@
 //! | `fig12` | `fig12_uniaxial_near_hole.csv` | sample 2, uniaxial, CPs within 2 mm of the hole |
 //! | `fig13` | `fig13_brazilian_y0.csv` | sample 3, point and arc load, section $y = 0$ |
 //! | `fig14` | `fig14_brazilian_y75.csv` | sample 3, point and arc load, section $y = D/4$ (75 mm) |
+//! | `hole_convergence` | `hole_convergence.csv`, `hole_convergence_mean.csv` | not in the paper: sample 2, uniaxial, error near the hole (and at $r > 4 r_0$) against Kirsch for $s = 6, 3, 1.5$ mm on three seeds, every model |
 
 mod cp_table;
 pub mod fig07;
@@ -23,6 +25,7 @@ pub mod fig11;
 pub mod fig12;
 pub mod fig13;
 pub mod fig14;
+pub mod hole_convergence;
 mod section;
 pub mod table1;
 pub mod table2;
@@ -30,7 +33,7 @@ pub mod table2;
 use crate::output::ArtefactOutput;
 use crate::{Case, PaperError, Study};
 
-/// A table or figure of the paper.
+/// A table or figure of the paper, or the convergence study.
 #[derive(Debug, Clone, Copy)]
 pub struct Artefact {
     /// Its id (`table1`, `fig08`, …), as given to `--only`.
@@ -68,6 +71,7 @@ pub const ALL: &[Artefact] = &[
     fig12::ARTEFACT,
     fig13::ARTEFACT,
     fig14::ARTEFACT,
+    hole_convergence::ARTEFACT,
 ];
 
 /// The artefact with this id.

@@ -5,13 +5,14 @@
 //! ($y$ for a vertical section, $x$ for a horizontal one, the polar angle around the hole) with
 //! the CP's index as tie-break, so the order is the same on every machine.
 
-use rbsm_geometry::{Line, select_in_band, select_near_circle};
+use rbsm_geometry::{Line, Point2, select_in_band, select_near_circle};
 use rbsm_io::{CsvTable, Field};
 
 use super::{STRESS_COMPONENTS, manifest_row};
 use crate::output::{ArtefactOutput, OutputFile, SummaryRow};
 use crate::{
-    Case, ErrorStats, FAR_FIELD_FACTOR, HOLE_RADIUS, NEAR_HOLE_DISTANCE, PaperError, Sample, Study,
+    Case, CpSample, ErrorStats, FAR_FIELD_FACTOR, HOLE_RADIUS, NEAR_HOLE_DISTANCE, PaperError, Run,
+    Sample, Study,
 };
 
 /// Which CPs a figure shows.
@@ -39,6 +40,55 @@ pub(crate) const ALL: &str = "all";
 pub(crate) const FAR: &str = "far_r_gt_4r0";
 pub(crate) const NEAR: &str = "near_2mm";
 
+/// The CPs of `run` that `selection` picks (a section: within `half_width` of its line), sorted
+/// along the figure's abscissa ($y$, $x$ or the polar angle) with the CP's index as tie-break.
+pub(crate) fn select(run: &Run, selection: Selection, half_width: f64) -> Vec<usize> {
+    let points = run.cps.iter().map(|cp| cp.x);
+    let (mut chosen, key): (Vec<usize>, fn(&CpSample) -> f64) = match selection {
+        Selection::Vertical(x0) => (
+            select_in_band(points, &Line::vertical(x0), half_width),
+            |cp| cp.x.y,
+        ),
+        Selection::Horizontal(y0) => (
+            select_in_band(points, &Line::horizontal(y0), half_width),
+            |cp| cp.x.x,
+        ),
+        Selection::NearHole => (
+            select_near_circle(points, Point2::origin(), HOLE_RADIUS, NEAR_HOLE_DISTANCE),
+            |cp| cp.x.y.atan2(cp.x.x),
+        ),
+    };
+    chosen.sort_by(|&a, &b| {
+        key(&run.cps[a])
+            .total_cmp(&key(&run.cps[b]))
+            .then(a.cmp(&b))
+    });
+    chosen
+}
+
+/// Whether a point of sample 2 lies in its far field, $r > 4 r_0$.
+pub(crate) fn in_far_field(p: Point2) -> bool {
+    p.coords.norm() > FAR_FIELD_FACTOR * HOLE_RADIUS
+}
+
+/// The error of each normalised stress component over the CPs `members` (indices into
+/// `run.cps`, summed in this order) against the run's reference at each CP's own position:
+/// `(component name, error)` for $\sigma_{xx}, \sigma_{yy}, \sigma_{xy}$; empty if there are no
+/// members.
+pub(crate) fn stress_errors(run: &Run, members: &[usize]) -> Vec<(&'static str, ErrorStats)> {
+    let pairs: Vec<([f64; 3], [f64; 3])> = members
+        .iter()
+        .map(|&k| (run.cps[k].sigma, run.reference.at(run.cps[k].x)))
+        .collect();
+    STRESS_COMPONENTS
+        .iter()
+        .enumerate()
+        .filter_map(|(c, (component, _))| {
+            ErrorStats::of(pairs.iter().map(|(v, r)| (v[c], r[c]))).map(|e| (*component, e))
+        })
+        .collect()
+}
+
 pub(crate) fn build(study: &Study, spec: &SectionSpec<'_>) -> Result<ArtefactOutput, PaperError> {
     let near_hole = matches!(spec.selection, Selection::NearHole);
     let with_load = spec.cases.iter().any(|c| c.sample == Sample::Disc);
@@ -63,33 +113,7 @@ pub(crate) fn build(study: &Study, spec: &SectionSpec<'_>) -> Result<ArtefactOut
             let Some(run) = study.runs(case).iter().find(|r| r.model == model) else {
                 continue;
             };
-            let half_width = 0.5 * case.sample.cell_size();
-            let points = run.cps.iter().map(|cp| cp.x);
-            let (mut chosen, key): (Vec<usize>, fn(&crate::CpSample) -> f64) = match spec.selection
-            {
-                Selection::Vertical(x0) => (
-                    select_in_band(points, &Line::vertical(x0), half_width),
-                    |cp| cp.x.y,
-                ),
-                Selection::Horizontal(y0) => (
-                    select_in_band(points, &Line::horizontal(y0), half_width),
-                    |cp| cp.x.x,
-                ),
-                Selection::NearHole => (
-                    select_near_circle(
-                        points,
-                        rbsm_geometry::Point2::origin(),
-                        HOLE_RADIUS,
-                        NEAR_HOLE_DISTANCE,
-                    ),
-                    |cp| cp.x.y.atan2(cp.x.x),
-                ),
-            };
-            chosen.sort_by(|&a, &b| {
-                key(&run.cps[a])
-                    .total_cmp(&key(&run.cps[b]))
-                    .then(a.cmp(&b))
-            });
+            let chosen = select(run, spec.selection, 0.5 * case.sample.cell_size());
             let refs: Vec<[f64; 3]> = chosen
                 .iter()
                 .map(|&k| run.reference.at(run.cps[k].x))
@@ -109,35 +133,36 @@ pub(crate) fn build(study: &Study, spec: &SectionSpec<'_>) -> Result<ArtefactOut
                 table.push(spec.file, row)?;
             }
             // Regions of summary.csv.
-            let far = |k: usize| run.cps[k].x.coords.norm() > FAR_FIELD_FACTOR * HOLE_RADIUS;
             let regions: Vec<(&'static str, Vec<usize>)> = if near_hole {
-                vec![(NEAR, (0..chosen.len()).collect())]
+                vec![(NEAR, chosen.clone())]
             } else if case.sample == Sample::HoledPlate {
                 vec![
-                    (ALL, (0..chosen.len()).collect()),
-                    (FAR, (0..chosen.len()).filter(|&m| far(chosen[m])).collect()),
+                    (ALL, chosen.clone()),
+                    (
+                        FAR,
+                        chosen
+                            .iter()
+                            .copied()
+                            .filter(|&k| in_far_field(run.cps[k].x))
+                            .collect(),
+                    ),
                 ]
             } else {
-                vec![(ALL, (0..chosen.len()).collect())]
+                vec![(ALL, chosen.clone())]
             };
             for (region, members) in regions {
-                for (c, (component, _)) in STRESS_COMPONENTS.iter().enumerate() {
-                    let pairs = members
-                        .iter()
-                        .map(|&m| (run.cps[chosen[m]].sigma[c], refs[m][c]));
-                    if let Some(e) = ErrorStats::of(pairs) {
-                        summary.push(SummaryRow {
-                            artefact: spec.id,
-                            model: model.to_owned(),
-                            load: case.load.name(),
-                            region,
-                            component,
-                            n_cp: e.n,
-                            rms_error: e.rms,
-                            max_abs_error: e.max_abs,
-                            reference: run.reference.name(),
-                        });
-                    }
+                for (component, e) in stress_errors(run, &members) {
+                    summary.push(SummaryRow {
+                        artefact: spec.id,
+                        model: model.to_owned(),
+                        load: case.load.name(),
+                        region,
+                        component,
+                        n_cp: e.n,
+                        rms_error: e.rms,
+                        max_abs_error: e.max_abs,
+                        reference: run.reference.name(),
+                    });
                 }
             }
             manifest.push(manifest_row(

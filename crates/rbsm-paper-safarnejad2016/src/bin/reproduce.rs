@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use rbsm_paper_safarnejad2016::artefacts::{self, Artefact};
+use rbsm_paper_safarnejad2016::artefacts::{self, Artefact, hole_convergence};
 use rbsm_paper_safarnejad2016::output::{self, OutputFile};
 use rbsm_paper_safarnejad2016::{Scale, Study, StudyConfig, build_tessellation, check, figures};
 
@@ -17,10 +17,12 @@ Regenerates the tables and figures of Safarnejad & Shahbeyk (2016) as CSV files.
 
 options:
   --only LIST            comma-separated artefacts to regenerate (default: all):
-                         table1, table2, fig07, fig08, fig09, fig10, fig11, fig12, fig13, fig14;
-                         summary.csv and MANIFEST.csv keep the other artefacts' rows
+                         table1, table2, fig07, fig08, fig09, fig10, fig11, fig12, fig13, fig14,
+                         hole_convergence; summary.csv and MANIFEST.csv keep the other
+                         artefacts' rows; figures whose CSV files are missing are skipped
   --quick                the same cell sizes on smaller bodies (plate with a hole 100 mm,
-                         disc 100 mm), written to target/reproduce-quick/, never to results/
+                         disc 100 mm; hole_convergence: s = 6, 3 mm, one seed), written to
+                         target/reproduce-quick/, never to results/
   --check                regenerate everything into a temporary folder and compare with
                          results/ (same files, headers and row counts, numbers within
                          1e-9 + 1e-9 |committed|); fails naming the worst file, line and column
@@ -158,17 +160,11 @@ fn progress_printer(start: Instant) -> impl Fn(&str) + Sync {
 
 fn study_config(o: &Options) -> StudyConfig {
     let scale = if o.quick { Scale::Quick } else { Scale::Full };
-    let mut config = StudyConfig::paper(scale);
-    match &o.models {
-        Some(m) => config.models = m.clone(),
-        // The paper's two models first, then every other registered kinematics as extra rows.
-        None => {
-            for entry in rbsm_kinematics::registry() {
-                if !config.models.iter().any(|m| m == entry.id) {
-                    config.models.push(entry.id.to_owned());
-                }
-            }
-        }
+    // By default the paper's two models first, then every other registered kinematics as extra
+    // rows.
+    let mut config = StudyConfig::every_model(scale);
+    if let Some(m) = &o.models {
+        config.models = m.clone();
     }
     if let Some(a) = o.arc_half_angle {
         config.arc_half_angle_deg = a;
@@ -176,16 +172,48 @@ fn study_config(o: &Options) -> StudyConfig {
     config
 }
 
-/// The SVG figures: Figs 7–14 drawn from the CSV files in `csv_dir`, Figs 5–6 from the
-/// regenerated tessellations.
+/// The SVG figures: Figs 7–14 and the convergence figure drawn from the CSV files in `csv_dir`,
+/// Figs 5–6 from the regenerated tessellations. A figure whose CSV files are not in `csv_dir`
+/// (a partial run into a new folder) is skipped with a note; `--check` finds a missing CSV file
+/// through the CSV comparison.
 fn draw_figures(config: &StudyConfig, csv_dir: &Path) -> Result<Vec<(String, String)>> {
-    let mut figs = figures::figures_from_csv(csv_dir, config.scale, config.arc_half_angle_deg)
-        .with_context(|| {
-            format!(
-                "drawing the figures from the CSV files in {}",
-                csv_dir.display()
-            )
-        })?;
+    let context = || {
+        format!(
+            "drawing the figures from the CSV files in {}",
+            csv_dir.display()
+        )
+    };
+    let missing = |files: &[&str]| -> Vec<String> {
+        files
+            .iter()
+            .filter(|f| !csv_dir.join(f).is_file())
+            .map(|f| (*f).to_owned())
+            .collect()
+    };
+    let mut figs = Vec::new();
+    let absent = missing(&figures::FIGURE_SOURCES);
+    if absent.is_empty() {
+        figs.extend(
+            figures::figures_from_csv(csv_dir, config.scale, config.arc_half_angle_deg)
+                .with_context(context)?,
+        );
+    } else {
+        eprintln!(
+            "[reproduce] Figs. 7–14 not drawn: {} missing in {}",
+            absent.join(", "),
+            csv_dir.display()
+        );
+    }
+    if missing(&[hole_convergence::MEAN_FILE]).is_empty() {
+        figs.push(figures::hole_convergence_figure(csv_dir).with_context(context)?);
+    } else {
+        eprintln!(
+            "[reproduce] {} not drawn: {} missing in {}",
+            figures::HOLE_CONVERGENCE_FIGURE,
+            hole_convergence::MEAN_FILE,
+            csv_dir.display()
+        );
+    }
     figs.extend(
         figures::mesh_figures(|s| build_tessellation(config.scale, s, config.seeds.of(s)))
             .context("drawing the tessellations")?,
