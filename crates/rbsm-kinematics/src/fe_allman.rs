@@ -101,6 +101,21 @@
 //! rotation rows of boundary cells receive no work from the boundary traction, so the affine field
 //! with $\theta = \omega$ solves the patch tests whatever rotations the boundary conditions leave
 //! free (measured: worst CP error $10^{-13}\sigma_0$ on sample 1, three seeds).
+//!
+//! # Accuracy near a hole (measured)
+//! On the paper's sample 2 (300 mm, hole $r_0 = 5$ mm, uniaxial tension; `cargo xtask reproduce`,
+//! `results/hole_convergence_mean.csv`, three seeds), the rms error against Kirsch of the CPs
+//! within 2 mm of the hole, in units of $\sigma_0$, for $\sigma_{xx}$ / $\sigma_{yy}$ /
+//! $\sigma_{xy}$:
+//!
+//! | $s$ | `fe-allman` | `fe-rbsm` | `rbsm` |
+//! |---|---|---|---|
+//! | 6 mm | 0.570 / 0.256 / 0.197 | 0.586 / 0.294 / 0.223 | 0.638 / 0.467 / 0.167 |
+//! | 3 mm | 0.240 / 0.090 / 0.082 | 0.341 / 0.129 / 0.136 | 0.214 / 0.146 / 0.061 |
+//! | 1.5 mm | 0.141 / 0.065 / 0.052 | 0.220 / 0.114 / 0.092 | 0.074 / 0.077 / 0.034 |
+//!
+//! Lower than the FE-RBSM everywhere; lower than the RBSM for $\sigma_{yy}$ at every size, not for
+//! $\sigma_{xy}$, and for $\sigma_{xx}$ only on the coarsest mesh.
 
 use rbsm_geometry::{Point2, Tessellation, TriId, Vector2};
 use rbsm_material::ElasticLaw;
