@@ -8,29 +8,16 @@
 mod common;
 use common::*;
 
-use rbsm_geometry::Tessellation;
 use rbsm_kinematics::{BeamParticle, Component, FeAllman, FeCst, Kinematics, Symmetry};
-use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver, Solution};
-
-/// Solves through a [`LinearSolver`] and checks that it took the Cholesky path.
-fn solve_cholesky(k: &FeAllman, t: &Tessellation, bcs: &BoundaryConditions) -> Solution {
-    let solver = LinearSolver::try_new(k, t, bcs, FillOrdering::default()).unwrap();
-    assert_eq!(k.symmetry(), Symmetry::Symmetric);
-    assert!(
-        solver.factor_len().is_some(),
-        "a symmetric model is solved by Cholesky"
-    );
-    solver.solve(k, t, &law(), bcs).unwrap()
-}
 
 #[test]
 fn patch_tests_are_exact_at_every_contact_point() {
     let k = FeAllman::default();
     for seed in [1, 2, 3] {
         let t = sample1(seed);
-        let sol = solve_cholesky(&k, &t, &uniaxial_bcs(&k, &t));
+        let sol = solve_checked(&k, &t, &uniaxial_bcs(&k, &t), Symmetry::Symmetric);
         let uniaxial = uniaxial_patch_error(&k, &t, &law(), &sol);
-        let sol = solve_cholesky(&k, &t, &pure_shear_bcs(&k, &t));
+        let sol = solve_checked(&k, &t, &pure_shear_bcs(&k, &t), Symmetry::Symmetric);
         let shear = pure_shear_patch_error(&k, &t, &law(), &sol);
         println!("seed {seed}: worst CP error, uniaxial {uniaxial:.2e}, pure shear {shear:.2e}");
         assert!(uniaxial < 1e-9 && shear < 1e-9, "seed {seed}");

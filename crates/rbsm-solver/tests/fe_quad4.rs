@@ -11,25 +11,19 @@ use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation};
 use rbsm_kinematics::fe_quad4::cp_operator;
 use rbsm_kinematics::{BeamParticle, Component, FeCst, FeQuad4, Kinematics, Symmetry};
 use rbsm_material::ElasticLaw;
-use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver, Solution, cp_states};
-
-/// Solves through a [`LinearSolver`] and checks that it took the LU path (no Cholesky factor).
-fn solve_lu<K: Kinematics>(k: &K, t: &Tessellation, bcs: &BoundaryConditions) -> Solution {
-    let solver = LinearSolver::try_new(k, t, bcs, FillOrdering::default()).unwrap();
-    assert_eq!(k.symmetry(), Symmetry::NonSymmetric);
-    assert!(
-        solver.factor_len().is_none(),
-        "a non-symmetric model is solved by LU"
-    );
-    solver.solve(k, t, &law(), bcs).unwrap()
-}
+use rbsm_solver::{BoundaryConditions, cp_states};
 
 #[test]
 fn uniaxial_tension_is_exact_at_every_contact_point() {
     for seed in [1, 2, 3] {
         let t = sample1(seed);
         assert!(FeQuad4.contact_points(&t).len() > 2000);
-        let sol = solve_lu(&FeQuad4, &t, &uniaxial_bcs(&FeQuad4, &t));
+        let sol = solve_checked(
+            &FeQuad4,
+            &t,
+            &uniaxial_bcs(&FeQuad4, &t),
+            Symmetry::NonSymmetric,
+        );
         let worst = uniaxial_patch_error(&FeQuad4, &t, &law(), &sol);
         println!(
             "seed {seed}: worst CP error {worst:.3e} (residual {:.1e})",
@@ -43,7 +37,12 @@ fn uniaxial_tension_is_exact_at_every_contact_point() {
 fn pure_shear_is_exact_at_every_contact_point() {
     for seed in [1, 2, 3] {
         let t = sample1(seed);
-        let sol = solve_lu(&FeQuad4, &t, &pure_shear_bcs(&FeQuad4, &t));
+        let sol = solve_checked(
+            &FeQuad4,
+            &t,
+            &pure_shear_bcs(&FeQuad4, &t),
+            Symmetry::NonSymmetric,
+        );
         let worst = pure_shear_patch_error(&FeQuad4, &t, &law(), &sol);
         println!("seed {seed}: worst CP error {worst:.3e}");
         assert!(worst < 1e-9, "seed {seed}: worst CP error {worst:.3e}");
@@ -151,7 +150,7 @@ fn hundred_thousand_cells_solve_by_lu() {
         .nearest_cell(Point2::new(0.0, -158.0), Some(&bottom))
         .unwrap();
     bcs.fix(&[c], Component::U, 0.0).unwrap();
-    let sol = solve_lu(&k, &t, &bcs);
+    let sol = solve_checked(&k, &t, &bcs, Symmetry::NonSymmetric);
     let cps = k.contact_points(&t);
     let sigma0 = sol.reaction(&top, Component::V) / (316.0 * law.thickness());
     let worst = cp_states(&k, &t, &law, &cps, &sol.q)

@@ -5,9 +5,9 @@
 
 use rbsm_analytic::{Kirsch, KirschLoad};
 use rbsm_geometry::{CellId, Domain, Hole, NucleiParams, Outline, Point2, Tessellation};
-use rbsm_kinematics::{Component, ContactPoint, Kinematics};
+use rbsm_kinematics::{Component, ContactPoint, Kinematics, Symmetry};
 use rbsm_material::ElasticLaw;
-use rbsm_solver::{BoundaryConditions, Solution, cp_states};
+use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver, Solution, cp_states};
 
 /// The imposed strain.
 pub const EPS0: f64 = 1e-4;
@@ -187,4 +187,22 @@ pub fn worst_uniform_error<K: Kinematics + ?Sized>(
         }
     }
     worst
+}
+
+/// Solves through a [`LinearSolver`] and checks the factorization it took: Cholesky (a factor
+/// length) for a symmetric kinematics, LU (none) otherwise, and that `k` declares `symmetry`.
+pub fn solve_checked<K: Kinematics>(
+    k: &K,
+    t: &Tessellation,
+    bcs: &BoundaryConditions,
+    symmetry: Symmetry,
+) -> Solution {
+    assert_eq!(k.symmetry(), symmetry);
+    let solver = LinearSolver::try_new(k, t, bcs, FillOrdering::default()).unwrap();
+    assert_eq!(
+        solver.factor_len().is_some(),
+        symmetry == Symmetry::Symmetric,
+        "a symmetric model is solved by Cholesky, a non-symmetric one by LU"
+    );
+    solver.solve(k, t, &law(), bcs).unwrap()
 }
