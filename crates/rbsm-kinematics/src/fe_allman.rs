@@ -1,7 +1,7 @@
 //! FE-RBSM with rotational degrees of freedom: Voronoi cells with $(u, v, \theta)$ whose
 //! contact-point strains come from Allman's triangle on the Delaunay triangulation of the nuclei
-//! [Safarnejad & Shahbeyk 2016, the conclusion's suggestion of "triangular elements with
-//! rotational degrees of freedom"; Allman, Comput. Struct. 19 (1984) 1–8; the drilling penalty of
+//! [Safarnejad & Shahbeyk 2016, §3, the paragraph after eq. (23) that also proposes the 4-node
+//! element (`fe_quad4`): triangles with rotational degrees of freedom; Allman, Comput. Struct. 19 (1984) 1–8; the drilling penalty of
 //! Hughes & Brezzi, Comput. Methods Appl. Mech. Eng. 72 (1989) 105–121].
 //!
 //! The paper finds the FE-RBSM (one constant-strain triangle behind every CP, [`crate::fe_cst`])
