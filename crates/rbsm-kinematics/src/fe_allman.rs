@@ -122,7 +122,7 @@ use rbsm_material::ElasticLaw;
 
 use crate::{
     Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
-    conformance::translation_and_rotation_modes, fe_cst::FeCst, traction_force,
+    add_bt_d_b, conformance::translation_and_rotation_modes, fe_cst::FeCst, traction_force,
 };
 
 /// Allman's triangle with a drilling penalty (`fe-allman`): 3 DOFs per cell, the FE-RBSM's CPs.
@@ -247,15 +247,7 @@ impl AllmanTriangle {
             l[i] = 0.5;
             l[j] = 0.5;
             let (b, _) = self.b_and_rotation(l);
-            let db: [[f64; 9]; 3] = std::array::from_fn(|r| {
-                std::array::from_fn(|c| (0..3).map(|m| d[r][m] * b[m][c]).sum())
-            });
-            let w = t * self.area / 3.0;
-            for r in 0..9 {
-                for c in 0..9 {
-                    k[9 * r + c] += w * (0..3).map(|m| b[m][r] * db[m][c]).sum::<f64>();
-                }
-            }
+            add_bt_d_b(&b, &d, t * self.area / 3.0, &mut k);
         }
         let p = self.penalty_row();
         let w = gamma * t * self.area;

@@ -50,7 +50,7 @@ use rbsm_material::ElasticLaw;
 
 use crate::{
     Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
-    conformance::translation_and_rotation_modes, traction_force,
+    add_bt_d_b, conformance::translation_and_rotation_modes, traction_force,
 };
 
 /// The FE-RBSM kinematics (`fe-rbsm`): 2 DOFs per cell, one CP per half-facet.
@@ -145,17 +145,8 @@ impl Kinematics for FeCst {
         k: &mut [f64],
     ) {
         let (b, area) = cst_b(tess, TriId(block as u32));
-        let d = law.d_matrix();
-        let w = area * law.thickness();
-        // DB (3 × 6), then w Bᵀ (DB).
-        let db: [[f64; 6]; 3] = std::array::from_fn(|r| {
-            std::array::from_fn(|c| (0..3).map(|m| d[r][m] * b[m][c]).sum())
-        });
-        for r in 0..6 {
-            for c in 0..6 {
-                k[6 * r + c] = w * (0..3).map(|m| b[m][r] * db[m][c]).sum::<f64>();
-            }
-        }
+        k.fill(0.0);
+        add_bt_d_b(&b, &law.d_matrix(), area * law.thickness(), k);
     }
 
     fn internal_force_into(&self, tess: &Tessellation, law: &ElasticLaw, u: &[f64], f: &mut [f64]) {

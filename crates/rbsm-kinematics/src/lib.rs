@@ -211,6 +211,19 @@ impl CpState {
     }
 }
 
+/// Adds $w\,\mathbf B^T\mathbf D\,\mathbf B$ to `k` ($N \times N$, row-major), for a strain
+/// operator $\mathbf B$ ($3 \times N$) and a constitutive matrix $\mathbf D$ ($3 \times 3$): the
+/// element stiffness of one quadrature point of weight $w$.
+pub fn add_bt_d_b<const N: usize>(b: &[[f64; N]; 3], d: &[[f64; 3]; 3], w: f64, k: &mut [f64]) {
+    let db: [[f64; N]; 3] =
+        std::array::from_fn(|r| std::array::from_fn(|c| (0..3).map(|m| d[r][m] * b[m][c]).sum()));
+    for r in 0..N {
+        for c in 0..N {
+            k[N * r + c] += w * (0..3).map(|m| b[m][r] * db[m][c]).sum::<f64>();
+        }
+    }
+}
+
 /// The force of a CP whose strain is $(\varepsilon_{xx}, \varepsilon_{yy}, \gamma_{xy})$
 /// (engineering shear): the traction $\boldsymbol\sigma\mathbf n$ times the signed CP area
 /// `length · t`.
