@@ -1,4 +1,5 @@
-//! Isotropic linear elastic laws for 2D rigid-body-spring models.
+//! Isotropic linear elastic laws for 2D rigid-body-spring models, and the contact laws of
+//! cracking ([`damage`]: the lattice damage law at the contact points).
 //!
 //! Units: N, mm, MPa. Strain vectors are $[\varepsilon_{xx}, \varepsilon_{yy}, \gamma_{xy}]$ with the
 //! **engineering** shear $\gamma_{xy} = 2\varepsilon_{xy}$ (what the constant-strain triangle's
@@ -24,6 +25,10 @@
 
 use thiserror::Error;
 
+pub mod damage;
+
+pub use damage::{ContactLaw, CpHistory, DamageLaw, Softening};
+
 /// Errors of the material crate; each names the bad value and what would be valid.
 #[non_exhaustive]
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -45,6 +50,29 @@ pub enum MaterialError {
     Thickness {
         /// The rejected value (mm).
         t: f64,
+    },
+    /// A parameter of the damage law is out of range.
+    #[error("damage law parameter `{name}` = {value} is invalid: {why}")]
+    DamageParameter {
+        /// The parameter (`f_t`, `G_F`, `coh`, `ec`).
+        name: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// What would be valid.
+        why: &'static str,
+    },
+    /// A contact point is so long that its softening would snap back (the stress–opening law
+    /// cannot be followed): refine the mesh or raise $G_F$.
+    #[error(
+        "contact point {cp} of length l = {length} mm snaps back under the damage law: the largest admissible length is {max_length} mm (E_N w_f / f_t); use smaller cells or a larger G_F"
+    )]
+    SnapBack {
+        /// The CP index (in the kinematics' CP order).
+        cp: usize,
+        /// Its length $l$ (mm).
+        length: f64,
+        /// The largest admissible length (mm).
+        max_length: f64,
     },
 }
 

@@ -1,0 +1,494 @@
+//! Contact laws at the contact points: the elastic law, and the isotropic lattice damage law of
+//! Grassl and co-workers (the `latticedamage` law of the OOFEM code), for cracking.
+//!
+//! A contact law maps the local strains a kinematics reads at one contact point (CP) — the
+//! normal strain $\varepsilon_N$ and the **tensor** shear strain $\varepsilon_T$ — and the CP's
+//! length $l$ (the distance of its two nuclei) to a damage variable $\omega \in [0, 1)$. The
+//! kinematics multiplies every force the CP carries by the secant factor $1 - \omega$; the law
+//! knows nothing of cells, triangles, loads or steps.
+//!
+//! # Equivalent strain
+//! With $e_0 = f_t / E_N$, $E_N$ the CP's normal modulus under uniaxial stress (the kinematics
+//! says which: $E$ for `rbsm` and `fe-rbsm`, the network's $E_n$ for `spring-network`), the
+//! equivalent strain is the ellipse
+//! $$
+//! \varepsilon_{eq} = A\sqrt{\frac{(\varepsilon_N + C)^2}{A^2} + \frac{\varepsilon_T^2}{B^2}} - C,\qquad
+//! A = \frac{e_0(1+c_e)}{2},\quad C = \frac{e_0(c_e-1)}{2},\quad B = \frac{c_s e_0}{\sqrt{1-(C/A)^2}},
+//! $$
+//! which passes through $\varepsilon_N = e_0$ (tension), $\varepsilon_N = -c_e e_0$ (compression)
+//! and $|\varepsilon_T| = c_s e_0$ at $\varepsilon_N = 0$, with $c_s$ = `coh` and $c_e$ = `ec`. Its
+//! level sets are concentric ellipses about $(-C, 0)$, so along any ray from the origin it grows
+//! once it is positive.
+//!
+//! # History and damage
+//! $\kappa = \max(e_0, \max_{\rm history}\varepsilon_{eq})$, and $\omega(\kappa)$ is chosen so
+//! that in pure opening the normal stress $\sigma = (1-\omega)E_N\kappa$ falls with the crack
+//! opening $w = \omega\kappa l$:
+//! * linear: $\sigma = f_t(1 - w/w_f)$, $w_f = 2G_F/f_t$:
+//!   $\omega = (1 - e_0/\kappa)/(1 - e_0 l/w_f)$ for $\kappa < w_f/l$, and $1 - 10^{-9}$ beyond;
+//! * exponential: $\sigma = f_t e^{-w/w_f}$, $w_f = G_F/f_t$: $\omega$ solves
+//!   $(1-\omega)E_N\kappa = f_t\exp(-\omega\kappa l/w_f)$ (safeguarded Newton, to $10^{-15}$),
+//!   capped at $1 - 10^{-12}$ ([`OMEGA_MAX_EXPONENTIAL`]).
+//!
+//! Both dissipate exactly $G_F$ per unit crack area in pure opening (the work
+//! $\int\sigma\,dw$, the elastic part returned). The stress–opening relation is the same for
+//! every $l$ only if the CP does not snap back: $l < w_f/e_0$ (linear) or $l < E_N w_f/f_t$
+//! (exponential); a longer CP is refused ([`MaterialError::SnapBack`], as OOFEM stops with
+//! "e0 > wf/Le"). Damage never decreases; unloading is secant, towards the origin.
+
+use crate::MaterialError;
+
+/// The shape of the softening branch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Softening {
+    /// $\sigma = f_t(1 - w/w_f)$, $w_f = 2G_F/f_t$.
+    Linear,
+    /// $\sigma = f_t e^{-w/w_f}$, $w_f = G_F/f_t$.
+    Exponential,
+}
+
+impl Softening {
+    /// `"linear"` or `"exponential"`, as in case files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Softening::Linear => "linear",
+            Softening::Exponential => "exponential",
+        }
+    }
+}
+
+/// The damage left at full separation by the linear law, $1 - 10^{-9}$: a CP never loses its
+/// stiffness completely, so the secant stiffness stays non-singular.
+pub const OMEGA_MAX: f64 = 1.0 - 1e-9;
+
+/// The largest damage of the exponential law, $1 - 10^{-12}$: it approaches 1 only
+/// asymptotically; the cap keeps the secant stiffness non-singular while the residual spring's
+/// work stays below $10^{-6}\,G_F$ for openings up to $30\,w_f$ (for $l \ge 0.5$ mm at concrete's
+/// constants), where the softening tail $e^{-30}$ is negligible.
+pub const OMEGA_MAX_EXPONENTIAL: f64 = 1.0 - 1e-12;
+
+/// The parameters of the lattice damage law (all finite and $> 0$).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DamageLaw {
+    f_t: f64,
+    g_f: f64,
+    coh: f64,
+    ec: f64,
+    softening: Softening,
+}
+
+/// The history of one CP: $\kappa$ (the largest equivalent strain so far, at least $e_0$) and
+/// the damage $\omega(\kappa)$.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CpHistory {
+    /// $\kappa$; 0 before the law is first evaluated (treated as $e_0$).
+    pub kappa: f64,
+    /// $\omega \in [0, 1)$.
+    pub omega: f64,
+}
+
+impl DamageLaw {
+    /// Builds the law from the tensile strength `f_t` (MPa), the fracture energy `g_f` (N/mm),
+    /// the shear-to-tension strength ratio `coh`, the compression-to-tension ratio `ec` and the
+    /// softening shape.
+    ///
+    /// # Errors
+    /// [`MaterialError::DamageParameter`] naming the parameter if any value is not finite and
+    /// positive, or if `ec` ≤ 1 (the ellipse needs its compressive end beyond its tensile one).
+    pub fn try_new(
+        f_t: f64,
+        g_f: f64,
+        coh: f64,
+        ec: f64,
+        softening: Softening,
+    ) -> Result<Self, MaterialError> {
+        for (name, value) in [("f_t", f_t), ("G_F", g_f), ("coh", coh), ("ec", ec)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(MaterialError::DamageParameter {
+                    name,
+                    value,
+                    why: "it must be finite and > 0",
+                });
+            }
+        }
+        if ec <= 1.0 {
+            return Err(MaterialError::DamageParameter {
+                name: "ec",
+                value: ec,
+                why: "it must be > 1 (the compressive strength exceeds the tensile one)",
+            });
+        }
+        Ok(Self {
+            f_t,
+            g_f,
+            coh,
+            ec,
+            softening,
+        })
+    }
+
+    /// Tensile strength $f_t$ (MPa).
+    pub fn f_t(&self) -> f64 {
+        self.f_t
+    }
+    /// Fracture energy $G_F$ (N/mm).
+    pub fn g_f(&self) -> f64 {
+        self.g_f
+    }
+    /// Shear-to-tension strength ratio `coh`.
+    pub fn coh(&self) -> f64 {
+        self.coh
+    }
+    /// Compression-to-tension strength ratio `ec`.
+    pub fn ec(&self) -> f64 {
+        self.ec
+    }
+    /// The softening shape.
+    pub fn softening(&self) -> Softening {
+        self.softening
+    }
+
+    /// The opening $w_f$ (mm): where the linear law reaches zero stress ($2G_F/f_t$), the
+    /// exponential law's decay length ($G_F/f_t$).
+    pub fn w_f(&self) -> f64 {
+        match self.softening {
+            Softening::Linear => 2.0 * self.g_f / self.f_t,
+            Softening::Exponential => self.g_f / self.f_t,
+        }
+    }
+
+    /// The strain at the tensile strength, $e_0 = f_t/E_N$.
+    pub fn e0(&self, e_n: f64) -> f64 {
+        self.f_t / e_n
+    }
+
+    /// The longest CP (mm) that does not snap back with normal modulus `e_n`: $w_f/e_0$
+    /// (linear) or $E_N w_f/f_t$ (exponential), the same number.
+    pub fn max_length(&self, e_n: f64) -> f64 {
+        self.w_f() / self.e0(e_n)
+    }
+
+    /// Checks that CP `cp` of length `l` does not snap back.
+    ///
+    /// # Errors
+    /// [`MaterialError::SnapBack`] naming the CP, its length and the largest admissible one.
+    pub fn check_length(&self, cp: usize, l: f64, e_n: f64) -> Result<(), MaterialError> {
+        let max = self.max_length(e_n);
+        if !(l.is_finite() && l > 0.0 && l < max) {
+            return Err(MaterialError::SnapBack {
+                cp,
+                length: l,
+                max_length: max,
+            });
+        }
+        Ok(())
+    }
+
+    /// The equivalent strain $\varepsilon_{eq}(\varepsilon_N, \varepsilon_T)$ (tensor shear).
+    pub fn equivalent_strain(&self, e_n: f64, eps_n: f64, eps_t: f64) -> f64 {
+        let e0 = self.e0(e_n);
+        let a = 0.5 * e0 * (1.0 + self.ec);
+        let c = 0.5 * e0 * (self.ec - 1.0);
+        let b = self.coh * e0 / (1.0 - (c / a) * (c / a)).sqrt();
+        let x = (eps_n + c) / a;
+        let y = eps_t / b;
+        a * (x * x + y * y).sqrt() - c
+    }
+
+    /// The damage $\omega(\kappa)$ of a CP of length `l` (mm) and normal modulus `e_n` (MPa).
+    /// Zero for $\kappa \le e_0$.
+    pub fn damage(&self, e_n: f64, l: f64, kappa: f64) -> f64 {
+        let e0 = self.e0(e_n);
+        if kappa <= e0 {
+            return 0.0;
+        }
+        let w_f = self.w_f();
+        match self.softening {
+            Softening::Linear => {
+                if kappa * l >= w_f {
+                    OMEGA_MAX
+                } else {
+                    ((1.0 - e0 / kappa) / (1.0 - e0 * l / w_f)).min(OMEGA_MAX)
+                }
+            }
+            Softening::Exponential => {
+                // g(ω) = (1 − ω) E κ − f_t exp(−ω κ l / w_f): g(0) ≥ 0 > g(1), decreasing
+                // (no snap-back) and concave, so Newton converges monotonically after its first
+                // step; a bisection bracket guards that step.
+                let a = kappa * l / w_f;
+                let ek = e_n * kappa;
+                let g = |w: f64| (1.0 - w) * ek - self.f_t * (-a * w).exp();
+                let (mut lo, mut hi) = (0.0f64, 1.0f64);
+                let mut w = 1.0 - e0 / kappa; // the root without softening coupling
+                for _ in 0..100 {
+                    let gw = g(w);
+                    if gw > 0.0 {
+                        lo = w;
+                    } else {
+                        hi = w;
+                    }
+                    let dg = -ek + self.f_t * a * (-a * w).exp();
+                    let mut next = w - gw / dg;
+                    if !(next > lo && next < hi) {
+                        next = 0.5 * (lo + hi);
+                    }
+                    let done = (next - w).abs() <= 1e-15;
+                    w = next;
+                    if done || hi - lo <= 1e-15 {
+                        break;
+                    }
+                }
+                w.clamp(0.0, OMEGA_MAX_EXPONENTIAL)
+            }
+        }
+    }
+
+    /// The trial history at strains $(\varepsilon_N, \varepsilon_T)$ from the committed one:
+    /// $\kappa = \max(\kappa_{\rm committed}, e_0, \varepsilon_{eq})$ and $\omega(\kappa)$ (never below the committed
+    /// $\omega$).
+    pub fn trial(
+        &self,
+        e_n: f64,
+        l: f64,
+        committed: CpHistory,
+        eps_n: f64,
+        eps_t: f64,
+    ) -> CpHistory {
+        let kappa = committed
+            .kappa
+            .max(self.e0(e_n))
+            .max(self.equivalent_strain(e_n, eps_n, eps_t));
+        if kappa == committed.kappa {
+            return committed;
+        }
+        CpHistory {
+            kappa,
+            omega: self.damage(e_n, l, kappa).max(committed.omega),
+        }
+    }
+
+    /// The normal stress of the softening branch at opening `w` (mm), $\sigma(w)$ (MPa).
+    pub fn softening_stress(&self, w: f64) -> f64 {
+        match self.softening {
+            Softening::Linear => (self.f_t * (1.0 - w / self.w_f())).max(0.0),
+            Softening::Exponential => self.f_t * (-w / self.w_f()).exp(),
+        }
+    }
+}
+
+/// The law a contact point follows: elastic (no damage), or the lattice damage law.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum ContactLaw {
+    /// Linear elastic: $\omega = 0$ forever.
+    #[default]
+    Elastic,
+    /// The lattice damage law.
+    Damage(DamageLaw),
+}
+
+impl ContactLaw {
+    /// `"elastic"` or `"damage"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ContactLaw::Elastic => "elastic",
+            ContactLaw::Damage(_) => "damage",
+        }
+    }
+
+    /// The trial history (elastic: unchanged).
+    pub fn trial(
+        &self,
+        e_n: f64,
+        l: f64,
+        committed: CpHistory,
+        eps_n: f64,
+        eps_t: f64,
+    ) -> CpHistory {
+        match self {
+            ContactLaw::Elastic => committed,
+            ContactLaw::Damage(d) => d.trial(e_n, l, committed, eps_n, eps_t),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const E: f64 = 30_000.0;
+
+    fn law(softening: Softening) -> DamageLaw {
+        DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, softening).unwrap()
+    }
+
+    /// ∫σ dw for a CP in pure opening, driven by κ, by composite Gauss–Legendre (5 points per
+    /// panel) in the opening w(κ) = ω κ l over a fine grid in κ.
+    fn fracture_work(d: &DamageLaw, l: f64) -> f64 {
+        let e0 = d.e0(E);
+        // κ up to where the opening is 30 w_f (exponential tail e^-30) or full separation.
+        let kappa_end = match d.softening() {
+            Softening::Linear => d.w_f() / l,
+            Softening::Exponential => 30.0 * d.w_f() / l,
+        };
+        let gauss = [
+            (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
+            (-0.538_469_310_105_683, 0.478_628_670_499_366_5),
+            (0.0, 0.568_888_888_888_888_9),
+            (0.538_469_310_105_683, 0.478_628_670_499_366_5),
+            (0.906_179_845_938_664, 0.236_926_885_056_189_1),
+        ];
+        // Integrate σ dw/dκ dκ with dw/dκ by a central difference (smooth inside each panel).
+        let n = 20_000;
+        // Geometric grid: the law varies on the scale e0 near the peak and w_f/l far out.
+        let ratio = (kappa_end / e0).ln();
+        let mut total = 0.0;
+        for k in 0..n {
+            let a = e0 * (ratio * k as f64 / n as f64).exp();
+            let b = e0 * (ratio * (k + 1) as f64 / n as f64).exp();
+            for (x, w) in gauss {
+                let kappa = 0.5 * (a + b) + 0.5 * (b - a) * x;
+                let h = 1e-7 * kappa;
+                let om = d.damage(E, l, kappa);
+                let sigma = (1.0 - om) * E * kappa;
+                let wp = d.damage(E, l, kappa + h) * (kappa + h) * l;
+                let wm = d.damage(E, l, kappa - h) * (kappa - h) * l;
+                total += 0.5 * (b - a) * w * sigma * (wp - wm) / (2.0 * h);
+            }
+        }
+        total
+    }
+
+    #[test]
+    fn pure_opening_dissipates_g_f_for_both_softenings() {
+        for s in [Softening::Linear, Softening::Exponential] {
+            let d = law(s);
+            for l in [0.5, 2.0, 10.0] {
+                let g = fracture_work(&d, l);
+                assert!(
+                    (g - d.g_f()).abs() <= 1e-6 * d.g_f(),
+                    "{s:?}, l = {l}: ∫σ dw = {g}, G_F = {}",
+                    d.g_f()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn stress_follows_the_softening_branch_of_the_opening() {
+        for s in [Softening::Linear, Softening::Exponential] {
+            let d = law(s);
+            let l = 3.0;
+            for k in 1..200 {
+                let kappa = d.e0(E) * (1.0 + 0.05 * k as f64);
+                let om = d.damage(E, l, kappa);
+                let sigma = (1.0 - om) * E * kappa;
+                let w = om * kappa * l;
+                let expect = d.softening_stress(w);
+                assert!(
+                    (sigma - expect).abs() <= 1e-12 * d.f_t() || om >= OMEGA_MAX,
+                    "{s:?}: κ = {kappa}, σ = {sigma}, σ(w) = {expect}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn ellipse_passes_through_its_three_defining_points() {
+        let d = law(Softening::Exponential);
+        let e0 = d.e0(E);
+        for (en, et) in [
+            (e0, 0.0),
+            (-10.0 * e0, 0.0),
+            (0.0, 2.0 * e0),
+            (0.0, -2.0 * e0),
+        ] {
+            let eq = d.equivalent_strain(E, en, et);
+            assert!((eq - e0).abs() <= 1e-15, "({en}, {et}): {eq} vs {e0}");
+        }
+        // Inside the ellipse the strain is below e0, outside above.
+        assert!(d.equivalent_strain(E, 0.5 * e0, 0.5 * e0) < e0);
+        assert!(d.equivalent_strain(E, 0.5 * e0, 2.0 * e0) > e0);
+        assert!(d.equivalent_strain(E, -5.0 * e0, 0.0) < e0);
+    }
+
+    #[test]
+    fn unloading_is_secant_and_damage_never_decreases() {
+        let d = law(Softening::Exponential);
+        let (l, e0) = (2.0, d.e0(E));
+        let mut h = CpHistory::default();
+        let path = [0.5, 1.0, 2.0, 1.0, 0.0, -3.0, 1.5, 3.0, 2.0, 5.0, 0.1];
+        let mut last_omega = 0.0;
+        for &x in &path {
+            let eps = x * e0;
+            let trial = d.trial(E, l, h, eps, 0.0);
+            assert!(trial.omega >= last_omega, "damage decreased at ε = {eps}");
+            assert!(trial.kappa >= h.kappa);
+            // Secant: the stress is (1 − ω) E ε, a line through the origin at fixed ω; below the
+            // largest strain so far the damage does not move.
+            if x * e0 < h.kappa {
+                assert_eq!(trial.omega, h.omega);
+            }
+            last_omega = trial.omega;
+            h = trial;
+        }
+        assert!(h.omega > 0.0 && h.omega < 1.0);
+        // Shear alone damages too, at coh·e0.
+        let s = d.trial(E, l, CpHistory::default(), 0.0, 2.5 * e0);
+        assert!(s.omega > 0.0);
+        let s = d.trial(E, l, CpHistory::default(), 0.0, 1.5 * e0);
+        assert_eq!(s.omega, 0.0);
+    }
+
+    #[test]
+    fn exponential_damage_solves_its_equation_to_round_off() {
+        let d = law(Softening::Exponential);
+        for l in [0.1, 1.0, 20.0] {
+            for k in 0..50 {
+                let kappa = d.e0(E) * (1.0 + 0.3 * k as f64).powi(2);
+                let om = d.damage(E, l, kappa);
+                let lhs = (1.0 - om) * E * kappa;
+                let rhs = d.f_t() * (-om * kappa * l / d.w_f()).exp();
+                assert!(
+                    (lhs - rhs).abs() <= 1e-12 * d.f_t(),
+                    "l = {l}, κ = {kappa}: {lhs} vs {rhs}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn snap_back_and_bad_parameters_are_typed_errors() {
+        let d = law(Softening::Exponential);
+        // E w_f / f_t = 30000 · (0.1/3) / 3 = 333.3 mm.
+        let max = d.max_length(E);
+        assert!((max - 30_000.0 * 0.1 / 9.0).abs() < 1e-9);
+        assert!(d.check_length(7, 100.0, E).is_ok());
+        let err = d.check_length(7, 400.0, E).unwrap_err();
+        assert_eq!(
+            err,
+            MaterialError::SnapBack {
+                cp: 7,
+                length: 400.0,
+                max_length: max
+            }
+        );
+        let msg = err.to_string();
+        assert!(msg.contains("7") && msg.contains("400") && msg.contains("333"), "{msg}");
+        let lin = law(Softening::Linear);
+        assert!((lin.max_length(E) - 2.0 * max).abs() < 1e-9);
+        for (args, name) in [
+            ((0.0, 0.1, 2.0, 10.0), "f_t"),
+            ((3.0, -1.0, 2.0, 10.0), "G_F"),
+            ((3.0, 0.1, f64::NAN, 10.0), "coh"),
+            ((3.0, 0.1, 2.0, f64::INFINITY), "ec"),
+            ((3.0, 0.1, 2.0, 0.5), "ec"),
+        ] {
+            let e = DamageLaw::try_new(args.0, args.1, args.2, args.3, Softening::Linear)
+                .unwrap_err();
+            assert!(
+                matches!(e, MaterialError::DamageParameter { name: n, .. } if n == name),
+                "{e}"
+            );
+        }
+    }
+}
