@@ -143,6 +143,7 @@ use rbsm_material::ElasticLaw;
 use crate::{
     Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
     conformance::translation_and_rotation_modes,
+    cracking::{Cracking, Damage, scaled_stresses},
 };
 
 /// The RBSM beam-particle kinematics (`rbsm`): $u, v, \theta$ per cell, one CP per facet.
@@ -292,11 +293,22 @@ pub fn volumetric_strain(tess: &Tessellation, cell: CellId, u: &[f64]) -> f64 {
 
 /// The volumetric strains of all cells in one pass over the facets, in cell order.
 pub fn volumetric_strains(tess: &Tessellation, u: &[f64]) -> Vec<f64> {
+    volumetric_strains_with(tess, u, &|_| 1.0)
+}
+
+/// The volumetric strains counting only the elastic part $(1-\omega_f)$ of each facet's opening,
+/// $\varepsilon_V^{(I)} = \frac{1}{2V_I}\sum_{f\ni I}(1-\omega_f)A_f u_{N,f}$, with
+/// `keep(f)` $= 1 - \omega_f$.
+pub fn volumetric_strains_with(
+    tess: &Tessellation,
+    u: &[f64],
+    keep: &(impl Fn(usize) -> f64 + Sync),
+) -> Vec<f64> {
     let flux: Vec<f64> = (0..tess.facets().len())
         .into_par_iter()
         .map(|f| {
             let link = FacetLink::new(tess, FacetId(f as u32));
-            link.b * link.jump(u).dot(&link.normal)
+            keep(f) * link.b * link.jump(u).dot(&link.normal)
         })
         .collect();
     cell_strains_from_fluxes(tess, &flux)
@@ -321,6 +333,108 @@ impl BeamParticle {
     fn spring_force(link: &FacetLink, law: &ElasticLaw, jump: Vector2, eps_v_mean: f64) -> Vector2 {
         let a = link.b * law.thickness();
         (2.0 * law.mu() * a / link.l) * jump + (law.lambda() * a * eps_v_mean) * link.normal
+    }
+
+    /// The stiffness block `block` with the secant factors `keep(f)` $= 1 - \omega_f$ of the
+    /// facets (1 for the elastic stiffness).
+    fn block_values_with(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        keep: &(impl Fn(usize) -> f64 + Sync),
+        block: usize,
+        k: &mut [f64],
+    ) {
+        let nf = tess.facets().len();
+        if block < nf {
+            // Springs and beam of one facet: (1 − ω)[(2μA/l) JᵀJ + k_θ (e_θj − e_θi)(e_θj − e_θi)ᵀ].
+            let link = FacetLink::new(tess, FacetId(block as u32));
+            let w = keep(block);
+            let ks = w * 2.0 * law.mu() * link.b * law.thickness() / link.l;
+            let kt = w * link.k_theta(law, self.kth_factor);
+            let jm = &link.jump_matrix;
+            for r in 0..6 {
+                for c in 0..6 {
+                    k[6 * r + c] = ks * (jm[0][r] * jm[0][c] + jm[1][r] * jm[1][c]);
+                }
+            }
+            k[6 * 2 + 2] += kt;
+            k[6 * 5 + 5] += kt;
+            k[6 * 2 + 5] -= kt;
+            k[6 * 5 + 2] -= kt;
+        } else {
+            // Volumetric term of one cell: λ V g gᵀ over the cell and its neighbours, with
+            // g = 1/(2V) Σ_f (1 − ω_f) A_f J_fᵀ n_f.
+            let cell = CellId((block - nf) as u32);
+            let facets = tess.cell_facets(cell);
+            let m = 3 * (1 + facets.len());
+            let v = tess.cell_area(cell) * law.thickness();
+            let mut g = vec![0.0; m];
+            for (pos, &f) in facets.iter().enumerate() {
+                let link = FacetLink::new(tess, f);
+                let w = keep(f.index()) * link.b * law.thickness() / (2.0 * v);
+                let jt = link.jump_transpose(w * link.normal);
+                // The cell's own DOFs are at 0, the neighbour's at 3 (1 + pos).
+                let (own, other) = if link.cells[0] == cell {
+                    (0, 3)
+                } else {
+                    (3, 0)
+                };
+                for a in 0..3 {
+                    g[a] += jt[own + a];
+                    g[3 * (1 + pos) + a] += jt[other + a];
+                }
+            }
+            let lv = law.lambda() * v;
+            for r in 0..m {
+                for c in 0..m {
+                    k[m * r + c] = lv * g[r] * g[c];
+                }
+            }
+        }
+    }
+
+    /// $\mathbf F^{\rm int} = \mathbf K_s\mathbf u$ with the secant factors `keep(f)` of the facets.
+    fn internal_force_with(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        keep: &(impl Fn(usize) -> f64 + Sync),
+        u: &[f64],
+        f: &mut [f64],
+    ) {
+        let nf = tess.facets().len();
+        // Pass 1: the jumps and the per-facet fluxes b u_N of the volumetric strains.
+        let jumps: Vec<(Vector2, f64)> = (0..nf)
+            .into_par_iter()
+            .map(|k| {
+                let link = FacetLink::new(tess, FacetId(k as u32));
+                let jump = link.jump(u);
+                (jump, keep(k) * link.b * jump.dot(&link.normal))
+            })
+            .collect();
+        let flux: Vec<f64> = jumps.iter().map(|j| j.1).collect();
+        let eps_v = cell_strains_from_fluxes(tess, &flux);
+        drop(flux);
+        // Pass 2: each facet's generalised force on q_f, Jᵀ f plus the beam moments.
+        let contributions: Vec<[f64; 6]> = jumps
+            .par_iter()
+            .enumerate()
+            .map(|(k, (jump, _))| {
+                let link = FacetLink::new(tess, FacetId(k as u32));
+                let [i, j] = link.cells.map(|c| c.index());
+                let w = keep(k);
+                let force = w * Self::spring_force(&link, law, *jump, 0.5 * (eps_v[i] + eps_v[j]));
+                let mut g = link.jump_transpose(force);
+                let moment = w * link.k_theta(law, self.kth_factor) * (u[3 * j + 2] - u[3 * i + 2]);
+                g[2] -= moment;
+                g[5] += moment;
+                g
+            })
+            .collect();
+        drop(jumps);
+        // Pass 3: gather per cell (deterministic, no write conflicts).
+        gather_facet_contributions(tess, &contributions, f);
     }
 
     /// The mean volumetric strain $\bar\varepsilon_V$ of a facet's two cells.
@@ -385,85 +499,11 @@ impl Kinematics for BeamParticle {
         block: usize,
         k: &mut [f64],
     ) {
-        let nf = tess.facets().len();
-        if block < nf {
-            // Springs and beam of one facet: (2μA/l) JᵀJ + k_θ (e_θj − e_θi)(e_θj − e_θi)ᵀ.
-            let link = FacetLink::new(tess, FacetId(block as u32));
-            let ks = 2.0 * law.mu() * link.b * law.thickness() / link.l;
-            let kt = link.k_theta(law, self.kth_factor);
-            let jm = &link.jump_matrix;
-            for r in 0..6 {
-                for c in 0..6 {
-                    k[6 * r + c] = ks * (jm[0][r] * jm[0][c] + jm[1][r] * jm[1][c]);
-                }
-            }
-            k[6 * 2 + 2] += kt;
-            k[6 * 5 + 5] += kt;
-            k[6 * 2 + 5] -= kt;
-            k[6 * 5 + 2] -= kt;
-        } else {
-            // Volumetric term of one cell: λ V g gᵀ over the cell and its neighbours.
-            let cell = CellId((block - nf) as u32);
-            let facets = tess.cell_facets(cell);
-            let m = 3 * (1 + facets.len());
-            let v = tess.cell_area(cell) * law.thickness();
-            let mut g = vec![0.0; m];
-            for (pos, &f) in facets.iter().enumerate() {
-                let link = FacetLink::new(tess, f);
-                let w = link.b * law.thickness() / (2.0 * v);
-                let jt = link.jump_transpose(w * link.normal);
-                // The cell's own DOFs are at 0, the neighbour's at 3 (1 + pos).
-                let (own, other) = if link.cells[0] == cell {
-                    (0, 3)
-                } else {
-                    (3, 0)
-                };
-                for a in 0..3 {
-                    g[a] += jt[own + a];
-                    g[3 * (1 + pos) + a] += jt[other + a];
-                }
-            }
-            let lv = law.lambda() * v;
-            for r in 0..m {
-                for c in 0..m {
-                    k[m * r + c] = lv * g[r] * g[c];
-                }
-            }
-        }
+        self.block_values_with(tess, law, &|_| 1.0, block, k);
     }
 
     fn internal_force_into(&self, tess: &Tessellation, law: &ElasticLaw, u: &[f64], f: &mut [f64]) {
-        let nf = tess.facets().len();
-        // Pass 1: the jumps and the per-facet fluxes b u_N of the volumetric strains.
-        let jumps: Vec<(Vector2, f64)> = (0..nf)
-            .into_par_iter()
-            .map(|k| {
-                let link = FacetLink::new(tess, FacetId(k as u32));
-                let jump = link.jump(u);
-                (jump, link.b * jump.dot(&link.normal))
-            })
-            .collect();
-        let flux: Vec<f64> = jumps.iter().map(|j| j.1).collect();
-        let eps_v = cell_strains_from_fluxes(tess, &flux);
-        drop(flux);
-        // Pass 2: each facet's generalised force on q_f, Jᵀ f plus the beam moments.
-        let contributions: Vec<[f64; 6]> = jumps
-            .par_iter()
-            .enumerate()
-            .map(|(k, (jump, _))| {
-                let link = FacetLink::new(tess, FacetId(k as u32));
-                let [i, j] = link.cells.map(|c| c.index());
-                let force = Self::spring_force(&link, law, *jump, 0.5 * (eps_v[i] + eps_v[j]));
-                let mut g = link.jump_transpose(force);
-                let moment = link.k_theta(law, self.kth_factor) * (u[3 * j + 2] - u[3 * i + 2]);
-                g[2] -= moment;
-                g[5] += moment;
-                g
-            })
-            .collect();
-        drop(jumps);
-        // Pass 3: gather per cell (deterministic, no write conflicts).
-        gather_facet_contributions(tess, &contributions, f);
+        self.internal_force_with(tess, law, &|_| 1.0, u, f);
     }
 
     fn cp_force(
@@ -496,4 +536,135 @@ impl Kinematics for BeamParticle {
     fn forces_from_cps_only(&self) -> bool {
         false
     }
+
+    fn cracking(&self) -> Option<&dyn Cracking> {
+        Some(self)
+    }
+}
+
+/// Damage on the RBSM (`rbsm`): the facet force becomes
+/// $(1-\omega_f)\,[2\mu A/l\,[\mathbf u] + \lambda A\bar\varepsilon_V\mathbf n]$, the beam
+/// $(1-\omega_f)k_\theta$, and the cells' volumetric strain counts only the elastic part of the
+/// openings, $\varepsilon_V^{(I)} = \frac{1}{2V_I}\sum_f(1-\omega_f)A_f u_{N,f}$. The force then
+/// derives from
+/// $U = \sum_f(1-\omega_f)[\mu A/l\,|[\mathbf u]|^2 + \tfrac12k_\theta\Delta\theta^2] + \sum_I\tfrac12\lambda V_I(\varepsilon_V^{(I)})^2$,
+/// the secant stiffness is symmetric (the facet blocks scaled, $\mathbf g_I$ with the factors
+/// inside), and $r_f = \mu A/l\,|[\mathbf u]|^2 + \tfrac12k_\theta\Delta\theta^2 + \lambda A u_N\bar\varepsilon_V$.
+/// The last term is negative where the cells contract. Without the factors in $\varepsilon_V$ an
+/// open crack would inflate its cells' volumetric strain and push lateral stress into the intact
+/// facets around it. The law reads $\varepsilon_N = u_N/l$, $\varepsilon_T = u_T/l$ and $E_N$ = the
+/// in-plane Young's modulus ($E$ in plane stress).
+impl Cracking for BeamParticle {
+    fn normal_modulus(&self, law: &ElasticLaw) -> f64 {
+        crate::spring_network::in_plane_young(law)
+    }
+
+    fn secant_symmetry(&self) -> Symmetry {
+        Symmetry::Symmetric
+    }
+
+    fn law_strains_into(
+        &self,
+        tess: &Tessellation,
+        _law: &ElasticLaw,
+        cps: &[ContactPoint],
+        u: &[f64],
+        out: &mut [[f64; 2]],
+    ) {
+        facet_law_strains_into(tess, cps, u, out);
+    }
+
+    fn secant_block_values_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        block: usize,
+        k: &mut [f64],
+    ) {
+        let keep = |f: usize| 1.0 - damage.omega_of_facet(FacetId(f as u32));
+        self.block_values_with(tess, law, &keep, block, k);
+    }
+
+    fn secant_internal_force_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        u: &[f64],
+        f: &mut [f64],
+    ) {
+        let keep = |k: usize| 1.0 - damage.omega_of_facet(FacetId(k as u32));
+        self.internal_force_with(tess, law, &keep, u, f);
+    }
+
+    fn release_rates_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        u: &[f64],
+        r: &mut [f64],
+    ) {
+        let keep = |k: usize| 1.0 - damage.omega_of_facet(FacetId(k as u32));
+        let eps_v = volumetric_strains_with(tess, u, &keep);
+        let t = law.thickness();
+        r.par_iter_mut()
+            .zip(damage.contact_points())
+            .for_each(|(r, cp)| {
+                let link = FacetLink::new(tess, cp.facet);
+                let [i, j] = link.cells.map(|c| c.index());
+                let jump = link.jump(u);
+                let a = link.b * t;
+                let dth = u[3 * j + 2] - u[3 * i + 2];
+                let ev = 0.5 * (eps_v[i] + eps_v[j]);
+                *r = law.mu() * a / link.l * jump.norm_squared()
+                    + 0.5 * link.k_theta(law, self.kth_factor) * dth * dth
+                    + law.lambda() * a * jump.dot(&link.normal) * ev;
+            });
+    }
+
+    fn secant_cp_states_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        u: &[f64],
+        out: &mut [CpState],
+    ) {
+        let keep = |k: usize| 1.0 - damage.omega_of_facet(FacetId(k as u32));
+        let eps_v = volumetric_strains_with(tess, u, &keep);
+        out.par_iter_mut()
+            .zip(damage.contact_points())
+            .zip(damage.omega())
+            .for_each(|((st, cp), &om)| {
+                let link = FacetLink::new(tess, cp.facet);
+                let [i, j] = link.cells.map(|c| c.index());
+                let jump = link.jump(u);
+                let eps_n = jump.dot(&link.normal) / link.l;
+                let eps_t = jump.dot(&link.tangent) / link.l;
+                let eps_l = 0.5 * (eps_v[i] + eps_v[j]) - eps_n;
+                *st = scaled_stresses(
+                    CpState::from_local_strain(law, link.normal, [eps_n, eps_l, eps_t]),
+                    1.0 - om,
+                );
+            });
+    }
+}
+
+/// $(\varepsilon_N, \varepsilon_T) = (u_N/l, u_T/l)$ at the facet CPs (`rbsm`, `spring-network`).
+pub(crate) fn facet_law_strains_into(
+    tess: &Tessellation,
+    cps: &[ContactPoint],
+    u: &[f64],
+    out: &mut [[f64; 2]],
+) {
+    out.par_iter_mut().zip(cps).for_each(|(e, cp)| {
+        let link = FacetLink::new(tess, cp.facet);
+        let jump = link.jump(u);
+        *e = [
+            jump.dot(&link.normal) / link.l,
+            jump.dot(&link.tangent) / link.l,
+        ];
+    });
 }

@@ -22,7 +22,9 @@ use nalgebra::DMatrix;
 use rbsm_geometry::{CellId, Domain, NucleiParams, Point2, Tessellation, Vector2};
 use rbsm_material::ElasticLaw;
 
-use crate::{Component, DofId, Kinematics, RigidMode, Symmetry, UniformStrain};
+use crate::{
+    Component, CpState, Cracking, Damage, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
+};
 
 /// A failed conformance check.
 #[derive(Debug, Clone, PartialEq)]
@@ -525,5 +527,203 @@ pub fn run_on_meshes<K: Kinematics + ?Sized>(
             .checks
             .push(("cp forces", format!("|Σ Gᵀ f_CP - F_int| = {err:.2e}")));
     }
+    Ok(report)
+}
+
+/// The dense secant stiffness for a damage field, assembled from the secant blocks.
+pub fn dense_secant_stiffness<K: Kinematics + ?Sized>(
+    k: &K,
+    crack: &dyn Cracking,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    damage: &Damage<'_>,
+) -> DMatrix<f64> {
+    let n = k.dof_count(tess);
+    let mut m = DMatrix::zeros(n, n);
+    let mut dofs: Vec<DofId> = Vec::new();
+    let mut vals = Vec::new();
+    for b in 0..k.block_count(tess) {
+        k.block_dofs_into(tess, b, &mut dofs);
+        vals.clear();
+        vals.resize(dofs.len() * dofs.len(), 0.0);
+        crack.secant_block_values_into(tess, law, damage, b, &mut vals);
+        for (r, dr) in dofs.iter().enumerate() {
+            for (c, dc) in dofs.iter().enumerate() {
+                m[(dr.index(), dc.index())] += vals[r * dofs.len() + c];
+            }
+        }
+    }
+    m
+}
+
+/// The checks of a kinematics that carries a contact law ([`Kinematics::cracking`]), on
+/// [`suite_tessellation`]:
+/// 1. **undamaged = elastic**: with $\omega = 0$ the secant blocks, the internal force and the
+///    CP states equal the elastic ones to round-off;
+/// 2. **secant consistency**: with a random damage field, $\mathbf K_s\mathbf u = \mathbf F^{\rm int}(\mathbf u)$;
+/// 3. **potential** (where the secant stiffness is declared symmetric): $\mathbf K_s = \mathbf K_s^T$
+///    and $\mathbf F^{\rm int}$ is the derivative of $U = \tfrac12\mathbf u^T\mathbf F^{\rm int}$
+///    (central finite differences along random directions);
+/// 4. **release rates**: $r_{cp} = -\partial U/\partial\omega_{cp}$ (central finite differences
+///    in $\omega$, every CP of the mesh);
+/// 5. **law strains**: under an affine field with all $\theta = \omega$, the strains the law reads
+///    at an interior CP are $(\mathbf n\cdot\boldsymbol\varepsilon\mathbf n, \mathbf t\cdot\boldsymbol\varepsilon\mathbf n)$.
+///
+/// # Errors
+/// The first failed check; a kinematics that does not carry laws is a failure of `cracking`.
+pub fn run_cracking<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw) -> Result<Report, Failure> {
+    let Some(crack) = k.cracking() else {
+        return Err(fail(
+            "cracking",
+            format!("`{}` does not carry laws", k.id()),
+        ));
+    };
+    let tess = suite_tessellation();
+    let mut report = Report::default();
+    let n = k.dof_count(&tess);
+    let cps = k.contact_points(&tess);
+    let ncp = cps.len();
+    let u = pseudo_random_vector(n, 11);
+
+    // 1. Undamaged = elastic.
+    let zero = vec![0.0; ncp];
+    let none = Damage::new(&cps, &zero);
+    let ke = dense_stiffness(k, &tess, law);
+    let ks = dense_secant_stiffness(k, crack, &tess, law, &none);
+    let kmax = max_abs(ke.iter().copied());
+    let dk = max_abs((&ke - &ks).iter().copied()) / kmax;
+    let mut fe = vec![0.0; n];
+    let mut fs = vec![0.0; n];
+    k.internal_force_into(&tess, law, &u, &mut fe);
+    crack.secant_internal_force_into(&tess, law, &none, &u, &mut fs);
+    let fmax = max_abs(fe.iter().copied());
+    let df = max_abs(fe.iter().zip(&fs).map(|(a, b)| a - b)) / fmax;
+    let mut states = vec![CpState::default(); ncp];
+    crack.secant_cp_states_into(&tess, law, &none, &u, &mut states);
+    let mut ds = 0.0f64;
+    for (cp, st) in cps.iter().zip(&states) {
+        let e = k.cp_state(&tess, law, cp, &u);
+        let scale = max_abs(e.sigma_xy).max(1e-300);
+        ds = ds.max(max_abs(e.sigma_xy.iter().zip(&st.sigma_xy).map(|(a, b)| a - b)) / scale);
+    }
+    if dk > 1e-14 || df > 1e-14 || ds > 1e-12 {
+        return Err(fail(
+            "undamaged = elastic",
+            format!("|K_s − K| {dk:.3e}, |F_s − F| {df:.3e}, CP stresses {ds:.3e}"),
+        ));
+    }
+    report.checks.push((
+        "undamaged = elastic",
+        format!("|K_s − K| {dk:.1e}, |F_s − F| {df:.1e}, CP stresses {ds:.1e}"),
+    ));
+
+    // 2. Secant consistency with random damage in [0, 0.95).
+    let omega: Vec<f64> = pseudo_random_vector(ncp, 12)
+        .iter()
+        .map(|x| 0.475 * (x + 1.0))
+        .collect();
+    let damage = Damage::new(&cps, &omega);
+    let ks = dense_secant_stiffness(k, crack, &tess, law, &damage);
+    crack.secant_internal_force_into(&tess, law, &damage, &u, &mut fs);
+    let ku = &ks * nalgebra::DVector::from_column_slice(&u);
+    let fmax = max_abs(fs.iter().copied());
+    let err = max_abs(ku.iter().zip(&fs).map(|(a, b)| a - b)) / fmax;
+    if err > 1e-12 {
+        return Err(fail(
+            "secant consistency",
+            format!("|K_s u − F_int| / |F_int| = {err:.3e}"),
+        ));
+    }
+    let asym = max_abs((&ks - ks.transpose()).iter().copied()) / max_abs(ks.iter().copied());
+    report.checks.push((
+        "secant consistency",
+        format!("|K_s u − F_int| {err:.1e}; asymmetry {asym:.1e}"),
+    ));
+    let energy = |q: &[f64], damage: &Damage<'_>| {
+        let mut f = vec![0.0; n];
+        crack.secant_internal_force_into(&tess, law, damage, q, &mut f);
+        0.5 * q.iter().zip(&f).map(|(a, b)| a * b).sum::<f64>()
+    };
+
+    // 3. Potential.
+    if crack.secant_symmetry() == Symmetry::Symmetric {
+        if asym > 1e-12 {
+            return Err(fail(
+                "potential",
+                format!("declared symmetric, asymmetry {asym:.3e}"),
+            ));
+        }
+        let mut worst = 0.0f64;
+        for seed in 0..3 {
+            let dir = pseudo_random_vector(n, 100 + seed);
+            let h = 1e-4;
+            let plus: Vec<f64> = u.iter().zip(&dir).map(|(a, d)| a + h * d).collect();
+            let minus: Vec<f64> = u.iter().zip(&dir).map(|(a, d)| a - h * d).collect();
+            let fd = (energy(&plus, &damage) - energy(&minus, &damage)) / (2.0 * h);
+            let exact: f64 = fs.iter().zip(&dir).map(|(a, d)| a * d).sum();
+            worst = worst.max((fd - exact).abs() / exact.abs().max(fmax));
+        }
+        if worst > 1e-8 {
+            return Err(fail(
+                "potential",
+                format!("|dU/du·d − F_int·d| relative {worst:.3e}"),
+            ));
+        }
+        report
+            .checks
+            .push(("potential", format!("F_int = ∂U/∂u to {worst:.1e}")));
+    } else if asym < 1e-10 {
+        return Err(fail(
+            "potential",
+            format!("declared non-symmetric but the damaged K_s is symmetric ({asym:.1e})"),
+        ));
+    }
+
+    // 4. Release rates = −∂U/∂ω.
+    let mut r = vec![0.0; ncp];
+    crack.release_rates_into(&tess, law, &damage, &u, &mut r);
+    let rmax = max_abs(r.iter().copied());
+    let mut worst = 0.0f64;
+    let h = 1e-6;
+    let mut om = omega.clone();
+    for c in 0..ncp {
+        om[c] = omega[c] + h;
+        let up = energy(&u, &Damage::new(&cps, &om));
+        om[c] = omega[c] - h;
+        let down = energy(&u, &Damage::new(&cps, &om));
+        om[c] = omega[c];
+        let fd = -(up - down) / (2.0 * h);
+        worst = worst.max((fd - r[c]).abs() / rmax);
+    }
+    if worst > 1e-7 {
+        return Err(fail(
+            "release rates",
+            format!("|r − (−∂U/∂ω)| / max r = {worst:.3e}"),
+        ));
+    }
+    report
+        .checks
+        .push(("release rates", format!("r = −∂U/∂ω to {worst:.1e}")));
+
+    // 5. Law strains under an affine field.
+    let g = [[2e-4, -1e-4], [3e-4, -0.5e-4]];
+    let q = affine_field(k, &tess, [0.1, -0.2], g);
+    let eps = [g[0][0], g[1][1], 0.5 * (g[0][1] + g[1][0])];
+    let mut strains = vec![[0.0; 2]; ncp];
+    crack.law_strains_into(&tess, law, &cps, &q, &mut strains);
+    let mut worst = 0.0f64;
+    for (cp, e) in cps.iter().zip(&strains) {
+        let loc = crate::to_local(cp.normal, eps);
+        worst = worst.max((e[0] - loc[0]).abs().max((e[1] - loc[2]).abs()) / 3e-4);
+    }
+    if worst > 1e-9 {
+        return Err(fail(
+            "law strains",
+            format!("affine field: worst CP strain error {worst:.3e} of |ε|"),
+        ));
+    }
+    report
+        .checks
+        .push(("law strains", format!("affine field exact to {worst:.1e}")));
     Ok(report)
 }

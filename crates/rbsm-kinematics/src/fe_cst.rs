@@ -45,12 +45,16 @@
 //! (`tests/cst_equivalence.rs`) that must agree to round-off. It is a vertex-centred finite-volume
 //! scheme on the Voronoi dual.
 
+use rayon::prelude::*;
 use rbsm_geometry::{HalfFacetId, Tessellation, TriId, Vector2};
 use rbsm_material::ElasticLaw;
 
 use crate::{
     Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
-    add_bt_d_b, conformance::translation_and_rotation_modes, traction_force,
+    add_bt_d_b,
+    conformance::translation_and_rotation_modes,
+    cracking::{Cracking, Damage, scaled_stresses},
+    to_local, traction_force,
 };
 
 /// The FE-RBSM kinematics (`fe-rbsm`): 2 DOFs per cell, one CP per half-facet.
@@ -186,5 +190,169 @@ impl Kinematics for FeCst {
 
     fn forces_from_cps_only(&self) -> bool {
         true
+    }
+
+    fn cracking(&self) -> Option<&dyn Cracking> {
+        Some(self)
+    }
+}
+
+/// The elastic force of a half-facet's CP as a matrix on its owner triangle's DOFs:
+/// $\mathbf f^e = h\,t\,\boldsymbol\sigma_e\mathbf n = \mathbf M\bar{\mathbf u}_e$ with
+/// $\mathbf M = h\,t\,\mathbf N\mathbf D\mathbf B_e$ (2 × 6), and the local positions `(a, b)`
+/// of its two cells (`cells[0]`, `cells[1]`) in the triangle.
+fn half_facet_force_matrix(
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    hf: HalfFacetId,
+) -> ([[f64; 6]; 2], usize, usize) {
+    let h = &tess.half_facets()[hf.index()];
+    let nodes = tess.triangles()[h.tri.index()].nodes;
+    let pos = |c| {
+        nodes
+            .iter()
+            .position(|&n| n == c)
+            .expect("a half-facet's cells are nodes of its owner")
+    };
+    let (a, b) = (pos(h.cells[0]), pos(h.cells[1]));
+    let (bm, _) = cst_b(tess, h.tri);
+    let d = law.d_matrix();
+    let n = (tess.nucleus(h.cells[1]) - tess.nucleus(h.cells[0])).normalize();
+    let w = h.h * law.thickness();
+    // σ = D B u; traction σ n = N σ with N = [[n_x, 0, n_y], [0, n_y, n_x]].
+    let nd: [[f64; 3]; 2] = [
+        std::array::from_fn(|m| n.x * d[0][m] + n.y * d[2][m]),
+        std::array::from_fn(|m| n.y * d[1][m] + n.x * d[2][m]),
+    ];
+    let mm =
+        nd.map(|row| std::array::from_fn(|c| w * (0..3).map(|m| row[m] * bm[m][c]).sum::<f64>()));
+    (mm, a, b)
+}
+
+/// Damage on the FE-RBSM (`fe-rbsm`): the force of a CP becomes
+/// $(1-\omega_{cp})A_{cp}\boldsymbol\sigma_e\mathbf n$ with $\boldsymbol\sigma_e$ the owner
+/// triangle's stress, so the secant stiffness of a triangle is
+/// $\mathbf K_e - \sum_{cp\in e}\omega_{cp}\mathbf G_{cp}^T\mathbf M_{cp}$ ([`half_facet_force_matrix`]):
+/// the CST block when undamaged, **non-symmetric** once its three CPs carry different damage
+/// (solved by LU). The law reads the owner triangle's strain in the CP's frame,
+/// $\varepsilon_N = \mathbf n\cdot\boldsymbol\varepsilon\mathbf n$, $\varepsilon_T = \mathbf t\cdot\boldsymbol\varepsilon\mathbf n$,
+/// and $E_N$ = the in-plane Young's modulus ($E$ in plane stress). A triangle that a crack
+/// crosses keeps one strain for its three CPs, so the opening is smeared over the triangle.
+///
+/// **Release rate.** There is no potential once damaged; the stored energy is taken as
+/// $U = \tfrac12\mathbf u^T\mathbf K_s\mathbf u = \tfrac12\sum_{cp}(1-\omega)[\mathbf u]\cdot\mathbf f^e$,
+/// and $r_{cp} = -\partial U/\partial\omega_{cp} = \tfrac12[\mathbf u]\cdot\mathbf f^e$, with $[\mathbf u]$
+/// the jump of the two nuclei. As both nuclei are nodes of the owner triangle,
+/// $[\mathbf u] = l(\boldsymbol\varepsilon + \mathbf W)\mathbf n$, so
+/// $r = \tfrac12 lA[(\boldsymbol\sigma\mathbf n)\cdot(\boldsymbol\varepsilon\mathbf n) + w\,\sigma_{NT}]$ with $w$ the
+/// triangle's rotation. The rotation term sums to zero over a triangle's three CPs
+/// ($\sum lA\,\mathbf n\otimes\mathbf n = A_e t\,\mathbf I$ and $\boldsymbol\sigma:\mathbf W = 0$) but not
+/// CP by CP: without it, $W - U - D$ would not equal the work of the non-symmetric part,
+/// $\tfrac12\int\mathbf u^T(\mathbf K_s^T - \mathbf K_s)\,d\mathbf u$ (the test
+/// `release_rates_are_minus_the_energy_derivative` shows the difference).
+impl Cracking for FeCst {
+    fn normal_modulus(&self, law: &ElasticLaw) -> f64 {
+        crate::spring_network::in_plane_young(law)
+    }
+
+    fn secant_symmetry(&self) -> Symmetry {
+        Symmetry::NonSymmetric
+    }
+
+    fn law_strains_into(
+        &self,
+        tess: &Tessellation,
+        _law: &ElasticLaw,
+        cps: &[ContactPoint],
+        u: &[f64],
+        out: &mut [[f64; 2]],
+    ) {
+        out.par_iter_mut().zip(cps).for_each(|(e, cp)| {
+            let g = cst_strain(tess, cp.owner_tri, u);
+            let loc = to_local(cp.normal, [g[0], g[1], 0.5 * g[2]]);
+            *e = [loc[0], loc[2]];
+        });
+    }
+
+    fn secant_block_values_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        block: usize,
+        k: &mut [f64],
+    ) {
+        self.block_values_into(tess, law, block, k);
+        for e in 0..3 {
+            let hf = HalfFacetId((3 * block + e) as u32);
+            let om = damage.omega_of_half_facet(hf);
+            if om == 0.0 {
+                continue;
+            }
+            let (m, a, b) = half_facet_force_matrix(tess, law, hf);
+            for x in 0..2 {
+                for c in 0..6 {
+                    k[6 * (2 * a + x) + c] += om * m[x][c];
+                    k[6 * (2 * b + x) + c] -= om * m[x][c];
+                }
+            }
+        }
+    }
+
+    fn secant_internal_force_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        u: &[f64],
+        f: &mut [f64],
+    ) {
+        self.internal_force_into(tess, law, u, f);
+        // Remove ω times the elastic force of every damaged CP, in CP order.
+        for (cp, &om) in damage.contact_points().iter().zip(damage.omega()) {
+            if om == 0.0 {
+                continue;
+            }
+            let force = om * traction_force(law, cp, cst_strain(tess, cp.owner_tri, u));
+            let [i, j] = cp.cells.map(|c| c.index());
+            f[2 * j] -= force.x;
+            f[2 * j + 1] -= force.y;
+            f[2 * i] += force.x;
+            f[2 * i + 1] += force.y;
+        }
+    }
+
+    fn release_rates_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        u: &[f64],
+        r: &mut [f64],
+    ) {
+        r.par_iter_mut()
+            .zip(damage.contact_points())
+            .for_each(|(r, cp)| {
+                let force = traction_force(law, cp, cst_strain(tess, cp.owner_tri, u));
+                let [i, j] = cp.cells.map(|c| c.index());
+                let jump = Vector2::new(u[2 * j] - u[2 * i], u[2 * j + 1] - u[2 * i + 1]);
+                *r = 0.5 * jump.dot(&force);
+            });
+    }
+
+    fn secant_cp_states_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        u: &[f64],
+        out: &mut [CpState],
+    ) {
+        out.par_iter_mut()
+            .zip(damage.contact_points())
+            .zip(damage.omega())
+            .for_each(|((st, cp), &om)| {
+                *st = scaled_stresses(self.cp_state(tess, law, cp, u), 1.0 - om);
+            });
     }
 }

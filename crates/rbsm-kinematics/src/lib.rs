@@ -36,6 +36,7 @@
 
 pub mod beam_particle;
 pub mod conformance;
+pub mod cracking;
 pub mod fe_allman;
 pub mod fe_cst;
 pub mod fe_quad4;
@@ -43,6 +44,7 @@ pub mod guide;
 pub mod spring_network;
 
 pub use beam_particle::BeamParticle;
+pub use cracking::{Cracking, Damage};
 pub use fe_allman::FeAllman;
 pub use fe_cst::FeCst;
 pub use fe_quad4::FeQuad4;
@@ -560,5 +562,10 @@ pub trait Kinematics: Sync {
     /// Number of DOFs of a tessellation.
     fn dof_count(&self, tess: &Tessellation) -> usize {
         tess.cell_count() * self.dof_components().len()
+    }
+    /// The kinematics as one that carries a contact law ([`cracking`]), or `None` if it cannot:
+    /// a damage law asked of it is then a typed error, never a silent elastic answer.
+    fn cracking(&self) -> Option<&dyn Cracking> {
+        None
     }
 }

@@ -150,7 +150,10 @@ use rbsm_material::ElasticLaw;
 
 use crate::{
     Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
-    beam_particle::FacetLink, conformance::translation_and_rotation_modes, fe_cst::cst_b,
+    beam_particle::FacetLink,
+    conformance::translation_and_rotation_modes,
+    cracking::{Cracking, Damage, scaled_stresses},
+    fe_cst::cst_b,
     to_global,
 };
 
@@ -258,6 +261,63 @@ impl SpringNetwork {
         (k_n, self.alpha_for(law) * k_n)
     }
 
+    /// The block of facet `block` with its secant factor `keep` $= 1 - \omega_f$:
+    /// $(1-\omega_f)[\mathbf J^T(k_N\mathbf n\mathbf n^T + k_T\mathbf t\mathbf t^T)\mathbf J + k_\theta(\ldots)]$.
+    fn block_values_with(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        keep: f64,
+        block: usize,
+        k: &mut [f64],
+    ) {
+        // Jᵀ(k_N n nᵀ + k_T t tᵀ)J + k_θ (e_θj − e_θi)(e_θj − e_θi)ᵀ.
+        let link = FacetLink::new(tess, FacetId(block as u32));
+        let (k_n, k_t) = self.spring_stiffnesses(&link, law);
+        let (k_n, k_t) = (keep * k_n, keep * k_t);
+        let gn = link.jump_transpose(link.normal);
+        let gt = link.jump_transpose(link.tangent);
+        let kt = keep * link.k_theta(law, self.rot_factor);
+        for r in 0..6 {
+            for c in 0..6 {
+                k[6 * r + c] = k_n * gn[r] * gn[c] + k_t * gt[r] * gt[c];
+            }
+        }
+        k[6 * 2 + 2] += kt;
+        k[6 * 5 + 5] += kt;
+        k[6 * 2 + 5] -= kt;
+        k[6 * 5 + 2] -= kt;
+    }
+
+    /// $\mathbf F^{\rm int}$ with the secant factors `keep(f)` of the facets.
+    fn internal_force_with(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        keep: &(impl Fn(usize) -> f64 + Sync),
+        u: &[f64],
+        f: &mut [f64],
+    ) {
+        // Each facet's generalised force on q_f (Jᵀ f plus the moments), then a gather per cell
+        // in `cell_facets` order (deterministic, no write conflicts).
+        let contributions: Vec<[f64; 6]> = (0..tess.facets().len())
+            .into_par_iter()
+            .map(|k| {
+                let link = FacetLink::new(tess, FacetId(k as u32));
+                let [i, j] = link.cells.map(|c| c.index());
+                let w = keep(k);
+                let force =
+                    w * Self::force(&link, self.spring_stiffnesses(&link, law), link.jump(u));
+                let mut g = link.jump_transpose(force);
+                let moment = w * link.k_theta(law, self.rot_factor) * (u[3 * j + 2] - u[3 * i + 2]);
+                g[2] -= moment;
+                g[5] += moment;
+                g
+            })
+            .collect();
+        crate::beam_particle::gather_facet_contributions(tess, &contributions, f);
+    }
+
     /// The facet force $\mathbf f = k_N u_N\mathbf n + k_T u_T\mathbf t$ (N) for a jump.
     #[inline]
     fn force(link: &FacetLink, k: (f64, f64), jump: Vector2) -> Vector2 {
@@ -312,40 +372,11 @@ impl Kinematics for SpringNetwork {
         block: usize,
         k: &mut [f64],
     ) {
-        // Jᵀ(k_N n nᵀ + k_T t tᵀ)J + k_θ (e_θj − e_θi)(e_θj − e_θi)ᵀ.
-        let link = FacetLink::new(tess, FacetId(block as u32));
-        let (k_n, k_t) = self.spring_stiffnesses(&link, law);
-        let gn = link.jump_transpose(link.normal);
-        let gt = link.jump_transpose(link.tangent);
-        let kt = link.k_theta(law, self.rot_factor);
-        for r in 0..6 {
-            for c in 0..6 {
-                k[6 * r + c] = k_n * gn[r] * gn[c] + k_t * gt[r] * gt[c];
-            }
-        }
-        k[6 * 2 + 2] += kt;
-        k[6 * 5 + 5] += kt;
-        k[6 * 2 + 5] -= kt;
-        k[6 * 5 + 2] -= kt;
+        self.block_values_with(tess, law, 1.0, block, k);
     }
 
     fn internal_force_into(&self, tess: &Tessellation, law: &ElasticLaw, u: &[f64], f: &mut [f64]) {
-        // Each facet's generalised force on q_f (Jᵀ f plus the moments), then a gather per cell
-        // in `cell_facets` order (deterministic, no write conflicts).
-        let contributions: Vec<[f64; 6]> = (0..tess.facets().len())
-            .into_par_iter()
-            .map(|k| {
-                let link = FacetLink::new(tess, FacetId(k as u32));
-                let [i, j] = link.cells.map(|c| c.index());
-                let force = Self::force(&link, self.spring_stiffnesses(&link, law), link.jump(u));
-                let mut g = link.jump_transpose(force);
-                let moment = link.k_theta(law, self.rot_factor) * (u[3 * j + 2] - u[3 * i + 2]);
-                g[2] -= moment;
-                g[5] += moment;
-                g
-            })
-            .collect();
-        crate::beam_particle::gather_facet_contributions(tess, &contributions, f);
+        self.internal_force_with(tess, law, &|_| 1.0, u, f);
     }
 
     fn cp_force(
@@ -360,6 +391,22 @@ impl Kinematics for SpringNetwork {
     }
 
     fn cp_state(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        cp: &ContactPoint,
+        u: &[f64],
+    ) -> CpState {
+        self.elastic_cp_state(tess, law, cp, u)
+    }
+
+    fn cracking(&self) -> Option<&dyn Cracking> {
+        Some(self)
+    }
+}
+
+impl SpringNetwork {
+    fn elastic_cp_state(
         &self,
         tess: &Tessellation,
         law: &ElasticLaw,
@@ -385,5 +432,95 @@ impl Kinematics for SpringNetwork {
             eps_xy: to_global(link.normal, eps_nlt),
             sigma_xy: to_global(link.normal, sigma_nlt),
         }
+    }
+}
+
+/// Damage on the network (`spring-network`, as OOFEM's lattice): $(1-\omega_f)$ on the normal,
+/// shear and rotational springs of the facet. Symmetric secant stiffness;
+/// $U = \sum_f\tfrac12(1-\omega_f)(k_N u_N^2 + k_T u_T^2 + k_\theta\Delta\theta^2)$, so
+/// $r_f = \tfrac12(k_N u_N^2 + k_T u_T^2 + k_\theta\Delta\theta^2)$. The law reads
+/// $\varepsilon_N = u_N/l$, $\varepsilon_T = u_T/l$ and $E_N = E_n$, the network's normal modulus.
+impl Cracking for SpringNetwork {
+    fn normal_modulus(&self, law: &ElasticLaw) -> f64 {
+        SpringNetwork::normal_modulus(self, law)
+    }
+
+    fn secant_symmetry(&self) -> Symmetry {
+        Symmetry::Symmetric
+    }
+
+    fn law_strains_into(
+        &self,
+        tess: &Tessellation,
+        _law: &ElasticLaw,
+        cps: &[ContactPoint],
+        u: &[f64],
+        out: &mut [[f64; 2]],
+    ) {
+        crate::beam_particle::facet_law_strains_into(tess, cps, u, out);
+    }
+
+    fn secant_block_values_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        block: usize,
+        k: &mut [f64],
+    ) {
+        let keep = 1.0 - damage.omega_of_facet(FacetId(block as u32));
+        self.block_values_with(tess, law, keep, block, k);
+    }
+
+    fn secant_internal_force_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        u: &[f64],
+        f: &mut [f64],
+    ) {
+        let keep = |k: usize| 1.0 - damage.omega_of_facet(FacetId(k as u32));
+        self.internal_force_with(tess, law, &keep, u, f);
+    }
+
+    fn release_rates_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        u: &[f64],
+        r: &mut [f64],
+    ) {
+        r.par_iter_mut()
+            .zip(damage.contact_points())
+            .for_each(|(r, cp)| {
+                let link = FacetLink::new(tess, cp.facet);
+                let [i, j] = link.cells.map(|c| c.index());
+                let (k_n, k_t) = self.spring_stiffnesses(&link, law);
+                let jump = link.jump(u);
+                let (u_n, u_t) = (jump.dot(&link.normal), jump.dot(&link.tangent));
+                let dth = u[3 * j + 2] - u[3 * i + 2];
+                *r = 0.5
+                    * (k_n * u_n * u_n
+                        + k_t * u_t * u_t
+                        + link.k_theta(law, self.rot_factor) * dth * dth);
+            });
+    }
+
+    fn secant_cp_states_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        u: &[f64],
+        out: &mut [CpState],
+    ) {
+        out.par_iter_mut()
+            .zip(damage.contact_points())
+            .zip(damage.omega())
+            .for_each(|((st, cp), &om)| {
+                *st = scaled_stresses(self.elastic_cp_state(tess, law, cp, u), 1.0 - om);
+            });
     }
 }

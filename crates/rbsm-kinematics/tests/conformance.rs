@@ -18,3 +18,34 @@ fn every_registered_kinematics_conforms() {
         }
     }
 }
+
+/// Every kinematics that carries a contact law passes the cracking checks; the others say that
+/// they cannot.
+#[test]
+fn kinematics_that_carry_laws_conform() {
+    let mut carriers = Vec::new();
+    for entry in registry() {
+        let k = entry.build(&Default::default()).unwrap();
+        if k.cracking().is_none() {
+            assert!(
+                conformance::run_cracking(
+                    k.as_ref(),
+                    &ElasticLaw::try_plane_stress(1.0, 0.2).unwrap()
+                )
+                .is_err()
+            );
+            continue;
+        }
+        carriers.push(entry.id);
+        for law in [
+            ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap(),
+            ElasticLaw::try_new(30_000.0, 0.3, Hypothesis::PlaneStrain, 2.0).unwrap(),
+        ] {
+            match conformance::run_cracking(k.as_ref(), &law) {
+                Ok(report) => println!("{} ({:?}):\n{report}", entry.id, law.hypothesis()),
+                Err(e) => panic!("{}: {e}", entry.id),
+            }
+        }
+    }
+    assert_eq!(carriers, ["fe-rbsm", "rbsm", "spring-network"]);
+}

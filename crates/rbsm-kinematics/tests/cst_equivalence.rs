@@ -237,3 +237,52 @@ fn absolute_lengths_or_the_containing_triangle_break_the_equivalence() {
     let err = err.unwrap_err();
     assert_eq!(err.check, "cp forces", "{err}");
 }
+
+/// The FE-RBSM's release rate is $-\partial U/\partial\omega$ of $U = \frac12 u^T K_s u$, i.e.
+/// $\frac12[\mathbf u]\cdot\mathbf f^e$, which includes the owner triangle's rotation. The
+/// rotation-free share $\frac12(\sigma n)\cdot(\varepsilon n)\,lA$ sums to the same over the CPs
+/// of a triangle (both give the CST energy), but differs CP by CP, so with it
+/// $W - U - D$ would not be the work of the non-symmetric part.
+#[test]
+fn release_rates_are_minus_the_energy_derivative() {
+    use rbsm_kinematics::{Cracking, Damage, Kinematics, conformance};
+    let tess = conformance::suite_tessellation();
+    let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap();
+    let k = FeCst;
+    let cps = k.contact_points(&tess);
+    let u = conformance::pseudo_random_vector(k.dof_count(&tess), 5);
+    let zero = vec![0.0; cps.len()];
+    let mut r = vec![0.0; cps.len()];
+    k.release_rates_into(&tess, &law, &Damage::new(&cps, &zero), &u, &mut r);
+    let lengths = rbsm_kinematics::cracking::law_lengths(&tess, &cps);
+    let mut share = vec![0.0; cps.len()];
+    for (c, cp) in cps.iter().enumerate() {
+        let st = k.cp_state(&tess, &law, cp, &u);
+        // (σ n)·(ε n) in the CP frame: σ_N ε_N + σ_T ε_T.
+        share[c] = 0.5
+            * (st.sigma_nlt[0] * st.eps_nlt[0] + st.sigma_nlt[2] * st.eps_nlt[2])
+            * lengths[c]
+            * cp.length
+            * law.thickness();
+    }
+    // Per CP they differ by the rotation term …
+    let rmax = r.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let per_cp = r
+        .iter()
+        .zip(&share)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+        / rmax;
+    assert!(per_cp > 1e-3, "rotation term expected, got {per_cp:e}");
+    // … which vanishes over every triangle's CPs.
+    let mut by_tri = std::collections::BTreeMap::<u32, (f64, f64)>::new();
+    for (c, cp) in cps.iter().enumerate() {
+        let e = by_tri.entry(cp.owner_tri.0).or_default();
+        e.0 += r[c];
+        e.1 += share[c];
+    }
+    let worst = by_tri
+        .values()
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+        / rmax;
+    assert!(worst < 1e-12, "triangle sums differ by {worst:e}");
+}

@@ -473,7 +473,10 @@ mod tests {
             }
         );
         let msg = err.to_string();
-        assert!(msg.contains("7") && msg.contains("400") && msg.contains("333"), "{msg}");
+        assert!(
+            msg.contains("7") && msg.contains("400") && msg.contains("333"),
+            "{msg}"
+        );
         let lin = law(Softening::Linear);
         assert!((lin.max_length(E) - 2.0 * max).abs() < 1e-9);
         for (args, name) in [
@@ -483,8 +486,8 @@ mod tests {
             ((3.0, 0.1, 2.0, f64::INFINITY), "ec"),
             ((3.0, 0.1, 2.0, 0.5), "ec"),
         ] {
-            let e = DamageLaw::try_new(args.0, args.1, args.2, args.3, Softening::Linear)
-                .unwrap_err();
+            let e =
+                DamageLaw::try_new(args.0, args.1, args.2, args.3, Softening::Linear).unwrap_err();
             assert!(
                 matches!(e, MaterialError::DamageParameter { name: n, .. } if n == name),
                 "{e}"

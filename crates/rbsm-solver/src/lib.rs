@@ -19,6 +19,7 @@
 //! sparse Cholesky gains within the noise, and a sequential one gives the same bits on any machine
 //! and thread count).
 
+pub mod incremental;
 mod ordering;
 mod pattern;
 pub mod vtk;
@@ -398,6 +399,22 @@ impl LinearSolver {
         bcs: &BoundaryConditions,
         ordering: FillOrdering,
     ) -> Result<Self, SolverError> {
+        Self::try_new_with_symmetry(kin, tess, bcs, ordering, kin.symmetry())
+    }
+
+    /// As [`LinearSolver::try_new`], for a matrix of the given symmetry (Cholesky if
+    /// symmetric, LU otherwise) on the kinematics' block pattern: the secant stiffness of a
+    /// cracking kinematics may be non-symmetric where its elastic stiffness is symmetric.
+    ///
+    /// # Errors
+    /// As [`LinearSolver::try_new`].
+    pub fn try_new_with_symmetry<K: Kinematics + ?Sized>(
+        kin: &K,
+        tess: &Tessellation,
+        bcs: &BoundaryConditions,
+        ordering: FillOrdering,
+        symmetry: Symmetry,
+    ) -> Result<Self, SolverError> {
         let n = kin.dof_count(tess);
         assert_eq!(
             bcs.prescribed.len(),
@@ -415,13 +432,13 @@ impl LinearSolver {
             return Err(SolverError::NoFreeDofs);
         }
         let t = std::time::Instant::now();
-        let pattern = Pattern::new(kin, tess, &prescribed);
+        let pattern = Pattern::with_symmetry(kin, tess, &prescribed, symmetry);
         let t_pattern = seconds(t);
         let t = std::time::Instant::now();
         let nf = pattern.n_free;
         let sym_ref =
             SymbolicSparseColMatRef::new_checked(nf, nf, &pattern.col_ptr, None, &pattern.row_idx);
-        let symbolic = match kin.symmetry() {
+        let symbolic = match symmetry {
             Symmetry::Symmetric => {
                 let perm = match ordering {
                     FillOrdering::Amd => None,
@@ -492,7 +509,19 @@ impl LinearSolver {
         law: &ElasticLaw,
         bcs: &BoundaryConditions,
     ) -> Result<AssembledSystem, SolverError> {
-        let n = kin.dof_count(tess);
+        self.assemble_with(|b, k| kin.block_values_into(tess, law, b, k), bcs)
+    }
+
+    /// As [`LinearSolver::assemble`], with the block values from `fill(block, values)`.
+    ///
+    /// # Errors
+    /// [`SolverError::PatternMismatch`].
+    pub fn assemble_with(
+        &self,
+        fill: impl Fn(usize, &mut [f64]) + Sync,
+        bcs: &BoundaryConditions,
+    ) -> Result<AssembledSystem, SolverError> {
+        let n = self.pattern.n_dofs;
         if bcs.prescribed.len() != n
             || bcs
                 .prescribed
@@ -503,9 +532,7 @@ impl LinearSolver {
             return Err(SolverError::PatternMismatch);
         }
         let q_prescribed: Vec<f64> = bcs.prescribed.iter().map(|p| p.unwrap_or(0.0)).collect();
-        let (values, rhs) = self
-            .pattern
-            .assemble(kin, tess, law, &q_prescribed, &bcs.forces);
+        let (values, rhs) = self.pattern.assemble_with(fill, &q_prescribed, &bcs.forces);
         Ok(AssembledSystem {
             values,
             rhs,

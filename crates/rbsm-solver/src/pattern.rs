@@ -44,8 +44,21 @@ pub struct Pattern {
 }
 
 impl Pattern {
-    /// Builds the pattern for the DOFs not marked in `prescribed`.
+    /// Builds the pattern for the DOFs not marked in `prescribed`, for the kinematics' declared
+    /// symmetry.
     pub fn new<K: Kinematics + ?Sized>(kin: &K, tess: &Tessellation, prescribed: &[bool]) -> Self {
+        Self::with_symmetry(kin, tess, prescribed, kin.symmetry())
+    }
+
+    /// Builds the pattern for a matrix of the given symmetry (a symmetric one stores its lower
+    /// triangle): the secant stiffness of a cracking kinematics may be non-symmetric where the
+    /// elastic one is not.
+    pub fn with_symmetry<K: Kinematics + ?Sized>(
+        kin: &K,
+        tess: &Tessellation,
+        prescribed: &[bool],
+        symmetry: rbsm_kinematics::Symmetry,
+    ) -> Self {
         let n_dofs = kin.dof_count(tess);
         assert_eq!(prescribed.len(), n_dofs, "one flag per DOF");
         let mut free_index = vec![u32::MAX; n_dofs];
@@ -57,7 +70,7 @@ impl Pattern {
             }
         }
         let n_free = n_free as usize;
-        let lower_only = kin.symmetry() == rbsm_kinematics::Symmetry::Symmetric;
+        let lower_only = symmetry == rbsm_kinematics::Symmetry::Symmetric;
 
         // Block index sets, in parallel, flattened in block order.
         let nb = kin.block_count(tess);
@@ -213,6 +226,17 @@ impl Pattern {
         q: &[f64],
         forces: &[f64],
     ) -> (Vec<f64>, Vec<f64>) {
+        self.assemble_with(|b, k| kin.block_values_into(tess, law, b, k), q, forces)
+    }
+
+    /// As [`Pattern::assemble`], with the block values from `fill(block, values)` (row-major,
+    /// zeroed): e.g. the secant blocks of a damaged model.
+    pub fn assemble_with(
+        &self,
+        fill: impl Fn(usize, &mut [f64]) + Sync,
+        q: &[f64],
+        forces: &[f64],
+    ) -> (Vec<f64>, Vec<f64>) {
         let values: Vec<AtomicU64> = (0..self.nnz()).map(|_| AtomicU64::new(0)).collect();
         let rhs: Vec<AtomicU64> = (0..self.n_dofs)
             .map(|d| {
@@ -236,7 +260,7 @@ impl Pattern {
             let m = dofs.len();
             scratch.clear();
             scratch.resize(m * m, 0.0);
-            kin.block_values_into(tess, law, b as usize, scratch);
+            fill(b as usize, scratch);
             for (r, &dr) in dofs.iter().enumerate() {
                 let fr = self.free_index[dr as usize];
                 if fr == u32::MAX {

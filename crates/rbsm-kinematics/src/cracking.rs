@@ -1,0 +1,164 @@
+//! Kinematics that carry a contact law: how a per-CP damage $\omega$ enters the forces and the
+//! stiffness, and what energy its growth releases.
+//!
+//! A kinematics that can crack implements [`Cracking`] and returns itself from
+//! [`Kinematics::cracking`]; one that cannot returns `None`, and a case that asks it to carry a
+//! damage law is a typed error (never a silent elastic answer). The kinematics supplies:
+//! * the strains the law reads at every CP ([`Cracking::law_strains_into`]: $\varepsilon_N$ and
+//!   the tensor shear $\varepsilon_T$ in the CP's frame) and the CP's normal modulus $E_N$
+//!   ([`Cracking::normal_modulus`], for $e_0 = f_t/E_N$);
+//! * the secant stiffness blocks and internal force for a damage field ([`Damage`]): every force
+//!   a CP carries multiplied by $1 - \omega$, so that $\mathbf F^{\rm int} = \mathbf K_s(\omega)\mathbf q$
+//!   with the same block index sets as the elastic stiffness (the solver keeps its pattern and
+//!   symbolic factorization);
+//! * the energy release rates $r_{cp} = -\partial U/\partial\omega_{cp}$ of the stored energy
+//!   $U = \tfrac12\mathbf q^T\mathbf K_s\mathbf q$ at fixed displacements, whose integral
+//!   $\int\sum_{cp} r\,d\omega$ is the dissipated energy.
+//!
+//! It never sees $\kappa$, loads or steps: the law (`rbsm-material`) owns the history, the
+//! incremental driver (`rbsm-solver`) the steps. With $\omega = 0$ every method gives the elastic
+//! result to round-off (the conformance suite checks it).
+//!
+//! | id | how $1-\omega$ enters | secant stiffness |
+//! |---|---|---|
+//! | `spring-network` | normal, shear and rotational springs | symmetric |
+//! | `rbsm` | springs, beam, and the facet's flux in the cells' volumetric strain | symmetric |
+//! | `fe-rbsm` | each half-facet's force $A\,\boldsymbol\sigma_e\mathbf n$ | non-symmetric (LU) |
+
+use rbsm_geometry::{FacetId, HalfFacetId, Tessellation};
+use rbsm_material::ElasticLaw;
+
+use crate::{ContactPoint, CpState, Symmetry};
+
+/// A damage field over the CPs of one kinematics: $\omega_{cp}$ in the order of
+/// [`crate::Kinematics::contact_points`], with look-ups by facet and half-facet.
+#[derive(Debug, Clone, Copy)]
+pub struct Damage<'a> {
+    cps: &'a [ContactPoint],
+    omega: &'a [f64],
+}
+
+impl<'a> Damage<'a> {
+    /// The damage `omega[k]` of CP `cps[k]`.
+    ///
+    /// # Panics
+    /// If the two slices differ in length.
+    pub fn new(cps: &'a [ContactPoint], omega: &'a [f64]) -> Self {
+        assert_eq!(cps.len(), omega.len(), "one damage value per contact point");
+        Self { cps, omega }
+    }
+
+    /// The CPs.
+    pub fn contact_points(&self) -> &'a [ContactPoint] {
+        self.cps
+    }
+
+    /// $\omega$ per CP.
+    pub fn omega(&self) -> &'a [f64] {
+        self.omega
+    }
+
+    /// The damage of the CP on facet `f` (facet kinematics: CP `k` is facet `k`), 0 if none.
+    #[inline]
+    pub fn omega_of_facet(&self, f: FacetId) -> f64 {
+        let k = f.index();
+        if k < self.cps.len() && self.cps[k].facet == f {
+            return self.omega[k];
+        }
+        self.cps
+            .binary_search_by_key(&f.0, |cp| cp.facet.0)
+            .map_or(0.0, |k| self.omega[k])
+    }
+
+    /// The CP index of half-facet `hf` (the FE kinematics' CPs are the half-facets of non-zero
+    /// length, in increasing id), if it has one.
+    #[inline]
+    pub fn cp_of_half_facet(&self, hf: HalfFacetId) -> Option<usize> {
+        self.cps
+            .binary_search_by_key(&hf.0, |cp| cp.half_facet.0)
+            .ok()
+    }
+
+    /// The damage of the CP on half-facet `hf`, 0 if it has none.
+    #[inline]
+    pub fn omega_of_half_facet(&self, hf: HalfFacetId) -> f64 {
+        self.cp_of_half_facet(hf).map_or(0.0, |k| self.omega[k])
+    }
+}
+
+/// The length $l$ of each CP as the law sees it: the distance of its two nuclei (mm).
+pub fn law_lengths(tess: &Tessellation, cps: &[ContactPoint]) -> Vec<f64> {
+    cps.iter()
+        .map(|cp| (tess.nucleus(cp.cells[1]) - tess.nucleus(cp.cells[0])).norm())
+        .collect()
+}
+
+/// What a kinematics must supply to carry a contact law (see the module documentation).
+pub trait Cracking: Sync {
+    /// The CP's normal modulus under uniaxial stress $E_N$ (MPa), for $e_0 = f_t/E_N$.
+    fn normal_modulus(&self, law: &ElasticLaw) -> f64;
+
+    /// Whether the secant stiffness is symmetric for every damage field.
+    fn secant_symmetry(&self) -> Symmetry;
+
+    /// The strains $(\varepsilon_N, \varepsilon_T)$ (tensor shear) the law reads at every CP
+    /// of `cps`, overwriting `out`.
+    fn law_strains_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        cps: &[ContactPoint],
+        u: &[f64],
+        out: &mut [[f64; 2]],
+    );
+
+    /// The secant stiffness block `block` (same DOFs as the elastic block), row-major.
+    fn secant_block_values_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        block: usize,
+        k: &mut [f64],
+    );
+
+    /// The internal force $\mathbf F^{\rm int} = \mathbf K_s(\omega)\mathbf u$, overwriting `f`.
+    fn secant_internal_force_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        u: &[f64],
+        f: &mut [f64],
+    );
+
+    /// The energy release rates $r_{cp} = -\partial U/\partial\omega_{cp}$ at fixed $\mathbf u$,
+    /// $U = \tfrac12\mathbf u^T\mathbf K_s(\omega)\mathbf u$, overwriting `r` (N·mm).
+    fn release_rates_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        u: &[f64],
+        r: &mut [f64],
+    );
+
+    /// The CP states under damage: the strains, and the stresses the damaged CP carries
+    /// ($1-\omega$ times the kinematics' elastic CP stresses, computed with the damaged
+    /// volumetric strain where there is one), overwriting `out`.
+    fn secant_cp_states_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        u: &[f64],
+        out: &mut [CpState],
+    );
+}
+
+/// Scales the stresses of a CP state by `keep` $= 1 - \omega$.
+pub fn scaled_stresses(mut st: CpState, keep: f64) -> CpState {
+    st.sigma_nlt = st.sigma_nlt.map(|s| keep * s);
+    st.sigma_xy = st.sigma_xy.map(|s| keep * s);
+    st
+}

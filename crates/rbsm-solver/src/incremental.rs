@@ -1,0 +1,929 @@
+//! The incremental solver: load steps, secant iterations and the energy balance of a cracking
+//! model (a kinematics that carries a contact law, [`rbsm_kinematics::Cracking`]).
+//!
+//! # Loading
+//! The load case's prescribed displacements $\hat{\mathbf q}_p$ and forces $\hat{\mathbf F}$ (the
+//! reference [`BoundaryConditions`]) are scaled by a load factor $\lambda$. At fixed damage the
+//! secant system is linear, so the displacements are $\mathbf q = \lambda\hat{\mathbf q}(\omega)$
+//! with $\hat{\mathbf q}$ the solution for $\lambda = 1$; the control fixes $\lambda$:
+//! * [`Control::LoadFactor`] (*displacement control* when the load is a prescribed
+//!   displacement): $\lambda$ grows by the step;
+//! * [`Control::Combination`] (*indirect control*): a linear combination
+//!   $\tau = \mathbf c^T\mathbf q$ of DOFs (a crack-mouth opening $u_j - u_i$, say) grows by the
+//!   step, and $\lambda = \tau/\mathbf c^T\hat{\mathbf q}$ is an unknown. It follows the
+//!   snap-back of a softening specimen, where $\lambda$ falls while the opening grows.
+//!
+//! # Iterations
+//! Secant iterations: from the damage of the last converged step, solve with the secant
+//! stiffness $\mathbf K_s(\omega)$, set $\lambda$ by the control, evaluate the law at the new
+//! strains (the trial history $\kappa = \max(\kappa_{n-1}, \varepsilon_{eq})$), and repeat until
+//! the largest damage change is at most `damage_tol` ($10^{-6}$) and
+//! $\|\mathbf F^{\rm int}_f - \lambda\hat{\mathbf F}_f\| \le$ `residual_tol`$\,\|\mathbf F^{\rm ext}\|$
+//! ($10^{-6}$; $\mathbf F^{\rm ext}$ with the reactions at the prescribed DOFs). The pattern and
+//! the symbolic factorization are built once; a numeric factorization is redone only when some
+//! CP's damage changed. A step that does not converge in `max_iterations`, or whose energy
+//! balance fails, is halved; a step below `min_step` is [`IncrementalError::StepTooSmall`]
+//! naming the step.
+//!
+//! # Energy balance
+//! Every converged step: the external work $W$ (trapezoid rule over the converged states), the
+//! stored energy $U = \tfrac12\mathbf q^T\mathbf F^{\rm int}$, and the dissipation
+//! $D = \int\sum_{cp} r_{cp}\,d\omega_{cp}$ with the kinematics' release rates, integrated along
+//! the straight path between the two converged states (the law evaluated along it; along a
+//! straight strain path the equivalent strain, a convex function, peaks at an end, so the path
+//! ends at the step's history) with as many substeps as a relative change of at most $10^{-4}$
+//! needs. For a kinematics whose secant stiffness is symmetric, $W = U + D$ must hold within
+//! `energy_tol_pre_peak` (0.1 %) of $W$ up to the peak load and `energy_tol` (1 %) after it. A
+//! non-symmetric secant stiffness (`fe-rbsm`) has no potential: $W - U - D$ is the work of its
+//! non-conservative part $N = \tfrac12\int\mathbf q^T(\mathbf K_s^T - \mathbf K_s)\,d\mathbf q$, which
+//! is integrated along the same path and reported; the check is then $W = U + D + N$.
+//!
+//! # Determinism
+//! Every parallel loop collects in a fixed order, every sum runs sequentially in CP or DOF
+//! order and the factorizations are sequential, so a run gives the same bits on any thread
+//! count.
+
+use rayon::prelude::*;
+use rbsm_geometry::Tessellation;
+use rbsm_kinematics::{ContactPoint, CpState, Cracking, Damage, DofId, Kinematics};
+use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, MaterialError};
+use thiserror::Error;
+
+use crate::{AssembledSystem, BoundaryConditions, FillOrdering, LinearSolver, SolverError};
+
+/// Errors of the incremental solver.
+#[non_exhaustive]
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum IncrementalError {
+    /// The kinematics cannot carry a contact law.
+    #[error("kinematics `{kinematics}` cannot carry a damage law (kinematics that can: {known})")]
+    CannotCrack {
+        /// Its id.
+        kinematics: &'static str,
+        /// The ids of the kinematics that can.
+        known: String,
+    },
+    /// A CP would snap back, or the law is invalid.
+    #[error(transparent)]
+    Material(#[from] MaterialError),
+    /// The linear solver failed.
+    #[error(transparent)]
+    Solver(#[from] SolverError),
+    /// An option is out of range.
+    #[error("incremental option `{name}` = {value} is invalid: {why}")]
+    Option {
+        /// The option.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What would be valid.
+        why: &'static str,
+    },
+    /// The indirect control does not see the load: $\mathbf c^T\hat{\mathbf q} = 0$.
+    #[error(
+        "step {step}: the controlled combination does not move under the load (c·q̂ = {value:e}); choose DOFs that the load opens"
+    )]
+    Uncontrollable {
+        /// The step.
+        step: usize,
+        /// $\mathbf c^T\hat{\mathbf q}$.
+        value: f64,
+    },
+    /// Halving did not make a step converge (or balance) above the floor.
+    #[error("step {step} did not converge with a step of {size:e} (floor {min_step:e}): {reason}")]
+    StepTooSmall {
+        /// The step.
+        step: usize,
+        /// The last step size tried.
+        size: f64,
+        /// The floor.
+        min_step: f64,
+        /// Why the last try failed.
+        reason: String,
+    },
+    /// The observer asked to stop (e.g. an output file could not be written).
+    #[error("stopped by the observer: {0}")]
+    Observer(String),
+}
+
+/// What grows monotonically from step to step.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Control {
+    /// The load factor $\lambda$ (displacement control for prescribed displacements).
+    LoadFactor,
+    /// $\tau = \sum_k c_k q_{d_k}$ (indirect control; e.g. `[(u_j, 1), (u_i, -1)]`).
+    Combination(Vec<(DofId, f64)>),
+}
+
+impl Control {
+    /// `"load_factor"` or `"combination"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Control::LoadFactor => "load_factor",
+            Control::Combination(_) => "combination",
+        }
+    }
+}
+
+/// The options of an incremental run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IncrementalOptions {
+    /// The controlled quantity.
+    pub control: Control,
+    /// The step of the controlled quantity ($\Delta\lambda$, or $\Delta\tau$ in mm).
+    pub step: f64,
+    /// The smallest step tried after halvings (default `step / 1024`).
+    pub min_step: f64,
+    /// Stop when the controlled quantity reaches this value.
+    pub final_value: Option<f64>,
+    /// Stop after the peak once the load falls below this fraction of its peak.
+    pub stop_load_fraction: Option<f64>,
+    /// At most this many converged steps.
+    pub max_steps: usize,
+    /// Secant iterations per step before halving (default 200).
+    pub max_iterations: usize,
+    /// Relative residual tolerance (default $10^{-6}$).
+    pub residual_tol: f64,
+    /// Largest damage change at convergence (default $10^{-6}$).
+    pub damage_tol: f64,
+    /// Energy balance tolerance after the peak, relative to $W$ (default $10^{-2}$).
+    pub energy_tol: f64,
+    /// Energy balance tolerance up to the peak (default $10^{-3}$).
+    pub energy_tol_pre_peak: f64,
+    /// The load reported per step: $P = \sum_k w_k F^{\rm int}_{d_k}$ (the reaction on the
+    /// loaded DOFs).
+    pub load: Vec<(DofId, f64)>,
+    /// The displacement reported per step: $\delta = \sum_k w_k q_{d_k}$.
+    pub displacement: Vec<(DofId, f64)>,
+    /// The fill-reducing ordering of the symmetric factorizations.
+    pub ordering: FillOrdering,
+}
+
+impl IncrementalOptions {
+    /// Defaults for a control and its step: `min_step = step/1024`, no final value, stop at
+    /// 1 % of the peak load, 10 000 steps, 200 iterations, tolerances of the module docs.
+    pub fn new(control: Control, step: f64) -> Self {
+        Self {
+            control,
+            step,
+            min_step: step / 1024.0,
+            final_value: None,
+            stop_load_fraction: Some(0.01),
+            max_steps: 10_000,
+            max_iterations: 200,
+            residual_tol: 1e-6,
+            damage_tol: 1e-6,
+            energy_tol: 1e-2,
+            energy_tol_pre_peak: 1e-3,
+            load: Vec::new(),
+            displacement: Vec::new(),
+            ordering: FillOrdering::default(),
+        }
+    }
+
+    fn validate(&self) -> Result<(), IncrementalError> {
+        let positive = |name: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(IncrementalError::Option {
+                    name,
+                    value,
+                    why: "it must be finite and > 0",
+                })
+            }
+        };
+        positive("step", self.step)?;
+        positive("min_step", self.min_step)?;
+        positive("residual_tol", self.residual_tol)?;
+        positive("damage_tol", self.damage_tol)?;
+        positive("energy_tol", self.energy_tol)?;
+        positive("energy_tol_pre_peak", self.energy_tol_pre_peak)?;
+        if self.min_step > self.step {
+            return Err(IncrementalError::Option {
+                name: "min_step",
+                value: self.min_step,
+                why: "it must not exceed the step",
+            });
+        }
+        if let Some(v) = self.final_value
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(IncrementalError::Option {
+                name: "final_value",
+                value: v,
+                why: "it must be finite and > 0",
+            });
+        }
+        if let Some(f) = self.stop_load_fraction
+            && !(f.is_finite() && f > 0.0 && f < 1.0)
+        {
+            return Err(IncrementalError::Option {
+                name: "stop_load_fraction",
+                value: f,
+                why: "it must be in (0, 1)",
+            });
+        }
+        if self.max_steps == 0 || self.max_iterations == 0 {
+            return Err(IncrementalError::Option {
+                name: if self.max_steps == 0 {
+                    "max_steps"
+                } else {
+                    "max_iterations"
+                },
+                value: 0.0,
+                why: "it must be at least 1",
+            });
+        }
+        if let Control::Combination(terms) = &self.control
+            && terms.is_empty()
+        {
+            return Err(IncrementalError::Option {
+                name: "control",
+                value: 0.0,
+                why: "an indirect control needs at least one DOF",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// One converged step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepRecord {
+    /// Step number, from 1.
+    pub step: usize,
+    /// The load factor $\lambda$.
+    pub load_factor: f64,
+    /// The controlled quantity ($\lambda$ or $\tau$).
+    pub control: f64,
+    /// The load $P$ ([`IncrementalOptions::load`]) (N).
+    pub load: f64,
+    /// The displacement $\delta$ ([`IncrementalOptions::displacement`]) (mm).
+    pub displacement: f64,
+    /// External work $W$ (N·mm).
+    pub work: f64,
+    /// Stored energy $U$ (N·mm).
+    pub elastic_energy: f64,
+    /// Dissipated energy $D$ (N·mm).
+    pub dissipated: f64,
+    /// Work of the non-symmetric part of the secant stiffness $N$ (N·mm; 0 if symmetric).
+    pub nonconservative: f64,
+    /// $(W - U - D - N)/W$ (0 while $W = 0$).
+    pub balance_error: f64,
+    /// CPs with $\omega > 0$.
+    pub n_damaged: usize,
+    /// CPs with $\omega > 0.5$.
+    pub n_cracked: usize,
+    /// Secant iterations of the step.
+    pub iterations: usize,
+    /// Numeric factorizations of the step.
+    pub factorizations: usize,
+    /// Whether the load is below its peak so far.
+    pub post_peak: bool,
+}
+
+/// The state after a converged step, for observers.
+#[derive(Debug, Clone)]
+pub struct StepState<'a> {
+    /// The DOF vector.
+    pub q: &'a [f64],
+    /// The internal force (reactions at the prescribed DOFs).
+    pub f_int: &'a [f64],
+    /// The CP histories.
+    pub history: &'a [CpHistory],
+    /// The CPs.
+    pub contact_points: &'a [ContactPoint],
+    /// The dissipated energy per CP so far (N·mm).
+    pub dissipated_per_cp: &'a [f64],
+}
+
+/// The result of an incremental run.
+#[derive(Debug, Clone)]
+pub struct IncrementalResult {
+    /// One record per converged step (step 0, the unloaded state, excluded).
+    pub steps: Vec<StepRecord>,
+    /// The final DOF vector.
+    pub q: Vec<f64>,
+    /// The final internal force.
+    pub f_int: Vec<f64>,
+    /// The final CP histories.
+    pub history: Vec<CpHistory>,
+    /// The dissipated energy per CP (N·mm).
+    pub dissipated_per_cp: Vec<f64>,
+    /// The CPs.
+    pub contact_points: Vec<ContactPoint>,
+    /// Why the run stopped: `final_value`, `load_fraction` or `max_steps`.
+    pub stop_reason: &'static str,
+    /// Seconds per phase: `setup`, `assemble`, `factorize`, `solve`, `law`, `energy`.
+    pub timings: Vec<(&'static str, f64)>,
+    /// Number of CPs whose release rate was negative while their damage grew (the RBSM's
+    /// volumetric term where cells contract).
+    pub negative_release_cps: usize,
+}
+
+impl IncrementalResult {
+    /// The peak load $\max P$ (N).
+    pub fn peak_load(&self) -> f64 {
+        self.steps.iter().fold(0.0f64, |m, s| m.max(s.load))
+    }
+
+    /// The CP states of the final step.
+    pub fn cp_states<K: Kinematics + ?Sized>(
+        &self,
+        kin: &K,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+    ) -> Vec<CpState> {
+        final_cp_states(kin, tess, law, &self.contact_points, &self.history, &self.q)
+    }
+}
+
+/// The damaged CP states for histories `history` and displacements `q`.
+///
+/// # Panics
+/// If the kinematics cannot crack.
+pub fn final_cp_states<K: Kinematics + ?Sized>(
+    kin: &K,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    cps: &[ContactPoint],
+    history: &[CpHistory],
+    q: &[f64],
+) -> Vec<CpState> {
+    let crack = kin.cracking().expect("a kinematics that carries laws");
+    let omega: Vec<f64> = history.iter().map(|h| h.omega).collect();
+    let mut out = vec![CpState::default(); cps.len()];
+    crack.secant_cp_states_into(tess, law, &Damage::new(cps, &omega), q, &mut out);
+    out
+}
+
+/// The ids of the registered kinematics that carry laws, comma-separated.
+pub fn cracking_kinematics() -> String {
+    rbsm_kinematics::registry()
+        .iter()
+        .filter(|e| {
+            e.build(&Default::default())
+                .is_ok_and(|k| k.cracking().is_some())
+        })
+        .map(|e| e.id)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The CP data the law needs: lengths and the normal modulus.
+struct LawSite<'a> {
+    law: &'a DamageLaw,
+    e_n: f64,
+    lengths: Vec<f64>,
+}
+
+impl LawSite<'_> {
+    fn trial_into(&self, committed: &[CpHistory], strains: &[[f64; 2]], out: &mut [CpHistory]) {
+        out.par_iter_mut().enumerate().for_each(|(k, h)| {
+            *h = self.law.trial(
+                self.e_n,
+                self.lengths[k],
+                committed[k],
+                strains[k][0],
+                strains[k][1],
+            );
+        });
+    }
+}
+
+/// The linear algebra of the secant iterations: one pattern and symbolic factorization, the
+/// numeric factor of the last damage field, and the unit-load solution $\hat{\mathbf q}$.
+struct SecantSolver<'a> {
+    crack: &'a dyn Cracking,
+    tess: &'a Tessellation,
+    law: &'a ElasticLaw,
+    bcs: &'a BoundaryConditions,
+    cps: &'a [ContactPoint],
+    linear: LinearSolver,
+    /// The damage of the current factor (None before the first).
+    factored_omega: Option<Vec<f64>>,
+    q_hat: Vec<f64>,
+    factorizations: usize,
+    t_assemble: f64,
+    t_factorize: f64,
+    t_solve: f64,
+}
+
+impl SecantSolver<'_> {
+    /// $\hat{\mathbf q}$ for the damage `omega`, refactorizing only if it changed.
+    fn unit_solution(&mut self, omega: &[f64]) -> Result<&[f64], SolverError> {
+        if self.factored_omega.as_deref() == Some(omega) {
+            return Ok(&self.q_hat);
+        }
+        let t = std::time::Instant::now();
+        let damage = Damage::new(self.cps, omega);
+        let (crack, tess, law) = (self.crack, self.tess, self.law);
+        let system: AssembledSystem = self.linear.assemble_with(
+            |b, k| crack.secant_block_values_into(tess, law, &damage, b, k),
+            self.bcs,
+        )?;
+        self.t_assemble += t.elapsed().as_secs_f64();
+        let t = std::time::Instant::now();
+        let factor = self.linear.factorize(&system)?;
+        self.t_factorize += t.elapsed().as_secs_f64();
+        let t = std::time::Instant::now();
+        let AssembledSystem {
+            rhs, q_prescribed, ..
+        } = system;
+        let mut x = rhs;
+        factor.solve_in_place(&mut x);
+        drop(factor);
+        let mut q = q_prescribed;
+        for (d, qd) in q.iter_mut().enumerate() {
+            let f = self.linear.pattern.free_index[d];
+            if f != u32::MAX {
+                *qd = x[f as usize];
+            }
+        }
+        if q.iter().any(|v| !v.is_finite()) {
+            return Err(SolverError::Singular {
+                detail: "the secant solve gave non-finite displacements".into(),
+            });
+        }
+        self.t_solve += t.elapsed().as_secs_f64();
+        self.q_hat = q;
+        self.factored_omega = Some(omega.to_vec());
+        self.factorizations += 1;
+        Ok(&self.q_hat)
+    }
+}
+
+fn combination(terms: &[(DofId, f64)], q: &[f64]) -> f64 {
+    terms.iter().map(|&(d, c)| c * q[d.index()]).sum()
+}
+
+/// One converged state.
+#[derive(Debug, Clone)]
+struct Converged {
+    q: Vec<f64>,
+    f_int: Vec<f64>,
+    /// External force (applied forces at free DOFs, reactions at prescribed DOFs).
+    f_ext: Vec<f64>,
+    history: Vec<CpHistory>,
+    lambda: f64,
+    control: f64,
+}
+
+/// Energies integrated between two converged states along the straight path.
+struct PathEnergy {
+    dissipated: f64,
+    per_cp: Vec<(usize, f64)>,
+    nonconservative: f64,
+    negative: Vec<usize>,
+}
+
+/// $\int\sum r\,d\omega$ (and $N$ when non-symmetric) from `a` to `b` along
+/// $\mathbf q(s) = \mathbf q_a + s(\mathbf q_b - \mathbf q_a)$, with `m` substeps.
+#[allow(clippy::too_many_arguments)]
+fn path_energy_with(
+    crack: &dyn Cracking,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    site: &LawSite<'_>,
+    cps: &[ContactPoint],
+    a: &Converged,
+    b: &Converged,
+    active: &[usize],
+    strains_a: &[[f64; 2]],
+    strains_b: &[[f64; 2]],
+    m: usize,
+    nonsymmetric: bool,
+) -> PathEnergy {
+    let n = a.q.len();
+    let dq: Vec<f64> = (0..n).map(|d| b.q[d] - a.q[d]).collect();
+    let mut omega: Vec<f64> = a.history.iter().map(|h| h.omega).collect();
+    // The damage of the active CPs along the path; the others keep theirs.
+    let omega_at = |s: f64, omega: &mut Vec<f64>| {
+        for &k in active {
+            let e = [
+                strains_a[k][0] + s * (strains_b[k][0] - strains_a[k][0]),
+                strains_a[k][1] + s * (strains_b[k][1] - strains_a[k][1]),
+            ];
+            omega[k] = site
+                .law
+                .trial(site.e_n, site.lengths[k], a.history[k], e[0], e[1])
+                .omega;
+        }
+    };
+    let q_at = |s: f64| -> Vec<f64> { (0..n).map(|d| a.q[d] + s * dq[d]).collect() };
+    let mut r_prev = vec![0.0; cps.len()];
+    let mut r_next = vec![0.0; cps.len()];
+    let mut om_prev: Vec<f64> = omega.clone();
+    crack.release_rates_into(tess, law, &Damage::new(cps, &omega), &a.q, &mut r_prev);
+    let mut per_cp: Vec<f64> = vec![0.0; active.len()];
+    let mut negative = vec![false; active.len()];
+    let mut nonconservative = 0.0;
+    let mut f1 = vec![0.0; n];
+    let mut f2 = vec![0.0; n];
+    for k in 1..=m {
+        let s = k as f64 / m as f64;
+        omega_at(s, &mut omega);
+        let q = q_at(s);
+        crack.release_rates_into(tess, law, &Damage::new(cps, &omega), &q, &mut r_next);
+        for (pos, &c) in active.iter().enumerate() {
+            let dw = omega[c] - om_prev[c];
+            let inc = 0.5 * (r_prev[c] + r_next[c]) * dw;
+            per_cp[pos] += inc;
+            if dw > 0.0 && (r_prev[c] < 0.0 || r_next[c] < 0.0) {
+                negative[pos] = true;
+            }
+        }
+        if nonsymmetric {
+            // ½ [F(q, ω)·dq − q·F(dq, ω)] at the substep midpoint.
+            let sm = (k as f64 - 0.5) / m as f64;
+            let mut om_mid = omega.clone();
+            omega_at(sm, &mut om_mid);
+            let qm = q_at(sm);
+            let damage = Damage::new(cps, &om_mid);
+            let dqs: Vec<f64> = dq.iter().map(|v| v / m as f64).collect();
+            crack.secant_internal_force_into(tess, law, &damage, &qm, &mut f1);
+            crack.secant_internal_force_into(tess, law, &damage, &dqs, &mut f2);
+            let mut acc = 0.0;
+            for d in 0..n {
+                acc += f1[d] * dqs[d] - qm[d] * f2[d];
+            }
+            nonconservative += 0.5 * acc;
+        }
+        std::mem::swap(&mut r_prev, &mut r_next);
+        om_prev.clone_from(&omega);
+    }
+    PathEnergy {
+        dissipated: per_cp.iter().sum(),
+        per_cp: active.iter().copied().zip(per_cp).collect(),
+        nonconservative,
+        negative: active
+            .iter()
+            .zip(&negative)
+            .filter(|(_, n)| **n)
+            .map(|(&c, _)| c)
+            .collect(),
+    }
+}
+
+/// Runs an incremental analysis of `kin` on `tess` with the elastic law `law`, the damage law
+/// `damage_law` at every CP, and the reference load `bcs`, calling `observer` after every
+/// converged step (an `Err` from it stops the run).
+///
+/// # Errors
+/// [`IncrementalError::CannotCrack`], [`IncrementalError::Material`] (a CP that snaps back),
+/// [`IncrementalError::Option`], [`IncrementalError::Solver`] (unrestrained model),
+/// [`IncrementalError::Uncontrollable`], [`IncrementalError::StepTooSmall`],
+/// [`IncrementalError::Observer`].
+pub fn run<K: Kinematics + ?Sized>(
+    kin: &K,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    damage_law: &DamageLaw,
+    bcs: &BoundaryConditions,
+    options: &IncrementalOptions,
+    mut observer: impl FnMut(&StepRecord, &StepState<'_>) -> Result<(), String>,
+) -> Result<IncrementalResult, IncrementalError> {
+    let t_setup = std::time::Instant::now();
+    options.validate()?;
+    let crack = kin
+        .cracking()
+        .ok_or_else(|| IncrementalError::CannotCrack {
+            kinematics: kin.id(),
+            known: cracking_kinematics(),
+        })?;
+    let cps = kin.contact_points(tess);
+    let site = LawSite {
+        law: damage_law,
+        e_n: crack.normal_modulus(law),
+        lengths: rbsm_kinematics::cracking::law_lengths(tess, &cps),
+    };
+    for (k, &l) in site.lengths.iter().enumerate() {
+        damage_law.check_length(k, l, site.e_n)?;
+    }
+    let nonsymmetric = crack.secant_symmetry() != rbsm_kinematics::Symmetry::Symmetric;
+    let linear = LinearSolver::try_new_with_symmetry(
+        kin,
+        tess,
+        bcs,
+        options.ordering,
+        crack.secant_symmetry(),
+    )?;
+    let n = kin.dof_count(tess);
+    let prescribed: Vec<bool> = bcs.prescribed().iter().map(Option::is_some).collect();
+    let mut solver = SecantSolver {
+        crack,
+        tess,
+        law,
+        bcs,
+        cps: &cps,
+        linear,
+        factored_omega: None,
+        q_hat: Vec::new(),
+        factorizations: 0,
+        t_assemble: 0.0,
+        t_factorize: 0.0,
+        t_solve: 0.0,
+    };
+    let setup = t_setup.elapsed().as_secs_f64();
+    let (mut t_law, mut t_energy) = (0.0, 0.0);
+
+    let ncp = cps.len();
+    let mut last = Converged {
+        q: vec![0.0; n],
+        f_int: vec![0.0; n],
+        f_ext: vec![0.0; n],
+        history: vec![CpHistory::default(); ncp],
+        lambda: 0.0,
+        control: 0.0,
+    };
+    let mut strains_last = vec![[0.0; 2]; ncp];
+    let (mut work, mut dissipated, mut nonconservative) = (0.0, 0.0, 0.0);
+    let mut dissipated_per_cp = vec![0.0; ncp];
+    let mut negative_release = vec![false; ncp];
+    let mut steps: Vec<StepRecord> = Vec::new();
+    let mut peak = 0.0f64;
+    let mut size = options.step;
+    let mut good_in_a_row = 0usize;
+    let stop_reason;
+
+    // Scratch.
+    let mut strains = vec![[0.0; 2]; ncp];
+    let mut trial = vec![CpHistory::default(); ncp];
+    let mut f_int = vec![0.0; n];
+
+    'steps: loop {
+        let step = steps.len() + 1;
+        if steps.len() >= options.max_steps {
+            stop_reason = "max_steps";
+            break;
+        }
+        let mut target = last.control + size;
+        if let Some(fv) = options.final_value
+            && target > fv
+        {
+            target = fv;
+        }
+        // Secant iterations from the last converged damage.
+        let mut omega: Vec<f64> = last.history.iter().map(|h| h.omega).collect();
+        let f0 = solver.factorizations;
+        let mut outcome: Result<(Converged, usize), String> = Err(String::new());
+        for it in 1..=options.max_iterations {
+            let q_hat = solver.unit_solution(&omega)?;
+            let lambda = match &options.control {
+                Control::LoadFactor => target,
+                Control::Combination(terms) => {
+                    let c = combination(terms, q_hat);
+                    let scale = q_hat.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    if !(c.abs() > 1e-12 * scale) {
+                        return Err(IncrementalError::Uncontrollable { step, value: c });
+                    }
+                    target / c
+                }
+            };
+            let q: Vec<f64> = q_hat.iter().map(|v| lambda * v).collect();
+            let t = std::time::Instant::now();
+            crack.law_strains_into(tess, law, &cps, &q, &mut strains);
+            site.trial_into(&last.history, &strains, &mut trial);
+            t_law += t.elapsed().as_secs_f64();
+            let change = trial
+                .iter()
+                .zip(&omega)
+                .fold(0.0f64, |m, (h, w)| m.max((h.omega - w).abs()));
+            if change <= options.damage_tol {
+                let om_new: Vec<f64> = trial.iter().map(|h| h.omega).collect();
+                crack.secant_internal_force_into(
+                    tess,
+                    law,
+                    &Damage::new(&cps, &om_new),
+                    &q,
+                    &mut f_int,
+                );
+                let (mut r2, mut f2) = (0.0, 0.0);
+                let mut f_ext = vec![0.0; n];
+                for d in 0..n {
+                    if prescribed[d] {
+                        f_ext[d] = f_int[d];
+                    } else {
+                        f_ext[d] = lambda * bcs.forces()[d];
+                        let r = f_int[d] - f_ext[d];
+                        r2 += r * r;
+                    }
+                    f2 += f_ext[d] * f_ext[d];
+                }
+                let residual = if f2 > 0.0 {
+                    (r2 / f2).sqrt()
+                } else {
+                    r2.sqrt()
+                };
+                if residual <= options.residual_tol {
+                    outcome = Ok((
+                        Converged {
+                            q,
+                            f_int: f_int.clone(),
+                            f_ext,
+                            history: trial.clone(),
+                            lambda,
+                            control: target,
+                        },
+                        it,
+                    ));
+                    break;
+                }
+                outcome = Err(format!(
+                    "relative residual {residual:e} after {it} iterations"
+                ));
+                omega = om_new;
+            } else {
+                outcome = Err(format!(
+                    "largest damage change {change:e} after {it} iterations"
+                ));
+                for (w, h) in omega.iter_mut().zip(&trial) {
+                    *w = h.omega;
+                }
+            }
+        }
+        let reason = match outcome {
+            Ok((state, iterations)) => {
+                // Energies.
+                let t = std::time::Instant::now();
+                let d_work: f64 = (0..n)
+                    .map(|d| 0.5 * (last.f_ext[d] + state.f_ext[d]) * (state.q[d] - last.q[d]))
+                    .sum();
+                let w_new = work + d_work;
+                let u_new = 0.5 * (0..n).map(|d| state.q[d] * state.f_int[d]).sum::<f64>();
+                crack.law_strains_into(tess, law, &cps, &state.q, &mut strains);
+                let active: Vec<usize> = (0..ncp)
+                    .filter(|&k| state.history[k].omega != last.history[k].omega)
+                    .collect();
+                let mut m = 4usize;
+                let nonsym_damaged = nonsymmetric && state.history.iter().any(|h| h.omega > 0.0);
+                let mut pe = path_energy_with(
+                    crack,
+                    tess,
+                    law,
+                    &site,
+                    &cps,
+                    &last,
+                    &state,
+                    &active,
+                    &strains_last,
+                    &strains,
+                    m,
+                    nonsym_damaged,
+                );
+                loop {
+                    if active.is_empty() && !nonsym_damaged {
+                        break;
+                    }
+                    let fine = path_energy_with(
+                        crack,
+                        tess,
+                        law,
+                        &site,
+                        &cps,
+                        &last,
+                        &state,
+                        &active,
+                        &strains_last,
+                        &strains,
+                        2 * m,
+                        nonsym_damaged,
+                    );
+                    let scale = fine.dissipated.abs() + fine.nonconservative.abs();
+                    let diff = (fine.dissipated - pe.dissipated).abs()
+                        + (fine.nonconservative - pe.nonconservative).abs();
+                    pe = fine;
+                    m *= 2;
+                    if diff <= 1e-4 * scale || scale == 0.0 || m >= 4096 {
+                        break;
+                    }
+                }
+                t_energy += t.elapsed().as_secs_f64();
+                let d_new = dissipated + pe.dissipated;
+                let n_new = nonconservative + pe.nonconservative;
+                let load: f64 = options
+                    .load
+                    .iter()
+                    .map(|&(d, w)| w * state.f_int[d.index()])
+                    .sum();
+                let post_peak = load < peak;
+                let balance = if w_new.abs() > 0.0 {
+                    (w_new - u_new - d_new - n_new) / w_new
+                } else {
+                    0.0
+                };
+                let tol = if post_peak {
+                    options.energy_tol
+                } else {
+                    options.energy_tol_pre_peak
+                };
+                if balance.abs() > tol {
+                    Some(format!(
+                        "energy balance error {:.3e} of W above {tol:e} (W = {w_new:e}, U = {u_new:e}, D = {d_new:e}, N = {n_new:e})",
+                        balance.abs()
+                    ))
+                } else {
+                    // Accept.
+                    work = w_new;
+                    dissipated = d_new;
+                    nonconservative = n_new;
+                    for (c, e) in &pe.per_cp {
+                        dissipated_per_cp[*c] += e;
+                    }
+                    for c in pe.negative {
+                        negative_release[c] = true;
+                    }
+                    peak = peak.max(load);
+                    let record = StepRecord {
+                        step,
+                        load_factor: state.lambda,
+                        control: state.control,
+                        load,
+                        displacement: options
+                            .displacement
+                            .iter()
+                            .map(|&(d, w)| w * state.q[d.index()])
+                            .sum(),
+                        work,
+                        elastic_energy: u_new,
+                        dissipated,
+                        nonconservative,
+                        balance_error: balance,
+                        n_damaged: state.history.iter().filter(|h| h.omega > 0.0).count(),
+                        n_cracked: state.history.iter().filter(|h| h.omega > 0.5).count(),
+                        iterations,
+                        factorizations: solver.factorizations - f0,
+                        post_peak,
+                    };
+                    observer(
+                        &record,
+                        &StepState {
+                            q: &state.q,
+                            f_int: &state.f_int,
+                            history: &state.history,
+                            contact_points: &cps,
+                            dissipated_per_cp: &dissipated_per_cp,
+                        },
+                    )
+                    .map_err(IncrementalError::Observer)?;
+                    steps.push(record);
+                    last = state;
+                    std::mem::swap(&mut strains_last, &mut strains);
+                    // Grow back towards the nominal step after two good steps.
+                    good_in_a_row += 1;
+                    if size < options.step && good_in_a_row >= 2 {
+                        size = (2.0 * size).min(options.step);
+                        good_in_a_row = 0;
+                    }
+                    if let Some(fv) = options.final_value
+                        && last.control >= fv
+                    {
+                        stop_reason = "final_value";
+                        break 'steps;
+                    }
+                    if let Some(frac) = options.stop_load_fraction
+                        && post_peak
+                        && load < frac * peak
+                    {
+                        stop_reason = "load_fraction";
+                        break 'steps;
+                    }
+                    None
+                }
+            }
+            Err(reason) => Some(reason),
+        };
+        if let Some(reason) = reason {
+            good_in_a_row = 0;
+            size *= 0.5;
+            if size < options.min_step {
+                return Err(IncrementalError::StepTooSmall {
+                    step,
+                    size: size * 2.0,
+                    min_step: options.min_step,
+                    reason,
+                });
+            }
+        }
+    }
+    let timings = vec![
+        ("setup", setup),
+        ("assemble", solver.t_assemble),
+        ("factorize", solver.t_factorize),
+        ("solve", solver.t_solve),
+        ("law", t_law),
+        ("energy", t_energy),
+    ];
+    Ok(IncrementalResult {
+        steps,
+        q: last.q,
+        f_int: last.f_int,
+        history: last.history,
+        dissipated_per_cp,
+        contact_points: cps,
+        stop_reason,
+        timings,
+        negative_release_cps: negative_release.iter().filter(|&&b| b).count(),
+    })
+}
