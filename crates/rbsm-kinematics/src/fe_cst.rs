@@ -84,6 +84,58 @@ pub fn cst_strain(tess: &Tessellation, tri: TriId, u: &[f64]) -> [f64; 3] {
     b.map(|row| row.iter().zip(&ue).map(|(b, u)| b * u).sum())
 }
 
+/// The damage of the three half-facets of triangle `t` (0 for one without a CP), and whether
+/// any is damaged.
+fn triangle_damage(damage: &Damage<'_>, t: usize) -> ([f64; 3], bool) {
+    let om: [f64; 3] =
+        std::array::from_fn(|e| damage.omega_of_half_facet(HalfFacetId((3 * t + e) as u32)));
+    (om, om.iter().any(|&w| w != 0.0))
+}
+
+/// $\mathbf F^{\rm int}$, triangle by triangle in id order: the CST nodal forces
+/// $A_e t\,\mathbf B_e^T\boldsymbol\sigma_e$ of an undamaged triangle, and
+/// $\sum_{hf}(1-\omega_{hf})\mathbf G^T\mathbf f^e_{hf}$ over its three half-facets (those without a
+/// CP undamaged) for a damaged one. The two agree to round-off when $\omega = 0$; the second is
+/// used only where damage is, because $(1-\omega)$ must multiply the CP force directly: as
+/// $\omega \to 1$, the CST force minus $\omega$ times the CP force would lose the small remainder
+/// to cancellation, and with it the consistency of force and stiffness.
+fn internal_force_with(
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    damage: Option<&Damage<'_>>,
+    u: &[f64],
+    f: &mut [f64],
+) {
+    f.iter_mut().for_each(|x| *x = 0.0);
+    for (t, tri) in tess.triangles().iter().enumerate() {
+        if let Some(damage) = damage {
+            let (om, damaged) = triangle_damage(damage, t);
+            if damaged {
+                let ue: [f64; 6] = std::array::from_fn(|k| u[2 * tri.nodes[k / 2].index() + k % 2]);
+                for (e, &w) in om.iter().enumerate() {
+                    let (m, a, b) =
+                        half_facet_force_matrix(tess, law, HalfFacetId((3 * t + e) as u32));
+                    for x in 0..2 {
+                        let fx = (1.0 - w) * (0..6).map(|c| m[x][c] * ue[c]).sum::<f64>();
+                        f[2 * tri.nodes[b].index() + x] += fx;
+                        f[2 * tri.nodes[a].index() + x] -= fx;
+                    }
+                }
+                continue;
+            }
+        }
+        let (b, area) = cst_b(tess, TriId(t as u32));
+        let sigma = law.stress(cst_strain(tess, TriId(t as u32), u));
+        let w = area * law.thickness();
+        for (k, node) in tri.nodes.iter().enumerate() {
+            for a in 0..2 {
+                f[2 * node.index() + a] +=
+                    w * (0..3).map(|m| b[m][2 * k + a] * sigma[m]).sum::<f64>();
+            }
+        }
+    }
+}
+
 impl Kinematics for FeCst {
     fn id(&self) -> &'static str {
         "fe-rbsm"
@@ -154,18 +206,7 @@ impl Kinematics for FeCst {
     }
 
     fn internal_force_into(&self, tess: &Tessellation, law: &ElasticLaw, u: &[f64], f: &mut [f64]) {
-        f.iter_mut().for_each(|x| *x = 0.0);
-        for (t, tri) in tess.triangles().iter().enumerate() {
-            let (b, area) = cst_b(tess, TriId(t as u32));
-            let sigma = law.stress(cst_strain(tess, TriId(t as u32), u));
-            let w = area * law.thickness();
-            for (k, node) in tri.nodes.iter().enumerate() {
-                for a in 0..2 {
-                    f[2 * node.index() + a] +=
-                        w * (0..3).map(|m| b[m][2 * k + a] * sigma[m]).sum::<f64>();
-                }
-            }
-        }
+        internal_force_with(tess, law, None, u, f);
     }
 
     fn cp_force(
@@ -232,7 +273,7 @@ fn half_facet_force_matrix(
 /// Damage on the FE-RBSM (`fe-rbsm`): the force of a CP becomes
 /// $(1-\omega_{cp})A_{cp}\boldsymbol\sigma_e\mathbf n$ with $\boldsymbol\sigma_e$ the owner
 /// triangle's stress, so the secant stiffness of a triangle is
-/// $\mathbf K_e - \sum_{cp\in e}\omega_{cp}\mathbf G_{cp}^T\mathbf M_{cp}$ ([`half_facet_force_matrix`]):
+/// $\sum_{hf\in e}(1-\omega_{hf})\mathbf G_{hf}^T\mathbf M_{hf}$ ([`half_facet_force_matrix`]):
 /// the CST block when undamaged, **non-symmetric** once its three CPs carry different damage
 /// (solved by LU). The law reads the owner triangle's strain in the CP's frame,
 /// $\varepsilon_N = \mathbf n\cdot\boldsymbol\varepsilon\mathbf n$, $\varepsilon_T = \mathbf t\cdot\boldsymbol\varepsilon\mathbf n$,
@@ -282,18 +323,19 @@ impl Cracking for FeCst {
         block: usize,
         k: &mut [f64],
     ) {
-        self.block_values_into(tess, law, block, k);
-        for e in 0..3 {
-            let hf = HalfFacetId((3 * block + e) as u32);
-            let om = damage.omega_of_half_facet(hf);
-            if om == 0.0 {
-                continue;
-            }
-            let (m, a, b) = half_facet_force_matrix(tess, law, hf);
+        let (om, damaged) = triangle_damage(damage, block);
+        if !damaged {
+            self.block_values_into(tess, law, block, k);
+            return;
+        }
+        // Σ over the three half-facets of (1 − ω) Gᵀ M (see `internal_force_with`).
+        k.fill(0.0);
+        for (e, &w) in om.iter().enumerate() {
+            let (m, a, b) = half_facet_force_matrix(tess, law, HalfFacetId((3 * block + e) as u32));
             for x in 0..2 {
                 for c in 0..6 {
-                    k[6 * (2 * a + x) + c] += om * m[x][c];
-                    k[6 * (2 * b + x) + c] -= om * m[x][c];
+                    k[6 * (2 * b + x) + c] += (1.0 - w) * m[x][c];
+                    k[6 * (2 * a + x) + c] -= (1.0 - w) * m[x][c];
                 }
             }
         }
@@ -307,19 +349,7 @@ impl Cracking for FeCst {
         u: &[f64],
         f: &mut [f64],
     ) {
-        self.internal_force_into(tess, law, u, f);
-        // Remove ω times the elastic force of every damaged CP, in CP order.
-        for (cp, &om) in damage.contact_points().iter().zip(damage.omega()) {
-            if om == 0.0 {
-                continue;
-            }
-            let force = om * traction_force(law, cp, cst_strain(tess, cp.owner_tri, u));
-            let [i, j] = cp.cells.map(|c| c.index());
-            f[2 * j] -= force.x;
-            f[2 * j + 1] -= force.y;
-            f[2 * i] += force.x;
-            f[2 * i + 1] += force.y;
-        }
+        internal_force_with(tess, law, Some(damage), u, f);
     }
 
     fn release_rates_into(

@@ -19,7 +19,9 @@
 //! strains (the trial history $\kappa = \max(\kappa_{n-1}, \varepsilon_{eq})$), and repeat until
 //! the largest damage change is at most `damage_tol` ($10^{-6}$) and
 //! $\|\mathbf F^{\rm int}_f - \lambda\hat{\mathbf F}_f\| \le$ `residual_tol`$\,\|\mathbf F^{\rm ext}\|$
-//! ($10^{-6}$; $\mathbf F^{\rm ext}$ with the reactions at the prescribed DOFs). The pattern and
+//! ($10^{-6}$; $\mathbf F^{\rm ext}$ with the reactions at the prescribed DOFs; near full
+//! separation, where the load vanishes, $\|\mathbf F^{\rm ext}\|$ is floored at a tenth of its
+//! largest value so far). The pattern and
 //! the symbolic factorization are built once; a numeric factorization is redone only when some
 //! CP's damage changed. A step that does not converge in `max_iterations`, or whose energy
 //! balance fails, is halved; a step below `min_step` is [`IncrementalError::StepTooSmall`]
@@ -150,6 +152,10 @@ pub struct IncrementalOptions {
     pub energy_tol: f64,
     /// Energy balance tolerance up to the peak (default $10^{-3}$).
     pub energy_tol_pre_peak: f64,
+    /// Relative accuracy of a step's dissipation integral: substeps are doubled (up to 4096,
+    /// with Richardson extrapolation of the trapezoid rule) until two estimates differ by at
+    /// most this fraction (default $10^{-4}$).
+    pub dissipation_tol: f64,
     /// The load reported per step: $P = \sum_k w_k F^{\rm int}_{d_k}$ (the reaction on the
     /// loaded DOFs).
     pub load: Vec<(DofId, f64)>,
@@ -175,6 +181,7 @@ impl IncrementalOptions {
             damage_tol: 1e-6,
             energy_tol: 1e-2,
             energy_tol_pre_peak: 1e-3,
+            dissipation_tol: 1e-4,
             load: Vec::new(),
             displacement: Vec::new(),
             ordering: FillOrdering::default(),
@@ -199,6 +206,7 @@ impl IncrementalOptions {
         positive("damage_tol", self.damage_tol)?;
         positive("energy_tol", self.energy_tol)?;
         positive("energy_tol_pre_peak", self.energy_tol_pre_peak)?;
+        positive("dissipation_tol", self.dissipation_tol)?;
         if self.min_step > self.step {
             return Err(IncrementalError::Option {
                 name: "min_step",
@@ -431,16 +439,44 @@ impl SecantSolver<'_> {
         let AssembledSystem {
             rhs, q_prescribed, ..
         } = system;
-        let mut x = rhs;
+        let free = &self.linear.pattern.free_index;
+        let mut x = rhs.clone();
         factor.solve_in_place(&mut x);
-        drop(factor);
         let mut q = q_prescribed;
-        for (d, qd) in q.iter_mut().enumerate() {
-            let f = self.linear.pattern.free_index[d];
-            if f != u32::MAX {
-                *qd = x[f as usize];
+        let scatter = |q: &mut [f64], x: &[f64]| {
+            for (d, qd) in q.iter_mut().enumerate() {
+                if free[d] != u32::MAX {
+                    *qd = x[free[d] as usize];
+                }
             }
+        };
+        scatter(&mut q, &x);
+        // Fixed-precision iterative refinement with the kinematics' own internal force: where
+        // cracks have nearly separated a part of the body (CP stiffness ~10⁻⁹ of the intact one)
+        // the condition number reaches ~10¹⁰, and one or two corrections bring the backward
+        // error back to round-off.
+        let forces = self.bcs.forces();
+        let rhs_norm = rhs.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let mut f = vec![0.0; q.len()];
+        for _ in 0..2 {
+            crack.secant_internal_force_into(tess, law, &damage, &q, &mut f);
+            let mut r: Vec<f64> = Vec::with_capacity(x.len());
+            for (d, &fd) in f.iter().enumerate() {
+                if free[d] != u32::MAX {
+                    r.push(forces[d] - fd);
+                }
+            }
+            let r_norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if !r_norm.is_finite() || r_norm <= 1e-14 * rhs_norm {
+                break;
+            }
+            factor.solve_in_place(&mut r);
+            for (xi, ri) in x.iter_mut().zip(&r) {
+                *xi += ri;
+            }
+            scatter(&mut q, &x);
         }
+        drop(factor);
         if q.iter().any(|v| !v.is_finite()) {
             return Err(SolverError::Singular {
                 detail: "the secant solve gave non-finite displacements".into(),
@@ -476,6 +512,28 @@ struct PathEnergy {
     per_cp: Vec<(usize, f64)>,
     nonconservative: f64,
     negative: Vec<usize>,
+}
+
+impl PathEnergy {
+    fn clone_values(&self) -> PathEnergy {
+        PathEnergy {
+            dissipated: self.dissipated,
+            per_cp: self.per_cp.clone(),
+            nonconservative: self.nonconservative,
+            negative: self.negative.clone(),
+        }
+    }
+
+    /// Replaces the estimate with $m$ substeps (`self`, from $2m$) by the Richardson
+    /// extrapolation $(4 I_{2m} - I_m)/3$.
+    fn richardson(&mut self, coarse: &PathEnergy) {
+        let ex = |fine: f64, coarse: f64| fine + (fine - coarse) / 3.0;
+        self.dissipated = ex(self.dissipated, coarse.dissipated);
+        self.nonconservative = ex(self.nonconservative, coarse.nonconservative);
+        for ((_, f), (_, c)) in self.per_cp.iter_mut().zip(&coarse.per_cp) {
+            *f = ex(*f, *c);
+        }
+    }
 }
 
 /// $\int\sum r\,d\omega$ (and $N$ when non-symmetric) from `a` to `b` along
@@ -643,6 +701,7 @@ pub fn run<K: Kinematics + ?Sized>(
     let mut negative_release = vec![false; ncp];
     let mut steps: Vec<StepRecord> = Vec::new();
     let mut peak = 0.0f64;
+    let mut f_ext_peak = 0.0f64;
     let mut size = options.step;
     let mut good_in_a_row = 0usize;
     let stop_reason;
@@ -675,7 +734,7 @@ pub fn run<K: Kinematics + ?Sized>(
                 Control::Combination(terms) => {
                     let c = combination(terms, q_hat);
                     let scale = q_hat.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                    if !(c.abs() > 1e-12 * scale) {
+                    if c.is_nan() || c.abs() <= 1e-12 * scale {
                         return Err(IncrementalError::Uncontrollable { step, value: c });
                     }
                     target / c
@@ -711,8 +770,12 @@ pub fn run<K: Kinematics + ?Sized>(
                     }
                     f2 += f_ext[d] * f_ext[d];
                 }
-                let residual = if f2 > 0.0 {
-                    (r2 / f2).sqrt()
+                // Relative to the external force, floored at a tenth of its largest norm so far:
+                // near full separation the load vanishes, and with it any attainable relative
+                // residual (the cracked CPs keep a stiffness of ~10⁻⁹ of the intact ones).
+                let f_ref = f2.sqrt().max(0.1 * f_ext_peak);
+                let residual = if f_ref > 0.0 {
+                    r2.sqrt() / f_ref
                 } else {
                     r2.sqrt()
                 };
@@ -756,27 +819,11 @@ pub fn run<K: Kinematics + ?Sized>(
                 let active: Vec<usize> = (0..ncp)
                     .filter(|&k| state.history[k].omega != last.history[k].omega)
                     .collect();
-                let mut m = 4usize;
                 let nonsym_damaged = nonsymmetric && state.history.iter().any(|h| h.omega > 0.0);
-                let mut pe = path_energy_with(
-                    crack,
-                    tess,
-                    law,
-                    &site,
-                    &cps,
-                    &last,
-                    &state,
-                    &active,
-                    &strains_last,
-                    &strains,
-                    m,
-                    nonsym_damaged,
-                );
-                loop {
-                    if active.is_empty() && !nonsym_damaged {
-                        break;
-                    }
-                    let fine = path_energy_with(
+                // Trapezoid estimates T_m, T_2m, … with Richardson extrapolation
+                // R_2m = T_2m + (T_2m − T_m)/3, until two extrapolations agree.
+                let integrate = |m: usize| {
+                    path_energy_with(
                         crack,
                         tess,
                         law,
@@ -787,16 +834,32 @@ pub fn run<K: Kinematics + ?Sized>(
                         &active,
                         &strains_last,
                         &strains,
-                        2 * m,
+                        m,
                         nonsym_damaged,
-                    );
-                    let scale = fine.dissipated.abs() + fine.nonconservative.abs();
-                    let diff = (fine.dissipated - pe.dissipated).abs()
-                        + (fine.nonconservative - pe.nonconservative).abs();
-                    pe = fine;
-                    m *= 2;
-                    if diff <= 1e-4 * scale || scale == 0.0 || m >= 4096 {
-                        break;
+                    )
+                };
+                let mut m = 2usize;
+                let mut raw = integrate(m);
+                let mut pe = integrate(m); // replaced below whenever there is anything to do
+                if !active.is_empty() || nonsym_damaged {
+                    let mut previous: Option<(f64, f64)> = None;
+                    loop {
+                        m *= 2;
+                        let fine = integrate(m);
+                        let mut extrapolated = fine.clone_values();
+                        extrapolated.richardson(&raw);
+                        let now = (extrapolated.dissipated, extrapolated.nonconservative);
+                        raw = fine;
+                        pe = extrapolated;
+                        if let Some(prev) = previous {
+                            let scale = now.0.abs() + now.1.abs();
+                            let diff = (now.0 - prev.0).abs() + (now.1 - prev.1).abs();
+                            if diff <= options.dissipation_tol * scale || scale == 0.0 || m >= 4096
+                            {
+                                break;
+                            }
+                        }
+                        previous = Some(now);
                     }
                 }
                 t_energy += t.elapsed().as_secs_f64();
@@ -835,6 +898,8 @@ pub fn run<K: Kinematics + ?Sized>(
                         negative_release[c] = true;
                     }
                     peak = peak.max(load);
+                    f_ext_peak =
+                        f_ext_peak.max(state.f_ext.iter().map(|v| v * v).sum::<f64>().sqrt());
                     let record = StepRecord {
                         step,
                         load_factor: state.lambda,

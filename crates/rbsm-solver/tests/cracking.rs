@@ -1,0 +1,162 @@
+//! Cracking checks that need no reference code: two columns of cells pulled apart (one facet
+//! per row, every kinematics that carries a law), and the determinism of the incremental solver.
+
+use rbsm_geometry::{CellId, Domain, Tessellation};
+use rbsm_kinematics::{Component, lookup};
+use rbsm_material::damage::OMEGA_MAX;
+use rbsm_material::{DamageLaw, ElasticLaw, Softening};
+use rbsm_solver::BoundaryConditions;
+use rbsm_solver::incremental::{self, Control, IncrementalOptions};
+
+const CRACKING: [&str; 3] = ["spring-network", "rbsm", "fe-rbsm"];
+
+fn part(t: &Tessellation, name: &str) -> Vec<CellId> {
+    t.cells_on_part(t.part_id(name).unwrap())
+}
+
+/// A square lattice of spacing 1 mm on a 1 × 2 mm rectangle: two columns of three cells, joined
+/// by one facet per row (normal along x, lengths 0.5, 1, 0.5 mm: 2 mm in all); the diagonal
+/// facets of the cocircular squares vanish.
+fn two_columns() -> Tessellation {
+    let d = Domain::try_rectangle(0.0, 0.0, 1.0, 2.0).unwrap();
+    // s slightly below 1: the lattice rounds to one spacing across and two along.
+    Tessellation::try_lattice(&d, 0.99).unwrap()
+}
+
+/// The total length of the facets between the two columns (mm).
+const H: f64 = 2.0;
+
+#[test]
+fn two_columns_in_tension_follow_the_law_and_dissipate_g_f() {
+    let tess = two_columns();
+    assert_eq!(tess.cell_count(), 6);
+    // ν = 0: no Poisson coupling, so every kinematics sees pure opening on the x-normal facets.
+    let law = ElasticLaw::try_plane_stress(30_000.0, 0.0).unwrap();
+    for softening in [Softening::Linear, Softening::Exponential] {
+        let damage = DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, softening).unwrap();
+        let u_end = match softening {
+            Softening::Linear => 0.08,
+            // 18 w_f: what is left, e^-18 (1 + 9) G_F, is below the tolerance.
+            Softening::Exponential => 0.6,
+        };
+        for id in CRACKING {
+            let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
+            // Every v and θ held, the left column fixed; the right column's u free, pulled by
+            // forces proportional to the facet lengths, the run controlled by the mean u of
+            // the right column: every x-normal facet then sees the same pure opening.
+            let mut bcs = BoundaryConditions::new(kin.as_ref(), &tess);
+            let (left, right) = (part(&tess, "left"), part(&tess, "right"));
+            let all: Vec<CellId> = (0..tess.cell_count() as u32).map(CellId).collect();
+            bcs.fix(&left, Component::U, 0.0).unwrap();
+            bcs.fix(&all, Component::V, 0.0).unwrap();
+            if kin.dof_components().contains(&Component::Theta) {
+                bcs.fix(&all, Component::Theta, 0.0).unwrap();
+            }
+            for &c in &right {
+                let y = tess.nucleus(c).y;
+                let b = if y > 0.5 && y < 1.5 { 1.0 } else { 0.5 };
+                bcs.add_force(c, Component::U, b).unwrap();
+            }
+            let u_right: Vec<_> = right
+                .iter()
+                .map(|&c| {
+                    (
+                        bcs.dof_id(c, Component::U).unwrap(),
+                        1.0 / right.len() as f64,
+                    )
+                })
+                .collect();
+            let mut opts = IncrementalOptions::new(Control::Combination(u_right.clone()), 5e-4);
+            opts.final_value = Some(u_end);
+            opts.stop_load_fraction = None;
+            opts.dissipation_tol = 1e-6;
+            opts.displacement = u_right;
+            opts.load = left
+                .iter()
+                .map(|&c| (bcs.dof_id(c, Component::U).unwrap(), -1.0))
+                .collect();
+            let mut worst_sigma = 0.0f64;
+            let mut checked = 0;
+            let result = incremental::run(
+                kin.as_ref(),
+                &tess,
+                &law,
+                &damage,
+                &bcs,
+                &opts,
+                |rec, st| {
+                    // The x-normal CPs: the law's σ(w) against the reaction per area.
+                    let sigma = rec.load / (H * law.thickness());
+                    for (cp, h) in st.contact_points.iter().zip(st.history) {
+                        // On the softening branch (past it, the linear law leaves the residual
+                        // stiffness 1e-9 of a fully opened CP, not part of σ(w)).
+                        if cp.normal.x.abs() > 0.5 && h.omega > 0.0 && h.omega < OMEGA_MAX {
+                            let l = 1.0;
+                            let w = h.omega * h.kappa * l;
+                            let expect = damage.softening_stress(w);
+                            let err = (sigma - expect).abs() / damage.f_t();
+                            worst_sigma = worst_sigma.max(err);
+                            checked += 1;
+                        }
+                    }
+                    Ok(())
+                },
+            )
+            .unwrap_or_else(|e| panic!("{id} {softening:?}: {e}"));
+            let last = result.steps.last().unwrap();
+            let g = damage.g_f() * H * law.thickness();
+            let rel = (last.dissipated - g).abs() / g;
+            // The dissipation at the final opening: with secant unloading the CP still stores
+            // ½ σ u, so D = ∫σ du − ½σu = G_F A (1 − e^(−x)(1 + x/2)), x = w/w_f, for the
+            // exponential law; G_F A past w_f for the linear one.
+            let w_end = result
+                .history
+                .iter()
+                .zip(&result.contact_points)
+                .filter(|(_, cp)| cp.normal.x.abs() > 0.5)
+                .map(|(h, _)| h.omega * h.kappa * 1.0)
+                .fold(0.0f64, f64::max);
+            let d_end = match softening {
+                Softening::Linear => g,
+                Softening::Exponential => {
+                    let x = w_end / damage.w_f();
+                    g * (1.0 - (-x).exp() * (1.0 + 0.5 * x))
+                }
+            };
+            let rel_end = (last.dissipated - d_end).abs() / g;
+            println!(
+                "{id} {softening:?}: {} steps, peak {:.6} N, D = {:.9} N·mm (G_F A = {g}), rel {rel:.2e}, against the final opening {rel_end:.2e}, σ(w) worst {worst_sigma:.2e} over {checked}, worst balance {:.2e}",
+                result.steps.len(),
+                result.peak_load(),
+                last.dissipated,
+                result
+                    .steps
+                    .iter()
+                    .fold(0.0f64, |m, s| m.max(s.balance_error.abs()))
+            );
+            assert!(checked > 100, "{id}: the softening branch was traced");
+            assert!(
+                worst_sigma <= 1e-9,
+                "{id} {softening:?}: σ(w) off by {worst_sigma:e}"
+            );
+            assert!(
+                rel_end <= 1e-6,
+                "{id} {softening:?}: D = {} vs {d_end}",
+                last.dissipated
+            );
+            assert!(
+                rel <= 1e-6,
+                "{id} {softening:?}: D = {} vs G_F A = {g}",
+                last.dissipated
+            );
+            assert!(
+                result.peak_load() <= 3.0 * H * (1.0 + 1e-12),
+                "peak at most f_t A"
+            );
+            // Dissipation never decreases.
+            for w in result.steps.windows(2) {
+                assert!(w[1].dissipated >= w[0].dissipated - 1e-15);
+            }
+        }
+    }
+}
