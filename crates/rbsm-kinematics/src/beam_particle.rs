@@ -586,6 +586,99 @@ impl Cracking for BeamParticle {
         self.block_values_with(tess, law, &keep, block, k);
     }
 
+    fn tangent_block_values_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        rates: &[[f64; 2]],
+        u: &[f64],
+        block: usize,
+        k: &mut [f64],
+    ) {
+        self.secant_block_values_into(tess, law, damage, block, k);
+        let keep = |f: usize| 1.0 - damage.omega_of_facet(FacetId(f as u32));
+        let t = law.thickness();
+        // ∂ω_f/∂q_f = (r_N Jᵀn + r_T Jᵀt)/l over the facet's six DOFs, if f is loading.
+        let d_omega = |f: FacetId, link: &FacetLink| -> Option<[f64; 6]> {
+            let cp = damage.cp_of_facet(f)?;
+            let [r_n, r_t] = rates[cp];
+            (r_n != 0.0 || r_t != 0.0).then(|| {
+                link.jump_transpose((r_n / link.l) * link.normal + (r_t / link.l) * link.tangent)
+            })
+        };
+        let eps_v_cell = |c: CellId| {
+            let sum: f64 = tess
+                .cell_facets(c)
+                .iter()
+                .map(|&f| {
+                    let l = FacetLink::new(tess, f);
+                    keep(f.index()) * l.b * l.jump(u).dot(&l.normal)
+                })
+                .sum();
+            sum / (2.0 * tess.cell_area(c))
+        };
+        let nf = tess.facets().len();
+        if block < nf {
+            // The facet part of ∂r_f/∂q: 2μA/l Jᵀ[u] + k_θ Δθ (e_θj − e_θi) + λ A ε̄_V Jᵀn.
+            let f = FacetId(block as u32);
+            let link = FacetLink::new(tess, f);
+            let Some(dw) = d_omega(f, &link) else {
+                return;
+            };
+            let [i, j] = link.cells;
+            let a = link.b * t;
+            let ev = 0.5 * (eps_v_cell(i) + eps_v_cell(j));
+            let jump = link.jump(u);
+            let mut p = link.jump_transpose(
+                (2.0 * law.mu() * a / link.l) * jump + (law.lambda() * a * ev) * link.normal,
+            );
+            let m = link.k_theta(law, self.kth_factor) * (u[3 * j.index() + 2] - u[3 * i.index() + 2]);
+            p[2] -= m;
+            p[5] += m;
+            for r in 0..6 {
+                for c in 0..6 {
+                    k[6 * r + c] -= p[r] * dw[c];
+                }
+            }
+        } else {
+            // The volumetric part, λ A_f u_N,f ½ g_I, of the facets f of cell I.
+            let cell = CellId((block - nf) as u32);
+            let facets = tess.cell_facets(cell);
+            let m = 3 * (1 + facets.len());
+            let v = tess.cell_area(cell) * t;
+            let mut g = vec![0.0; m];
+            let links: Vec<FacetLink> = facets.iter().map(|&f| FacetLink::new(tess, f)).collect();
+            for (pos, (&f, link)) in facets.iter().zip(&links).enumerate() {
+                let w = keep(f.index()) * link.b * t / (2.0 * v);
+                let jt = link.jump_transpose(w * link.normal);
+                let (own, other) = if link.cells[0] == cell { (0, 3) } else { (3, 0) };
+                for a in 0..3 {
+                    g[a] += jt[own + a];
+                    g[3 * (1 + pos) + a] += jt[other + a];
+                }
+            }
+            for (pos, (&f, link)) in facets.iter().zip(&links).enumerate() {
+                let Some(dw) = d_omega(f, link) else {
+                    continue;
+                };
+                let coef = 0.5 * law.lambda() * link.b * t * link.jump(u).dot(&link.normal);
+                // The facet's DOFs in the block: the cell at 0, the neighbour at 3 (1 + pos).
+                let (own, other) = if link.cells[0] == cell { (0, 3) } else { (3, 0) };
+                for r in 0..m {
+                    let gr = coef * g[r];
+                    if gr == 0.0 {
+                        continue;
+                    }
+                    for a in 0..3 {
+                        k[m * r + a] -= gr * dw[own + a];
+                        k[m * r + 3 * (1 + pos) + a] -= gr * dw[other + a];
+                    }
+                }
+            }
+        }
+    }
+
     fn secant_internal_force_into(
         &self,
         tess: &Tessellation,

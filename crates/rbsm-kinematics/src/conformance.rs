@@ -725,5 +725,73 @@ pub fn run_cracking<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw) -> Result<R
     report
         .checks
         .push(("law strains", format!("affine field exact to {worst:.1e}")));
+
+    // 6. Tangent: K_t = d F_int(u, ω(u)) / du with the damage law evaluated at u.
+    let dl = rbsm_material::DamageLaw::try_new(
+        300.0,
+        100.0,
+        2.0,
+        10.0,
+        rbsm_material::Softening::Exponential,
+    )
+    .expect("valid law");
+    let e_n = crack.normal_modulus(law);
+    let lengths = crate::cracking::law_lengths(&tess, &cps);
+    let state = |q: &[f64]| -> (Vec<f64>, Vec<[f64; 2]>) {
+        let mut st = vec![[0.0; 2]; ncp];
+        crack.law_strains_into(&tess, law, &cps, q, &mut st);
+        st.iter()
+            .zip(&lengths)
+            .map(|(e, &l)| {
+                let (h, r) = dl.trial_with_rate(e_n, l, Default::default(), e[0], e[1]);
+                (h.omega, r)
+            })
+            .unzip()
+    };
+    let (omega, rates) = state(&u);
+    let loading = rates.iter().filter(|r| r[0] != 0.0 || r[1] != 0.0).count();
+    let damage = Damage::new(&cps, &omega);
+    let mut kt = DMatrix::<f64>::zeros(n, n);
+    let mut dofs: Vec<DofId> = Vec::new();
+    let mut vals = Vec::new();
+    for b in 0..k.block_count(&tess) {
+        k.block_dofs_into(&tess, b, &mut dofs);
+        vals.clear();
+        vals.resize(dofs.len() * dofs.len(), 0.0);
+        crack.tangent_block_values_into(&tess, law, &damage, &rates, &u, b, &mut vals);
+        for (r, dr) in dofs.iter().enumerate() {
+            for (c, dc) in dofs.iter().enumerate() {
+                kt[(dr.index(), dc.index())] += vals[r * dofs.len() + c];
+            }
+        }
+    }
+    let force = |q: &[f64]| {
+        let (om, _) = state(q);
+        let mut f = vec![0.0; n];
+        crack.secant_internal_force_into(&tess, law, &Damage::new(&cps, &om), q, &mut f);
+        f
+    };
+    let mut worst = 0.0f64;
+    for seed in 0..3 {
+        let dir = pseudo_random_vector(n, 200 + seed);
+        let h = 1e-7;
+        let plus: Vec<f64> = u.iter().zip(&dir).map(|(a, d)| a + h * d).collect();
+        let minus: Vec<f64> = u.iter().zip(&dir).map(|(a, d)| a - h * d).collect();
+        let (fp, fm) = (force(&plus), force(&minus));
+        let exact = &kt * nalgebra::DVector::from_column_slice(&dir);
+        let fd: Vec<f64> = fp.iter().zip(&fm).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+        let scale = max_abs(exact.iter().copied());
+        worst = worst.max(max_abs(exact.iter().zip(&fd).map(|(a, b)| a - b)) / scale);
+    }
+    if worst > 1e-5 || loading < ncp / 4 {
+        return Err(fail(
+            "tangent",
+            format!("|K_t d − dF/du·d| relative {worst:.3e} ({loading} of {ncp} CPs loading)"),
+        ));
+    }
+    report.checks.push((
+        "tangent",
+        format!("K_t = dF/du to {worst:.1e} ({loading} of {ncp} CPs loading)"),
+    ));
     Ok(report)
 }

@@ -70,6 +70,16 @@ impl<'a> Damage<'a> {
             .map_or(0.0, |k| self.omega[k])
     }
 
+    /// The CP index of facet `f` (facet kinematics), if it has one.
+    #[inline]
+    pub fn cp_of_facet(&self, f: FacetId) -> Option<usize> {
+        let k = f.index();
+        if k < self.cps.len() && self.cps[k].facet == f {
+            return Some(k);
+        }
+        self.cps.binary_search_by_key(&f.0, |cp| cp.facet.0).ok()
+    }
+
     /// The CP index of half-facet `hf` (the FE kinematics' CPs are the half-facets of non-zero
     /// length, in increasing id), if it has one.
     #[inline]
@@ -118,6 +128,24 @@ pub trait Cracking: Sync {
         tess: &Tessellation,
         law: &ElasticLaw,
         damage: &Damage<'_>,
+        block: usize,
+        k: &mut [f64],
+    );
+
+    /// The tangent stiffness block `block` at `u`: the secant block plus, for every CP whose
+    /// damage grows with its strains, the rank-one term
+    /// $(\partial\mathbf F^{\rm int}/\partial\omega_{cp})\,(\partial\omega_{cp}/\partial\mathbf u)^T$ with
+    /// $\partial\omega/\partial\mathbf u = r_N\,\partial\varepsilon_N/\partial\mathbf u + r_T\,\partial\varepsilon_T/\partial\mathbf u$,
+    /// `rates[cp]` $= (r_N, r_T)$ (zero for a CP that is not loading). Each term lies within the
+    /// block pattern; the tangent is non-symmetric in general (LU).
+    #[allow(clippy::too_many_arguments)]
+    fn tangent_block_values_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        rates: &[[f64; 2]],
+        u: &[f64],
         block: usize,
         k: &mut [f64],
     );

@@ -341,6 +341,48 @@ impl Cracking for FeCst {
         }
     }
 
+    fn tangent_block_values_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        rates: &[[f64; 2]],
+        u: &[f64],
+        block: usize,
+        k: &mut [f64],
+    ) {
+        self.secant_block_values_into(tess, law, damage, block, k);
+        let nodes = tess.triangles()[block].nodes;
+        let ue: [f64; 6] = std::array::from_fn(|c| u[2 * nodes[c / 2].index() + c % 2]);
+        let (bm, _) = cst_b(tess, TriId(block as u32));
+        for e in 0..3 {
+            let hf = HalfFacetId((3 * block + e) as u32);
+            let Some(cp) = damage.cp_of_half_facet(hf) else {
+                continue;
+            };
+            let [r_n, r_t] = rates[cp];
+            if r_n == 0.0 && r_t == 0.0 {
+                continue;
+            }
+            // ∂F/∂ω = −Gᵀ f^e; ∂ω/∂q_e = r_N ∂ε_N/∂q_e + r_T ∂ε_T/∂q_e from the rows of B.
+            let (m, a, b) = half_facet_force_matrix(tess, law, hf);
+            let fe: [f64; 2] = m.map(|row| row.iter().zip(&ue).map(|(p, q)| p * q).sum());
+            let n = damage.contact_points()[cp].normal;
+            let (nx, ny) = (n.x, n.y);
+            let dw: [f64; 6] = std::array::from_fn(|c| {
+                let de_n = nx * nx * bm[0][c] + ny * ny * bm[1][c] + nx * ny * bm[2][c];
+                let de_t = nx * ny * (bm[1][c] - bm[0][c]) + 0.5 * (nx * nx - ny * ny) * bm[2][c];
+                r_n * de_n + r_t * de_t
+            });
+            for x in 0..2 {
+                for c in 0..6 {
+                    k[6 * (2 * b + x) + c] -= fe[x] * dw[c];
+                    k[6 * (2 * a + x) + c] += fe[x] * dw[c];
+                }
+            }
+        }
+    }
+
     fn secant_internal_force_into(
         &self,
         tess: &Tessellation,

@@ -472,6 +472,40 @@ impl Cracking for SpringNetwork {
         self.block_values_with(tess, law, keep, block, k);
     }
 
+    fn tangent_block_values_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        rates: &[[f64; 2]],
+        u: &[f64],
+        block: usize,
+        k: &mut [f64],
+    ) {
+        self.secant_block_values_into(tess, law, damage, block, k);
+        let Some(cp) = damage.cp_of_facet(FacetId(block as u32)) else {
+            return;
+        };
+        let [r_n, r_t] = rates[cp];
+        if r_n == 0.0 && r_t == 0.0 {
+            return;
+        }
+        // ∂F/∂ω = −(the facet's elastic generalised force); ∂ω/∂q = (r_N Jᵀn + r_T Jᵀt)/l.
+        let link = FacetLink::new(tess, FacetId(block as u32));
+        let [i, j] = link.cells.map(|c| c.index());
+        let force = Self::force(&link, self.spring_stiffnesses(&link, law), link.jump(u));
+        let mut g = link.jump_transpose(force);
+        let moment = link.k_theta(law, self.rot_factor) * (u[3 * j + 2] - u[3 * i + 2]);
+        g[2] -= moment;
+        g[5] += moment;
+        let dw = link.jump_transpose((r_n / link.l) * link.normal + (r_t / link.l) * link.tangent);
+        for r in 0..6 {
+            for c in 0..6 {
+                k[6 * r + c] -= g[r] * dw[c];
+            }
+        }
+    }
+
     fn secant_internal_force_into(
         &self,
         tess: &Tessellation,

@@ -267,6 +267,70 @@ impl DamageLaw {
         }
     }
 
+    /// The gradient $(\partial\varepsilon_{eq}/\partial\varepsilon_N, \partial\varepsilon_{eq}/\partial\varepsilon_T)$
+    /// of the equivalent strain.
+    pub fn equivalent_strain_gradient(&self, e_n: f64, eps_n: f64, eps_t: f64) -> [f64; 2] {
+        let e0 = self.e0(e_n);
+        let a = 0.5 * e0 * (1.0 + self.ec);
+        let c = 0.5 * e0 * (self.ec - 1.0);
+        let b = self.coh * e0 / (1.0 - (c / a) * (c / a)).sqrt();
+        let x = (eps_n + c) / a;
+        let y = eps_t / b;
+        let rho = (x * x + y * y).sqrt();
+        [x / rho, a * y / (rho * b)]
+    }
+
+    /// $d\omega/d\kappa$ at $\kappa$ (0 at or below $e_0$ and where $\omega$ is capped).
+    pub fn damage_rate(&self, e_n: f64, l: f64, kappa: f64) -> f64 {
+        let e0 = self.e0(e_n);
+        if kappa <= e0 {
+            return 0.0;
+        }
+        let w_f = self.w_f();
+        match self.softening {
+            Softening::Linear => {
+                if kappa * l >= w_f {
+                    0.0
+                } else {
+                    e0 / (kappa * kappa * (1.0 - e0 * l / w_f))
+                }
+            }
+            Softening::Exponential => {
+                let om = self.damage(e_n, l, kappa);
+                if om >= OMEGA_MAX_EXPONENTIAL {
+                    return 0.0;
+                }
+                // Implicit differentiation of g(ω, κ) = (1 − ω) E κ − f_t exp(−ω κ l / w_f).
+                let ex = self.f_t * (-om * kappa * l / w_f).exp();
+                let g_kappa = (1.0 - om) * e_n + ex * om * l / w_f;
+                let g_omega = -e_n * kappa + ex * kappa * l / w_f;
+                -g_kappa / g_omega
+            }
+        }
+    }
+
+    /// The trial history and the rate $(\partial\omega/\partial\varepsilon_N, \partial\omega/\partial\varepsilon_T)$
+    /// of its damage with the strains: zero unless the CP is loading (its equivalent strain is
+    /// the new $\kappa$).
+    pub fn trial_with_rate(
+        &self,
+        e_n: f64,
+        l: f64,
+        committed: CpHistory,
+        eps_n: f64,
+        eps_t: f64,
+    ) -> (CpHistory, [f64; 2]) {
+        let trial = self.trial(e_n, l, committed, eps_n, eps_t);
+        let eq = self.equivalent_strain(e_n, eps_n, eps_t);
+        if trial.kappa > committed.kappa && eq >= trial.kappa && trial.omega > committed.omega {
+            let rate = self.damage_rate(e_n, l, trial.kappa);
+            let g = self.equivalent_strain_gradient(e_n, eps_n, eps_t);
+            (trial, [rate * g[0], rate * g[1]])
+        } else {
+            (trial, [0.0, 0.0])
+        }
+    }
+
     /// The normal stress of the softening branch at opening `w` (mm), $\sigma(w)$ (MPa).
     pub fn softening_stress(&self, w: f64) -> f64 {
         match self.softening {
@@ -437,6 +501,33 @@ mod tests {
         assert!(s.omega > 0.0);
         let s = d.trial(E, l, CpHistory::default(), 0.0, 1.5 * e0);
         assert_eq!(s.omega, 0.0);
+    }
+
+    #[test]
+    fn damage_rates_match_finite_differences() {
+        for s in [Softening::Linear, Softening::Exponential] {
+            let d = law(s);
+            let (l, e0) = (2.0, d.e0(E));
+            for &(en, et) in &[(1.5, 0.2), (3.0, -1.0), (0.3, 2.5), (8.0, 0.0)] {
+                let (en, et) = (en * e0, et * e0);
+                let (_, rate) = d.trial_with_rate(E, l, CpHistory::default(), en, et);
+                for (k, r) in rate.iter().enumerate() {
+                    let h = 1e-7 * e0;
+                    let (p, m) = if k == 0 {
+                        ((en + h, et), (en - h, et))
+                    } else {
+                        ((en, et + h), (en, et - h))
+                    };
+                    let fd = (d.trial(E, l, CpHistory::default(), p.0, p.1).omega
+                        - d.trial(E, l, CpHistory::default(), m.0, m.1).omega)
+                        / (2.0 * h);
+                    assert!(
+                        (fd - r).abs() <= 1e-6 * fd.abs().max(1.0 / e0 * 1e-6),
+                        "{s:?} ({en}, {et}) component {k}: {r} vs {fd}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -136,6 +136,9 @@ pub struct IncrementalOptions {
     pub step: f64,
     /// The smallest step tried after halvings (default `step / 1024`).
     pub min_step: f64,
+    /// The largest step: after two steps in a row that converge in at most 6 iterations the
+    /// step grows by 1.5, up to this (default `step`: no growth beyond the nominal step).
+    pub max_step: f64,
     /// Stop when the controlled quantity reaches this value.
     pub final_value: Option<f64>,
     /// Stop after the peak once the load falls below this fraction of its peak.
@@ -156,6 +159,9 @@ pub struct IncrementalOptions {
     /// with Richardson extrapolation of the trapezoid rule) until two estimates differ by at
     /// most this fraction (default $10^{-4}$).
     pub dissipation_tol: f64,
+    /// The depth of the Anderson acceleration of the secant iterations (default 5; 0 for plain
+    /// fixed-point iterations).
+    pub acceleration: usize,
     /// The load reported per step: $P = \sum_k w_k F^{\rm int}_{d_k}$ (the reaction on the
     /// loaded DOFs).
     pub load: Vec<(DofId, f64)>,
@@ -173,6 +179,7 @@ impl IncrementalOptions {
             control,
             step,
             min_step: step / 1024.0,
+            max_step: step,
             final_value: None,
             stop_load_fraction: Some(0.01),
             max_steps: 10_000,
@@ -182,6 +189,7 @@ impl IncrementalOptions {
             energy_tol: 1e-2,
             energy_tol_pre_peak: 1e-3,
             dissipation_tol: 1e-4,
+            acceleration: 5,
             load: Vec::new(),
             displacement: Vec::new(),
             ordering: FillOrdering::default(),
@@ -202,6 +210,7 @@ impl IncrementalOptions {
         };
         positive("step", self.step)?;
         positive("min_step", self.min_step)?;
+        positive("max_step", self.max_step)?;
         positive("residual_tol", self.residual_tol)?;
         positive("damage_tol", self.damage_tol)?;
         positive("energy_tol", self.energy_tol)?;
@@ -490,6 +499,89 @@ impl SecantSolver<'_> {
     }
 }
 
+/// Anderson acceleration (type II, Walker & Ni 2011) of the fixed-point map $\omega \mapsto G(\omega)$
+/// of the secant iterations ($G$: solve with $\mathbf K_s(\omega)$, set $\lambda$, evaluate the law).
+///
+/// Plain iterations converge linearly with the ratio $|\sigma'|/K$ of a softening CP's slope to
+/// the stiffness of what surrounds it, which tends to 1 as a crack tip approaches a snap-back:
+/// hundreds of iterations, each a factorization. Anderson mixing of the last `depth` iterates
+/// takes the least-squares combination of their residuals $G(\omega) - \omega$; the result is
+/// clamped to $[\omega_{n-1}, \omega_{\max}]$ (damage never decreases, never reaches 1). The
+/// converged state is still a fixed point of the plain map: acceleration changes how it is
+/// found, not what is accepted.
+struct Anderson {
+    depth: usize,
+    /// Past iterates $x_k$ and map values $G(x_k)$.
+    xs: Vec<Vec<f64>>,
+    gs: Vec<Vec<f64>>,
+}
+
+impl Anderson {
+    fn new(depth: usize) -> Self {
+        Self {
+            depth,
+            xs: Vec::new(),
+            gs: Vec::new(),
+        }
+    }
+
+    /// The next iterate from $x_k$ and $G(x_k)$.
+    fn next(&mut self, x: &[f64], g: &[f64], committed: &[CpHistory]) -> Vec<f64> {
+        if self.depth == 0 {
+            return g.to_vec();
+        }
+        self.xs.push(x.to_vec());
+        self.gs.push(g.to_vec());
+        if self.xs.len() > self.depth + 1 {
+            self.xs.remove(0);
+            self.gs.remove(0);
+        }
+        let k = self.xs.len();
+        if k < 2 {
+            return g.to_vec();
+        }
+        // Only the CPs that move enter the least squares.
+        let n = x.len();
+        let f = |j: usize, i: usize| self.gs[j][i] - self.xs[j][i];
+        let idx: Vec<usize> = (0..n)
+            .filter(|&i| (0..k).any(|j| f(j, i) != 0.0))
+            .collect();
+        let m = k - 1;
+        // ΔF_j = f_{j+1} − f_j; minimise |f_last − ΔF γ| by the normal equations.
+        let df: Vec<Vec<f64>> = (0..m)
+            .map(|j| idx.iter().map(|&i| f(j + 1, i) - f(j, i)).collect())
+            .collect();
+        let fl: Vec<f64> = idx.iter().map(|&i| f(k - 1, i)).collect();
+        let mut a = nalgebra::DMatrix::<f64>::zeros(m, m);
+        let mut b = nalgebra::DVector::<f64>::zeros(m);
+        for r in 0..m {
+            for c in 0..m {
+                a[(r, c)] = df[r].iter().zip(&df[c]).map(|(p, q)| p * q).sum();
+            }
+            b[r] = df[r].iter().zip(&fl).map(|(p, q)| p * q).sum();
+        }
+        let scale = (0..m).map(|r| a[(r, r)]).fold(0.0f64, f64::max);
+        for r in 0..m {
+            a[(r, r)] += 1e-10 * scale;
+        }
+        let Some(gamma) = a.clone().cholesky().map(|c| c.solve(&b)) else {
+            self.xs.clear();
+            self.gs.clear();
+            return g.to_vec();
+        };
+        let mut out = g.to_vec();
+        for (pos, &i) in idx.iter().enumerate() {
+            let _ = pos;
+            let mut v = g[i];
+            for j in 0..m {
+                v -= gamma[j] * (self.gs[j + 1][i] - self.gs[j][i]);
+            }
+            out[i] = v.clamp(committed[i].omega, rbsm_material::damage::OMEGA_MAX_EXPONENTIAL);
+        }
+        out
+    }
+}
+
 fn combination(terms: &[(DofId, f64)], q: &[f64]) -> f64 {
     terms.iter().map(|&(d, c)| c * q[d.index()]).sum()
 }
@@ -725,6 +817,7 @@ pub fn run<K: Kinematics + ?Sized>(
         }
         // Secant iterations from the last converged damage.
         let mut omega: Vec<f64> = last.history.iter().map(|h| h.omega).collect();
+        let mut anderson = Anderson::new(options.acceleration);
         let f0 = solver.factorizations;
         let mut outcome: Result<(Converged, usize), String> = Err(String::new());
         for it in 1..=options.max_iterations {
@@ -801,9 +894,8 @@ pub fn run<K: Kinematics + ?Sized>(
                 outcome = Err(format!(
                     "largest damage change {change:e} after {it} iterations"
                 ));
-                for (w, h) in omega.iter_mut().zip(&trial) {
-                    *w = h.omega;
-                }
+                let g: Vec<f64> = trial.iter().map(|h| h.omega).collect();
+                omega = anderson.next(&omega, &g, &last.history);
             }
         }
         let reason = match outcome {
@@ -935,10 +1027,11 @@ pub fn run<K: Kinematics + ?Sized>(
                     steps.push(record);
                     last = state;
                     std::mem::swap(&mut strains_last, &mut strains);
-                    // Grow back towards the nominal step after two good steps.
-                    good_in_a_row += 1;
-                    if size < options.step && good_in_a_row >= 2 {
-                        size = (2.0 * size).min(options.step);
+                    // Grow after two easy steps in a row: back towards the nominal step after a
+                    // halving, and beyond it up to `max_step`.
+                    good_in_a_row = if iterations <= 6 { good_in_a_row + 1 } else { 0 };
+                    if good_in_a_row >= 2 {
+                        size = (1.5 * size).min(options.max_step.max(options.step));
                         good_in_a_row = 0;
                     }
                     if let Some(fv) = options.final_value
