@@ -633,7 +633,8 @@ impl Cracking for BeamParticle {
             let mut p = link.jump_transpose(
                 (2.0 * law.mu() * a / link.l) * jump + (law.lambda() * a * ev) * link.normal,
             );
-            let m = link.k_theta(law, self.kth_factor) * (u[3 * j.index() + 2] - u[3 * i.index() + 2]);
+            let m =
+                link.k_theta(law, self.kth_factor) * (u[3 * j.index() + 2] - u[3 * i.index() + 2]);
             p[2] -= m;
             p[5] += m;
             for r in 0..6 {
@@ -652,7 +653,11 @@ impl Cracking for BeamParticle {
             for (pos, (&f, link)) in facets.iter().zip(&links).enumerate() {
                 let w = keep(f.index()) * link.b * t / (2.0 * v);
                 let jt = link.jump_transpose(w * link.normal);
-                let (own, other) = if link.cells[0] == cell { (0, 3) } else { (3, 0) };
+                let (own, other) = if link.cells[0] == cell {
+                    (0, 3)
+                } else {
+                    (3, 0)
+                };
                 for a in 0..3 {
                     g[a] += jt[own + a];
                     g[3 * (1 + pos) + a] += jt[other + a];
@@ -664,7 +669,11 @@ impl Cracking for BeamParticle {
                 };
                 let coef = 0.5 * law.lambda() * link.b * t * link.jump(u).dot(&link.normal);
                 // The facet's DOFs in the block: the cell at 0, the neighbour at 3 (1 + pos).
-                let (own, other) = if link.cells[0] == cell { (0, 3) } else { (3, 0) };
+                let (own, other) = if link.cells[0] == cell {
+                    (0, 3)
+                } else {
+                    (3, 0)
+                };
                 for r in 0..m {
                     let gr = coef * g[r];
                     if gr == 0.0 {

@@ -779,7 +779,11 @@ pub fn run_cracking<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw) -> Result<R
         let minus: Vec<f64> = u.iter().zip(&dir).map(|(a, d)| a - h * d).collect();
         let (fp, fm) = (force(&plus), force(&minus));
         let exact = &kt * nalgebra::DVector::from_column_slice(&dir);
-        let fd: Vec<f64> = fp.iter().zip(&fm).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+        let fd: Vec<f64> = fp
+            .iter()
+            .zip(&fm)
+            .map(|(a, b)| (a - b) / (2.0 * h))
+            .collect();
         let scale = max_abs(exact.iter().copied());
         worst = worst.max(max_abs(exact.iter().zip(&fd).map(|(a, b)| a - b)) / scale);
     }

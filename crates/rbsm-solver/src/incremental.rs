@@ -127,6 +127,19 @@ impl Control {
     }
 }
 
+/// How the equilibrium of a step is found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Iteration {
+    /// Newton–Raphson with the consistent tangent
+    /// ([`rbsm_kinematics::Cracking::tangent_block_values_into`]) and the control as a bordering
+    /// equation (LU): quadratic convergence, a few iterations per step.
+    Newton,
+    /// Secant iterations (solve with $\mathbf K_s(\omega)$, update the damage, repeat), with
+    /// Anderson acceleration: robust but linear; near a crack tip that is about to snap back
+    /// the convergence ratio tends to 1 and steps cost tens to hundreds of factorizations.
+    Secant,
+}
+
 /// The options of an incremental run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IncrementalOptions {
@@ -159,6 +172,8 @@ pub struct IncrementalOptions {
     /// with Richardson extrapolation of the trapezoid rule) until two estimates differ by at
     /// most this fraction (default $10^{-4}$).
     pub dissipation_tol: f64,
+    /// Newton (default) or secant iterations.
+    pub iteration: Iteration,
     /// The depth of the Anderson acceleration of the secant iterations (default 5; 0 for plain
     /// fixed-point iterations).
     pub acceleration: usize,
@@ -189,6 +204,7 @@ impl IncrementalOptions {
             energy_tol: 1e-2,
             energy_tol_pre_peak: 1e-3,
             dissipation_tol: 1e-4,
+            iteration: Iteration::Newton,
             acceleration: 5,
             load: Vec::new(),
             displacement: Vec::new(),
@@ -409,8 +425,9 @@ impl LawSite<'_> {
     }
 }
 
-/// The linear algebra of the secant iterations: one pattern and symbolic factorization, the
-/// numeric factor of the last damage field, and the unit-load solution $\hat{\mathbf q}$.
+/// The linear algebra of the iterations: one pattern and symbolic factorization, and the numeric
+/// factor of the last secant matrix $\mathbf K_s(\omega)$ with its unit-load solution
+/// $\hat{\mathbf q}$, reused while no CP's damage changes.
 struct SecantSolver<'a> {
     crack: &'a dyn Cracking,
     tess: &'a Tessellation,
@@ -418,9 +435,8 @@ struct SecantSolver<'a> {
     bcs: &'a BoundaryConditions,
     cps: &'a [ContactPoint],
     linear: LinearSolver,
-    /// The damage of the current factor (None before the first).
-    factored_omega: Option<Vec<f64>>,
-    q_hat: Vec<f64>,
+    /// The damage of the kept secant factor, the factor and $\hat{\mathbf q}$.
+    cache: Option<(Vec<f64>, crate::Numeric, Vec<f64>)>,
     factorizations: usize,
     t_assemble: f64,
     t_factorize: f64,
@@ -428,23 +444,51 @@ struct SecantSolver<'a> {
 }
 
 impl SecantSolver<'_> {
-    /// $\hat{\mathbf q}$ for the damage `omega`, refactorizing only if it changed.
-    fn unit_solution(&mut self, omega: &[f64]) -> Result<&[f64], SolverError> {
-        if self.factored_omega.as_deref() == Some(omega) {
-            return Ok(&self.q_hat);
+    fn scatter(&self, q: &mut [f64], x: &[f64]) {
+        let free = &self.linear.pattern.free_index;
+        for (d, qd) in q.iter_mut().enumerate() {
+            if free[d] != u32::MAX {
+                *qd = x[free[d] as usize];
+            }
         }
+    }
+
+    /// Assembles (secant blocks, or tangent blocks where `rates` has a loading CP) and
+    /// factorizes; returns the factor and the system.
+    fn factor(
+        &mut self,
+        omega: &[f64],
+        tangent: Option<(&[[f64; 2]], &[f64])>,
+    ) -> Result<(crate::Numeric, AssembledSystem), SolverError> {
         let t = std::time::Instant::now();
         let damage = Damage::new(self.cps, omega);
         let (crack, tess, law) = (self.crack, self.tess, self.law);
-        let system: AssembledSystem = self.linear.assemble_with(
-            |b, k| crack.secant_block_values_into(tess, law, &damage, b, k),
-            self.bcs,
-        )?;
+        let system: AssembledSystem = match tangent {
+            None => self.linear.assemble_with(
+                |b, k| crack.secant_block_values_into(tess, law, &damage, b, k),
+                self.bcs,
+            )?,
+            Some((rates, u)) => self.linear.assemble_with(
+                |b, k| crack.tangent_block_values_into(tess, law, &damage, rates, u, b, k),
+                self.bcs,
+            )?,
+        };
         self.t_assemble += t.elapsed().as_secs_f64();
         let t = std::time::Instant::now();
-        let factor = self.linear.factorize(&system)?;
+        let numeric = self.linear.factorize(&system)?.into_numeric();
         self.t_factorize += t.elapsed().as_secs_f64();
+        self.factorizations += 1;
+        Ok((numeric, system))
+    }
+
+    /// $\hat{\mathbf q}$ for the damage `omega`, refactorizing only if it changed.
+    fn unit_solution(&mut self, omega: &[f64]) -> Result<&[f64], SolverError> {
+        if self.cache.as_ref().is_some_and(|c| c.0 == omega) {
+            return Ok(&self.cache.as_ref().expect("checked").2);
+        }
+        let (numeric, system) = self.factor(omega, None)?;
         let t = std::time::Instant::now();
+        let factor = crate::NumericFactor::from_numeric(&self.linear, numeric);
         let AssembledSystem {
             rhs, q_prescribed, ..
         } = system;
@@ -452,14 +496,7 @@ impl SecantSolver<'_> {
         let mut x = rhs.clone();
         factor.solve_in_place(&mut x);
         let mut q = q_prescribed;
-        let scatter = |q: &mut [f64], x: &[f64]| {
-            for (d, qd) in q.iter_mut().enumerate() {
-                if free[d] != u32::MAX {
-                    *qd = x[free[d] as usize];
-                }
-            }
-        };
-        scatter(&mut q, &x);
+        self.scatter(&mut q, &x);
         // Fixed-precision iterative refinement with the kinematics' own internal force: where
         // cracks have nearly separated a part of the body (CP stiffness ~10⁻⁹ of the intact one)
         // the condition number reaches ~10¹⁰, and one or two corrections bring the backward
@@ -467,8 +504,10 @@ impl SecantSolver<'_> {
         let forces = self.bcs.forces();
         let rhs_norm = rhs.iter().map(|v| v * v).sum::<f64>().sqrt();
         let mut f = vec![0.0; q.len()];
+        let damage = Damage::new(self.cps, omega);
         for _ in 0..2 {
-            crack.secant_internal_force_into(tess, law, &damage, &q, &mut f);
+            self.crack
+                .secant_internal_force_into(self.tess, self.law, &damage, &q, &mut f);
             let mut r: Vec<f64> = Vec::with_capacity(x.len());
             for (d, &fd) in f.iter().enumerate() {
                 if free[d] != u32::MAX {
@@ -483,20 +522,214 @@ impl SecantSolver<'_> {
             for (xi, ri) in x.iter_mut().zip(&r) {
                 *xi += ri;
             }
-            scatter(&mut q, &x);
+            self.scatter(&mut q, &x);
         }
-        drop(factor);
+        let numeric = factor.into_numeric();
         if q.iter().any(|v| !v.is_finite()) {
             return Err(SolverError::Singular {
                 detail: "the secant solve gave non-finite displacements".into(),
             });
         }
         self.t_solve += t.elapsed().as_secs_f64();
-        self.q_hat = q;
-        self.factored_omega = Some(omega.to_vec());
-        self.factorizations += 1;
-        Ok(&self.q_hat)
+        self.cache = Some((omega.to_vec(), numeric, q));
+        Ok(&self.cache.as_ref().expect("just set").2)
     }
+
+    /// One Newton correction at `u`: $\delta\mathbf q_R = -\mathbf K_t^{-1}\mathbf R$ and
+    /// $\delta\mathbf q_F = \mathbf K_t^{-1}(\hat{\mathbf F}_f - \mathbf K_{t,fp}\hat{\mathbf q}_p)$ over all
+    /// DOFs (0 and $\hat{\mathbf q}_p$ at the prescribed ones). Without a loading CP the tangent is
+    /// the secant matrix, and the kept factor is used.
+    fn newton_solutions(
+        &mut self,
+        omega: &[f64],
+        rates: &[[f64; 2]],
+        u: &[f64],
+        minus_residual: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>), SolverError> {
+        let loading = rates.iter().any(|r| r[0] != 0.0 || r[1] != 0.0);
+        let solve_r = |solver: &Self, numeric: crate::Numeric| {
+            let factor = crate::NumericFactor::from_numeric(&solver.linear, numeric);
+            let mut x = minus_residual.to_vec();
+            factor.solve_in_place(&mut x);
+            let mut dq = vec![0.0; u.len()];
+            solver.scatter(&mut dq, &x);
+            (dq, factor.into_numeric())
+        };
+        if !loading {
+            self.unit_solution(omega)?;
+            let t = std::time::Instant::now();
+            let (key, numeric, q_hat) = self.cache.take().expect("just computed");
+            let (dq_r, numeric) = solve_r(self, numeric);
+            self.t_solve += t.elapsed().as_secs_f64();
+            let out = (dq_r, q_hat.clone());
+            self.cache = Some((key, numeric, q_hat));
+            return Ok(out);
+        }
+        let (numeric, system) = self.factor(omega, Some((rates, u)))?;
+        let t = std::time::Instant::now();
+        let (dq_r, numeric) = solve_r(self, numeric);
+        let factor = crate::NumericFactor::from_numeric(&self.linear, numeric);
+        let AssembledSystem {
+            rhs, q_prescribed, ..
+        } = system;
+        let mut x = rhs;
+        factor.solve_in_place(&mut x);
+        drop(factor);
+        let mut dq_f = q_prescribed;
+        self.scatter(&mut dq_f, &x);
+        self.t_solve += t.elapsed().as_secs_f64();
+        if dq_r.iter().chain(&dq_f).any(|v| !v.is_finite()) {
+            return Err(SolverError::Singular {
+                detail: "the tangent solve gave non-finite displacements".into(),
+            });
+        }
+        Ok((dq_r, dq_f))
+    }
+}
+
+/// What the equilibrium check needs.
+struct Equilibrium<'a> {
+    crack: &'a dyn Cracking,
+    tess: &'a Tessellation,
+    law: &'a ElasticLaw,
+    bcs: &'a BoundaryConditions,
+    cps: &'a [ContactPoint],
+    prescribed: Vec<bool>,
+    residual_tol: f64,
+}
+
+/// The internal force at `(q, ω)` into `f_int`, the external force (applied forces at the
+/// free DOFs, reactions at the prescribed ones) and the relative residual, measured against
+/// $\|\mathbf F^{\rm ext}\|$ floored at a tenth of `f_ext_peak`: near full separation the load
+/// vanishes, and with it any attainable relative residual (the cracked CPs keep a stiffness of
+/// ~10⁻⁹ of the intact ones).
+fn equilibrium(
+    eq: &Equilibrium<'_>,
+    omega: &[f64],
+    q: &[f64],
+    lambda: f64,
+    f_ext_peak: f64,
+    f_int: &mut [f64],
+) -> (Vec<f64>, f64) {
+    eq.crack
+        .secant_internal_force_into(eq.tess, eq.law, &Damage::new(eq.cps, omega), q, f_int);
+    let n = q.len();
+    let (mut r2, mut f2) = (0.0, 0.0);
+    let mut f_ext = vec![0.0; n];
+    for d in 0..n {
+        if eq.prescribed[d] {
+            f_ext[d] = f_int[d];
+        } else {
+            f_ext[d] = lambda * eq.bcs.forces()[d];
+            let r = f_int[d] - f_ext[d];
+            r2 += r * r;
+        }
+        f2 += f_ext[d] * f_ext[d];
+    }
+    let f_ref = f2.sqrt().max(0.1 * f_ext_peak);
+    let residual = if f_ref > 0.0 {
+        r2.sqrt() / f_ref
+    } else {
+        r2.sqrt()
+    };
+    (f_ext, residual)
+}
+
+/// Newton iterations of one step from the converged state `last` to the control value
+/// `target` (see [`Iteration::Newton`]).
+#[allow(clippy::too_many_arguments)]
+fn newton_iterations(
+    eq: &Equilibrium<'_>,
+    solver: &mut SecantSolver<'_>,
+    site: &LawSite<'_>,
+    options: &IncrementalOptions,
+    last: &Converged,
+    target: f64,
+    f_ext_peak: f64,
+    step: usize,
+) -> Result<Result<(Converged, usize), String>, IncrementalError> {
+    let n = last.q.len();
+    let ncp = eq.cps.len();
+    let mut q = last.q.clone();
+    let mut lambda = last.lambda;
+    let mut prev: Vec<f64> = last.history.iter().map(|h| h.omega).collect();
+    let mut strains = vec![[0.0; 2]; ncp];
+    let mut f_int = vec![0.0; n];
+    let mut last_reason = String::new();
+    for it in 1..=options.max_iterations {
+        eq.crack
+            .law_strains_into(eq.tess, eq.law, eq.cps, &q, &mut strains);
+        let (trial, rates): (Vec<CpHistory>, Vec<[f64; 2]>) = (0..ncp)
+            .into_par_iter()
+            .map(|k| {
+                site.law.trial_with_rate(
+                    site.e_n,
+                    site.lengths[k],
+                    last.history[k],
+                    strains[k][0],
+                    strains[k][1],
+                )
+            })
+            .unzip();
+        let omega: Vec<f64> = trial.iter().map(|h| h.omega).collect();
+        let change = omega
+            .iter()
+            .zip(&prev)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let (f_ext, residual) = equilibrium(eq, &omega, &q, lambda, f_ext_peak, &mut f_int);
+        let control_error = match &options.control {
+            Control::LoadFactor => (lambda - target).abs(),
+            Control::Combination(terms) => (combination(terms, &q) - target).abs(),
+        } / target.abs().max(f64::MIN_POSITIVE);
+        if !residual.is_finite() {
+            return Ok(Err(format!("non-finite residual after {it} iterations")));
+        }
+        if it > 1
+            && residual <= eq.residual_tol
+            && change <= options.damage_tol
+            && control_error <= 1e-9
+        {
+            return Ok(Ok((
+                Converged {
+                    q,
+                    f_int,
+                    f_ext,
+                    history: trial,
+                    lambda,
+                    control: target,
+                },
+                it,
+            )));
+        }
+        last_reason = format!(
+            "relative residual {residual:.3e}, damage change {change:.3e} after {it} iterations"
+        );
+        prev = omega;
+        let minus_r: Vec<f64> = (0..n)
+            .filter(|&d| !eq.prescribed[d])
+            .map(|d| f_ext[d] - f_int[d])
+            .collect();
+        let (dq_r, dq_f) = match solver.newton_solutions(&prev, &rates, &q, &minus_r) {
+            Ok(v) => v,
+            Err(e) => return Ok(Err(format!("{e} after {it} iterations"))),
+        };
+        let d_lambda = match &options.control {
+            Control::LoadFactor => target - lambda,
+            Control::Combination(terms) => {
+                let cf = combination(terms, &dq_f);
+                let scale = dq_f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                if cf.is_nan() || cf.abs() <= 1e-12 * scale {
+                    return Err(IncrementalError::Uncontrollable { step, value: cf });
+                }
+                (target - combination(terms, &q) - combination(terms, &dq_r)) / cf
+            }
+        };
+        for d in 0..n {
+            q[d] += dq_r[d] + d_lambda * dq_f[d];
+        }
+        lambda += d_lambda;
+    }
+    Ok(Err(last_reason))
 }
 
 /// Anderson acceleration (type II, Walker & Ni 2011) of the fixed-point map $\omega \mapsto G(\omega)$
@@ -543,9 +776,7 @@ impl Anderson {
         // Only the CPs that move enter the least squares.
         let n = x.len();
         let f = |j: usize, i: usize| self.gs[j][i] - self.xs[j][i];
-        let idx: Vec<usize> = (0..n)
-            .filter(|&i| (0..k).any(|j| f(j, i) != 0.0))
-            .collect();
+        let idx: Vec<usize> = (0..n).filter(|&i| (0..k).any(|j| f(j, i) != 0.0)).collect();
         let m = k - 1;
         // ΔF_j = f_{j+1} − f_j; minimise |f_last − ΔF γ| by the normal equations.
         let df: Vec<Vec<f64>> = (0..m)
@@ -576,7 +807,10 @@ impl Anderson {
             for j in 0..m {
                 v -= gamma[j] * (self.gs[j + 1][i] - self.gs[j][i]);
             }
-            out[i] = v.clamp(committed[i].omega, rbsm_material::damage::OMEGA_MAX_EXPONENTIAL);
+            out[i] = v.clamp(
+                committed[i].omega,
+                rbsm_material::damage::OMEGA_MAX_EXPONENTIAL,
+            );
         }
         out
     }
@@ -752,15 +986,24 @@ pub fn run<K: Kinematics + ?Sized>(
         damage_law.check_length(k, l, site.e_n)?;
     }
     let nonsymmetric = crack.secant_symmetry() != rbsm_kinematics::Symmetry::Symmetric;
-    let linear = LinearSolver::try_new_with_symmetry(
-        kin,
-        tess,
-        bcs,
-        options.ordering,
-        crack.secant_symmetry(),
-    )?;
+    // Newton's tangent is non-symmetric for every kinematics (LU); secant iterations keep the
+    // secant matrix's symmetry (Cholesky where it is symmetric).
+    let symmetry = match options.iteration {
+        Iteration::Newton => rbsm_kinematics::Symmetry::NonSymmetric,
+        Iteration::Secant => crack.secant_symmetry(),
+    };
+    let linear = LinearSolver::try_new_with_symmetry(kin, tess, bcs, options.ordering, symmetry)?;
     let n = kin.dof_count(tess);
     let prescribed: Vec<bool> = bcs.prescribed().iter().map(Option::is_some).collect();
+    let eq = Equilibrium {
+        crack,
+        tess,
+        law,
+        bcs,
+        cps: &cps,
+        prescribed: prescribed.clone(),
+        residual_tol: options.residual_tol,
+    };
     let mut solver = SecantSolver {
         crack,
         tess,
@@ -768,8 +1011,7 @@ pub fn run<K: Kinematics + ?Sized>(
         bcs,
         cps: &cps,
         linear,
-        factored_omega: None,
-        q_hat: Vec::new(),
+        cache: None,
         factorizations: 0,
         t_assemble: 0.0,
         t_factorize: 0.0,
@@ -815,89 +1057,78 @@ pub fn run<K: Kinematics + ?Sized>(
         {
             target = fv;
         }
-        // Secant iterations from the last converged damage.
-        let mut omega: Vec<f64> = last.history.iter().map(|h| h.omega).collect();
-        let mut anderson = Anderson::new(options.acceleration);
         let f0 = solver.factorizations;
-        let mut outcome: Result<(Converged, usize), String> = Err(String::new());
-        for it in 1..=options.max_iterations {
-            let q_hat = solver.unit_solution(&omega)?;
-            let lambda = match &options.control {
-                Control::LoadFactor => target,
-                Control::Combination(terms) => {
-                    let c = combination(terms, q_hat);
-                    let scale = q_hat.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                    if c.is_nan() || c.abs() <= 1e-12 * scale {
-                        return Err(IncrementalError::Uncontrollable { step, value: c });
-                    }
-                    target / c
-                }
-            };
-            let q: Vec<f64> = q_hat.iter().map(|v| lambda * v).collect();
-            let t = std::time::Instant::now();
-            crack.law_strains_into(tess, law, &cps, &q, &mut strains);
-            site.trial_into(&last.history, &strains, &mut trial);
-            t_law += t.elapsed().as_secs_f64();
-            let change = trial
-                .iter()
-                .zip(&omega)
-                .fold(0.0f64, |m, (h, w)| m.max((h.omega - w).abs()));
-            if change <= options.damage_tol {
-                let om_new: Vec<f64> = trial.iter().map(|h| h.omega).collect();
-                crack.secant_internal_force_into(
-                    tess,
-                    law,
-                    &Damage::new(&cps, &om_new),
-                    &q,
-                    &mut f_int,
-                );
-                let (mut r2, mut f2) = (0.0, 0.0);
-                let mut f_ext = vec![0.0; n];
-                for d in 0..n {
-                    if prescribed[d] {
-                        f_ext[d] = f_int[d];
+        let outcome = match options.iteration {
+            Iteration::Secant => {
+                // Secant iterations from the last converged damage.
+                let mut omega: Vec<f64> = last.history.iter().map(|h| h.omega).collect();
+                let mut anderson = Anderson::new(options.acceleration);
+                let mut outcome: Result<(Converged, usize), String> = Err(String::new());
+                for it in 1..=options.max_iterations {
+                    let q_hat = solver.unit_solution(&omega)?;
+                    let lambda = match &options.control {
+                        Control::LoadFactor => target,
+                        Control::Combination(terms) => {
+                            let c = combination(terms, q_hat);
+                            let scale = q_hat.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                            if c.is_nan() || c.abs() <= 1e-12 * scale {
+                                return Err(IncrementalError::Uncontrollable { step, value: c });
+                            }
+                            target / c
+                        }
+                    };
+                    let q: Vec<f64> = q_hat.iter().map(|v| lambda * v).collect();
+                    let t = std::time::Instant::now();
+                    crack.law_strains_into(tess, law, &cps, &q, &mut strains);
+                    site.trial_into(&last.history, &strains, &mut trial);
+                    t_law += t.elapsed().as_secs_f64();
+                    let change = trial
+                        .iter()
+                        .zip(&omega)
+                        .fold(0.0f64, |m, (h, w)| m.max((h.omega - w).abs()));
+                    if change <= options.damage_tol {
+                        let om_new: Vec<f64> = trial.iter().map(|h| h.omega).collect();
+                        let (f_ext, residual) =
+                            equilibrium(&eq, &om_new, &q, lambda, f_ext_peak, &mut f_int);
+                        if residual <= options.residual_tol {
+                            outcome = Ok((
+                                Converged {
+                                    q,
+                                    f_int: f_int.clone(),
+                                    f_ext,
+                                    history: trial.clone(),
+                                    lambda,
+                                    control: target,
+                                },
+                                it,
+                            ));
+                            break;
+                        }
+                        outcome = Err(format!(
+                            "relative residual {residual:e} after {it} iterations"
+                        ));
+                        omega = om_new;
                     } else {
-                        f_ext[d] = lambda * bcs.forces()[d];
-                        let r = f_int[d] - f_ext[d];
-                        r2 += r * r;
+                        outcome = Err(format!(
+                            "largest damage change {change:e} after {it} iterations"
+                        ));
+                        let g: Vec<f64> = trial.iter().map(|h| h.omega).collect();
+                        omega = anderson.next(&omega, &g, &last.history);
                     }
-                    f2 += f_ext[d] * f_ext[d];
                 }
-                // Relative to the external force, floored at a tenth of its largest norm so far:
-                // near full separation the load vanishes, and with it any attainable relative
-                // residual (the cracked CPs keep a stiffness of ~10⁻⁹ of the intact ones).
-                let f_ref = f2.sqrt().max(0.1 * f_ext_peak);
-                let residual = if f_ref > 0.0 {
-                    r2.sqrt() / f_ref
-                } else {
-                    r2.sqrt()
-                };
-                if residual <= options.residual_tol {
-                    outcome = Ok((
-                        Converged {
-                            q,
-                            f_int: f_int.clone(),
-                            f_ext,
-                            history: trial.clone(),
-                            lambda,
-                            control: target,
-                        },
-                        it,
-                    ));
-                    break;
-                }
-                outcome = Err(format!(
-                    "relative residual {residual:e} after {it} iterations"
-                ));
-                omega = om_new;
-            } else {
-                outcome = Err(format!(
-                    "largest damage change {change:e} after {it} iterations"
-                ));
-                let g: Vec<f64> = trial.iter().map(|h| h.omega).collect();
-                omega = anderson.next(&omega, &g, &last.history);
+                outcome
             }
-        }
+            Iteration::Newton => newton_iterations(
+                &eq,
+                &mut solver,
+                &site,
+                options,
+                &last,
+                target,
+                f_ext_peak,
+                step,
+            )?,
+        };
         let reason = match outcome {
             Ok((state, iterations)) => {
                 // Energies.
@@ -1029,7 +1260,11 @@ pub fn run<K: Kinematics + ?Sized>(
                     std::mem::swap(&mut strains_last, &mut strains);
                     // Grow after two easy steps in a row: back towards the nominal step after a
                     // halving, and beyond it up to `max_step`.
-                    good_in_a_row = if iterations <= 6 { good_in_a_row + 1 } else { 0 };
+                    good_in_a_row = if iterations <= 6 {
+                        good_in_a_row + 1
+                    } else {
+                        0
+                    };
                     if good_in_a_row >= 2 {
                         size = (1.5 * size).min(options.max_step.max(options.step));
                         good_in_a_row = 0;

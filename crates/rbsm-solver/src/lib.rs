@@ -671,7 +671,7 @@ pub struct AssembledSystem {
 }
 
 #[derive(Debug)]
-enum Numeric {
+pub(crate) enum Numeric {
     Cholesky(Vec<f64>),
     Lu(Box<Lu<u32, f64>>),
 }
@@ -683,7 +683,17 @@ pub struct NumericFactor<'a> {
     numeric: Numeric,
 }
 
-impl NumericFactor<'_> {
+impl<'a> NumericFactor<'a> {
+    /// The factor's values without the borrow of its solver (to keep it across calls).
+    pub(crate) fn into_numeric(self) -> Numeric {
+        self.numeric
+    }
+
+    /// A factor of `solver` from values kept by [`NumericFactor::into_numeric`].
+    pub(crate) fn from_numeric(solver: &'a LinearSolver, numeric: Numeric) -> Self {
+        Self { solver, numeric }
+    }
+
     /// Overwrites `rhs` (free DOFs) with the solution.
     pub fn solve_in_place(&self, rhs: &mut [f64]) {
         let nf = self.solver.pattern.n_free;

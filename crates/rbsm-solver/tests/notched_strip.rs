@@ -48,7 +48,9 @@ fn run(id: &str, tess: &Tessellation, step: f64) -> Run {
     let mut bcs = BoundaryConditions::new(kin.as_ref(), tess);
     bcs.fix(&bottom, Component::V, 0.0).unwrap();
     bcs.fix(&top, Component::V, 1.0).unwrap();
-    let c = tess.nearest_cell(Point2::new(50.0, 0.0), Some(&bottom)).unwrap();
+    let c = tess
+        .nearest_cell(Point2::new(50.0, 0.0), Some(&bottom))
+        .unwrap();
     bcs.fix(&[c], Component::U, 0.0).unwrap();
     // Indirect control: the two notch mouths' openings, v(0, 51) − v(0, 49) + v(100, 51) − v(100, 49).
     let left = part("edge8");
@@ -116,7 +118,9 @@ fn notched_strip_balances_energy_and_dissipates_monotonically() {
             r.result.peak_load(),
             last.dissipated / ligament,
             band_rms(&r.result),
-            steps.iter().fold(0.0f64, |m, s| m.max(s.balance_error.abs())),
+            steps
+                .iter()
+                .fold(0.0f64, |m, s| m.max(s.balance_error.abs())),
             last.nonconservative / last.work,
             steps.iter().map(|s| s.iterations).sum::<usize>(),
             steps.iter().map(|s| s.factorizations).sum::<usize>(),
