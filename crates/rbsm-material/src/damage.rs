@@ -280,12 +280,14 @@ impl DamageLaw {
         [x / rho, a * y / (rho * b)]
     }
 
-    /// $d\omega/d\kappa$ at $\kappa$ (0 at or below $e_0$ and where $\omega$ is capped).
+    /// $d\omega/d\kappa$ at $\kappa$ (the right derivative at $e_0$; 0 below it and where
+    /// $\omega$ is capped).
     pub fn damage_rate(&self, e_n: f64, l: f64, kappa: f64) -> f64 {
         let e0 = self.e0(e_n);
-        if kappa <= e0 {
+        if kappa < e0 * (1.0 - 1e-12) {
             return 0.0;
         }
+        let kappa = kappa.max(e0);
         let w_f = self.w_f();
         match self.softening {
             Softening::Linear => {
@@ -310,8 +312,9 @@ impl DamageLaw {
     }
 
     /// The trial history and the rate $(\partial\omega/\partial\varepsilon_N, \partial\omega/\partial\varepsilon_T)$
-    /// of its damage with the strains: zero unless the CP is loading (its equivalent strain is
-    /// the new $\kappa$).
+    /// of its damage with the strains, on the loading side: zero unless the CP is loading (its
+    /// equivalent strain above $e_0$ and equal to the new $\kappa$, which includes the state it
+    /// was committed at).
     pub fn trial_with_rate(
         &self,
         e_n: f64,
@@ -322,7 +325,10 @@ impl DamageLaw {
     ) -> (CpHistory, [f64; 2]) {
         let trial = self.trial(e_n, l, committed, eps_n, eps_t);
         let eq = self.equivalent_strain(e_n, eps_n, eps_t);
-        if trial.kappa > committed.kappa && eq >= trial.kappa && trial.omega > committed.omega {
+        // Loading: the equivalent strain is the history variable (at the committed state too,
+        // so that a step starts from the tangent of the last one), at or above the threshold
+        // e0 (to round-off: the elastic limit of a dissipation-controlled run is computed).
+        if eq >= trial.kappa.max(self.e0(e_n)) * (1.0 - 1e-12) {
             let rate = self.damage_rate(e_n, l, trial.kappa);
             let g = self.equivalent_strain_gradient(e_n, eps_n, eps_t);
             (trial, [rate * g[0], rate * g[1]])

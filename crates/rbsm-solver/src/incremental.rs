@@ -81,9 +81,10 @@ pub enum IncrementalError {
         /// What would be valid.
         why: &'static str,
     },
-    /// The indirect control does not see the load: $\mathbf c^T\hat{\mathbf q} = 0$.
+    /// The indirect control does not see the load: $\mathbf c^T\hat{\mathbf q} = 0$, or no CP can
+    /// dissipate more.
     #[error(
-        "step {step}: the controlled combination does not move under the load (c·q̂ = {value:e}); choose DOFs that the load opens"
+        "step {step}: the controlled quantity does not change with the load factor (derivative {value:e}): for a combination of DOFs choose ones that the load opens; under dissipation control, no CP can damage further"
     )]
     Uncontrollable {
         /// The step.
@@ -115,14 +116,22 @@ pub enum Control {
     LoadFactor,
     /// $\tau = \sum_k c_k q_{d_k}$ (indirect control; e.g. `[(u_j, 1), (u_i, -1)]`).
     Combination(Vec<(DofId, f64)>),
+    /// The dissipated energy (N·mm), as measured by the energy released in a step,
+    /// $\tfrac12(\mathbf F_{n-1}\cdot\mathbf q_n - \mathbf F_n\cdot\mathbf q_{n-1})$ (Gutiérrez 2004: for a
+    /// secant damage model, the external work minus the change of the stored energy
+    /// $\tfrac12\mathbf F\cdot\mathbf q$ by the trapezoid rule). It grows monotonically through
+    /// every snap-back and snap-through. The first step goes to the elastic limit (the load
+    /// factor at which the first CP reaches $e_0$, from the elastic solution).
+    Dissipation,
 }
 
 impl Control {
-    /// `"load_factor"` or `"combination"`.
+    /// `"load_factor"`, `"combination"` or `"dissipation"`.
     pub fn name(&self) -> &'static str {
         match self {
             Control::LoadFactor => "load_factor",
             Control::Combination(_) => "combination",
+            Control::Dissipation => "dissipation",
         }
     }
 }
@@ -158,7 +167,7 @@ pub struct IncrementalOptions {
     pub stop_load_fraction: Option<f64>,
     /// At most this many converged steps.
     pub max_steps: usize,
-    /// Secant iterations per step before halving (default 200).
+    /// Iterations per step before halving (default 60).
     pub max_iterations: usize,
     /// Relative residual tolerance (default $10^{-6}$).
     pub residual_tol: f64,
@@ -188,7 +197,7 @@ pub struct IncrementalOptions {
 
 impl IncrementalOptions {
     /// Defaults for a control and its step: `min_step = step/1024`, no final value, stop at
-    /// 1 % of the peak load, 10 000 steps, 200 iterations, tolerances of the module docs.
+    /// 1 % of the peak load, 10 000 steps, 60 iterations, tolerances of the module docs.
     pub fn new(control: Control, step: f64) -> Self {
         Self {
             control,
@@ -198,7 +207,7 @@ impl IncrementalOptions {
             final_value: None,
             stop_load_fraction: Some(0.01),
             max_steps: 10_000,
-            max_iterations: 200,
+            max_iterations: 60,
             residual_tol: 1e-6,
             damage_tol: 1e-6,
             energy_tol: 1e-2,
@@ -535,6 +544,47 @@ impl SecantSolver<'_> {
         Ok(&self.cache.as_ref().expect("just set").2)
     }
 
+    /// $\sum_d w_d(\mathbf K_t\mathbf v)_d$ over all DOFs (prescribed ones included), block by
+    /// block in order; blocks without a weighted DOF are skipped.
+    fn weighted_tangent_product(
+        &self,
+        omega: &[f64],
+        rates: &[[f64; 2]],
+        u: &[f64],
+        v: &[f64],
+        w: &[f64],
+    ) -> f64 {
+        let damage = Damage::new(self.cps, omega);
+        let (ptr, dofs) = (
+            self.linear.pattern.block_ptr(),
+            self.linear.pattern.block_dofs(),
+        );
+        let mut k = Vec::new();
+        let mut total = 0.0;
+        for b in 0..ptr.len() - 1 {
+            let d = &dofs[ptr[b] as usize..ptr[b + 1] as usize];
+            if d.iter().all(|&x| w[x as usize] == 0.0) {
+                continue;
+            }
+            let m = d.len();
+            k.clear();
+            k.resize(m * m, 0.0);
+            self.crack
+                .tangent_block_values_into(self.tess, self.law, &damage, rates, u, b, &mut k);
+            for (r, &dr) in d.iter().enumerate() {
+                let wr = w[dr as usize];
+                if wr != 0.0 {
+                    total += wr
+                        * d.iter()
+                            .enumerate()
+                            .map(|(c, &dc)| k[r * m + c] * v[dc as usize])
+                            .sum::<f64>();
+                }
+            }
+        }
+        total
+    }
+
     /// One Newton correction at `u`: $\delta\mathbf q_R = -\mathbf K_t^{-1}\mathbf R$ and
     /// $\delta\mathbf q_F = \mathbf K_t^{-1}(\hat{\mathbf F}_f - \mathbf K_{t,fp}\hat{\mathbf q}_p)$ over all
     /// DOFs (0 and $\hat{\mathbf q}_p$ at the prescribed ones). Without a loading CP the tangent is
@@ -644,11 +694,15 @@ fn newton_iterations(
     site: &LawSite<'_>,
     options: &IncrementalOptions,
     last: &Converged,
-    target: f64,
+    control: StepControl<'_>,
     f_ext_peak: f64,
     step: usize,
 ) -> Result<Result<(Converged, usize), String>, IncrementalError> {
     let n = last.q.len();
+    // The weights of the dissipation constraint's reaction term: q_{n−1} at the prescribed DOFs.
+    let q_prescribed: Vec<f64> = (0..n)
+        .map(|d| if eq.prescribed[d] { last.q[d] } else { 0.0 })
+        .collect();
     let ncp = eq.cps.len();
     let mut q = last.q.clone();
     let mut lambda = last.lambda;
@@ -656,6 +710,8 @@ fn newton_iterations(
     let mut strains = vec![[0.0; 2]; ncp];
     let mut f_int = vec![0.0; n];
     let mut last_reason = String::new();
+    let mut was_loading = vec![false; ncp];
+    let mut flips = vec![0u8; ncp];
     for it in 1..=options.max_iterations {
         eq.crack
             .law_strains_into(eq.tess, eq.law, eq.cps, &q, &mut strains);
@@ -671,16 +727,38 @@ fn newton_iterations(
                 )
             })
             .unzip();
+        // A CP whose loading state flips back and forth between iterations (loading, then
+        // unloading elastically, then loading again) makes Newton cycle: after its third flip
+        // it enters the tangent with its secant stiffness only. The accepted state still
+        // satisfies the law exactly; only the way to it changes.
+        let mut rates = rates;
+        for (k, r) in rates.iter_mut().enumerate() {
+            let loading = r[0] != 0.0 || r[1] != 0.0;
+            if it > 1 && loading != was_loading[k] {
+                flips[k] = flips[k].saturating_add(1);
+            }
+            was_loading[k] = loading;
+            if flips[k] >= 3 {
+                *r = [0.0, 0.0];
+            }
+        }
         let omega: Vec<f64> = trial.iter().map(|h| h.omega).collect();
         let change = omega
             .iter()
             .zip(&prev)
             .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         let (f_ext, residual) = equilibrium(eq, &omega, &q, lambda, f_ext_peak, &mut f_int);
-        let control_error = match &options.control {
-            Control::LoadFactor => (lambda - target).abs(),
-            Control::Combination(terms) => (combination(terms, &q) - target).abs(),
-        } / target.abs().max(f64::MIN_POSITIVE);
+        let (control_error, measured) = match control {
+            StepControl::Lambda(t) => ((lambda - t).abs() / t.abs().max(f64::MIN_POSITIVE), t),
+            StepControl::Combination(terms, t) => {
+                let c = combination(terms, &q);
+                ((c - t).abs() / t.abs().max(f64::MIN_POSITIVE), c)
+            }
+            StepControl::Dissipation(t) => {
+                let r = released(last, &q, &f_ext);
+                ((r - t).abs() / t.abs().max(f64::MIN_POSITIVE), r)
+            }
+        };
         if !residual.is_finite() {
             return Ok(Err(format!("non-finite residual after {it} iterations")));
         }
@@ -696,7 +774,7 @@ fn newton_iterations(
                     f_ext,
                     history: trial,
                     lambda,
-                    control: target,
+                    control: measured,
                 },
                 it,
             )));
@@ -704,6 +782,13 @@ fn newton_iterations(
         last_reason = format!(
             "relative residual {residual:.3e}, damage change {change:.3e} after {it} iterations"
         );
+        if std::env::var("RBSM_TRACE_NEWTON").is_ok() {
+            let nl = rates.iter().filter(|r| r[0] != 0.0 || r[1] != 0.0).count();
+            let nf = flips.iter().filter(|&&f| f >= 3).count();
+            eprintln!(
+                "  newton {it}: residual {residual:.3e} change {change:.3e} control {control_error:.1e} loading {nl} frozen {nf} λ {lambda:.6e}"
+            );
+        }
         prev = omega;
         let minus_r: Vec<f64> = (0..n)
             .filter(|&d| !eq.prescribed[d])
@@ -713,15 +798,35 @@ fn newton_iterations(
             Ok(v) => v,
             Err(e) => return Ok(Err(format!("{e} after {it} iterations"))),
         };
-        let d_lambda = match &options.control {
-            Control::LoadFactor => target - lambda,
-            Control::Combination(terms) => {
+        let d_lambda = match control {
+            StepControl::Lambda(t) => t - lambda,
+            StepControl::Combination(terms, t) => {
                 let cf = combination(terms, &dq_f);
                 let scale = dq_f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
                 if cf.is_nan() || cf.abs() <= 1e-12 * scale {
                     return Err(IncrementalError::Uncontrollable { step, value: cf });
                 }
-                (target - combination(terms, &q) - combination(terms, &dq_r)) / cf
+                (t - combination(terms, &q) - combination(terms, &dq_r)) / cf
+            }
+            StepControl::Dissipation(t) => {
+                // g = ½(F_{n−1}·q − F·q_{n−1}) − t with F = [λ F̂_f; F_int,p(q)]:
+                // δg = A(δq) + B δλ, A(v) = ½(F_{n−1}·v − (K_t v)_p·q_{n−1,p}),
+                // B = −½ F̂_f·q_{n−1,f}.
+                let g = released(last, &q, &f_ext) - t;
+                let a = |v: &[f64]| {
+                    0.5 * ((0..n).map(|d| last.f_ext[d] * v[d]).sum::<f64>()
+                        - solver.weighted_tangent_product(&prev, &rates, &q, v, &q_prescribed))
+                };
+                let b = -0.5
+                    * (0..n)
+                        .filter(|&d| !eq.prescribed[d])
+                        .map(|d| eq.bcs.forces()[d] * last.q[d])
+                        .sum::<f64>();
+                let denom = a(&dq_f) + b;
+                if denom.is_nan() || denom == 0.0 {
+                    return Err(IncrementalError::Uncontrollable { step, value: denom });
+                }
+                -(g + a(&dq_r)) / denom
             }
         };
         for d in 0..n {
@@ -814,6 +919,48 @@ impl Anderson {
         }
         out
     }
+}
+
+/// The constraint of one step.
+#[derive(Debug, Clone, Copy)]
+enum StepControl<'a> {
+    /// $\lambda$ = the value.
+    Lambda(f64),
+    /// $\mathbf c^T\mathbf q$ = the value.
+    Combination(&'a [(DofId, f64)], f64),
+    /// $\tfrac12(\mathbf F_{n-1}\cdot\mathbf q - \mathbf F(\mathbf q, \lambda)\cdot\mathbf q_{n-1})$ = the value.
+    Dissipation(f64),
+}
+
+/// The energy released from `last` to the state `(q, f_ext)`:
+/// $\tfrac12(\mathbf F_{n-1}\cdot\mathbf q - \mathbf F\cdot\mathbf q_{n-1})$.
+fn released(last: &Converged, q: &[f64], f_ext: &[f64]) -> f64 {
+    0.5 * (0..q.len())
+        .map(|d| last.f_ext[d] * q[d] - f_ext[d] * last.q[d])
+        .sum::<f64>()
+}
+
+/// The load factor at which the first CP reaches $e_0$ under the elastic unit solution `q_hat`:
+/// per CP, $\varepsilon_{eq}(\lambda\boldsymbol\varepsilon) = e_0$ is the quadratic
+/// $\lambda^2(\varepsilon_N^2/A^2 + \varepsilon_T^2/B^2) + 2\lambda\varepsilon_N C/A^2 + C^2/A^2 - 1 = 0$.
+fn elastic_limit(site: &LawSite<'_>, strains: &[[f64; 2]]) -> Option<f64> {
+    let e0 = site.law.e0(site.e_n);
+    let a = 0.5 * e0 * (1.0 + site.law.ec());
+    let c = 0.5 * e0 * (site.law.ec() - 1.0);
+    let b = site.law.coh() * e0 / (1.0 - (c / a) * (c / a)).sqrt();
+    strains
+        .iter()
+        .filter_map(|e| {
+            let qa = e[0] * e[0] / (a * a) + e[1] * e[1] / (b * b);
+            let qb = 2.0 * e[0] * c / (a * a);
+            let qc = c * c / (a * a) - 1.0;
+            if qa <= 0.0 {
+                return None;
+            }
+            let root = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
+            (root.is_finite() && root > 0.0).then_some(root)
+        })
+        .min_by(f64::total_cmp)
 }
 
 fn combination(terms: &[(DofId, f64)], q: &[f64]) -> f64 {
@@ -1058,79 +1205,142 @@ pub fn run<K: Kinematics + ?Sized>(
             target = fv;
         }
         let f0 = solver.factorizations;
-        let outcome = match options.iteration {
-            Iteration::Secant => {
-                // Secant iterations from the last converged damage.
-                let mut omega: Vec<f64> = last.history.iter().map(|h| h.omega).collect();
-                let mut anderson = Anderson::new(options.acceleration);
-                let mut outcome: Result<(Converged, usize), String> = Err(String::new());
-                for it in 1..=options.max_iterations {
-                    let q_hat = solver.unit_solution(&omega)?;
-                    let lambda = match &options.control {
-                        Control::LoadFactor => target,
-                        Control::Combination(terms) => {
-                            let c = combination(terms, q_hat);
-                            let scale = q_hat.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                            if c.is_nan() || c.abs() <= 1e-12 * scale {
-                                return Err(IncrementalError::Uncontrollable { step, value: c });
-                            }
-                            target / c
-                        }
-                    };
-                    let q: Vec<f64> = q_hat.iter().map(|v| lambda * v).collect();
-                    let t = std::time::Instant::now();
-                    crack.law_strains_into(tess, law, &cps, &q, &mut strains);
-                    site.trial_into(&last.history, &strains, &mut trial);
-                    t_law += t.elapsed().as_secs_f64();
-                    let change = trial
-                        .iter()
-                        .zip(&omega)
-                        .fold(0.0f64, |m, (h, w)| m.max((h.omega - w).abs()));
-                    if change <= options.damage_tol {
-                        let om_new: Vec<f64> = trial.iter().map(|h| h.omega).collect();
-                        let (f_ext, residual) =
-                            equilibrium(&eq, &om_new, &q, lambda, f_ext_peak, &mut f_int);
-                        if residual <= options.residual_tol {
-                            outcome = Ok((
-                                Converged {
-                                    q,
-                                    f_int: f_int.clone(),
-                                    f_ext,
-                                    history: trial.clone(),
-                                    lambda,
-                                    control: target,
-                                },
-                                it,
-                            ));
-                            break;
-                        }
-                        outcome = Err(format!(
-                            "relative residual {residual:e} after {it} iterations"
-                        ));
-                        omega = om_new;
-                    } else {
-                        outcome = Err(format!(
-                            "largest damage change {change:e} after {it} iterations"
-                        ));
-                        let g: Vec<f64> = trial.iter().map(|h| h.omega).collect();
-                        omega = anderson.next(&omega, &g, &last.history);
-                    }
-                }
-                outcome
+        let control = match &options.control {
+            Control::LoadFactor => StepControl::Lambda(target),
+            Control::Combination(terms) => StepControl::Combination(terms, target),
+            Control::Dissipation if steps.is_empty() => {
+                // To the elastic limit first: nothing dissipates before it.
+                let zeros = vec![0.0; ncp];
+                let q_hat = solver.unit_solution(&zeros)?.to_vec();
+                crack.law_strains_into(tess, law, &cps, &q_hat, &mut strains);
+                let limit = elastic_limit(&site, &strains)
+                    .ok_or(IncrementalError::Uncontrollable { step, value: 0.0 })?;
+                StepControl::Lambda(limit)
             }
-            Iteration::Newton => newton_iterations(
+            Control::Dissipation => StepControl::Dissipation(target - last.control),
+        };
+        // Newton first (if chosen); where it fails — typically cycling between the loading and
+        // unloading of a few CPs — the step is retried with secant iterations before it is halved.
+        let newton = match options.iteration {
+            Iteration::Newton => Some(newton_iterations(
                 &eq,
                 &mut solver,
                 &site,
                 options,
                 &last,
-                target,
+                control,
                 f_ext_peak,
                 step,
-            )?,
+            )?),
+            Iteration::Secant => None,
+        };
+        let outcome = match newton {
+            Some(Ok(done)) => Ok(done),
+            other => {
+                let newton_reason = other.map(|r| r.err().unwrap_or_default());
+                let secant: Result<(Converged, usize), String> = {
+                    // Secant iterations from the last converged damage.
+                    let mut omega: Vec<f64> = last.history.iter().map(|h| h.omega).collect();
+                    let mut anderson = Anderson::new(options.acceleration);
+                    let mut outcome: Result<(Converged, usize), String> = Err(String::new());
+                    for it in 1..=options.max_iterations.max(200) {
+                        let q_hat = solver.unit_solution(&omega)?;
+                        let lambda = match control {
+                            StepControl::Lambda(t) => t,
+                            StepControl::Combination(terms, t) => {
+                                let c = combination(terms, q_hat);
+                                let scale = q_hat.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                                if c.is_nan() || c.abs() <= 1e-12 * scale {
+                                    return Err(IncrementalError::Uncontrollable {
+                                        step,
+                                        value: c,
+                                    });
+                                }
+                                t / c
+                            }
+                            StepControl::Dissipation(t) => {
+                                // Linear in λ at fixed damage: F = λ [F̂_f; F_int,p(q̂)].
+                                let q_hat = q_hat.to_vec();
+                                let (f_hat, _) =
+                                    equilibrium(&eq, &omega, &q_hat, 1.0, 0.0, &mut f_int);
+                                let c = 0.5
+                                    * (0..n)
+                                        .map(|d| last.f_ext[d] * q_hat[d] - f_hat[d] * last.q[d])
+                                        .sum::<f64>();
+                                if c.is_nan() || c == 0.0 {
+                                    return Err(IncrementalError::Uncontrollable {
+                                        step,
+                                        value: c,
+                                    });
+                                }
+                                t / c
+                            }
+                        };
+                        let q_hat = solver.unit_solution(&omega)?;
+                        let q: Vec<f64> = q_hat.iter().map(|v| lambda * v).collect();
+                        let t = std::time::Instant::now();
+                        crack.law_strains_into(tess, law, &cps, &q, &mut strains);
+                        site.trial_into(&last.history, &strains, &mut trial);
+                        t_law += t.elapsed().as_secs_f64();
+                        let change = trial
+                            .iter()
+                            .zip(&omega)
+                            .fold(0.0f64, |m, (h, w)| m.max((h.omega - w).abs()));
+                        if change <= options.damage_tol {
+                            let om_new: Vec<f64> = trial.iter().map(|h| h.omega).collect();
+                            let (f_ext, residual) =
+                                equilibrium(&eq, &om_new, &q, lambda, f_ext_peak, &mut f_int);
+                            if residual <= options.residual_tol {
+                                outcome = Ok((
+                                    Converged {
+                                        control: match control {
+                                            StepControl::Lambda(t) => t,
+                                            StepControl::Combination(terms, _) => {
+                                                combination(terms, &q)
+                                            }
+                                            StepControl::Dissipation(_) => {
+                                                released(&last, &q, &f_ext)
+                                            }
+                                        },
+                                        q,
+                                        f_int: f_int.clone(),
+                                        f_ext,
+                                        history: trial.clone(),
+                                        lambda,
+                                    },
+                                    it,
+                                ));
+                                break;
+                            }
+                            outcome = Err(format!(
+                                "relative residual {residual:e} after {it} iterations"
+                            ));
+                            omega = om_new;
+                        } else {
+                            outcome = Err(format!(
+                                "largest damage change {change:e} after {it} iterations"
+                            ));
+                            let g: Vec<f64> = trial.iter().map(|h| h.omega).collect();
+                            omega = anderson.next(&omega, &g, &last.history);
+                        }
+                    }
+                    outcome
+                };
+                secant.map_err(|e| match newton_reason {
+                    Some(nr) => format!("Newton: {nr}; secant: {e}"),
+                    None => e,
+                })
+            }
         };
         let reason = match outcome {
-            Ok((state, iterations)) => {
+            Ok((mut state, iterations)) => {
+                if options.control == Control::Dissipation {
+                    // The control is the cumulative released energy (0 at the elastic limit).
+                    state.control = match control {
+                        StepControl::Dissipation(_) => last.control + state.control,
+                        _ => 0.0,
+                    };
+                }
                 // Energies.
                 let t = std::time::Instant::now();
                 let d_work: f64 = (0..n)
