@@ -108,6 +108,12 @@ pub trait Cracking: Sync {
     /// The CP's normal modulus under uniaxial stress $E_N$ (MPa), for $e_0 = f_t/E_N$.
     fn normal_modulus(&self, law: &ElasticLaw) -> f64;
 
+    /// Whether CP `cp` carries the law (default: every CP). One that does not stays elastic.
+    fn carries_damage(&self, cp: &ContactPoint) -> bool {
+        let _ = cp;
+        true
+    }
+
     /// Whether the secant stiffness is symmetric for every damage field.
     fn secant_symmetry(&self) -> Symmetry;
 

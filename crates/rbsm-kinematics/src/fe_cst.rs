@@ -296,6 +296,10 @@ impl Cracking for FeCst {
         crate::spring_network::in_plane_young(law)
     }
 
+    fn carries_damage(&self, cp: &ContactPoint) -> bool {
+        cp.length > 0.0
+    }
+
     fn secant_symmetry(&self) -> Symmetry {
         Symmetry::NonSymmetric
     }

@@ -418,19 +418,33 @@ struct LawSite<'a> {
     law: &'a DamageLaw,
     e_n: f64,
     lengths: Vec<f64>,
+    /// Whether each CP carries the law ([`Cracking::carries_damage`]).
+    active: Vec<bool>,
+}
+
+impl LawSite<'_> {
+    /// The law's trial history at a CP, and its damage rate (elastic CPs: unchanged, 0).
+    fn trial_with_rate(&self, k: usize, committed: CpHistory, e: [f64; 2]) -> (CpHistory, [f64; 2]) {
+        if !self.active[k] {
+            return (committed, [0.0, 0.0]);
+        }
+        self.law
+            .trial_with_rate(self.e_n, self.lengths[k], committed, e[0], e[1])
+    }
+
+    fn trial(&self, k: usize, committed: CpHistory, e: [f64; 2]) -> CpHistory {
+        if !self.active[k] {
+            return committed;
+        }
+        self.law.trial(self.e_n, self.lengths[k], committed, e[0], e[1])
+    }
 }
 
 impl LawSite<'_> {
     fn trial_into(&self, committed: &[CpHistory], strains: &[[f64; 2]], out: &mut [CpHistory]) {
-        out.par_iter_mut().enumerate().for_each(|(k, h)| {
-            *h = self.law.trial(
-                self.e_n,
-                self.lengths[k],
-                committed[k],
-                strains[k][0],
-                strains[k][1],
-            );
-        });
+        out.par_iter_mut()
+            .enumerate()
+            .for_each(|(k, h)| *h = self.trial(k, committed[k], strains[k]));
     }
 }
 
@@ -717,15 +731,7 @@ fn newton_iterations(
             .law_strains_into(eq.tess, eq.law, eq.cps, &q, &mut strains);
         let (trial, rates): (Vec<CpHistory>, Vec<[f64; 2]>) = (0..ncp)
             .into_par_iter()
-            .map(|k| {
-                site.law.trial_with_rate(
-                    site.e_n,
-                    site.lengths[k],
-                    last.history[k],
-                    strains[k][0],
-                    strains[k][1],
-                )
-            })
+            .map(|k| site.trial_with_rate(k, last.history[k], strains[k]))
             .unzip();
         // A CP whose loading state flips back and forth between iterations (loading, then
         // unloading elastically, then loading again) makes Newton cycle: after its third flip
@@ -782,13 +788,6 @@ fn newton_iterations(
         last_reason = format!(
             "relative residual {residual:.3e}, damage change {change:.3e} after {it} iterations"
         );
-        if std::env::var("RBSM_TRACE_NEWTON").is_ok() {
-            let nl = rates.iter().filter(|r| r[0] != 0.0 || r[1] != 0.0).count();
-            let nf = flips.iter().filter(|&&f| f >= 3).count();
-            eprintln!(
-                "  newton {it}: residual {residual:.3e} change {change:.3e} control {control_error:.1e} loading {nl} frozen {nf} λ {lambda:.6e}"
-            );
-        }
         prev = omega;
         let minus_r: Vec<f64> = (0..n)
             .filter(|&d| !eq.prescribed[d])
@@ -1036,10 +1035,7 @@ fn path_energy_with(
                 strains_a[k][0] + s * (strains_b[k][0] - strains_a[k][0]),
                 strains_a[k][1] + s * (strains_b[k][1] - strains_a[k][1]),
             ];
-            omega[k] = site
-                .law
-                .trial(site.e_n, site.lengths[k], a.history[k], e[0], e[1])
-                .omega;
+            omega[k] = site.trial(k, a.history[k], e).omega;
         }
     };
     let q_at = |s: f64| -> Vec<f64> { (0..n).map(|d| a.q[d] + s * dq[d]).collect() };
@@ -1128,9 +1124,12 @@ pub fn run<K: Kinematics + ?Sized>(
         law: damage_law,
         e_n: crack.normal_modulus(law),
         lengths: rbsm_kinematics::cracking::law_lengths(tess, &cps),
+        active: cps.iter().map(|cp| crack.carries_damage(cp)).collect(),
     };
     for (k, &l) in site.lengths.iter().enumerate() {
-        damage_law.check_length(k, l, site.e_n)?;
+        if site.active[k] {
+            damage_law.check_length(k, l, site.e_n)?;
+        }
     }
     let nonsymmetric = crack.secant_symmetry() != rbsm_kinematics::Symmetry::Symmetric;
     // Newton's tangent is non-symmetric for every kinematics (LU); secant iterations keep the

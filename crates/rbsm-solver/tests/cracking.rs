@@ -160,3 +160,54 @@ fn two_columns_in_tension_follow_the_law_and_dissipate_g_f() {
         }
     }
 }
+
+/// The same run gives the same curve bit for bit on one and on two threads (every parallel loop
+/// collects in order, every sum runs in a fixed order, the factorizations are sequential).
+#[test]
+fn incremental_runs_are_deterministic_across_thread_counts() {
+    use rbsm_geometry::{NucleiParams, Point2};
+    let d = Domain::try_rectangle(0.0, 0.0, 40.0, 40.0).unwrap();
+    let tess = Tessellation::try_random(&d, &NucleiParams::new(4.0, 3)).unwrap();
+    let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap();
+    let damage = DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).unwrap();
+    for id in CRACKING {
+        let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
+        let mut bcs = BoundaryConditions::new(kin.as_ref(), &tess);
+        let (bottom, top) = (part(&tess, "bottom"), part(&tess, "top"));
+        bcs.fix(&bottom, Component::V, 0.0).unwrap();
+        bcs.fix(&top, Component::V, 1.0).unwrap();
+        let c = tess.nearest_cell(Point2::new(20.0, 0.0), Some(&bottom)).unwrap();
+        bcs.fix(&[c], Component::U, 0.0).unwrap();
+        let mut opts = IncrementalOptions::new(Control::Dissipation, 0.01);
+        opts.max_steps = 8;
+        opts.load = top
+            .iter()
+            .map(|&c| (bcs.dof_id(c, Component::V).unwrap(), 1.0))
+            .collect();
+        let run_on = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    incremental::run(kin.as_ref(), &tess, &law, &damage, &bcs, &opts, |_, _| Ok(()))
+                        .unwrap_or_else(|e| panic!("{id}: {e}"))
+                })
+        };
+        let (a, b) = (run_on(1), run_on(2));
+        assert!(a.steps.len() > 2 && a.steps.last().unwrap().n_damaged > 0, "{id}: it cracked");
+        assert_eq!(a.steps.len(), b.steps.len());
+        for (x, y) in a.steps.iter().zip(&b.steps) {
+            for (p, q) in [
+                (x.load_factor, y.load_factor),
+                (x.load, y.load),
+                (x.work, y.work),
+                (x.dissipated, y.dissipated),
+                (x.elastic_energy, y.elastic_energy),
+            ] {
+                assert_eq!(p.to_bits(), q.to_bits(), "{id}: step {}", x.step);
+            }
+        }
+        assert!(a.q.iter().zip(&b.q).all(|(p, q)| p.to_bits() == q.to_bits()));
+    }
+}
