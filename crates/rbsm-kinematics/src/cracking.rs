@@ -2,7 +2,7 @@
 //! stiffness, and what energy its growth releases.
 //!
 //! A kinematics that can crack implements [`Cracking`] and returns itself from
-//! [`Kinematics::cracking`]; one that cannot returns `None`, and a case that asks it to carry a
+//! [`crate::Kinematics::cracking`]; one that cannot returns `None`, and a case that asks it to carry a
 //! damage law is a typed error (never a silent elastic answer). The kinematics supplies:
 //! * the strains the law reads at every CP ([`Cracking::law_strains_into`]: $\varepsilon_N$ and
 //!   the tensor shear $\varepsilon_T$ in the CP's frame) and the CP's normal modulus $E_N$

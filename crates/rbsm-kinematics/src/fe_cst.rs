@@ -273,7 +273,7 @@ fn half_facet_force_matrix(
 /// Damage on the FE-RBSM (`fe-rbsm`): the force of a CP becomes
 /// $(1-\omega_{cp})A_{cp}\boldsymbol\sigma_e\mathbf n$ with $\boldsymbol\sigma_e$ the owner
 /// triangle's stress, so the secant stiffness of a triangle is
-/// $\sum_{hf\in e}(1-\omega_{hf})\mathbf G_{hf}^T\mathbf M_{hf}$ ([`half_facet_force_matrix`]):
+/// $\sum_{hf\in e}(1-\omega_{hf})\mathbf G_{hf}^T\mathbf M_{hf}$ (`half_facet_force_matrix`):
 /// the CST block when undamaged, **non-symmetric** once its three CPs carry different damage
 /// (solved by LU). The law reads the owner triangle's strain in the CP's frame,
 /// $\varepsilon_N = \mathbf n\cdot\boldsymbol\varepsilon\mathbf n$, $\varepsilon_T = \mathbf t\cdot\boldsymbol\varepsilon\mathbf n$,

@@ -1,31 +1,41 @@
-//! The incremental solver: load steps, secant iterations and the energy balance of a cracking
-//! model (a kinematics that carries a contact law, [`rbsm_kinematics::Cracking`]).
+//! The incremental solver: load steps, Newton (or secant) iterations and the energy balance of
+//! a cracking model (a kinematics that carries a contact law, [`rbsm_kinematics::Cracking`]).
 //!
 //! # Loading
 //! The load case's prescribed displacements $\hat{\mathbf q}_p$ and forces $\hat{\mathbf F}$ (the
-//! reference [`BoundaryConditions`]) are scaled by a load factor $\lambda$. At fixed damage the
-//! secant system is linear, so the displacements are $\mathbf q = \lambda\hat{\mathbf q}(\omega)$
-//! with $\hat{\mathbf q}$ the solution for $\lambda = 1$; the control fixes $\lambda$:
+//! reference [`BoundaryConditions`]) are scaled by a load factor $\lambda$; one constraint per
+//! step fixes it:
 //! * [`Control::LoadFactor`] (*displacement control* when the load is a prescribed
 //!   displacement): $\lambda$ grows by the step;
 //! * [`Control::Combination`] (*indirect control*): a linear combination
 //!   $\tau = \mathbf c^T\mathbf q$ of DOFs (a crack-mouth opening $u_j - u_i$, say) grows by the
-//!   step, and $\lambda = \tau/\mathbf c^T\hat{\mathbf q}$ is an unknown. It follows the
-//!   snap-back of a softening specimen, where $\lambda$ falls while the opening grows.
+//!   step and $\lambda$ is an unknown: it follows a snap-back where $\lambda$ falls while the
+//!   opening grows;
+//! * [`Control::Dissipation`] (*indirect control by energy*): the energy released per step,
+//!   $\tfrac12(\mathbf F_{n-1}\cdot\mathbf q_n - \mathbf F_n\cdot\mathbf q_{n-1})$, grows by the
+//!   step (Gutiérrez 2004), from the elastic limit on. It needs no choice of DOFs and passes
+//!   every snap-back, because a damage model dissipates monotonically.
 //!
 //! # Iterations
-//! Secant iterations: from the damage of the last converged step, solve with the secant
-//! stiffness $\mathbf K_s(\omega)$, set $\lambda$ by the control, evaluate the law at the new
-//! strains (the trial history $\kappa = \max(\kappa_{n-1}, \varepsilon_{eq})$), and repeat until
-//! the largest damage change is at most `damage_tol` ($10^{-6}$) and
+//! [`Iteration::Newton`] (default): Newton–Raphson on equilibrium and the constraint, with the
+//! consistent tangent $\mathbf K_t = \mathbf K_s + \sum_{cp}(\partial\mathbf F/\partial\omega_{cp})
+//! (\partial\omega_{cp}/\partial\mathbf q)^T$ of the loading CPs (non-symmetric, LU) and the
+//! constraint as a bordering equation: two solves per iteration, $\delta\mathbf q_R = -\mathbf K_t^{-1}\mathbf R$
+//! and $\delta\mathbf q_F = \mathbf K_t^{-1}(\hat{\mathbf F}_f - \mathbf K_{t,fp}\hat{\mathbf q}_p)$, then
+//! $\delta\lambda$ from the linearised constraint. The damage is always the law's at the current
+//! strains (the trial history $\kappa = \max(\kappa_{n-1}, \varepsilon_{eq})$). Where Newton fails
+//! (typically a few CPs cycling between loading and unloading), the step is retried with
+//! [`Iteration::Secant`] iterations (solve with $\mathbf K_s(\omega)$, update the damage, repeat;
+//! Anderson-accelerated), and only then halved. Convergence: the largest damage change is at
+//! most `damage_tol` ($10^{-6}$) and
 //! $\|\mathbf F^{\rm int}_f - \lambda\hat{\mathbf F}_f\| \le$ `residual_tol`$\,\|\mathbf F^{\rm ext}\|$
 //! ($10^{-6}$; $\mathbf F^{\rm ext}$ with the reactions at the prescribed DOFs; near full
 //! separation, where the load vanishes, $\|\mathbf F^{\rm ext}\|$ is floored at a tenth of its
-//! largest value so far). The pattern and
-//! the symbolic factorization are built once; a numeric factorization is redone only when some
-//! CP's damage changed. A step that does not converge in `max_iterations`, or whose energy
-//! balance fails, is halved; a step below `min_step` is [`IncrementalError::StepTooSmall`]
-//! naming the step.
+//! largest value so far). The pattern and the symbolic factorization are built once; a numeric
+//! factorization is redone only when some CP's damage or loading state changed. A step that
+//! does not converge, or whose energy balance fails, is halved; a step below `min_step` is
+//! [`IncrementalError::StepTooSmall`] naming the step. After two easy steps the step grows by
+//! 1.5, up to `max_step`.
 //!
 //! # Energy balance
 //! Every converged step: the external work $W$ (trapezoid rule over the converged states), the
@@ -424,7 +434,12 @@ struct LawSite<'a> {
 
 impl LawSite<'_> {
     /// The law's trial history at a CP, and its damage rate (elastic CPs: unchanged, 0).
-    fn trial_with_rate(&self, k: usize, committed: CpHistory, e: [f64; 2]) -> (CpHistory, [f64; 2]) {
+    fn trial_with_rate(
+        &self,
+        k: usize,
+        committed: CpHistory,
+        e: [f64; 2],
+    ) -> (CpHistory, [f64; 2]) {
         if !self.active[k] {
             return (committed, [0.0, 0.0]);
         }
@@ -436,7 +451,8 @@ impl LawSite<'_> {
         if !self.active[k] {
             return committed;
         }
-        self.law.trial(self.e_n, self.lengths[k], committed, e[0], e[1])
+        self.law
+            .trial(self.e_n, self.lengths[k], committed, e[0], e[1])
     }
 }
 

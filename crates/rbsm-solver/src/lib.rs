@@ -14,6 +14,10 @@
 //!    (from the kinematics, moments and volumetric terms included), reactions on any cell set, and
 //!    CP states.
 //!
+//! 4. [`incremental`]: the incremental solver of cracking models (load steps under load-factor,
+//!    indirect or dissipation control, Newton iterations with the consistent tangent, the energy
+//!    balance checked at every step), for a kinematics that carries a contact law.
+//!
 //! **Determinism.** Blocks are computed in parallel but collected in block order; every sum runs
 //! in a fixed order; the factorization runs sequentially (`Par::Seq`: on two cores faer's parallel
 //! sparse Cholesky gains within the noise, and a sequential one gives the same bits on any machine

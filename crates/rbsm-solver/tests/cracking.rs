@@ -176,7 +176,9 @@ fn incremental_runs_are_deterministic_across_thread_counts() {
         let (bottom, top) = (part(&tess, "bottom"), part(&tess, "top"));
         bcs.fix(&bottom, Component::V, 0.0).unwrap();
         bcs.fix(&top, Component::V, 1.0).unwrap();
-        let c = tess.nearest_cell(Point2::new(20.0, 0.0), Some(&bottom)).unwrap();
+        let c = tess
+            .nearest_cell(Point2::new(20.0, 0.0), Some(&bottom))
+            .unwrap();
         bcs.fix(&[c], Component::U, 0.0).unwrap();
         let mut opts = IncrementalOptions::new(Control::Dissipation, 0.01);
         opts.max_steps = 8;
@@ -190,12 +192,17 @@ fn incremental_runs_are_deterministic_across_thread_counts() {
                 .build()
                 .unwrap()
                 .install(|| {
-                    incremental::run(kin.as_ref(), &tess, &law, &damage, &bcs, &opts, |_, _| Ok(()))
-                        .unwrap_or_else(|e| panic!("{id}: {e}"))
+                    incremental::run(kin.as_ref(), &tess, &law, &damage, &bcs, &opts, |_, _| {
+                        Ok(())
+                    })
+                    .unwrap_or_else(|e| panic!("{id}: {e}"))
                 })
         };
         let (a, b) = (run_on(1), run_on(2));
-        assert!(a.steps.len() > 2 && a.steps.last().unwrap().n_damaged > 0, "{id}: it cracked");
+        assert!(
+            a.steps.len() > 2 && a.steps.last().unwrap().n_damaged > 0,
+            "{id}: it cracked"
+        );
         assert_eq!(a.steps.len(), b.steps.len());
         for (x, y) in a.steps.iter().zip(&b.steps) {
             for (p, q) in [
@@ -208,6 +215,10 @@ fn incremental_runs_are_deterministic_across_thread_counts() {
                 assert_eq!(p.to_bits(), q.to_bits(), "{id}: step {}", x.step);
             }
         }
-        assert!(a.q.iter().zip(&b.q).all(|(p, q)| p.to_bits() == q.to_bits()));
+        assert!(
+            a.q.iter()
+                .zip(&b.q)
+                .all(|(p, q)| p.to_bits() == q.to_bits())
+        );
     }
 }

@@ -112,7 +112,9 @@ fn report(id: &str, tess: &Tessellation, r: &Run) -> (f64, f64) {
         r.result.peak_load(),
         g,
         band_rms(&r.result),
-        steps.iter().fold(0.0f64, |m, s| m.max(s.balance_error.abs())),
+        steps
+            .iter()
+            .fold(0.0f64, |m, s| m.max(s.balance_error.abs())),
         last.nonconservative / last.work,
         steps.iter().map(|s| s.iterations).sum::<usize>(),
         steps.iter().map(|s| s.factorizations).sum::<usize>(),
@@ -124,11 +126,18 @@ fn report(id: &str, tess: &Tessellation, r: &Run) -> (f64, f64) {
 fn check_run(id: &str, r: &Run) {
     let steps = &r.result.steps;
     for w in steps.windows(2) {
-        assert!(w[1].dissipated >= w[0].dissipated, "{id}: dissipation decreased");
+        assert!(
+            w[1].dissipated >= w[0].dissipated,
+            "{id}: dissipation decreased"
+        );
     }
     for s in steps {
         let tol = if s.post_peak { 1e-2 } else { 1e-3 };
-        assert!(s.balance_error.abs() <= tol, "{id}: balance {}", s.balance_error);
+        assert!(
+            s.balance_error.abs() <= tol,
+            "{id}: balance {}",
+            s.balance_error
+        );
     }
 }
 
@@ -142,7 +151,10 @@ fn notched_strip_balances_energy_and_dissipates_monotonically() {
     for id in ["spring-network", "rbsm"] {
         let r = run_with(id, &tess, 0.05, |o| o.stop_load_fraction = Some(0.8));
         report(id, &tess, &r);
-        assert_eq!(r.result.stop_reason, "load_fraction", "{id}: traced past the peak");
+        assert_eq!(
+            r.result.stop_reason, "load_fraction",
+            "{id}: traced past the peak"
+        );
         assert!(r.result.steps.iter().any(|s| s.post_peak));
         check_run(id, &r);
     }
@@ -166,7 +178,9 @@ fn notched_strip_study() {
         .split(',')
         .map(str::to_owned)
         .collect();
-    println!("| kinematics | s (mm) | cells | steps | peak (N) | D/(80 mm t) (N/mm) | band rms (mm) | worst balance | N/W | iterations | factorizations | wall (s) |");
+    println!(
+        "| kinematics | s (mm) | cells | steps | peak (N) | D/(80 mm t) (N/mm) | band rms (mm) | worst balance | N/W | iterations | factorizations | wall (s) |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut g = std::collections::BTreeMap::new();
     for &s in &sizes {
@@ -180,7 +194,10 @@ fn notched_strip_study() {
     }
     for id in ["spring-network", "rbsm"] {
         if let (Some(a), Some(b)) = (g.get(&(id.to_owned(), 1000)), g.get(&(id.to_owned(), 500))) {
-            assert!((a - b).abs() / a < 0.15, "{id}: D/A {a} at s = 1, {b} at s = 0.5");
+            assert!(
+                (a - b).abs() / a < 0.15,
+                "{id}: D/A {a} at s = 1, {b} at s = 0.5"
+            );
         }
     }
 }

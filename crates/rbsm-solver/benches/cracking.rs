@@ -1,0 +1,118 @@
+//! Criterion benchmarks of one iteration of the incremental solver, per kinematics that carries
+//! a law: `newton-iteration` (assemble the tangent blocks, LU factorization on the kept symbolic
+//! analysis, two solves) and `secant-iteration` (assemble the secant blocks, factorize with the
+//! secant matrix's symmetry, one solve), on a square of side √N mm with s = 1 mm whose CPs in a
+//! band |y| < 2 mm are half damaged and loading.
+//!
+//! Sizes 10^3 and 10^4 always; 10^5 only with `RBSM_BENCH_LARGE=1`.
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation};
+use rbsm_kinematics::{Component, Damage, Kinematics, Symmetry};
+use rbsm_material::ElasticLaw;
+use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver};
+
+fn sizes() -> Vec<usize> {
+    let mut v = vec![1_000, 10_000];
+    if std::env::var("RBSM_BENCH_LARGE").is_ok_and(|v| v == "1") {
+        v.push(100_000);
+    }
+    v
+}
+
+fn problem(kin: &dyn Kinematics, n: usize) -> (Tessellation, BoundaryConditions) {
+    let half = 0.5 * (n as f64).sqrt();
+    let d = Domain::try_rectangle(-half, -half, half, half).expect("square");
+    let t = Tessellation::try_random(&d, &NucleiParams::new(1.0, 1)).expect("tessellation");
+    let mut bcs = BoundaryConditions::new(kin, &t);
+    let part = |name: &str| t.cells_on_part(t.part_id(name).expect("part"));
+    let (top, bottom) = (part("top"), part("bottom"));
+    bcs.fix(&bottom, Component::V, 0.0).expect("bc");
+    bcs.fix(&top, Component::V, 1e-2).expect("bc");
+    let pin = t
+        .nearest_cell(Point2::new(0.0, -half), Some(&bottom))
+        .expect("pin");
+    bcs.fix(&[pin], Component::U, 0.0).expect("bc");
+    (t, bcs)
+}
+
+fn bench(c: &mut Criterion) {
+    let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).expect("law");
+    for id in ["spring-network", "rbsm", "fe-rbsm"] {
+        let kin = rbsm_kinematics::lookup(id)
+            .expect("registered")
+            .build(&Default::default())
+            .expect("kinematics");
+        let kin = kin.as_ref();
+        let crack = kin.cracking().expect("carries laws");
+        let mut g = c.benchmark_group(format!("cracking/{id}"));
+        g.sample_size(10);
+        for n in sizes() {
+            let (t, bcs) = problem(kin, n);
+            let cps = kin.contact_points(&t);
+            let band: Vec<bool> = cps.iter().map(|cp| cp.x.y.abs() < 2.0).collect();
+            let omega: Vec<f64> = band.iter().map(|&b| if b { 0.5 } else { 0.0 }).collect();
+            let rates: Vec<[f64; 2]> = band
+                .iter()
+                .map(|&b| if b { [1e3, 0.0] } else { [0.0, 0.0] })
+                .collect();
+            let damage = Damage::new(&cps, &omega);
+            let u = vec![1e-3; kin.dof_count(&t)];
+            let newton = LinearSolver::try_new_with_symmetry(
+                kin,
+                &t,
+                &bcs,
+                FillOrdering::default(),
+                Symmetry::NonSymmetric,
+            )
+            .expect("restrained");
+            g.bench_with_input(BenchmarkId::new("newton-iteration", n), &n, |b, _| {
+                b.iter(|| {
+                    let sys = newton
+                        .assemble_with(
+                            |blk, k| {
+                                crack.tangent_block_values_into(
+                                    &t, &law, &damage, &rates, &u, blk, k,
+                                )
+                            },
+                            &bcs,
+                        )
+                        .expect("assembled");
+                    let f = newton.factorize(&sys).expect("factorized");
+                    let mut x = sys.rhs.clone();
+                    f.solve_in_place(&mut x);
+                    f.solve_in_place(&mut x);
+                    black_box(x)
+                })
+            });
+            let secant = LinearSolver::try_new_with_symmetry(
+                kin,
+                &t,
+                &bcs,
+                FillOrdering::default(),
+                crack.secant_symmetry(),
+            )
+            .expect("restrained");
+            g.bench_with_input(BenchmarkId::new("secant-iteration", n), &n, |b, _| {
+                b.iter(|| {
+                    let sys = secant
+                        .assemble_with(
+                            |blk, k| crack.secant_block_values_into(&t, &law, &damage, blk, k),
+                            &bcs,
+                        )
+                        .expect("assembled");
+                    let f = secant.factorize(&sys).expect("factorized");
+                    let mut x = sys.rhs.clone();
+                    f.solve_in_place(&mut x);
+                    black_box(x)
+                })
+            });
+        }
+        g.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
