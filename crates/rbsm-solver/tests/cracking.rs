@@ -222,3 +222,64 @@ fn incremental_runs_are_deterministic_across_thread_counts() {
         );
     }
 }
+
+/// Dissipation control on the two columns: from the elastic limit, the energy released grows by
+/// the step; the law's dissipation (integrated from the release rates) follows it, and the
+/// run stops at the requested dissipation.
+#[test]
+fn dissipation_control_follows_the_released_energy() {
+    let tess = two_columns();
+    let law = ElasticLaw::try_plane_stress(30_000.0, 0.0).unwrap();
+    let damage = DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).unwrap();
+    for id in CRACKING {
+        let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
+        let mut bcs = BoundaryConditions::new(kin.as_ref(), &tess);
+        let (left, right) = (part(&tess, "left"), part(&tess, "right"));
+        let all: Vec<CellId> = (0..tess.cell_count() as u32).map(CellId).collect();
+        bcs.fix(&left, Component::U, 0.0).unwrap();
+        bcs.fix(&all, Component::V, 0.0).unwrap();
+        if kin.dof_components().contains(&Component::Theta) {
+            bcs.fix(&all, Component::Theta, 0.0).unwrap();
+        }
+        for &c in &right {
+            let y = tess.nucleus(c).y;
+            bcs.add_force(c, Component::U, if y > 0.5 && y < 1.5 { 1.0 } else { 0.5 })
+                .unwrap();
+        }
+        let mut opts = IncrementalOptions::new(Control::Dissipation, 2e-3);
+        let target = 0.9 * damage.g_f() * H;
+        opts.final_value = Some(target);
+        opts.stop_load_fraction = None;
+        opts.load = left
+            .iter()
+            .map(|&c| (bcs.dof_id(c, Component::U).unwrap(), -1.0))
+            .collect();
+        let r = incremental::run(kin.as_ref(), &tess, &law, &damage, &bcs, &opts, |_, _| {
+            Ok(())
+        })
+        .unwrap_or_else(|e| panic!("{id}: {e}"));
+        let first = r.steps[0];
+        // The first step ends at the elastic limit: the peak, f_t on the facets, nothing dissipated.
+        assert!(
+            (first.load - 3.0 * H).abs() <= 1e-9 * 3.0 * H,
+            "{id}: {}",
+            first.load
+        );
+        assert_eq!(first.dissipated, 0.0);
+        let last = r.steps.last().unwrap();
+        assert_eq!(r.stop_reason, "final_value");
+        assert!(
+            (last.control - target).abs() <= 1e-9 * target,
+            "{id}: {}",
+            last.control
+        );
+        assert!(
+            (last.dissipated - target).abs() <= 1e-3 * target,
+            "{id}: D = {} for a target {target}",
+            last.dissipated
+        );
+        for w in r.steps.windows(2) {
+            assert!(w[1].dissipated > w[0].dissipated);
+        }
+    }
+}
