@@ -1,14 +1,21 @@
-//! The case file: a TOML description of one problem (material, domain, tessellation, boundary
-//! parts, conditions, kinematics, outputs), read with serde and `deny_unknown_fields`
-//! everywhere, so that a misspelt key is an error with its line and column, never silently
-//! ignored.
+//! The case file: a TOML description of one problem (material and its optional damage law,
+//! domain, tessellation, boundary parts, conditions, kinematics, outputs, analysis), read with
+//! serde and `deny_unknown_fields` everywhere, so that a misspelt key is an error with its line
+//! and column, never silently ignored.
+//!
+//! Without `[analysis]` a case is one linear elastic solve. With `[analysis] kind =
+//! "incremental"` ([`AnalysisSpec`], [`IncrementalSpec`]) the `[[conditions]]` become the
+//! reference load, scaled by a load factor step by step, and `[material.damage]`
+//! ([`DamageSpec`]) gives every contact point a damage law (cracking); a damage law without an
+//! incremental analysis is refused.
 //!
 //! Units: N, mm, MPa; angles in degrees in the file. The README's section "The `rbsm` command"
 //! is the reference of the format, with complete examples in `data/cases/`.
 //!
 //! [`Case::resolved`] fills every default (the minimum distance $d_{\min} = 0.8\,s$, the
 //! selector tolerance $10^{-9}\,s$, the vertex count of an ellipse, the centre of an arc, the
-//! kinematics and their parameters); the resolved case is what `summary.json` records, in the
+//! kinematics and their parameters, an incremental analysis' `max_step` and
+//! `stop_load_fraction`); the resolved case is what `summary.json` records, in the
 //! same schema, so that it can be read back as a case.
 
 use std::collections::BTreeMap;
@@ -47,6 +54,10 @@ pub struct Case {
     /// `[output]`: which files to write.
     #[serde(default)]
     pub output: OutputSpec,
+    /// `[analysis]`: one linear solve (default) or an incremental (cracking) analysis; not
+    /// recorded in `summary.json` when linear.
+    #[serde(default, skip_serializing_if = "AnalysisSpec::is_linear")]
+    pub analysis: AnalysisSpec,
 }
 
 /// `[material]`: an isotropic linear elastic law.
@@ -63,6 +74,212 @@ pub struct MaterialSpec {
     /// Thickness $t$ (mm); default 1.
     #[serde(default = "one")]
     pub thickness: f64,
+    /// `[material.damage]`: the contact law of a cracking analysis; absent, the material stays
+    /// elastic. It needs `[analysis] kind = "incremental"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damage: Option<DamageSpec>,
+}
+
+/// `[material.damage]`: the damage law at every contact point (see `rbsm_material::damage`).
+///
+/// ```toml
+/// [material.damage]
+/// law = "lattice-damage"       # the only law for now
+/// f_t = 3.0                    # tensile strength (MPa)
+/// G_F = 0.1                    # fracture energy (N/mm)
+/// coh = 2.0                    # shear-to-tension strength ratio; default 2
+/// ec = 10.0                    # compression-to-tension strength ratio (> 1); default 10
+/// softening = "exponential"    # or "linear"; default exponential
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DamageSpec {
+    /// The law: `lattice-damage`.
+    pub law: DamageLawSpec,
+    /// Tensile strength $f_t$ (MPa).
+    pub f_t: f64,
+    /// Fracture energy $G_F$ (N/mm), key `G_F`.
+    #[serde(rename = "G_F")]
+    pub g_f: f64,
+    /// Shear-to-tension strength ratio; default 2.
+    #[serde(default = "two")]
+    pub coh: f64,
+    /// Compression-to-tension strength ratio (> 1); default 10.
+    #[serde(default = "ten")]
+    pub ec: f64,
+    /// The softening branch; default `exponential`.
+    #[serde(default = "exponential")]
+    pub softening: SofteningSpec,
+}
+
+/// The damage laws a case can name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DamageLawSpec {
+    /// The isotropic lattice damage law (Grassl; OOFEM's `latticedamage`).
+    LatticeDamage,
+}
+
+/// The softening branch of the damage law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SofteningSpec {
+    /// $\sigma = f_t(1 - w/w_f)$, $w_f = 2G_F/f_t$.
+    Linear,
+    /// $\sigma = f_t e^{-w/w_f}$, $w_f = G_F/f_t$.
+    Exponential,
+}
+
+impl SofteningSpec {
+    /// The material crate's softening.
+    pub fn softening(self) -> rbsm_material::Softening {
+        match self {
+            SofteningSpec::Linear => rbsm_material::Softening::Linear,
+            SofteningSpec::Exponential => rbsm_material::Softening::Exponential,
+        }
+    }
+}
+
+impl DamageSpec {
+    /// The law.
+    ///
+    /// # Errors
+    /// [`CliError::Damage`] naming the parameter that is out of range.
+    pub fn law(&self) -> Result<rbsm_material::DamageLaw, CliError> {
+        rbsm_material::DamageLaw::try_new(
+            self.f_t,
+            self.g_f,
+            self.coh,
+            self.ec,
+            self.softening.softening(),
+        )
+        .map_err(CliError::Damage)
+    }
+}
+
+/// `[analysis]`: what `rbsm run` computes, by `kind`.
+///
+/// * `linear` (the default): one elastic solve under the case's conditions;
+/// * `incremental`: load steps under the case's conditions scaled by a load factor $\lambda$
+///   (the `[[conditions]]` are the reference load: prescribed displacements and forces at
+///   $\lambda = 1$ are the case's values), with the `[material.damage]` law at every contact
+///   point if there is one (elastic otherwise).
+///
+/// ```toml
+/// [analysis]
+/// kind = "incremental"
+/// control = "opening"          # or "load-factor", "dissipation"
+/// a = [50.0, 40.0]             # opening only: the nuclei nearest a and b;
+/// b = [50.0, 60.0]             #   the controlled quantity is value(b) - value(a)
+/// component = "v"              # opening only: "u" or "v"
+/// step = 0.001                 # step of the controlled quantity (λ; mm for an opening;
+///                              #   N·mm of dissipated energy for dissipation)
+/// max_step = 0.004             # largest step after easy steps; default step
+/// final = 0.2                  # stop when the controlled quantity reaches it; default none
+/// stop_load_fraction = 0.01    # stop after the peak once P < this × peak; default 0.01
+///                              #   without `final`, none with it
+/// max_steps = 10000            # default 10 000
+/// load = "top"                 # the part whose reaction (in load_component) is the load P
+/// load_component = "v"
+/// save_every = 10              # per-step files every N steps (and the peak and last); default 10
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum AnalysisSpec {
+    /// One linear elastic solve.
+    Linear {},
+    /// Load steps (see [`IncrementalSpec`]).
+    Incremental(IncrementalSpec),
+}
+
+impl Default for AnalysisSpec {
+    fn default() -> Self {
+        AnalysisSpec::Linear {}
+    }
+}
+
+impl AnalysisSpec {
+    /// Whether it is `kind = "linear"`.
+    pub fn is_linear(&self) -> bool {
+        matches!(self, AnalysisSpec::Linear {})
+    }
+
+    /// The incremental analysis, if it is one.
+    pub fn incremental(&self) -> Option<&IncrementalSpec> {
+        match self {
+            AnalysisSpec::Incremental(s) => Some(s),
+            AnalysisSpec::Linear {} => None,
+        }
+    }
+}
+
+/// The keys of `[analysis] kind = "incremental"` (see [`AnalysisSpec`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IncrementalSpec {
+    /// What grows monotonically from step to step.
+    pub control: ControlSpec,
+    /// `opening`: the nucleus nearest this point is the first end (mm).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a: Option<Xy>,
+    /// `opening`: the nucleus nearest this point is the second end (mm).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b: Option<Xy>,
+    /// `opening`: the displacement component whose difference $b - a$ is controlled.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub component: Option<UvComponent>,
+    /// The step of the controlled quantity ($\Delta\lambda$; mm for an opening; N·mm for
+    /// dissipation), > 0.
+    pub step: f64,
+    /// The largest step (the step grows by 1.5 after two easy steps); default `step`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_step: Option<f64>,
+    /// Stop when the controlled quantity reaches this value (> 0); default none.
+    #[serde(rename = "final", default, skip_serializing_if = "Option::is_none")]
+    pub final_value: Option<f64>,
+    /// Stop after the peak once the load falls below this fraction of the peak, in (0, 1);
+    /// default 0.01 when `final` is absent, none otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop_load_fraction: Option<f64>,
+    /// At most this many converged steps (≥ 1); default 10 000.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: usize,
+    /// The part (domain tag or `[parts.<name>]`) whose reaction is the reported load $P$ and
+    /// whose mean displacement is the reported displacement $\delta$.
+    pub load: String,
+    /// The component of the load part's reaction and displacement.
+    pub load_component: UvComponent,
+    /// Per-step files every this many steps (≥ 1), besides the peak and the last step;
+    /// default 10.
+    #[serde(default = "default_save_every")]
+    pub save_every: usize,
+}
+
+/// `[analysis] control`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControlSpec {
+    /// The load factor $\lambda$ grows by `step` (displacement control when the reference load
+    /// is a prescribed displacement).
+    LoadFactor,
+    /// Indirect control: the relative displacement `component(b) - component(a)` of the
+    /// nuclei nearest `a` and `b` grows by `step` (mm); follows snap-backs.
+    Opening,
+    /// Indirect control by energy: the energy dissipated per step is `step` (N·mm), from the
+    /// elastic limit on (the first step goes there); needs no choice of points and passes every
+    /// snap-back (Gutiérrez 2004).
+    Dissipation,
+}
+
+impl ControlSpec {
+    /// As written in case files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControlSpec::LoadFactor => "load-factor",
+            ControlSpec::Opening => "opening",
+            ControlSpec::Dissipation => "dissipation",
+        }
+    }
 }
 
 /// The 2D hypothesis.
@@ -418,7 +635,8 @@ pub struct OutputSpec {
     /// `cells.csv`; default true.
     #[serde(default = "yes")]
     pub cells: bool,
-    /// `contact_points.csv` (one row per CP and kinematics); default true.
+    /// `contact_points.csv` (one row per CP and kinematics); default true. An incremental
+    /// analysis writes `<id>.cps.<step>.csv` per saved step instead.
     #[serde(default = "yes")]
     pub contact_points: bool,
     /// `triangles.csv`; default true.
@@ -427,8 +645,9 @@ pub struct OutputSpec {
     /// `reactions.csv`; default true.
     #[serde(default = "yes")]
     pub reactions: bool,
-    /// `<id>.cells.vtu` and `<id>.cps.vtu` per kinematics (`mesh.vtu` for `rbsm mesh`);
-    /// default false.
+    /// `<id>.cells.vtu` and `<id>.cps.vtu` per kinematics (`mesh.vtu` for `rbsm mesh`; an
+    /// incremental analysis: `<id>.cells.<step>.vtu`, `<id>.cps.<step>.vtu` per saved step and
+    /// the collection `<id>.pvd`); default false.
     #[serde(default)]
     pub vtu: bool,
 }
@@ -453,6 +672,21 @@ fn one_u64() -> u64 {
 }
 fn yes() -> bool {
     true
+}
+fn two() -> f64 {
+    2.0
+}
+fn ten() -> f64 {
+    10.0
+}
+fn exponential() -> SofteningSpec {
+    SofteningSpec::Exponential
+}
+fn default_max_steps() -> usize {
+    10_000
+}
+fn default_save_every() -> usize {
+    10
 }
 fn default_ids() -> Vec<String> {
     vec!["fe-rbsm".to_owned()]
@@ -485,7 +719,10 @@ impl Case {
     /// # Errors
     /// [`CliError::Kinematics`] for an unknown id or parameter, a parameter out of range;
     /// [`CliError::Invalid`] for an empty or repeated id list, a non-positive or non-finite
-    /// `s` or tolerance, an ellipse with fewer than 3 vertices, an arc without a centre.
+    /// `s` or tolerance, an ellipse with fewer than 3 vertices, an arc without a centre, a
+    /// `[material.damage]` without an incremental analysis, an `[analysis]` value out of range
+    /// (`step`, `max_step`, `final`, `stop_load_fraction`, `max_steps`, `save_every`) or the
+    /// points of an `opening` control missing (or given to another control).
     pub fn resolved(&self, ids: Option<&[String]>) -> Result<Case, CliError> {
         let mut case = self.clone();
         if let Some(ids) = ids {
@@ -570,6 +807,7 @@ impl Case {
                 PartSpec::Union { .. } => {}
             }
         }
+        resolve_analysis(&mut case)?;
         for (k, hole) in case.domain.holes_mut().iter_mut().enumerate() {
             if let HoleSpec::Ellipse {
                 semi_axes,
@@ -601,6 +839,128 @@ impl Case {
         Ok(case)
     }
 }
+
+/// Checks `[material.damage]` against `[analysis]` and the numbers of an incremental analysis,
+/// and fills its defaults (`max_step`, `stop_load_fraction`).
+fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
+    let damage = case.material.damage.is_some();
+    let Some(a) = (match &mut case.analysis {
+        AnalysisSpec::Incremental(a) => Some(a),
+        AnalysisSpec::Linear {} => None,
+    }) else {
+        if damage {
+            return Err(CliError::invalid(
+                "[material.damage]",
+                "a damage law needs an incremental analysis: add `[analysis]` with `kind = \"incremental\"` (or remove `[material.damage]` for a linear elastic solve)",
+            ));
+        }
+        return Ok(());
+    };
+    let positive = |key: &str, value: f64, unit: &str| {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(CliError::invalid(
+                format!("[analysis] {key}"),
+                format!("{key} = {value}{unit} must be finite and > 0"),
+            ))
+        }
+    };
+    let unit = match a.control {
+        ControlSpec::LoadFactor => "",
+        ControlSpec::Opening => " mm",
+        ControlSpec::Dissipation => " N·mm",
+    };
+    positive("step", a.step, unit)?;
+    let max_step = a.max_step.unwrap_or(a.step);
+    positive("max_step", max_step, unit)?;
+    if max_step < a.step {
+        return Err(CliError::invalid(
+            "[analysis] max_step",
+            format!(
+                "max_step = {max_step}{unit} is below step = {}{unit}; it must be at least the step",
+                a.step
+            ),
+        ));
+    }
+    a.max_step = Some(max_step);
+    if let Some(f) = a.final_value {
+        positive("final", f, unit)?;
+    }
+    if let Some(f) = a.stop_load_fraction
+        && !(f.is_finite() && f > 0.0 && f < 1.0)
+    {
+        return Err(CliError::invalid(
+            "[analysis] stop_load_fraction",
+            format!("stop_load_fraction = {f} must be in (0, 1)"),
+        ));
+    }
+    if a.final_value.is_none() && a.stop_load_fraction.is_none() {
+        a.stop_load_fraction = Some(DEFAULT_STOP_LOAD_FRACTION);
+    }
+    for (key, value) in [("max_steps", a.max_steps), ("save_every", a.save_every)] {
+        if value == 0 {
+            return Err(CliError::invalid(
+                format!("[analysis] {key}"),
+                format!("{key} = 0: it must be at least 1"),
+            ));
+        }
+    }
+    if a.control == ControlSpec::Dissipation && !damage {
+        return Err(CliError::invalid(
+            "[analysis] control",
+            "control = \"dissipation\" needs a `[material.damage]` law: an elastic run dissipates nothing (use \"load-factor\")",
+        ));
+    }
+    match a.control {
+        ControlSpec::Opening => {
+            for (key, given) in [
+                ("a", a.a.is_some()),
+                ("b", a.b.is_some()),
+                ("component", a.component.is_some()),
+            ] {
+                if !given {
+                    return Err(CliError::invalid(
+                        format!("[analysis] {key}"),
+                        format!(
+                            "control = \"opening\" needs `a = [x, y]`, `b = [x, y]` (the nuclei nearest them) and `component = \"u\"` or `\"v\"`; `{key}` is missing"
+                        ),
+                    ));
+                }
+            }
+            let (pa, pb) = (a.a.unwrap_or_default(), a.b.unwrap_or_default());
+            for (key, p) in [("a", pa), ("b", pb)] {
+                if !(p[0].is_finite() && p[1].is_finite()) {
+                    return Err(CliError::invalid(
+                        format!("[analysis] {key}"),
+                        format!("[{}, {}] is not a finite point", p[0], p[1]),
+                    ));
+                }
+            }
+        }
+        ControlSpec::LoadFactor | ControlSpec::Dissipation => {
+            for (key, given) in [
+                ("a", a.a.is_some()),
+                ("b", a.b.is_some()),
+                ("component", a.component.is_some()),
+            ] {
+                if given {
+                    return Err(CliError::invalid(
+                        format!("[analysis] {key}"),
+                        format!(
+                            "`{key}` belongs to control = \"opening\"; control = \"{}\" takes no points",
+                            a.control.name()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The default `stop_load_fraction` of an incremental analysis without `final`.
+pub const DEFAULT_STOP_LOAD_FRACTION: f64 = 0.01;
 
 impl Case {
     /// The expected number of cells before any nucleus is placed: the area of the domain as
@@ -745,6 +1105,46 @@ s = 2.0
         let json = serde_json::to_string(&r).unwrap();
         let back: Case = serde_json::from_str(&json).unwrap();
         assert_eq!(back, r);
+    }
+
+    #[test]
+    fn incremental_defaults_are_filled_and_a_linear_analysis_is_not_recorded() {
+        let inc = format!(
+            "{MINIMAL}\n[material.damage]\nlaw = \"lattice-damage\"\nf_t = 3.0\nG_F = 0.1\n\n[analysis]\nkind = \"incremental\"\ncontrol = \"load-factor\"\nstep = 0.01\nload = \"top\"\nload_component = \"v\"\n"
+        );
+        let case = Case::from_toml(&inc, "t.toml").unwrap();
+        let d = case.material.damage.as_ref().unwrap();
+        assert_eq!(
+            (d.coh, d.ec, d.softening),
+            (2.0, 10.0, SofteningSpec::Exponential)
+        );
+        let r = case.resolved(None).unwrap();
+        let a = r.analysis.incremental().unwrap();
+        assert_eq!(a.max_step, Some(0.01));
+        assert_eq!(a.stop_load_fraction, Some(DEFAULT_STOP_LOAD_FRACTION));
+        assert_eq!((a.max_steps, a.save_every), (10_000, 10));
+        let json = serde_json::to_string(&r).unwrap();
+        assert!(json.contains("\"final\"") == a.final_value.is_some());
+        let back: Case = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, r);
+        // A linear case records no `analysis`.
+        let lin = Case::from_toml(MINIMAL, "t.toml").unwrap();
+        assert!(lin.analysis.is_linear());
+        assert!(!serde_json::to_string(&lin).unwrap().contains("analysis"));
+        let explicit = Case::from_toml(
+            &format!("{MINIMAL}\n[analysis]\nkind = \"linear\"\n"),
+            "t.toml",
+        )
+        .unwrap();
+        assert_eq!(explicit, lin);
+        // Keys of the incremental analysis are unknown to a linear one.
+        let e = Case::from_toml(
+            &format!("{MINIMAL}\n[analysis]\nkind = \"linear\"\nstep = 0.1\n"),
+            "t.toml",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("unknown field `step`"), "{e}");
     }
 
     #[test]

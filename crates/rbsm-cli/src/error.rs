@@ -8,6 +8,7 @@ use rbsm_io::{IoError, VtuError};
 use rbsm_kinematics::KinematicsError;
 use rbsm_material::MaterialError;
 use rbsm_solver::SolverError;
+use rbsm_solver::incremental::IncrementalError;
 use thiserror::Error;
 
 /// Everything that can go wrong between reading a case file and writing its outputs.
@@ -35,6 +36,49 @@ pub enum CliError {
     /// `[material]` is invalid.
     #[error("[material]: {0}")]
     Material(#[source] MaterialError),
+    /// `[material.damage]` is invalid (a parameter out of range), or a contact point of the
+    /// tessellation is too long for it (snap-back).
+    #[error("[material.damage]: {0}")]
+    Damage(#[source] MaterialError),
+    /// An incremental analysis asks a kinematics that cannot carry a contact law.
+    #[error(
+        "[analysis]: kinematics `{kinematics}` cannot carry a damage law, so it cannot run an incremental analysis; kinematics that can: {known}"
+    )]
+    CannotCrack {
+        /// The kinematics.
+        kinematics: String,
+        /// The ids of those that can.
+        known: String,
+    },
+    /// An incremental analysis failed before its first converged step (an indirect control
+    /// that the load does not move, a first step that does not converge, …).
+    #[error("kinematics `{kinematics}`: [analysis]: {source}{hint}")]
+    Incremental {
+        /// The kinematics.
+        kinematics: String,
+        /// The solver's error.
+        #[source]
+        source: IncrementalError,
+        /// A hint on what to change, starting with `; ` or empty.
+        hint: String,
+    },
+    /// An incremental analysis stopped after some converged steps; everything up to the last
+    /// converged step was written (and the other kinematics ran).
+    #[error(
+        "kinematics `{kinematics}`: the incremental analysis stopped after {steps} converged steps: {source}; the outputs up to the last converged step are in `{}`",
+        folder.display()
+    )]
+    Stopped {
+        /// The kinematics.
+        kinematics: String,
+        /// Converged steps.
+        steps: usize,
+        /// The solver's error.
+        #[source]
+        source: IncrementalError,
+        /// The output folder written.
+        folder: PathBuf,
+    },
     /// `[domain]` is invalid (bad sizes, holes outside the domain or overlapping, …).
     #[error("[domain]: {0}")]
     Domain(#[source] GeometryError),

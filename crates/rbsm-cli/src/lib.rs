@@ -6,6 +6,7 @@
 //! * [`problem`]: the law, domain, kinematics, tessellation, parts and boundary conditions,
 //!   with the consistent nodal forces of tractions and pressures;
 //! * [`pipeline`]: the commands `run`, `mesh`, `check` and `list`;
+//! * [`incremental`]: the incremental (cracking) analysis of `rbsm run` and its outputs;
 //! * [`output`]: the atomically written output folder and streamed CSV;
 //! * [`memory`]: the up-front memory estimate and the measured peak;
 //! * [`progress`]: progress on stderr for runs longer than a second.
@@ -15,6 +16,7 @@
 
 pub mod case;
 pub mod error;
+pub mod incremental;
 pub mod memory;
 pub mod output;
 pub mod pipeline;

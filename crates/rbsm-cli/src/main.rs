@@ -19,7 +19,9 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Solve a case with each kinematics and write cells.csv, contact_points.csv,
-    /// triangles.csv, reactions.csv, summary.json (and .vtu files if asked) into a folder.
+    /// triangles.csv, reactions.csv, summary.json (and .vtu files if asked) into a folder; with
+    /// `[analysis] kind = "incremental"`, load steps: ID.steps.csv, ID.cps.STEP.csv per saved
+    /// step, ID.cracks.svg (and ID.cells.STEP.vtu, ID.cps.STEP.vtu, ID.pvd if asked).
     Run {
         #[command(flatten)]
         common: Common,

@@ -5,8 +5,10 @@
 //! milliseconds: the file (syntax, unknown keys, missing values), the kinematics and their
 //! parameters, the material, the domain, the part and condition names, the memory estimate, the
 //! output folder; then the nuclei and the tessellation, the parts' selections and the restraint
-//! of every kinematics against rigid motion. Only then does `run` solve, one kinematics after the
-//! other on the one tessellation.
+//! of every kinematics against rigid motion, and for an incremental analysis the load part, the
+//! nuclei of an opening control and the lengths of the CPs under the damage law. Only then does
+//! `run` solve, one kinematics after the other on the one tessellation: one linear solve each,
+//! or the load steps of [`crate::incremental`].
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -19,6 +21,7 @@ use serde::Serialize;
 
 use crate::case::Case;
 use crate::error::CliError;
+use crate::incremental::{self, IncrementalSummary, Loading};
 use crate::memory::{self, MemoryEstimate};
 use crate::output::{CsvStream, OutputFolder};
 use crate::problem::{AppliedCondition, Problem, boundary_conditions};
@@ -167,6 +170,9 @@ pub struct ModelSummary {
     /// Relative residual of the solve.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub residual: Option<f64>,
+    /// The steps of an incremental analysis.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub incremental: Option<IncrementalSummary>,
 }
 
 /// `summary.json`.
@@ -236,6 +242,8 @@ fn load(
     let problem = Problem::try_new_gated(&case, opts.kinematics.as_deref(), |case, models| {
         let fp = match stage {
             Stage::Mesh => memory::GEOMETRY,
+            // Newton's consistent tangent is non-symmetric for every kinematics (sparse LU).
+            _ if !case.analysis.is_linear() => memory::LU,
             _ => models
                 .iter()
                 .map(|m| memory::footprint(m.as_ref()))
@@ -301,6 +309,8 @@ struct Prepared {
     tess: Tessellation,
     applied: Vec<AppliedCondition>,
     bcs: Vec<BoundaryConditions>,
+    /// One per kinematics for an incremental analysis (`check` and `run`).
+    loadings: Option<Vec<Loading>>,
     memory: MemoryEstimate,
     folder: Option<OutputFolder>,
 }
@@ -325,8 +335,8 @@ fn prepare(
     let nuclei = phases.time("nuclei", None, || problem.nuclei())?;
     let tess = phases.time("tessellate", None, || problem.tessellate(&nuclei))?;
     drop(nuclei);
-    let (applied, bcs) = if stage == Stage::Mesh {
-        (Vec::new(), Vec::new())
+    let (applied, bcs, loadings) = if stage == Stage::Mesh {
+        (Vec::new(), Vec::new(), None)
     } else {
         let applied = phases.time("conditions", None, || problem.apply_conditions(&tess))?;
         let bcs = phases.time("restraint", None, || {
@@ -340,19 +350,31 @@ fn prepare(
                 })
                 .collect::<Result<Vec<_>, CliError>>()
         })?;
-        (applied, bcs)
+        let loadings = match problem.case.analysis.incremental() {
+            Some(spec) => Some(phases.time("analysis", None, || {
+                problem
+                    .models
+                    .iter()
+                    .zip(&bcs)
+                    .map(|(kin, bcs)| incremental::set_up(&problem, spec, kin.as_ref(), &tess, bcs))
+                    .collect::<Result<Vec<_>, CliError>>()
+            })?),
+            None => None,
+        };
+        (applied, bcs, loadings)
     };
     Ok(Prepared {
         problem,
         tess,
         applied,
         bcs,
+        loadings,
         memory,
         folder,
     })
 }
 
-fn tags_text(tess: &Tessellation, c: CellId) -> String {
+pub(crate) fn tags_text(tess: &Tessellation, c: CellId) -> String {
     tess.cell_tags(c)
         .iter()
         .map(|p| tess.domain().part(*p).name.as_str())
@@ -395,7 +417,7 @@ pub fn check(case_path: &Path, opts: &Options) -> Result<Report, CliError> {
             }
         ));
     }
-    for (kin, bcs) in p.problem.models.iter().zip(&p.bcs) {
+    for (k, (kin, bcs)) in p.problem.models.iter().zip(&p.bcs).enumerate() {
         let prescribed = bcs.prescribed().iter().filter(|v| v.is_some()).count();
         lines.push(format!(
             "  {}: {} DOFs, {} prescribed; restrained against rigid motion",
@@ -403,6 +425,11 @@ pub fn check(case_path: &Path, opts: &Options) -> Result<Report, CliError> {
             kin.dof_count(&p.tess),
             prescribed
         ));
+        if let (Some(spec), Some(loadings)) =
+            (p.problem.case.analysis.incremental(), p.loadings.as_ref())
+        {
+            lines.push(incremental::describe(kin.as_ref(), spec, &loadings[k]));
+        }
     }
     Ok(Report {
         lines,
@@ -421,7 +448,7 @@ fn write_triangles(tess: &Tessellation, path: &Path) -> Result<(), CliError> {
     Ok(())
 }
 
-fn write_grid(g: &UnstructuredGrid, path: &Path) -> Result<(), CliError> {
+pub(crate) fn write_grid(g: &UnstructuredGrid, path: &Path) -> Result<(), CliError> {
     let f = std::fs::File::create(path).map_err(|e| CliError::output(path, e))?;
     let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
     g.write_to(&mut w)?;
@@ -515,26 +542,89 @@ pub fn mesh(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliE
     })
 }
 
-/// `rbsm run`: solves the case with each kinematics on one tessellation and writes the outputs.
+/// `rbsm run`: solves the case with each kinematics on one tessellation and writes the outputs
+/// (one linear solve each, or an incremental analysis: see [`crate::incremental`]).
 ///
 /// # Errors
-/// Every validation error, [`CliError::Solve`], [`CliError::Output`].
+/// Every validation error, [`CliError::Solve`], [`CliError::Incremental`],
+/// [`CliError::Output`]; [`CliError::Stopped`] after the outputs were written if an incremental
+/// analysis stopped early.
 pub fn run(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliError> {
     let progress = Progress::new(!opts.quiet);
     let mut phases = Phases::new(&progress);
     let p = prepare(case_path, Some(out), Stage::Run, opts, &mut phases)?;
     let folder = p.folder.as_ref().expect("run has an output folder");
-    let (tess, law) = (&p.tess, &p.problem.law);
-    let output = p.problem.case.output.clone();
     let mut files = Vec::new();
     let mut lines = Vec::new();
 
-    if output.triangles {
+    if p.problem.case.output.triangles {
         phases.time("write triangles.csv", None, || {
-            write_triangles(tess, &folder.file("triangles.csv"))
+            write_triangles(&p.tess, &folder.file("triangles.csv"))
         })?;
         files.push("triangles.csv".to_owned());
     }
+    let (models, stopped) = if p.loadings.is_some() {
+        run_incremental(&p, folder, &mut phases, &progress, &mut files, &mut lines)?
+    } else {
+        let models = run_linear(&p, folder, &mut phases, &progress, &mut files, &mut lines)?;
+        (models, None)
+    };
+    let summary = Summary {
+        program: "rbsm",
+        version: env!("CARGO_PKG_VERSION"),
+        command: "run",
+        case_file: case_path.display().to_string(),
+        threads: rayon::current_num_threads(),
+        counts: counts(&p.tess),
+        models,
+        phases: phases.records.clone(),
+        total_seconds: progress.elapsed(),
+        memory: MemorySummary {
+            estimate: p.memory,
+            peak_mb: memory::peak_resident_mb(),
+        },
+        files,
+        resolved_case: p.problem.case.clone(),
+    };
+    write_summary(folder, &summary)?;
+    let Prepared { folder, .. } = p;
+    let target = folder.expect("run has an output folder").commit()?;
+    progress.note(&format!("wrote {}", target.display()));
+    if let Some((kinematics, steps, source)) = stopped {
+        return Err(CliError::Stopped {
+            kinematics,
+            steps,
+            source,
+            folder: target,
+        });
+    }
+    lines.push(format!(
+        "wrote {} in {:.2} s (peak memory {})",
+        target.display(),
+        summary.total_seconds,
+        summary
+            .memory
+            .peak_mb
+            .map_or("unknown".to_owned(), |m| format!("{m:.0} MB"))
+    ));
+    Ok(Report {
+        lines,
+        folder: Some(target),
+    })
+}
+
+/// One linear solve per kinematics, with `cells.csv`, `contact_points.csv`, `reactions.csv`
+/// and the VTU files.
+fn run_linear(
+    p: &Prepared,
+    folder: &OutputFolder,
+    phases: &mut Phases<'_>,
+    progress: &Progress,
+    files: &mut Vec<String>,
+    lines: &mut Vec<String>,
+) -> Result<Vec<ModelSummary>, CliError> {
+    let (tess, law) = (&p.tess, &p.problem.law);
+    let output = p.problem.case.output.clone();
     let mut cells_csv = output
         .cells
         .then(|| CsvStream::create(&folder.file("cells.csv"), &CELLS_HEADER))
@@ -571,6 +661,7 @@ pub fn run(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliEr
             factor_values: solver.factor_len(),
             contact_points: None,
             residual: Some(sol.residual),
+            incremental: None,
         };
         drop(solver);
 
@@ -627,40 +718,95 @@ pub fn run(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliEr
         reactions.write(&folder.file("reactions.csv"))?;
         files.push("reactions.csv".to_owned());
     }
-    let summary = Summary {
-        program: "rbsm",
-        version: env!("CARGO_PKG_VERSION"),
-        command: "run",
-        case_file: case_path.display().to_string(),
-        threads: rayon::current_num_threads(),
-        counts: counts(tess),
-        models,
-        phases: phases.records.clone(),
-        total_seconds: progress.elapsed(),
-        memory: MemorySummary {
-            estimate: p.memory,
-            peak_mb: memory::peak_resident_mb(),
-        },
-        files,
-        resolved_case: p.problem.case.clone(),
-    };
-    write_summary(folder, &summary)?;
-    let Prepared { folder, .. } = p;
-    let target = folder.expect("run has an output folder").commit()?;
-    progress.note(&format!("wrote {}", target.display()));
-    lines.push(format!(
-        "wrote {} in {:.2} s (peak memory {})",
-        target.display(),
-        summary.total_seconds,
-        summary
-            .memory
-            .peak_mb
-            .map_or("unknown".to_owned(), |m| format!("{m:.0} MB"))
-    ));
-    Ok(Report {
-        lines,
-        folder: Some(target),
-    })
+    Ok(models)
+}
+
+/// The first kinematics whose incremental analysis stopped early: its id, its converged steps
+/// and the solver's error.
+type StoppedRun = Option<(String, usize, rbsm_solver::incremental::IncrementalError)>;
+
+/// The incremental analysis of each kinematics ([`crate::incremental`]), with `cells.csv` and
+/// `reactions.csv` of the last converged states.
+fn run_incremental(
+    p: &Prepared,
+    folder: &OutputFolder,
+    phases: &mut Phases<'_>,
+    progress: &Progress,
+    files: &mut Vec<String>,
+    lines: &mut Vec<String>,
+) -> Result<(Vec<ModelSummary>, StoppedRun), CliError> {
+    let tess = &p.tess;
+    let output = p.problem.case.output.clone();
+    let spec = p
+        .problem
+        .case
+        .analysis
+        .incremental()
+        .expect("an incremental analysis");
+    let loadings = p.loadings.as_ref().expect("set up by `prepare`");
+    let mut cells_csv = output
+        .cells
+        .then(|| CsvStream::create(&folder.file("cells.csv"), &CELLS_HEADER))
+        .transpose()?;
+    let mut reactions = CsvTable::new(&REACTIONS_HEADER);
+    let mut models = Vec::new();
+    let mut stopped: StoppedRun = None;
+    for ((kin, bcs), loading) in p.problem.models.iter().zip(&p.bcs).zip(loadings) {
+        let kin = kin.as_ref();
+        let id = kin.id();
+        progress.begin(&label("incremental analysis", Some(id)));
+        let t = Instant::now();
+        let outcome =
+            incremental::run_model(&p.problem, spec, kin, tess, bcs, loading, folder, progress);
+        progress.end();
+        let outcome = outcome?;
+        phases.record("incremental analysis", Some(id), t.elapsed().as_secs_f64());
+        for (name, secs) in &outcome.timings {
+            phases.record(&format!("incremental {name}"), Some(id), *secs);
+        }
+        files.extend(outcome.files.iter().cloned());
+        if let Some(s) = cells_csv.as_mut() {
+            phases.time("write cells.csv", Some(id), || {
+                incremental::cell_rows(kin, tess, &outcome.last.q, |c| tags_text(tess, c), s)
+            })?;
+        }
+        incremental::reaction_rows(kin, bcs, &p.applied, &outcome.last, &mut reactions)?;
+        let s = &outcome.summary;
+        lines.push(format!(
+            "{id}: {} cells, {} steps ({}), peak load {:.6e} N at step {}, dissipated {:.6e} N·mm, worst |balance error| {:.1e}",
+            tess.cell_count(),
+            s.steps,
+            s.stop_reason,
+            s.peak_load_n,
+            s.peak_step,
+            s.final_dissipated_nmm,
+            s.worst_abs_balance_error
+        ));
+        if let Some(e) = outcome.error
+            && stopped.is_none()
+        {
+            stopped = Some((id.to_owned(), s.steps, e));
+        }
+        models.push(ModelSummary {
+            id: id.to_owned(),
+            dofs: kin.dof_count(tess),
+            free_dofs: bcs.prescribed().iter().filter(|v| v.is_none()).count(),
+            stiffness_entries: None,
+            factor_values: None,
+            contact_points: Some(outcome.last.history.len()),
+            residual: None,
+            incremental: Some(outcome.summary),
+        });
+    }
+    if let Some(s) = cells_csv {
+        s.finish()?;
+        files.push("cells.csv".to_owned());
+    }
+    if output.reactions {
+        reactions.write(&folder.file("reactions.csv"))?;
+        files.push("reactions.csv".to_owned());
+    }
+    Ok((models, stopped))
 }
 
 /// One row per prescribed component of each displacement condition: the prescribed value when
@@ -720,7 +866,13 @@ fn write_cells(
     })
 }
 
-fn cp_row(id: &str, k: usize, cp: &ContactPoint, st: &CpState, thickness: f64) -> Vec<Field> {
+pub(crate) fn cp_row(
+    id: &str,
+    k: usize,
+    cp: &ContactPoint,
+    st: &CpState,
+    thickness: f64,
+) -> Vec<Field> {
     vec![
         id.into(),
         k.into(),
@@ -806,7 +958,20 @@ pub fn list_text() -> String {
          \x20 force         at, f = [Fx, Fy] (N), on optional\n\
          \x20 traction      on, t = [tx, ty] (MPa)\n\
          \x20 pressure      on, p (MPa, positive pushes into the body)\n\
-         \nOutputs ([output]): cells, contact_points, triangles, reactions (default true), vtu (default false)\n",
+         \nOutputs ([output]): cells, contact_points, triangles, reactions (default true), vtu (default false)\n\
+         \nAnalyses ([analysis] kind = ...):\n\
+         \x20 linear       one elastic solve (the default)\n\
+         \x20 incremental  load steps, the conditions scaled by the load factor λ (λ = 1: the case's values):\n\
+         \x20              control = \"load-factor\" | \"dissipation\" (N·mm per step)\n\
+         \x20              | \"opening\" (a = [x, y], b = [x, y], component = \"u\" | \"v\"),\n\
+         \x20              step, max_step = step, final, stop_load_fraction = 0.01 (without final),\n\
+         \x20              max_steps = 10000, load = <part>, load_component = \"u\" | \"v\", save_every = 10\n\
+         \nDamage laws ([material.damage] law = ..., with an incremental analysis):\n\
+         \x20 lattice-damage  f_t (MPa), G_F (N/mm), coh = 2, ec = 10, softening = \"exponential\" | \"linear\"\n",
     );
+    s.push_str(&format!(
+        "      kinematics that can crack: {}\n",
+        rbsm_solver::incremental::cracking_kinematics()
+    ));
     s
 }

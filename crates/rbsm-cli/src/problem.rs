@@ -28,7 +28,7 @@ use rbsm_geometry::{
     generate_nuclei, square_lattice,
 };
 use rbsm_kinematics::{Component, Kinematics};
-use rbsm_material::{ElasticLaw, Hypothesis};
+use rbsm_material::{DamageLaw, ElasticLaw, Hypothesis};
 use rbsm_solver::BoundaryConditions;
 
 use crate::case::{
@@ -43,6 +43,8 @@ pub struct Problem {
     pub case: Case,
     /// The elastic law.
     pub law: ElasticLaw,
+    /// The damage law of `[material.damage]`, if any.
+    pub damage: Option<DamageLaw>,
     /// The domain.
     pub domain: Domain,
     /// The kinematics to run, in order.
@@ -54,6 +56,7 @@ impl std::fmt::Debug for Problem {
         f.debug_struct("Problem")
             .field("case", &self.case)
             .field("law", &self.law)
+            .field("damage", &self.damage)
             .field("domain", &self.domain)
             .field(
                 "models",
@@ -132,11 +135,14 @@ pub fn build_domain(spec: &DomainSpec) -> Result<Domain, CliError> {
 impl Problem {
     /// Resolves the case (running `ids`, or the case's own list) and checks everything that does
     /// not need the nuclei: the material, the domain, the kinematics and their parameters, the
-    /// parts and the conditions (names, finite values, required keys).
+    /// parts and the conditions (names, finite values, required keys), the damage law and the
+    /// analysis (every kinematics of an incremental analysis can carry a contact law; the load
+    /// part exists).
     ///
     /// # Errors
-    /// [`CliError::Material`], [`CliError::Domain`], [`CliError::Kinematics`],
-    /// [`CliError::UnknownPart`], [`CliError::Invalid`].
+    /// [`CliError::Material`], [`CliError::Damage`], [`CliError::Domain`],
+    /// [`CliError::Kinematics`], [`CliError::CannotCrack`], [`CliError::UnknownPart`],
+    /// [`CliError::Invalid`].
     pub fn try_new(case: &Case, ids: Option<&[String]>) -> Result<Self, CliError> {
         Self::try_new_gated(case, ids, |_, _| Ok(()))
     }
@@ -160,22 +166,37 @@ impl Problem {
         };
         let law =
             ElasticLaw::try_new(m.e, m.nu, hypothesis, m.thickness).map_err(CliError::Material)?;
+        let damage = case.material.damage.as_ref().map(|d| d.law()).transpose()?;
         let mut models = Vec::new();
         for id in &case.kinematics.ids {
             let entry = rbsm_kinematics::lookup(id).map_err(CliError::Kinematics)?;
             let params = case.kinematics.params.get(id).cloned().unwrap_or_default();
             models.push(entry.build(&params).map_err(CliError::Kinematics)?);
         }
+        if !case.analysis.is_linear() {
+            for kin in &models {
+                if kin.cracking().is_none() {
+                    return Err(CliError::CannotCrack {
+                        kinematics: kin.id().to_owned(),
+                        known: rbsm_solver::incremental::cracking_kinematics(),
+                    });
+                }
+            }
+        }
         gate(&case, &models)?;
         let domain = build_domain(&case.domain)?;
         let problem = Self {
             case,
             law,
+            damage,
             domain,
             models,
         };
         problem.check_parts()?;
         problem.check_conditions()?;
+        if let Some(a) = problem.case.analysis.incremental() {
+            problem.check_name("[analysis] load", &a.load)?;
+        }
         Ok(problem)
     }
 

@@ -1,7 +1,7 @@
 //! Bad input: a clear message on stderr, exit code 1 (never a panic), and no output folder, not
 //! even a partial or temporary one.
 
-use crate::{SMALL, Scratch, rbsm, texts};
+use crate::{CRACKING, SMALL, Scratch, rbsm, texts};
 
 /// Runs `rbsm run` on `case` and checks that it is refused with every one of `expect` in the
 /// message and nothing left beside the case file. Returns stderr.
@@ -279,4 +279,196 @@ fn a_missing_case_file_is_refused() {
     let o = rbsm(&["check", "/nonexistent/case.toml"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(texts(&o).1.contains("cannot read the case file"));
+}
+
+#[test]
+fn bad_incremental_analysis_keys_are_named() {
+    let with = |from: &str, to: &str| {
+        assert!(CRACKING.contains(from), "{from}");
+        CRACKING.replace(from, to)
+    };
+    refused(
+        "inc-step",
+        &with("step = 0.0005", "step = -1"),
+        &["[analysis] step", "step = -1", "> 0"],
+    );
+    refused(
+        "inc-step-nan",
+        &with("step = 0.0005", "step = nan"),
+        &["[analysis] step", "NaN"],
+    );
+    refused(
+        "inc-max-step",
+        &with("step = 0.0005", "step = 0.0005\nmax_step = 0.0001"),
+        &["[analysis] max_step", "at least the step"],
+    );
+    refused(
+        "inc-control",
+        &with("control = \"load-factor\"", "control = \"sideways\""),
+        &[
+            "unknown variant `sideways`",
+            "load-factor",
+            "opening",
+            "dissipation",
+        ],
+    );
+    refused(
+        "inc-kind",
+        &with("kind = \"incremental\"", "kind = \"cracking\""),
+        &["unknown variant `cracking`", "incremental", "linear"],
+    );
+    refused(
+        "inc-unknown-key",
+        &with("save_every = 4", "save_every = 4\nsteps = 3"),
+        &["unknown field `steps`", "max_steps"],
+    );
+    refused(
+        "inc-opening-without-points",
+        &with("control = \"load-factor\"", "control = \"opening\""),
+        &["[analysis] a", "control = \"opening\" needs"],
+    );
+    refused(
+        "inc-opening-same-nucleus",
+        &with(
+            "control = \"load-factor\"",
+            "control = \"opening\"\na = [10.0, 10.0]\nb = [10.1, 10.0]\ncomponent = \"v\"",
+        ),
+        &["[analysis] a, b", "both nearest to nucleus"],
+    );
+    refused(
+        "inc-points-with-dissipation",
+        &with(
+            "control = \"load-factor\"",
+            "control = \"dissipation\"\ncomponent = \"v\"",
+        ),
+        &["[analysis] component", "belongs to control = \"opening\""],
+    );
+    refused(
+        "inc-points-without-opening",
+        &with("save_every = 4", "save_every = 4\nb = [1.0, 2.0]"),
+        &["[analysis] b", "belongs to control = \"opening\""],
+    );
+    refused(
+        "inc-load-part",
+        &with("load = \"top\"", "load = \"roof\""),
+        &[
+            "[analysis] load",
+            "no boundary part `roof`",
+            "bottom, right, top, left",
+        ],
+    );
+    refused(
+        "inc-load-missing",
+        &with("load = \"top\"\n", ""),
+        &["missing field `load`"],
+    );
+    refused(
+        "inc-fraction",
+        &with("final = 0.004", "stop_load_fraction = 1.5"),
+        &["[analysis] stop_load_fraction", "(0, 1)"],
+    );
+    refused(
+        "inc-save-every",
+        &with("save_every = 4", "save_every = 0"),
+        &["[analysis] save_every", "at least 1"],
+    );
+    refused(
+        "inc-max-steps",
+        &with("save_every = 4", "save_every = 4\nmax_steps = 0"),
+        &["[analysis] max_steps", "at least 1"],
+    );
+    refused(
+        "inc-final",
+        &with("final = 0.004", "final = -0.5"),
+        &["[analysis] final", "final = -0.5"],
+    );
+}
+
+#[test]
+fn bad_damage_laws_and_kinematics_that_cannot_crack_are_refused() {
+    let with = |from: &str, to: &str| {
+        assert!(CRACKING.contains(from), "{from}");
+        CRACKING.replace(from, to)
+    };
+    refused(
+        "dmg-f-t",
+        &with("f_t = 3.0", "f_t = 0"),
+        &["[material.damage]", "`f_t` = 0", "> 0"],
+    );
+    refused(
+        "dmg-g-f",
+        &with("G_F = 0.1", "G_F = -0.1"),
+        &["[material.damage]", "`G_F` = -0.1"],
+    );
+    refused(
+        "dmg-ec",
+        &with("G_F = 0.1", "G_F = 0.1\nec = 0.5"),
+        &["[material.damage]", "`ec` = 0.5", "> 1"],
+    );
+    refused(
+        "dmg-law",
+        &with("law = \"lattice-damage\"", "law = \"mazars\""),
+        &["unknown variant `mazars`", "lattice-damage"],
+    );
+    refused(
+        "dmg-softening",
+        &with("G_F = 0.1", "G_F = 0.1\nsoftening = \"bilinear\""),
+        &["unknown variant `bilinear`", "exponential", "linear"],
+    );
+    // A CP longer than the law admits (snap-back): G_F far too small for 4 mm cells.
+    refused(
+        "dmg-snap-back",
+        &with("G_F = 0.1", "G_F = 1e-6"),
+        &[
+            "[material.damage] for `spring-network`",
+            "snaps back",
+            "smaller cells",
+        ],
+    );
+    // Damage needs an incremental analysis.
+    let linear = CRACKING.split("[analysis]").next().unwrap().to_owned();
+    refused(
+        "dmg-linear",
+        &linear,
+        &["[material.damage]", "needs an incremental analysis"],
+    );
+    refused(
+        "dmg-linear-explicit",
+        &(linear + "[analysis]\nkind = \"linear\"\n"),
+        &["[material.damage]", "needs an incremental analysis"],
+    );
+    // A kinematics that cannot carry the law, named with those that can.
+    refused(
+        "dmg-fe-quad4",
+        &with(
+            "ids = [\"spring-network\"]",
+            "ids = [\"spring-network\", \"fe-quad4\"]",
+        ),
+        &[
+            "kinematics `fe-quad4` cannot carry a damage law",
+            "spring-network",
+            "rbsm",
+            "fe-rbsm",
+        ],
+    );
+    // Also without a damage law: an incremental analysis needs a kinematics that can crack.
+    let elastic = with(
+        "[material.damage]\nlaw = \"lattice-damage\"\nf_t = 3.0\nG_F = 0.1\n",
+        "",
+    )
+    .replace("ids = [\"spring-network\"]", "ids = [\"fe-quad4\"]");
+    refused(
+        "inc-elastic-dissipation",
+        &with(
+            "[material.damage]\nlaw = \"lattice-damage\"\nf_t = 3.0\nG_F = 0.1\n",
+            "",
+        )
+        .replace("control = \"load-factor\"", "control = \"dissipation\""),
+        &["[analysis] control", "needs a `[material.damage]` law"],
+    );
+    refused(
+        "inc-elastic-fe-quad4",
+        &elastic,
+        &["kinematics `fe-quad4` cannot carry a damage law"],
+    );
 }

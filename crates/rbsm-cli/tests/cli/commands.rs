@@ -3,7 +3,7 @@
 use rbsm_cli::Case;
 use rbsm_io::UnstructuredGrid;
 
-use crate::{Csv, SMALL, Scratch, rbsm, texts};
+use crate::{CRACKING, Csv, SMALL, Scratch, rbsm, texts};
 
 #[test]
 fn every_command_has_help() {
@@ -298,4 +298,257 @@ fn a_second_run_replaces_the_first_and_the_summary_reads_back() {
             .unwrap()
             > 0.0
     );
+}
+
+#[test]
+fn an_incremental_run_writes_its_steps_cracks_and_collections() {
+    let dir = Scratch::new("incremental");
+    let path = dir.case("case.toml", CRACKING);
+    let o = rbsm(&["run", &path, "--out", &dir.arg("out"), "-q"]);
+    let (out, err) = texts(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("spring-network") && out.contains("steps"),
+        "{out}"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path("out/summary.json")).unwrap())
+            .unwrap();
+    let inc = &summary["models"][0]["incremental"];
+    let n_steps = inc["steps"].as_u64().unwrap() as usize;
+    assert_eq!(inc["stop_reason"], "final_value", "{inc}");
+    assert!(inc["peak_load_n"].as_f64().unwrap() > 0.0);
+    assert!(inc["worst_abs_balance_error"].as_f64().unwrap() < 1e-2);
+
+    // The steps: exact header, one row per step, parseable, D non-decreasing, balanced.
+    let steps = Csv::read(&dir.path("out/spring-network.steps.csv"));
+    assert_eq!(
+        steps.header.join(","),
+        "step,load_factor,control,reaction_n,displacement_mm,work_nmm,elastic_energy_nmm,dissipated_nmm,n_damaged,n_cracked,iterations,nonconservative_nmm,balance_error"
+    );
+    assert_eq!(steps.rows.len(), n_steps);
+    assert!(n_steps >= 8, "{n_steps} steps");
+    let mut last_d = 0.0;
+    let mut peak = 0.0f64;
+    for (k, r) in steps.rows.iter().enumerate() {
+        assert_eq!(r["step"].parse::<usize>().unwrap(), k + 1);
+        for key in &steps.header {
+            assert!(Csv::f(r, key).is_finite(), "{key}");
+        }
+        let d = Csv::f(r, "dissipated_nmm");
+        assert!(d >= last_d, "step {}: D {d} < {last_d}", k + 1);
+        last_d = d;
+        assert!(Csv::f(r, "balance_error").abs() < 1e-2);
+        // Load-factor control of a unit top displacement: λ = control = δ.
+        let lambda = Csv::f(r, "load_factor");
+        assert_eq!(lambda, Csv::f(r, "control"));
+        assert!((Csv::f(r, "displacement_mm") - lambda).abs() < 1e-15);
+        peak = peak.max(Csv::f(r, "reaction_n"));
+    }
+    assert!(last_d > 0.0, "the run cracked");
+    let end = steps.rows.last().unwrap();
+    assert!((Csv::f(end, "load_factor") - 0.004).abs() < 1e-15);
+    assert!(Csv::f(end, "reaction_n") < peak, "past the peak");
+    assert!((inc["peak_load_n"].as_f64().unwrap() / peak - 1.0).abs() < 1e-11);
+
+    // Saved steps: every 4th, the peak and the last.
+    let saved: Vec<usize> = inc["saved_steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_u64().unwrap() as usize)
+        .collect();
+    let peak_step = inc["peak_step"].as_u64().unwrap() as usize;
+    for s in (4..=n_steps).step_by(4).chain([peak_step, n_steps]) {
+        assert!(saved.contains(&s), "step {s} in {saved:?}");
+    }
+    for &s in &saved {
+        let cps = Csv::read(&dir.path(&format!("out/spring-network.cps.{s}.csv")));
+        assert_eq!(cps.header.len(), 23);
+        assert_eq!(cps.header[..2], ["model", "cp"]);
+        assert_eq!(
+            cps.header[19..],
+            ["omega", "kappa", "w_mm", "dissipated_nmm"]
+        );
+        assert_eq!(
+            cps.rows.len() as u64,
+            summary["models"][0]["contact_points"].as_u64().unwrap()
+        );
+        for r in &cps.rows {
+            let omega = Csv::f(r, "omega");
+            assert!((0.0..1.0).contains(&omega));
+            assert!(Csv::f(r, "w_mm") >= 0.0);
+        }
+        let g = UnstructuredGrid::parse(
+            &std::fs::read_to_string(dir.path(&format!("out/spring-network.cps.{s}.vtu"))).unwrap(),
+        )
+        .unwrap();
+        let omega = &g.point_array("omega").unwrap().values;
+        for (r, w) in cps.rows.iter().zip(omega) {
+            assert_eq!(Csv::f(r, "omega"), *w);
+        }
+        let cells = UnstructuredGrid::parse(
+            &std::fs::read_to_string(dir.path(&format!("out/spring-network.cells.{s}.vtu")))
+                .unwrap(),
+        )
+        .unwrap();
+        assert!(cells.cell_array("omega_max").is_some());
+    }
+    // The last step's CPs: the cracked count matches the steps file.
+    let last = Csv::read(&dir.path(&format!("out/spring-network.cps.{n_steps}.csv")));
+    let cracked = last
+        .rows
+        .iter()
+        .filter(|r| Csv::f(r, "omega") > 0.5)
+        .count();
+    assert_eq!(cracked, end["n_cracked"].parse::<usize>().unwrap());
+
+    // The collection lists the saved steps' VTU files, which exist.
+    let pvd = std::fs::read_to_string(dir.path("out/spring-network.pvd")).unwrap();
+    assert!(pvd.starts_with("<?xml") && pvd.contains(r#"<VTKFile type="Collection""#));
+    let attr = |line: &str, key: &str| -> String {
+        let start = line.find(&format!("{key}=\"")).unwrap() + key.len() + 2;
+        line[start..].split('"').next().unwrap().to_owned()
+    };
+    let sets: Vec<(usize, String)> = pvd
+        .lines()
+        .filter(|l| l.trim_start().starts_with("<DataSet"))
+        .map(|l| (attr(l, "timestep").parse().unwrap(), attr(l, "file")))
+        .collect();
+    assert_eq!(sets.len(), 2 * saved.len());
+    for (t, f) in &sets {
+        assert!(saved.contains(t));
+        assert!(f.ends_with(&format!(".{t}.vtu")));
+        assert!(dir.path(&format!("out/{f}")).is_file(), "{f}");
+    }
+
+    // The crack pattern: one line per cracked CP, and the outline.
+    let svg = std::fs::read_to_string(dir.path("out/spring-network.cracks.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert_eq!(svg.matches("<line ").count(), cracked);
+    assert!(svg.contains(&format!(r#"class="cracks" data-count="{cracked}""#)));
+    assert!(svg.contains(r#"class="outline" data-count=""#));
+    assert!(!svg.contains("NaN"));
+
+    // The final state in cells.csv and reactions.csv: the top moved by λ, the bottom carries P.
+    let cells = Csv::read(&dir.path("out/cells.csv"));
+    for r in cells.rows.iter().filter(|r| r["boundary"].contains("top")) {
+        assert!((Csv::f(r, "v_mm") - 0.004).abs() < 1e-15);
+    }
+    let reactions = Csv::read(&dir.path("out/reactions.csv"));
+    let top = reactions
+        .rows
+        .iter()
+        .find(|r| r["part"] == "top" && r["component"] == "v")
+        .unwrap();
+    assert!((Csv::f(top, "reaction_n") - Csv::f(end, "reaction_n")).abs() < 1e-9);
+    assert!((Csv::f(top, "prescribed_mm") - 0.004).abs() < 1e-15);
+
+    // Everything listed, nothing else; the resolved case reads back with its defaults.
+    let mut listed: Vec<String> = summary["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap().to_owned())
+        .chain(["summary.json".to_owned()])
+        .collect();
+    listed.sort();
+    let mut present: Vec<String> = std::fs::read_dir(dir.path("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    present.sort();
+    assert_eq!(listed, present);
+    assert!(!present.contains(&"contact_points.csv".to_owned()));
+    let resolved: Case = serde_json::from_value(summary["resolved_case"].clone()).unwrap();
+    let a = resolved.analysis.incremental().unwrap();
+    assert_eq!(a.max_step, Some(0.0005));
+    assert_eq!(
+        a.stop_load_fraction, None,
+        "`final` given: no default fraction"
+    );
+    assert_eq!(resolved.material.damage.as_ref().unwrap().coh, 2.0);
+    assert_eq!(resolved, resolved.resolved(None).unwrap());
+}
+
+#[test]
+fn check_describes_an_incremental_analysis() {
+    let dir = Scratch::new("check-incremental");
+    let path = dir.case("case.toml", CRACKING);
+    let o = rbsm(&[
+        "check",
+        &path,
+        "--kinematics",
+        "spring-network,rbsm,fe-rbsm",
+    ]);
+    let (out, err) = texts(&o);
+    assert!(o.status.success(), "{err}");
+    for id in ["spring-network", "rbsm", "fe-rbsm"] {
+        assert!(
+            out.contains(&format!("{id}: incremental, control load-factor")),
+            "{out}"
+        );
+    }
+    assert!(out.contains("the damage law admits"), "{out}");
+    assert_eq!(dir.entries(), ["case.toml"]);
+}
+
+#[test]
+fn an_incremental_run_under_dissipation_control_reaches_its_final_energy() {
+    let dir = Scratch::new("incremental-dissipation");
+    let case = CRACKING
+        .replace("control = \"load-factor\"", "control = \"dissipation\"")
+        .replace("step = 0.0005", "step = 0.01")
+        .replace("final = 0.004", "final = 0.05")
+        .replace("vtu = true", "vtu = false");
+    let path = dir.case("case.toml", &case);
+    let o = rbsm(&["run", &path, "--out", &dir.arg("out"), "-q"]);
+    assert!(o.status.success(), "{}", texts(&o).1);
+    let steps = Csv::read(&dir.path("out/spring-network.steps.csv"));
+    // The first step goes to the elastic limit; the dissipation grows by at most `step` after.
+    let first = &steps.rows[0];
+    assert_eq!(Csv::f(first, "control"), 0.0);
+    assert!(Csv::f(first, "load_factor") > 0.0);
+    for w in steps.rows.windows(2) {
+        let (c0, c1) = (Csv::f(&w[0], "control"), Csv::f(&w[1], "control"));
+        assert!(c1 >= c0 && c1 - c0 <= 0.01 + 1e-12, "{c0} → {c1}");
+        assert!(Csv::f(&w[1], "dissipated_nmm") >= Csv::f(&w[0], "dissipated_nmm"));
+    }
+    let end = steps.rows.last().unwrap();
+    assert!((Csv::f(end, "dissipated_nmm") / 0.05 - 1.0).abs() < 0.05);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path("out/summary.json")).unwrap())
+            .unwrap();
+    let inc = &summary["models"][0]["incremental"];
+    assert_eq!(inc["control"], "dissipation");
+    assert_eq!(inc["stop_reason"], "final_value");
+    assert!(!dir.path("out/spring-network.pvd").exists(), "no VTU asked");
+}
+
+#[test]
+fn an_elastic_incremental_run_is_linear_in_the_load_factor() {
+    let dir = Scratch::new("incremental-elastic");
+    let case = CRACKING
+        .replace(
+            "[material.damage]\nlaw = \"lattice-damage\"\nf_t = 3.0\nG_F = 0.1\n",
+            "",
+        )
+        .replace("vtu = true", "vtu = false");
+    assert!(!case.contains("damage"));
+    let path = dir.case("case.toml", &case);
+    let o = rbsm(&["run", &path, "--out", &dir.arg("out"), "-q"]);
+    assert!(o.status.success(), "{}", texts(&o).1);
+    let steps = Csv::read(&dir.path("out/spring-network.steps.csv"));
+    assert_eq!(steps.rows.len(), 8, "0.004 in steps of 0.0005");
+    let first = &steps.rows[0];
+    let stiffness = Csv::f(first, "reaction_n") / Csv::f(first, "load_factor");
+    for r in &steps.rows {
+        assert_eq!(Csv::f(r, "dissipated_nmm"), 0.0);
+        assert_eq!(r["n_damaged"], "0");
+        let p = Csv::f(r, "reaction_n");
+        assert!((p / (stiffness * Csv::f(r, "load_factor")) - 1.0).abs() < 1e-9);
+        assert!(Csv::f(r, "balance_error").abs() < 1e-9);
+    }
+    let svg = std::fs::read_to_string(dir.path("out/spring-network.cracks.svg")).unwrap();
+    assert!(svg.contains(r#"class="cracks" data-count="0""#));
 }

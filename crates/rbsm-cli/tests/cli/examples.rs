@@ -282,3 +282,26 @@ fn the_readme_runs_the_examples_as_written() {
         }
     }
 }
+
+#[test]
+fn the_notched_strip_validates() {
+    // Too slow to run here (thousands of cells, hundreds of steps per kinematics): `check` only.
+    let case = example("notched_strip.toml");
+    let o = rbsm(&["check", &case, "-q"]);
+    let (out, err) = texts(&o);
+    assert!(o.status.success(), "{err}");
+    for id in ["spring-network", "rbsm", "fe-rbsm"] {
+        assert!(
+            out.contains(&format!("{id}: incremental, control")),
+            "{out}"
+        );
+    }
+    assert!(out.contains("reaction of `edge6`"), "{out}");
+    let text = std::fs::read_to_string(&case).unwrap();
+    let parsed = rbsm_cli::Case::from_toml(&text, "notched_strip.toml").unwrap();
+    let resolved = parsed.resolved(None).unwrap();
+    assert!(resolved.material.damage.is_some());
+    let a = resolved.analysis.incremental().unwrap();
+    assert_eq!(a.load, "edge6");
+    assert_eq!(a.stop_load_fraction, Some(0.01));
+}

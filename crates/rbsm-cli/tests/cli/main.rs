@@ -150,3 +150,57 @@ kind = "traction"
 on = "right"
 t = [1.0, 0.0]
 "#;
+
+/// A small incremental (cracking) case: a 20 × 20 mm square, s = 4 mm, its top pulled up under
+/// load-factor control (λ is the top displacement in mm) for a few steps past the peak.
+pub const CRACKING: &str = r#"
+[material]
+E = 30000.0
+nu = 0.2
+hypothesis = "plane-stress"
+
+[material.damage]
+law = "lattice-damage"
+f_t = 3.0
+G_F = 0.1
+
+[domain]
+kind = "rectangle"
+min = [0.0, 0.0]
+max = [20.0, 20.0]
+
+[tessellation]
+kind = "random"
+s = 4.0
+
+[kinematics]
+ids = ["spring-network"]
+
+[[conditions]]
+kind = "displacement"
+on = "bottom"
+v = 0.0
+
+[[conditions]]
+kind = "displacement"
+on = "bottom"
+at = [10.0, 0.0]
+u = 0.0
+
+[[conditions]]
+kind = "displacement"
+on = "top"
+v = 1.0
+
+[output]
+vtu = true
+
+[analysis]
+kind = "incremental"
+control = "load-factor"
+step = 0.0005
+final = 0.004
+load = "top"
+load_component = "v"
+save_every = 4
+"#;

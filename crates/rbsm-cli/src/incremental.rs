@@ -1,0 +1,885 @@
+//! The incremental (cracking) analysis of `rbsm run`: `[analysis] kind = "incremental"`.
+//!
+//! The case's `[[conditions]]` are the reference load: their prescribed displacements and forces
+//! are scaled by the load factor $\lambda$ ($\lambda = 1$ is the case's values), and the control
+//! (`load-factor`; `opening`: the relative displacement of two nuclei; `dissipation`: the
+//! dissipated energy) grows step by step ([`rbsm_solver::incremental::run`]). Every contact point follows the `[material.damage]` law;
+//! without one the run is elastic (a law whose strength is never reached).
+//!
+//! # Outputs, per kinematics `<id>`
+//! * `<id>.steps.csv`: one row per converged step ([`STEPS_HEADER`]): the load factor, the
+//!   controlled quantity, the load $P$ (the reaction of the `load` part, summed over its nuclei,
+//!   in `load_component`, N), the displacement $\delta$ (the mean of that component over the
+//!   part, mm), the work, stored and dissipated energies (N·mm), the damaged ($\omega > 0$) and
+//!   cracked ($\omega > 0.5$) CP counts, the iterations, the work of the non-symmetric part of the
+//!   secant stiffness and the relative energy balance error $(W - U - D - N)/W$;
+//! * per saved step (every `save_every` steps, the peak-load step and the last step):
+//!   `<id>.cps.<step>.csv` ([`CPS_STEP_HEADER`]: the columns of `contact_points.csv` with the
+//!   damaged stresses, then $\omega$, $\kappa$, the crack opening $w = \omega\kappa l$ with $l$
+//!   the distance of the CP's two nuclei, and the energy the CP dissipated), if
+//!   `[output] contact_points`; `<id>.cells.<step>.vtu` (displacement, rotation, the largest
+//!   $\omega$ of the cell's CPs) and `<id>.cps.<step>.vtu` (stresses, $\omega$, $\kappa$, $w$) if
+//!   `[output] vtu`, with the ParaView collection `<id>.pvd` listing them (`timestep` = the step
+//!   number; part 0 the cells, part 1 the CPs);
+//! * `<id>.cracks.svg`: the facets of the CPs with $\omega > 0.5$ at the last step (FE-RBSM: the
+//!   half-facets, edge midpoint to circumcentre), stroke width and opacity growing with $\omega$,
+//!   over the outline of the model;
+//! * `cells.csv` and `reactions.csv` (if asked) hold the last converged state;
+//!   `contact_points.csv` is not written (the per-step CP files replace it).
+//!
+//! A step that does not converge after some steps have: the outputs up to the last converged
+//! step are written, the other kinematics run, and the command fails naming the step
+//! ([`CliError::Stopped`]). A failure before the first converged step writes nothing
+//! ([`CliError::Incremental`]).
+
+use std::fmt::Write as _;
+
+use rbsm_geometry::{CellId, Point2, Tessellation};
+use rbsm_io::{CsvTable, Field, UnstructuredGrid, write_atomic};
+use rbsm_kinematics::{Component, ContactPoint, DofId, Kinematics};
+use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, Softening};
+use rbsm_solver::BoundaryConditions;
+use rbsm_solver::incremental::{
+    self, Control, IncrementalError, IncrementalOptions, StepRecord, StepState,
+};
+use serde::Serialize;
+
+use crate::case::{ControlSpec, IncrementalSpec, UvComponent};
+use crate::error::CliError;
+use crate::output::{CsvStream, OutputFolder};
+use crate::pipeline::{CONTACT_POINTS_HEADER, cp_row, write_grid};
+use crate::problem::Problem;
+use crate::progress::Progress;
+
+/// Column names of `<id>.steps.csv`.
+pub const STEPS_HEADER: [&str; 13] = [
+    "step",
+    "load_factor",
+    "control",
+    "reaction_n",
+    "displacement_mm",
+    "work_nmm",
+    "elastic_energy_nmm",
+    "dissipated_nmm",
+    "n_damaged",
+    "n_cracked",
+    "iterations",
+    "nonconservative_nmm",
+    "balance_error",
+];
+
+/// The columns `<id>.cps.<step>.csv` adds to those of `contact_points.csv`.
+pub const CPS_DAMAGE_COLUMNS: [&str; 4] = ["omega", "kappa", "w_mm", "dissipated_nmm"];
+
+/// Column names of `<id>.cps.<step>.csv`: [`CONTACT_POINTS_HEADER`] then
+/// [`CPS_DAMAGE_COLUMNS`].
+pub const CPS_STEP_HEADER: [&str; 23] = {
+    let mut h = [""; 23];
+    let mut k = 0;
+    while k < 19 {
+        h[k] = CONTACT_POINTS_HEADER[k];
+        k += 1;
+    }
+    while k < 23 {
+        h[k] = CPS_DAMAGE_COLUMNS[k - 19];
+        k += 1;
+    }
+    h
+};
+
+/// The damage above which a CP counts as cracked (and is drawn in `<id>.cracks.svg`).
+pub const CRACKED: f64 = 0.5;
+
+/// The contact law of an elastic incremental run (no `[material.damage]`): a lattice damage law
+/// whose tensile strength ($10^{60}$ MPa) is never reached, with a fracture energy
+/// ($10^{150}$ N/mm) that keeps every CP far from a snap-back; $\omega$ stays 0.
+pub fn elastic_contact_law() -> DamageLaw {
+    DamageLaw::try_new(1e60, 1e150, 2.0, 10.0, Softening::Exponential)
+        .expect("valid constants of the elastic contact law")
+}
+
+fn component(c: UvComponent) -> Component {
+    match c {
+        UvComponent::U => Component::U,
+        UvComponent::V => Component::V,
+    }
+}
+
+fn point(p: [f64; 2]) -> Point2 {
+    Point2::new(p[0], p[1])
+}
+
+/// An incremental analysis of one kinematics, set up on the tessellation.
+#[derive(Debug, Clone)]
+pub struct Loading {
+    /// The solver's options (control, steps, stop criteria, load and displacement DOFs).
+    pub options: IncrementalOptions,
+    /// The nuclei of the load part.
+    pub load_cells: Vec<CellId>,
+    /// The two nuclei of an `opening` control, `[a, b]`.
+    pub opening: Option<[CellId; 2]>,
+    /// The longest CP that carries the law, as the law sees it (the distance of its two
+    /// nuclei, mm).
+    pub longest_cp: f64,
+    /// The longest CP the damage law admits without a snap-back (mm), with a damage law.
+    pub max_length: Option<f64>,
+}
+
+/// Sets up `spec` for `kin` under `bcs`: selects the load part and the opening's nuclei, and
+/// checks that no CP would snap back under the damage law.
+///
+/// # Errors
+/// [`CliError::UnknownPart`], [`CliError::EmptySelection`] (the load part),
+/// [`CliError::CannotCrack`], [`CliError::Invalid`] (both ends of an opening at one nucleus, a
+/// CP too long for the damage law), [`CliError::Condition`] (a component the kinematics lacks).
+pub fn set_up(
+    problem: &Problem,
+    spec: &IncrementalSpec,
+    kin: &dyn Kinematics,
+    tess: &Tessellation,
+    bcs: &BoundaryConditions,
+) -> Result<Loading, CliError> {
+    let id = kin.id();
+    let crack = kin.cracking().ok_or_else(|| CliError::CannotCrack {
+        kinematics: id.to_owned(),
+        known: incremental::cracking_kinematics(),
+    })?;
+    let dof = |what: &str, c: CellId, comp: Component| -> Result<DofId, CliError> {
+        bcs.dof_id(c, comp).map_err(|source| CliError::Condition {
+            context: format!("[analysis] {what} for `{id}`"),
+            source,
+        })
+    };
+    let load_cells = problem.select(tess, &spec.load, "[analysis] load")?;
+    let comp = component(spec.load_component);
+    let mut load = Vec::with_capacity(load_cells.len());
+    for &c in &load_cells {
+        load.push(dof("load", c, comp)?);
+    }
+    let n = load.len() as f64;
+    let (control, opening) = match spec.control {
+        ControlSpec::LoadFactor => (Control::LoadFactor, None),
+        ControlSpec::Dissipation => (Control::Dissipation, None),
+        ControlSpec::Opening => {
+            // `Case::resolved` made sure that a, b and the component are there.
+            let (pa, pb) = (spec.a.unwrap_or_default(), spec.b.unwrap_or_default());
+            let ca = tess.nearest_cell(point(pa), None).expect("cells");
+            let cb = tess.nearest_cell(point(pb), None).expect("cells");
+            if ca == cb {
+                return Err(CliError::invalid(
+                    "[analysis] a, b",
+                    format!(
+                        "a = [{}, {}] and b = [{}, {}] are both nearest to nucleus {ca}: choose points farther apart than the cell size s = {} mm",
+                        pa[0],
+                        pa[1],
+                        pb[0],
+                        pb[1],
+                        tess.mean_cell_size()
+                    ),
+                ));
+            }
+            let oc = component(spec.component.unwrap_or(UvComponent::V));
+            (
+                Control::Combination(vec![
+                    (dof("component", cb, oc)?, 1.0),
+                    (dof("component", ca, oc)?, -1.0),
+                ]),
+                Some([ca, cb]),
+            )
+        }
+    };
+    let mut options = IncrementalOptions::new(control, spec.step);
+    options.max_step = spec.max_step.unwrap_or(spec.step);
+    options.final_value = spec.final_value;
+    options.stop_load_fraction = spec.stop_load_fraction;
+    options.max_steps = spec.max_steps;
+    options.displacement = load.iter().map(|&d| (d, 1.0 / n)).collect();
+    options.load = load.into_iter().map(|d| (d, 1.0)).collect();
+
+    // The solver's own check, before any step: every CP that carries the law (an FE-RBSM
+    // half-facet of negative length stays elastic) must not snap back.
+    let cps = kin.contact_points(tess);
+    let lengths = rbsm_kinematics::cracking::law_lengths(tess, &cps);
+    let carries: Vec<bool> = cps.iter().map(|cp| crack.carries_damage(cp)).collect();
+    let longest_cp = lengths
+        .iter()
+        .zip(&carries)
+        .filter(|(_, c)| **c)
+        .fold(0.0f64, |m, (&l, _)| m.max(l));
+    let mut max_length = None;
+    if let Some(damage) = &problem.damage {
+        let e_n = crack.normal_modulus(&problem.law);
+        for (k, &l) in lengths.iter().enumerate() {
+            if carries[k] {
+                damage.check_length(k, l, e_n).map_err(|e| {
+                    CliError::invalid(format!("[material.damage] for `{id}`"), e.to_string())
+                })?;
+            }
+        }
+        max_length = Some(damage.max_length(e_n));
+    }
+    Ok(Loading {
+        options,
+        load_cells,
+        opening,
+        longest_cp,
+        max_length,
+    })
+}
+
+/// One line of `rbsm check` on a set-up analysis.
+pub fn describe(kin: &dyn Kinematics, spec: &IncrementalSpec, l: &Loading) -> String {
+    let control = match (spec.control, l.opening) {
+        (ControlSpec::Opening, Some([a, b])) => format!(
+            "opening {}(nucleus {b}) - {}(nucleus {a})",
+            component(spec.component.unwrap_or(UvComponent::V)).name(),
+            component(spec.component.unwrap_or(UvComponent::V)).name()
+        ),
+        _ => spec.control.name().to_owned(),
+    };
+    let lengths = match l.max_length {
+        Some(m) => format!(
+            "longest CP {:.4} mm (the damage law admits {m:.4} mm)",
+            l.longest_cp
+        ),
+        None => format!(
+            "elastic contact law (no [material.damage]); longest CP {:.4} mm",
+            l.longest_cp
+        ),
+    };
+    format!(
+        "  {}: incremental, control {control}, step {:e}; load = reaction of `{}` ({} nuclei) in {}; {lengths}",
+        kin.id(),
+        spec.step,
+        spec.load,
+        l.load_cells.len(),
+        component(spec.load_component).name(),
+    )
+}
+
+/// The incremental part of a model's entry in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IncrementalSummary {
+    /// `load-factor`, `opening` or `dissipation`.
+    pub control: &'static str,
+    /// Converged steps.
+    pub steps: usize,
+    /// `final_value`, `load_fraction`, `max_steps`, or `error` (then see `error`).
+    pub stop_reason: String,
+    /// Why the run stopped early.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// The peak load $\max P$ (N).
+    pub peak_load_n: f64,
+    /// The step of the peak load.
+    pub peak_step: usize,
+    /// $\lambda$ at the last step.
+    pub final_load_factor: f64,
+    /// The controlled quantity at the last step.
+    pub final_control: f64,
+    /// The dissipated energy at the last step (N·mm).
+    pub final_dissipated_nmm: f64,
+    /// The largest $|W - U - D - N|/W$ of all steps.
+    pub worst_abs_balance_error: f64,
+    /// CPs with $\omega > 0.5$ at the last step.
+    pub final_cracked: usize,
+    /// Iterations of all steps.
+    pub iterations: usize,
+    /// Numeric factorizations of all steps.
+    pub factorizations: usize,
+    /// CPs whose release rate was negative while their damage grew (when the run ended).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub negative_release_cps: Option<usize>,
+    /// The steps with per-step files.
+    pub saved_steps: Vec<usize>,
+}
+
+/// What one kinematics' incremental run left.
+#[derive(Debug)]
+pub struct ModelOutcome {
+    /// For `summary.json`.
+    pub summary: IncrementalSummary,
+    /// The files written, in order.
+    pub files: Vec<String>,
+    /// The last converged state.
+    pub last: Snapshot,
+    /// The solver's error, if the run stopped early.
+    pub error: Option<IncrementalError>,
+    /// The solver's seconds per phase (when it finished).
+    pub timings: Vec<(&'static str, f64)>,
+}
+
+/// A converged state kept for the files written after the run.
+#[derive(Debug, Clone, Default)]
+pub struct Snapshot {
+    /// The step.
+    pub step: usize,
+    /// The load factor.
+    pub load_factor: f64,
+    /// The load $P$ (N).
+    pub load: f64,
+    /// DOFs.
+    pub q: Vec<f64>,
+    /// Internal forces.
+    pub f_int: Vec<f64>,
+    /// CP histories.
+    pub history: Vec<CpHistory>,
+    /// Dissipated energy per CP (N·mm).
+    pub dissipated_per_cp: Vec<f64>,
+}
+
+impl Snapshot {
+    fn set(&mut self, r: &StepRecord, st: &StepState<'_>) {
+        self.step = r.step;
+        self.load_factor = r.load_factor;
+        self.load = r.load;
+        copy_into(&mut self.q, st.q);
+        copy_into(&mut self.f_int, st.f_int);
+        copy_into(&mut self.history, st.history);
+        copy_into(&mut self.dissipated_per_cp, st.dissipated_per_cp);
+    }
+}
+
+/// `dst = src`, reusing `dst`'s allocation.
+fn copy_into<T: Clone>(dst: &mut Vec<T>, src: &[T]) {
+    dst.clear();
+    dst.extend_from_slice(src);
+}
+
+/// Writes the per-step files of one kinematics.
+struct Saver<'a> {
+    kin: &'a dyn Kinematics,
+    tess: &'a Tessellation,
+    law: &'a ElasticLaw,
+    folder: &'a OutputFolder,
+    csv: bool,
+    vtu: bool,
+    saved: Vec<usize>,
+    files: Vec<String>,
+}
+
+impl Saver<'_> {
+    fn save(
+        &mut self,
+        step: usize,
+        cps: &[ContactPoint],
+        lengths: &[f64],
+        history: &[CpHistory],
+        q: &[f64],
+        dissipated: &[f64],
+    ) -> Result<(), CliError> {
+        if self.saved.contains(&step) {
+            return Ok(());
+        }
+        let id = self.kin.id();
+        let states = incremental::final_cp_states(self.kin, self.tess, self.law, cps, history, q);
+        let w = |k: usize| history[k].omega * history[k].kappa * lengths[k];
+        if self.csv {
+            let name = format!("{id}.cps.{step}.csv");
+            let mut s = CsvStream::create(&self.folder.file(&name), &CPS_STEP_HEADER)?;
+            let t = self.law.thickness();
+            s.write_rows(cps.len(), |k| {
+                let mut row = cp_row(id, k, &cps[k], &states[k], t);
+                row.extend([
+                    Field::from(history[k].omega),
+                    history[k].kappa.into(),
+                    w(k).into(),
+                    dissipated[k].into(),
+                ]);
+                row
+            })?;
+            s.finish()?;
+            self.files.push(name);
+        }
+        if self.vtu {
+            let name = format!("{id}.cells.{step}.vtu");
+            write_grid(
+                &cells_grid(self.kin, self.tess, cps, history, q)?,
+                &self.folder.file(&name),
+            )?;
+            self.files.push(name);
+            let mut g = rbsm_solver::vtk::cps_vtu(cps, &states)?;
+            g.add_point_data("omega", 1, history.iter().map(|h| h.omega).collect())?;
+            g.add_point_data("kappa", 1, history.iter().map(|h| h.kappa).collect())?;
+            g.add_point_data("w_mm", 1, (0..cps.len()).map(w).collect())?;
+            g.add_point_data("dissipated_nmm", 1, dissipated.to_vec())?;
+            let name = format!("{id}.cps.{step}.vtu");
+            write_grid(&g, &self.folder.file(&name))?;
+            self.files.push(name);
+        }
+        self.saved.push(step);
+        Ok(())
+    }
+}
+
+/// The cells with their displacement, rotation and the largest damage of their CPs.
+fn cells_grid(
+    kin: &dyn Kinematics,
+    tess: &Tessellation,
+    cps: &[ContactPoint],
+    history: &[CpHistory],
+    q: &[f64],
+) -> Result<UnstructuredGrid, CliError> {
+    let mut g = rbsm_solver::vtk::cell_grid(tess);
+    let n = tess.cell_count();
+    let comps = kin.dof_components();
+    let nc = comps.len();
+    let value = |c: usize, comp: Component| {
+        comps
+            .iter()
+            .position(|&x| x == comp)
+            .map_or(0.0, |m| q[nc * c + m])
+    };
+    g.add_cell_data("cell", 1, (0..n).map(|c| c as f64).collect())?;
+    g.add_cell_data(
+        "displacement_mm",
+        3,
+        (0..n)
+            .flat_map(|c| [value(c, Component::U), value(c, Component::V), 0.0])
+            .collect(),
+    )?;
+    if comps.contains(&Component::Theta) {
+        g.add_cell_data(
+            "theta_rad",
+            1,
+            (0..n).map(|c| value(c, Component::Theta)).collect(),
+        )?;
+    }
+    let mut omega = vec![0.0f64; n];
+    for (cp, h) in cps.iter().zip(history) {
+        for c in cp.cells {
+            omega[c.index()] = omega[c.index()].max(h.omega);
+        }
+    }
+    g.add_cell_data("omega_max", 1, omega)?;
+    Ok(g)
+}
+
+fn step_row(r: &StepRecord) -> Vec<Field> {
+    vec![
+        r.step.into(),
+        r.load_factor.into(),
+        r.control.into(),
+        r.load.into(),
+        r.displacement.into(),
+        r.work.into(),
+        r.elastic_energy.into(),
+        r.dissipated.into(),
+        r.n_damaged.into(),
+        r.n_cracked.into(),
+        r.iterations.into(),
+        r.nonconservative.into(),
+        r.balance_error.into(),
+    ]
+}
+
+/// The state of one run while its steps arrive.
+struct Recorder<'a> {
+    id: &'static str,
+    save_every: usize,
+    steps_csv: CsvStream,
+    saver: Saver<'a>,
+    progress: &'a Progress,
+    cps: Vec<ContactPoint>,
+    lengths: Vec<f64>,
+    records: Vec<StepRecord>,
+    last: Snapshot,
+    peak: Option<Snapshot>,
+    peak_load: f64,
+    peak_step: usize,
+    failure: Option<CliError>,
+}
+
+impl Recorder<'_> {
+    fn step(&mut self, r: &StepRecord, st: &StepState<'_>) -> Result<(), CliError> {
+        if self.records.is_empty() {
+            self.cps = st.contact_points.to_vec();
+            self.lengths = rbsm_kinematics::cracking::law_lengths(self.saver.tess, &self.cps);
+        }
+        self.steps_csv.write_rows(1, |_| step_row(r))?;
+        self.progress.note(&format!(
+            "{} step {}: λ = {:.5e}, control {:.5e}, P = {:.5e} N, D = {:.4e} N·mm, {} cracked, {} iterations",
+            self.id, r.step, r.load_factor, r.control, r.load, r.dissipated, r.n_cracked, r.iterations
+        ));
+        let save_now = r.step.is_multiple_of(self.save_every);
+        if save_now {
+            self.saver.save(
+                r.step,
+                st.contact_points,
+                &self.lengths,
+                st.history,
+                st.q,
+                st.dissipated_per_cp,
+            )?;
+        }
+        if self.records.is_empty() || r.load > self.peak_load {
+            self.peak_load = r.load;
+            self.peak_step = r.step;
+            if save_now {
+                self.peak = None;
+            } else {
+                let mut p = self.peak.take().unwrap_or_default();
+                p.set(r, st);
+                self.peak = Some(p);
+            }
+        }
+        self.last.set(r, st);
+        self.records.push(*r);
+        Ok(())
+    }
+}
+
+/// Runs the incremental analysis of one kinematics and writes its files (see the module docs).
+///
+/// # Errors
+/// [`CliError::Incremental`] if it fails before its first converged step; [`CliError::Output`],
+/// [`CliError::Io`], [`CliError::Vtu`] for a file that cannot be written. A failure after some
+/// converged steps is not an error here: it is [`ModelOutcome::error`].
+pub fn run_model(
+    problem: &Problem,
+    spec: &IncrementalSpec,
+    kin: &dyn Kinematics,
+    tess: &Tessellation,
+    bcs: &BoundaryConditions,
+    loading: &Loading,
+    folder: &OutputFolder,
+    progress: &Progress,
+) -> Result<ModelOutcome, CliError> {
+    let id = kin.id();
+    let law = &problem.law;
+    let damage = problem.damage.unwrap_or_else(elastic_contact_law);
+    let output = &problem.case.output;
+    let steps_name = format!("{id}.steps.csv");
+    let mut rec = Recorder {
+        id,
+        save_every: spec.save_every.max(1),
+        steps_csv: CsvStream::create(&folder.file(&steps_name), &STEPS_HEADER)?,
+        saver: Saver {
+            kin,
+            tess,
+            law,
+            folder,
+            csv: output.contact_points,
+            vtu: output.vtu,
+            saved: Vec::new(),
+            files: Vec::new(),
+        },
+        progress,
+        cps: Vec::new(),
+        lengths: Vec::new(),
+        records: Vec::new(),
+        last: Snapshot::default(),
+        peak: None,
+        peak_load: 0.0,
+        peak_step: 0,
+        failure: None,
+    };
+    let result = incremental::run(kin, tess, law, &damage, bcs, &loading.options, |r, st| {
+        rec.step(r, st).map_err(|e| {
+            let m = e.to_string();
+            rec.failure = Some(e);
+            m
+        })
+    });
+    let (error, timings, negative, reason) = match result {
+        Ok(res) => (
+            None,
+            res.timings,
+            Some(res.negative_release_cps),
+            res.stop_reason,
+        ),
+        Err(IncrementalError::Observer(m)) => {
+            return Err(rec
+                .failure
+                .take()
+                .unwrap_or_else(|| CliError::output(folder.target(), m)));
+        }
+        Err(source) if rec.records.is_empty() => {
+            let hint = match (&source, spec.control) {
+                (IncrementalError::Uncontrollable { .. }, ControlSpec::Opening) => {
+                    "; the two nuclei of the opening control do not move apart under the reference load: choose `a` and `b` on both sides of where the crack opens, and the component across it"
+                }
+                (IncrementalError::Uncontrollable { .. }, _) => {
+                    "; the reference load strains no contact point, so nothing can crack: check the `[[conditions]]`"
+                }
+                (IncrementalError::StepTooSmall { .. }, _) => "; try a smaller `step`",
+                _ => "",
+            };
+            return Err(CliError::Incremental {
+                kinematics: id.to_owned(),
+                source,
+                hint: hint.to_owned(),
+            });
+        }
+        Err(e) => (Some(e), Vec::new(), None, "error"),
+    };
+    // The peak and the last step always have their files.
+    let Recorder {
+        steps_csv,
+        mut saver,
+        cps,
+        lengths,
+        records,
+        last,
+        peak,
+        peak_load,
+        peak_step,
+        ..
+    } = rec;
+    if let Some(p) = peak {
+        saver.save(
+            p.step,
+            &cps,
+            &lengths,
+            &p.history,
+            &p.q,
+            &p.dissipated_per_cp,
+        )?;
+    }
+    saver.save(
+        last.step,
+        &cps,
+        &lengths,
+        &last.history,
+        &last.q,
+        &last.dissipated_per_cp,
+    )?;
+    steps_csv.finish()?;
+    saver.saved.sort_unstable();
+    let mut files = vec![steps_name];
+    files.append(&mut saver.files);
+    if output.vtu {
+        let name = format!("{id}.pvd");
+        write_atomic(&folder.file(&name), pvd(id, &saver.saved).as_bytes())?;
+        files.push(name);
+    }
+    let name = format!("{id}.cracks.svg");
+    let title = format!(
+        "{id}: cracks (ω > {CRACKED}) at step {} (λ = {:.4e}); peak load {:.4e} N at step {peak_step}",
+        last.step, last.load_factor, peak_load
+    );
+    write_atomic(
+        &folder.file(&name),
+        cracks_svg(tess, &cps, &last.history, &title).as_bytes(),
+    )?;
+    files.push(name);
+
+    let end = records
+        .last()
+        .copied()
+        .expect("at least one converged step");
+    let summary = IncrementalSummary {
+        control: spec.control.name(),
+        steps: records.len(),
+        stop_reason: reason.to_owned(),
+        error: error.as_ref().map(ToString::to_string),
+        peak_load_n: peak_load,
+        peak_step,
+        final_load_factor: end.load_factor,
+        final_control: end.control,
+        final_dissipated_nmm: end.dissipated,
+        worst_abs_balance_error: records
+            .iter()
+            .fold(0.0f64, |m, r| m.max(r.balance_error.abs())),
+        final_cracked: end.n_cracked,
+        iterations: records.iter().map(|r| r.iterations).sum(),
+        factorizations: records.iter().map(|r| r.factorizations).sum(),
+        negative_release_cps: negative,
+        saved_steps: saver.saved.clone(),
+    };
+    Ok(ModelOutcome {
+        summary,
+        files,
+        last,
+        error,
+        timings,
+    })
+}
+
+/// The ParaView collection of the saved steps: `<id>.cells.<step>.vtu` as part 0 and
+/// `<id>.cps.<step>.vtu` as part 1, `timestep` the step number.
+pub fn pvd(id: &str, steps: &[usize]) -> String {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+    );
+    for step in steps {
+        for (part, kind) in ["cells", "cps"].iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "    <DataSet timestep=\"{step}\" group=\"\" part=\"{part}\" file=\"{}.{kind}.{step}.vtu\"/>",
+                xml_escape(id)
+            );
+        }
+    }
+    s.push_str("  </Collection>\n</VTKFile>\n");
+    s
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// The segment a CP's crack is drawn as: its facet (`spring-network`, `rbsm`), or its half-facet
+/// from the edge midpoint to the owner triangle's circumcentre (`fe-rbsm`).
+fn crack_segment(tess: &Tessellation, cp: &ContactPoint) -> Option<[Point2; 2]> {
+    if !cp.half_facet.is_none() {
+        let hf = cp.half_facet;
+        let tri = tess.half_facets()[hf.index()].tri;
+        Some([
+            tess.half_facet_midpoint(hf),
+            tess.triangles()[tri.index()].circumcentre,
+        ])
+    } else if !cp.facet.is_none() {
+        Some(tess.facet_geometry(cp.facet).ends)
+    } else {
+        None
+    }
+}
+
+/// The crack pattern: the segments of the CPs with $\omega > 0.5$ (width 1 to 3 px and opacity
+/// 0.5 to 1 growing with $\omega$) over the model's outline, about 800 px on the longer side.
+pub fn cracks_svg(
+    tess: &Tessellation,
+    cps: &[ContactPoint],
+    history: &[CpHistory],
+    title: &str,
+) -> String {
+    let segments = tess.all_boundary_segments();
+    let ext = segments.iter().flat_map(|s| [s.a, s.b]).fold(
+        (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ),
+        |e, p| (e.0.min(p.x), e.1.max(p.x), e.2.min(p.y), e.3.max(p.y)),
+    );
+    let (wx, wy) = ((ext.1 - ext.0).max(1e-12), (ext.3 - ext.2).max(1e-12));
+    let scale = 800.0 / wx.max(wy);
+    let (m, top) = (10.0, 30.0);
+    let (w, h) = (wx * scale + 2.0 * m, wy * scale + m + top);
+    let px = |p: Point2| (m + (p.x - ext.0) * scale, top + (ext.3 - p.y) * scale);
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}" font-family="DejaVu Sans, Arial, Helvetica, sans-serif">"#
+    );
+    let _ = writeln!(
+        out,
+        r##"<rect width="100%" height="100%" fill="#ffffff"/>"##
+    );
+    let _ = writeln!(
+        out,
+        r#"<text x="{:.1}" y="20" font-size="14" text-anchor="middle" font-weight="bold">{}</text>"#,
+        0.5 * w,
+        xml_escape(title)
+    );
+    let mut d = String::new();
+    for s in segments {
+        let (a, b) = (px(s.a), px(s.b));
+        let _ = write!(d, "M{:.2},{:.2}L{:.2},{:.2}", a.0, a.1, b.0, b.1);
+    }
+    let _ = writeln!(
+        out,
+        r##"<g class="outline" data-count="{}" fill="none" stroke="#000000" stroke-width="1.2" stroke-linecap="round"><path d="{d}"/></g>"##,
+        segments.len()
+    );
+    let cracked: Vec<(usize, [Point2; 2])> = cps
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| history[*k].omega > CRACKED)
+        .filter_map(|(k, cp)| crack_segment(tess, cp).map(|s| (k, s)))
+        .collect();
+    let _ = writeln!(
+        out,
+        r##"<g class="cracks" data-count="{}" fill="none" stroke="#c0392b" stroke-linecap="round">"##,
+        cracked.len()
+    );
+    for (k, [a, b]) in cracked {
+        let omega = history[k].omega.min(1.0);
+        let width = 1.0 + 2.0 * (omega - CRACKED) / (1.0 - CRACKED);
+        let (a, b) = (px(a), px(b));
+        let _ = writeln!(
+            out,
+            r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke-width="{width:.2}" stroke-opacity="{omega:.3}"/>"#,
+            a.0, a.1, b.0, b.1
+        );
+    }
+    let _ = writeln!(out, "</g>\n</svg>");
+    out
+}
+
+/// The `cells.csv` rows of a kinematics' last converged state.
+pub fn cell_rows(
+    kin: &dyn Kinematics,
+    tess: &Tessellation,
+    q: &[f64],
+    tags: impl Fn(CellId) -> String + Sync,
+    s: &mut CsvStream,
+) -> Result<(), CliError> {
+    let comps = kin.dof_components();
+    let nc = comps.len();
+    let value = |c: usize, comp: Component| -> Option<f64> {
+        comps.iter().position(|&x| x == comp).map(|m| q[nc * c + m])
+    };
+    s.write_rows(tess.cell_count(), |i| {
+        let c = CellId(i as u32);
+        let x = tess.nucleus(c);
+        vec![
+            kin.id().into(),
+            i.into(),
+            x.x.into(),
+            x.y.into(),
+            tess.cell_area(c).into(),
+            tags(c).into(),
+            value(i, Component::U).into(),
+            value(i, Component::V).into(),
+            value(i, Component::Theta).into(),
+        ]
+    })
+}
+
+/// The `reactions.csv` rows of a kinematics' last converged state: per prescribed component of
+/// each condition, $\lambda$ times the prescribed value (when uniform) and the reaction
+/// $\sum(F^{\rm int} - \lambda\hat F)$ over the part.
+pub fn reaction_rows(
+    kin: &dyn Kinematics,
+    bcs: &BoundaryConditions,
+    applied: &[crate::problem::AppliedCondition],
+    last: &Snapshot,
+    table: &mut CsvTable,
+) -> Result<(), CliError> {
+    for a in applied {
+        for (comp, values) in &a.fixes {
+            if !kin.dof_components().contains(comp) {
+                continue;
+            }
+            let uniform = values
+                .first()
+                .copied()
+                .filter(|v0| values.iter().all(|v| v == v0))
+                .map(|v| last.load_factor * v);
+            let mut reaction = 0.0;
+            for &c in &a.cells {
+                if let Ok(d) = bcs.dof_id(c, *comp) {
+                    let d = d.index();
+                    reaction += last.f_int[d] - last.load_factor * bcs.forces()[d];
+                }
+            }
+            table.push(
+                "reactions.csv",
+                vec![
+                    kin.id().into(),
+                    a.part.clone().into(),
+                    comp.name().into(),
+                    uniform.into(),
+                    reaction.into(),
+                ],
+            )?;
+        }
+    }
+    Ok(())
+}
