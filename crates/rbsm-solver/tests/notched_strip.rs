@@ -185,8 +185,18 @@ fn notched_strip_study() {
     let mut g = std::collections::BTreeMap::new();
     for &s in &sizes {
         let tess = strip(s, 1);
+        // Tolerances (residual, damage change) may be relaxed for the study with
+        // RBSM_STRIP_TOL (default the driver's 1e-6); the README states what was used.
+        let tol: Option<f64> = std::env::var("RBSM_STRIP_TOL")
+            .ok()
+            .and_then(|v| v.parse().ok());
         for id in &ids {
-            let r = run(id, &tess, 0.05);
+            let r = run_with(id, &tess, 0.05, |o| {
+                if let Some(t) = tol {
+                    o.residual_tol = t;
+                    o.damage_tol = t;
+                }
+            });
             let (_, gf) = report(id, &tess, &r);
             check_run(id, &r);
             g.insert((id.clone(), (s * 1000.0) as i64), gf);
