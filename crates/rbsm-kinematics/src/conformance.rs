@@ -128,6 +128,16 @@ pub fn dense_stiffness<K: Kinematics + ?Sized>(
     tess: &Tessellation,
     law: &ElasticLaw,
 ) -> DMatrix<f64> {
+    dense_from_blocks(k, tess, |b, vals| k.block_values_into(tess, law, b, vals))
+}
+
+/// The dense matrix of the kinematics' block pattern with the values from
+/// `fill(block, values)` (row-major): the elastic, secant or tangent stiffness.
+pub fn dense_from_blocks<K: Kinematics + ?Sized>(
+    k: &K,
+    tess: &Tessellation,
+    fill: impl Fn(usize, &mut [f64]),
+) -> DMatrix<f64> {
     let n = k.dof_count(tess);
     let mut m = DMatrix::zeros(n, n);
     let mut dofs: Vec<DofId> = Vec::new();
@@ -136,7 +146,7 @@ pub fn dense_stiffness<K: Kinematics + ?Sized>(
         k.block_dofs_into(tess, b, &mut dofs);
         vals.clear();
         vals.resize(dofs.len() * dofs.len(), 0.0);
-        k.block_values_into(tess, law, b, &mut vals);
+        fill(b, &mut vals);
         for (r, dr) in dofs.iter().enumerate() {
             for (c, dc) in dofs.iter().enumerate() {
                 m[(dr.index(), dc.index())] += vals[r * dofs.len() + c];
@@ -538,22 +548,9 @@ pub fn dense_secant_stiffness<K: Kinematics + ?Sized>(
     law: &ElasticLaw,
     damage: &Damage<'_>,
 ) -> DMatrix<f64> {
-    let n = k.dof_count(tess);
-    let mut m = DMatrix::zeros(n, n);
-    let mut dofs: Vec<DofId> = Vec::new();
-    let mut vals = Vec::new();
-    for b in 0..k.block_count(tess) {
-        k.block_dofs_into(tess, b, &mut dofs);
-        vals.clear();
-        vals.resize(dofs.len() * dofs.len(), 0.0);
-        crack.secant_block_values_into(tess, law, damage, b, &mut vals);
-        for (r, dr) in dofs.iter().enumerate() {
-            for (c, dc) in dofs.iter().enumerate() {
-                m[(dr.index(), dc.index())] += vals[r * dofs.len() + c];
-            }
-        }
-    }
-    m
+    dense_from_blocks(k, tess, |b, vals| {
+        crack.secant_block_values_into(tess, law, damage, b, vals)
+    })
 }
 
 /// The checks of a kinematics that carries a contact law ([`Kinematics::cracking`]), on
@@ -751,20 +748,9 @@ pub fn run_cracking<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw) -> Result<R
     let (omega, rates) = state(&u);
     let loading = rates.iter().filter(|r| r[0] != 0.0 || r[1] != 0.0).count();
     let damage = Damage::new(&cps, &omega);
-    let mut kt = DMatrix::<f64>::zeros(n, n);
-    let mut dofs: Vec<DofId> = Vec::new();
-    let mut vals = Vec::new();
-    for b in 0..k.block_count(&tess) {
-        k.block_dofs_into(&tess, b, &mut dofs);
-        vals.clear();
-        vals.resize(dofs.len() * dofs.len(), 0.0);
-        crack.tangent_block_values_into(&tess, law, &damage, &rates, &u, b, &mut vals);
-        for (r, dr) in dofs.iter().enumerate() {
-            for (c, dc) in dofs.iter().enumerate() {
-                kt[(dr.index(), dc.index())] += vals[r * dofs.len() + c];
-            }
-        }
-    }
+    let kt = dense_from_blocks(k, &tess, |b, vals| {
+        crack.tangent_block_values_into(&tess, law, &damage, &rates, &u, b, vals)
+    });
     let force = |q: &[f64]| {
         let (om, _) = state(q);
         let mut f = vec![0.0; n];

@@ -39,10 +39,6 @@ struct Run {
     seconds: f64,
 }
 
-fn run(id: &str, tess: &Tessellation, step: f64) -> Run {
-    run_with(id, tess, step, |_| {})
-}
-
 fn run_with(
     id: &str,
     tess: &Tessellation,
