@@ -285,18 +285,9 @@ fn the_readme_runs_the_examples_as_written() {
 
 #[test]
 fn the_notched_strip_validates() {
-    // Too slow to run here (thousands of cells, hundreds of steps per kinematics): `check` only.
+    // Too slow to run here (hundreds of cells, tens of steps per kinematics): `check` only, of
+    // the case's kinematics and of every kinematics that can crack.
     let case = example("notched_strip.toml");
-    let o = rbsm(&["check", &case, "-q"]);
-    let (out, err) = texts(&o);
-    assert!(o.status.success(), "{err}");
-    for id in ["spring-network", "rbsm", "fe-rbsm"] {
-        assert!(
-            out.contains(&format!("{id}: incremental, control")),
-            "{out}"
-        );
-    }
-    assert!(out.contains("reaction of `edge6`"), "{out}");
     let text = std::fs::read_to_string(&case).unwrap();
     let parsed = rbsm_cli::Case::from_toml(&text, "notched_strip.toml").unwrap();
     let resolved = parsed.resolved(None).unwrap();
@@ -304,4 +295,24 @@ fn the_notched_strip_validates() {
     let a = resolved.analysis.incremental().unwrap();
     assert_eq!(a.load, "edge6");
     assert_eq!(a.stop_load_fraction, Some(0.01));
+    let o = rbsm(&["check", &case, "-q"]);
+    let (out, err) = texts(&o);
+    assert!(o.status.success(), "{err}");
+    for id in &resolved.kinematics.ids {
+        assert!(
+            out.contains(&format!("{id}: incremental, control")),
+            "{out}"
+        );
+    }
+    assert!(out.contains("reaction of `edge6`"), "{out}");
+    let o = rbsm(&[
+        "check",
+        &case,
+        "-q",
+        "--kinematics",
+        "spring-network,rbsm,fe-rbsm",
+    ]);
+    let (out, err) = texts(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(out.contains("fe-rbsm: incremental, control"), "{out}");
 }
