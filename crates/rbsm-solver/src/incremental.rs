@@ -177,7 +177,9 @@ pub struct IncrementalOptions {
     pub stop_load_fraction: Option<f64>,
     /// At most this many converged steps.
     pub max_steps: usize,
-    /// Iterations per step before halving (default 60).
+    /// Iterations per step before halving (default 200; the secant fallback gets as many). On
+    /// the notched strip at s = 4 mm, 60 left `spring-network` stuck before the peak and 200
+    /// traced the whole curve.
     pub max_iterations: usize,
     /// Relative residual tolerance (default $10^{-6}$).
     pub residual_tol: f64,
@@ -207,7 +209,7 @@ pub struct IncrementalOptions {
 
 impl IncrementalOptions {
     /// Defaults for a control and its step: `min_step = step/1024`, no final value, stop at
-    /// 1 % of the peak load, 10 000 steps, 60 iterations, tolerances of the module docs.
+    /// 1 % of the peak load, 10 000 steps, 200 iterations, tolerances of the module docs.
     pub fn new(control: Control, step: f64) -> Self {
         Self {
             control,
@@ -217,7 +219,7 @@ impl IncrementalOptions {
             final_value: None,
             stop_load_fraction: Some(0.01),
             max_steps: 10_000,
-            max_iterations: 60,
+            max_iterations: 200,
             residual_tol: 1e-6,
             damage_tol: 1e-6,
             energy_tol: 1e-2,
