@@ -35,7 +35,7 @@
 use std::fmt::Write as _;
 
 use rbsm_geometry::{CellId, Point2, Tessellation};
-use rbsm_io::{CsvTable, Field, UnstructuredGrid, write_atomic};
+use rbsm_io::{Field, UnstructuredGrid, write_atomic};
 use rbsm_kinematics::{Component, ContactPoint, DofId, Kinematics};
 use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, Softening};
 use rbsm_solver::BoundaryConditions;
@@ -842,44 +842,17 @@ pub fn cell_rows(
     })
 }
 
-/// The `reactions.csv` rows of a kinematics' last converged state: per prescribed component of
-/// each condition, $\lambda$ times the prescribed value (when uniform) and the reaction
-/// $\sum(F^{\rm int} - \lambda\hat F)$ over the part.
-pub fn reaction_rows(
-    kin: &dyn Kinematics,
+/// The reaction of a kinematics' last converged state on `cells` in `component`:
+/// $\sum(F^{\rm int} - \lambda\hat F)$ over their DOFs (N).
+pub fn last_reaction(
     bcs: &BoundaryConditions,
-    applied: &[crate::problem::AppliedCondition],
     last: &Snapshot,
-    table: &mut CsvTable,
-) -> Result<(), CliError> {
-    for a in applied {
-        for (comp, values) in &a.fixes {
-            if !kin.dof_components().contains(comp) {
-                continue;
-            }
-            let uniform = values
-                .first()
-                .copied()
-                .filter(|v0| values.iter().all(|v| v == v0))
-                .map(|v| last.load_factor * v);
-            let mut reaction = 0.0;
-            for &c in &a.cells {
-                if let Ok(d) = bcs.dof_id(c, *comp) {
-                    let d = d.index();
-                    reaction += last.f_int[d] - last.load_factor * bcs.forces()[d];
-                }
-            }
-            table.push(
-                "reactions.csv",
-                vec![
-                    kin.id().into(),
-                    a.part.clone().into(),
-                    comp.name().into(),
-                    uniform.into(),
-                    reaction.into(),
-                ],
-            )?;
-        }
-    }
-    Ok(())
+    cells: &[CellId],
+    component: Component,
+) -> f64 {
+    cells
+        .iter()
+        .filter_map(|&c| bcs.dof_id(c, component).ok())
+        .map(|d| last.f_int[d.index()] - last.load_factor * bcs.forces()[d.index()])
+        .sum()
 }

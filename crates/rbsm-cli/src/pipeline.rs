@@ -666,7 +666,13 @@ fn run_linear(
         drop(solver);
 
         phases.time("reactions", Some(id), || {
-            reaction_rows(kin, &p.applied, &sol, &mut reactions)
+            reaction_rows(
+                kin,
+                &p.applied,
+                1.0,
+                |c, comp| sol.reaction(c, comp),
+                &mut reactions,
+            )
         })?;
         if let Some(s) = cells_csv.as_mut() {
             phases.time("write cells.csv", Some(id), || {
@@ -770,7 +776,14 @@ fn run_incremental(
                 incremental::cell_rows(kin, tess, &outcome.last.q, |c| tags_text(tess, c), s)
             })?;
         }
-        incremental::reaction_rows(kin, bcs, &p.applied, &outcome.last, &mut reactions)?;
+        let last = &outcome.last;
+        reaction_rows(
+            kin,
+            &p.applied,
+            last.load_factor,
+            |cells, comp| incremental::last_reaction(bcs, last, cells, comp),
+            &mut reactions,
+        )?;
         let s = &outcome.summary;
         lines.push(format!(
             "{id}: {} cells, {} steps ({}), peak load {:.6e} N at step {}, dissipated {:.6e} N·mm, worst |balance error| {:.1e}",
@@ -810,12 +823,14 @@ fn run_incremental(
 }
 
 /// One row per prescribed component of each displacement condition: the prescribed value when
-/// it is the same on every cell of the part (empty otherwise), and the reaction
+/// it is the same on every cell of the part (empty otherwise), times `scale` (the load factor of
+/// an incremental run, 1 for a linear one), and `reaction(cells, component)`, the reaction
 /// $\sum(F^{\rm int} - F^{\rm ext})$ over the part (N; for θ, rad and N·mm).
-fn reaction_rows(
+pub(crate) fn reaction_rows(
     kin: &dyn Kinematics,
     applied: &[AppliedCondition],
-    sol: &Solution,
+    scale: f64,
+    reaction: impl Fn(&[CellId], Component) -> f64,
     table: &mut CsvTable,
 ) -> Result<(), CliError> {
     for a in applied {
@@ -826,7 +841,8 @@ fn reaction_rows(
             let uniform = values
                 .first()
                 .copied()
-                .filter(|v0| values.iter().all(|v| v == v0));
+                .filter(|v0| values.iter().all(|v| v == v0))
+                .map(|v| scale * v);
             table.push(
                 "reactions.csv",
                 vec![
@@ -834,7 +850,7 @@ fn reaction_rows(
                     a.part.clone().into(),
                     comp.name().into(),
                     uniform.into(),
-                    sol.reaction(&a.cells, *comp).into(),
+                    reaction(&a.cells, *comp).into(),
                 ],
             )?;
         }

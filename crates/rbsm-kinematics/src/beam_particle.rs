@@ -582,7 +582,7 @@ impl Cracking for BeamParticle {
         block: usize,
         k: &mut [f64],
     ) {
-        let keep = |f: usize| 1.0 - damage.omega_of_facet(FacetId(f as u32));
+        let keep = |k: usize| damage.keep_of_facet(k);
         self.block_values_with(tess, law, &keep, block, k);
     }
 
@@ -597,7 +597,7 @@ impl Cracking for BeamParticle {
         k: &mut [f64],
     ) {
         self.secant_block_values_into(tess, law, damage, block, k);
-        let keep = |f: usize| 1.0 - damage.omega_of_facet(FacetId(f as u32));
+        let keep = |k: usize| damage.keep_of_facet(k);
         let t = law.thickness();
         // ∂ω_f/∂q_f = (r_N Jᵀn + r_T Jᵀt)/l over the facet's six DOFs, if f is loading.
         let d_omega = |f: FacetId, link: &FacetLink| -> Option<[f64; 6]> {
@@ -696,7 +696,7 @@ impl Cracking for BeamParticle {
         u: &[f64],
         f: &mut [f64],
     ) {
-        let keep = |k: usize| 1.0 - damage.omega_of_facet(FacetId(k as u32));
+        let keep = |k: usize| damage.keep_of_facet(k);
         self.internal_force_with(tess, law, &keep, u, f);
     }
 
@@ -708,7 +708,7 @@ impl Cracking for BeamParticle {
         u: &[f64],
         r: &mut [f64],
     ) {
-        let keep = |k: usize| 1.0 - damage.omega_of_facet(FacetId(k as u32));
+        let keep = |k: usize| damage.keep_of_facet(k);
         let eps_v = volumetric_strains_with(tess, u, &keep);
         let t = law.thickness();
         r.par_iter_mut()
@@ -734,7 +734,7 @@ impl Cracking for BeamParticle {
         u: &[f64],
         out: &mut [CpState],
     ) {
-        let keep = |k: usize| 1.0 - damage.omega_of_facet(FacetId(k as u32));
+        let keep = |k: usize| damage.keep_of_facet(k);
         let eps_v = volumetric_strains_with(tess, u, &keep);
         out.par_iter_mut()
             .zip(damage.contact_points())

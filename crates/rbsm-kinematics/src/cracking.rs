@@ -70,6 +70,12 @@ impl<'a> Damage<'a> {
             .map_or(0.0, |k| self.omega[k])
     }
 
+    /// The secant factor $1 - \omega$ of facet `f` (by index; facet kinematics).
+    #[inline]
+    pub fn keep_of_facet(&self, f: usize) -> f64 {
+        1.0 - self.omega_of_facet(FacetId(f as u32))
+    }
+
     /// The CP index of facet `f` (facet kinematics), if it has one.
     #[inline]
     pub fn cp_of_facet(&self, f: FacetId) -> Option<usize> {

@@ -468,7 +468,7 @@ impl Cracking for SpringNetwork {
         block: usize,
         k: &mut [f64],
     ) {
-        let keep = 1.0 - damage.omega_of_facet(FacetId(block as u32));
+        let keep = damage.keep_of_facet(block);
         self.block_values_with(tess, law, keep, block, k);
     }
 
@@ -514,7 +514,7 @@ impl Cracking for SpringNetwork {
         u: &[f64],
         f: &mut [f64],
     ) {
-        let keep = |k: usize| 1.0 - damage.omega_of_facet(FacetId(k as u32));
+        let keep = |k: usize| damage.keep_of_facet(k);
         self.internal_force_with(tess, law, &keep, u, f);
     }
 
