@@ -744,6 +744,7 @@ fn newton_iterations(
     let mut last_reason = String::new();
     let mut was_loading = vec![false; ncp];
     let mut flips = vec![0u8; ncp];
+    let mut errors = Vec::new();
     for it in 1..=options.max_iterations {
         eq.crack
             .law_strains_into(eq.tess, eq.law, eq.cps, &q, &mut strains);
@@ -806,6 +807,11 @@ fn newton_iterations(
         last_reason = format!(
             "relative residual {residual:.3e}, damage change {change:.3e} after {it} iterations"
         );
+        // The first iterate is the last converged state (residual ~0): the watch starts at
+        // the second.
+        if it > 1 && diverged(&mut errors, residual.max(change)) {
+            return Ok(Err(format!("Newton diverged: {last_reason}")));
+        }
         prev = omega;
         let minus_r: Vec<f64> = (0..n)
             .filter(|&d| !eq.prescribed[d])
@@ -852,6 +858,17 @@ fn newton_iterations(
         lambda += d_lambda;
     }
     Ok(Err(last_reason))
+}
+
+/// Whether Newton has left the basin of convergence, from the errors (the larger of the
+/// relative residual and the damage change) of its iterations so far: the latest 100 times the
+/// best, or still above 10 after three iterations. Such an attempt only costs factorizations
+/// (on the notched strip at s = 4 mm the first dissipative step spent 30 s in 200 of them);
+/// it is given up for the secant iterations and a halved step.
+fn diverged(errors: &mut Vec<f64>, error: f64) -> bool {
+    errors.push(error);
+    let best = errors.iter().copied().fold(f64::INFINITY, f64::min);
+    (error > 100.0 * best && error > 1e-3) || (errors.len() >= 3 && best > 10.0)
 }
 
 /// Anderson acceleration (type II, Walker & Ni 2011) of the fixed-point map $\omega \mapsto G(\omega)$
