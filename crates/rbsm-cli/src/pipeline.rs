@@ -77,6 +77,21 @@ pub const CONTACT_POINTS_HEADER: [&str; 19] = [
     "sigma_xy_mpa",
 ];
 
+/// Column names of `contact_points.csv` of a linear run: [`CONTACT_POINTS_HEADER`] then the
+/// recovered stress (`rbsm_solver::recovery`; empty for a kinematics without a recovery).
+pub const CONTACT_POINTS_REC_HEADER: [&str; 22] = {
+    let mut h = [""; 22];
+    let mut k = 0;
+    while k < CONTACT_POINTS_HEADER.len() {
+        h[k] = CONTACT_POINTS_HEADER[k];
+        k += 1;
+    }
+    h[19] = "sigma_xx_rec_mpa";
+    h[20] = "sigma_yy_rec_mpa";
+    h[21] = "sigma_xy_rec_mpa";
+    h
+};
+
 /// Column names of `triangles.csv`.
 pub const TRIANGLES_HEADER: [&str; 4] = ["tri", "cell_a", "cell_b", "cell_c"];
 
@@ -631,7 +646,12 @@ fn run_linear(
         .transpose()?;
     let mut cps_csv = output
         .contact_points
-        .then(|| CsvStream::create(&folder.file("contact_points.csv"), &CONTACT_POINTS_HEADER))
+        .then(|| {
+            CsvStream::create(
+                &folder.file("contact_points.csv"),
+                &CONTACT_POINTS_REC_HEADER,
+            )
+        })
         .transpose()?;
     let mut reactions = CsvTable::new(&REACTIONS_HEADER);
     let mut models = Vec::new();
@@ -689,7 +709,8 @@ fn run_linear(
             }
             if output.vtu {
                 phases.time("write vtu", Some(id), || -> Result<(), CliError> {
-                    let states = rbsm_solver::cp_states(kin, tess, law, &cps, &sol.q);
+                    let states =
+                        rbsm_solver::recovery::cp_states_recovered(kin, tess, law, &cps, &sol.q);
                     write_grid(
                         &rbsm_solver::vtk::cells_vtu(kin, tess, &sol, &cps, &states)?,
                         &folder.file(&format!("{id}.cells.vtu")),
@@ -925,9 +946,15 @@ fn write_contact_points(
     q: &[f64],
 ) -> Result<(), CliError> {
     let t = law.thickness();
+    let states = rbsm_solver::recovery::cp_states_recovered(kin, tess, law, cps, q);
     s.write_rows(cps.len(), |k| {
-        let st = kin.cp_state(tess, law, &cps[k], q);
-        cp_row(kin.id(), k, &cps[k], &st, t)
+        let st = &states[k];
+        let mut row = cp_row(kin.id(), k, &cps[k], st, t);
+        match st.sigma_rec_xy {
+            Some(r) => row.extend(r.map(Field::from)),
+            None => row.extend([Field::Empty, Field::Empty, Field::Empty]),
+        }
+        row
     })
 }
 

@@ -518,6 +518,10 @@ impl Kinematics for BeamParticle {
         Self::spring_force(&link, law, link.jump(u), eps_v)
     }
 
+    fn stress_recovery(&self) -> crate::StressRecovery {
+        crate::StressRecovery::CellAverage
+    }
+
     fn cp_state(
         &self,
         tess: &Tessellation,

@@ -381,6 +381,10 @@ impl Kinematics for FeAllman {
         traction_force(law, cp, self.element(tess, cp.owner_tri).strain_at(cp.x, u))
     }
 
+    fn stress_recovery(&self) -> crate::StressRecovery {
+        crate::StressRecovery::Patch(crate::SamplingPoints::EdgeMidpoints)
+    }
+
     fn cp_state(
         &self,
         tess: &Tessellation,

@@ -219,6 +219,10 @@ impl Kinematics for FeCst {
         traction_force(law, cp, cst_strain(tess, cp.owner_tri, u))
     }
 
+    fn stress_recovery(&self) -> crate::StressRecovery {
+        crate::StressRecovery::Patch(crate::SamplingPoints::Centroid)
+    }
+
     fn cp_state(
         &self,
         tess: &Tessellation,

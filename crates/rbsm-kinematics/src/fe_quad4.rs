@@ -490,6 +490,10 @@ impl Kinematics for FeQuad4 {
         traction_force(law, cp, cp_operator(tess, cp.half_facet).strain(u))
     }
 
+    fn stress_recovery(&self) -> crate::StressRecovery {
+        crate::StressRecovery::Patch(crate::SamplingPoints::ContactPoints)
+    }
+
     fn cp_state(
         &self,
         tess: &Tessellation,

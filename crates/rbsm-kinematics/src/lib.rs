@@ -158,6 +158,40 @@ pub struct CpState {
     pub eps_xy: [f64; 3],
     /// $(\sigma_{xx}, \sigma_{yy}, \sigma_{xy})$ (MPa).
     pub sigma_xy: [f64; 3],
+    /// The recovered stress $(\sigma^*_{xx}, \sigma^*_{yy}, \sigma^*_{xy})$ (MPa): `None` from
+    /// [`Kinematics::cp_state`], which sees one CP; filled by the solver's post-processing
+    /// (`rbsm_solver::recovery`) from every CP of a solution, as [`Kinematics::stress_recovery`]
+    /// says.
+    pub sigma_rec_xy: Option<[f64; 3]>,
+}
+
+/// How a kinematics' CP stresses are post-processed into a smoother, *recovered* stress (the
+/// raw CP stress is always kept beside it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StressRecovery {
+    /// None: the recovered stress stays `None`.
+    None,
+    /// Superconvergent patch recovery (Zienkiewicz & Zhu 1992) on the Delaunay triangles: a
+    /// least-squares polynomial per nucleus fitted to the stresses at the sampling points of the
+    /// triangles around it, interpolated back to each CP from its owner triangle's nodes.
+    Patch(SamplingPoints),
+    /// The Love–Weber average stress of each cell from its facet forces, the CP value from its
+    /// two cells.
+    CellAverage,
+}
+
+/// Where a triangle-based kinematics' stress is sampled for patch recovery.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SamplingPoints {
+    /// One point per triangle, its centroid (constant-strain triangles: the one point where
+    /// the gradient of the linear interpolant of a smooth field is most accurate).
+    Centroid,
+    /// The three edge midpoints of each triangle (a linear-strain triangle: the points of the
+    /// three-point rule that integrates its stiffness exactly).
+    EdgeMidpoints,
+    /// The CPs themselves, each sampled in its owner triangle (kinematics whose CP strain does
+    /// not come from one triangle, e.g. the 4-node element).
+    ContactPoints,
 }
 
 /// Components of a symmetric tensor $(a_{xx}, a_{yy}, a_{xy})$ in the frame of $\mathbf n$:
@@ -197,6 +231,7 @@ impl CpState {
             sigma_nlt,
             eps_xy: to_global(n, eps_nlt),
             sigma_xy: to_global(n, sigma_nlt),
+            sigma_rec_xy: None,
         }
     }
 
@@ -554,6 +589,10 @@ pub trait Kinematics: Sync {
         cp: &ContactPoint,
         u: &[f64],
     ) -> CpState;
+    /// How its CP stresses are recovered ([`StressRecovery::None`] unless it says otherwise).
+    fn stress_recovery(&self) -> StressRecovery {
+        StressRecovery::None
+    }
     /// Whether the CP forces alone make up the internal force (no moments, volumetric or penalty
     /// terms beyond them); the conformance suite then checks that they do.
     fn forces_from_cps_only(&self) -> bool {

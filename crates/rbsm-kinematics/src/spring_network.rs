@@ -390,6 +390,10 @@ impl Kinematics for SpringNetwork {
         Self::force(&link, self.spring_stiffnesses(&link, law), link.jump(u))
     }
 
+    fn stress_recovery(&self) -> crate::StressRecovery {
+        crate::StressRecovery::CellAverage
+    }
+
     fn cp_state(
         &self,
         tess: &Tessellation,
@@ -431,6 +435,7 @@ impl SpringNetwork {
             sigma_nlt,
             eps_xy: to_global(link.normal, eps_nlt),
             sigma_xy: to_global(link.normal, sigma_nlt),
+            sigma_rec_xy: None,
         }
     }
 }

@@ -13,7 +13,7 @@ use rbsm_analytic::{BrazilianPointLoad, Hondros, Kirsch, KirschLoad, StressField
 use rbsm_geometry::{CellId, Tessellation};
 use rbsm_plot::{Chart, Figure, Marker, MeshDrawing, Series};
 
-use crate::{HOLE_RADIUS, PaperError, Sample, Scale, parse_csv};
+use crate::{HOLE_RADIUS, PaperError, Sample, Scale, Stress, parse_csv};
 
 /// The folder of the figures inside the results folder.
 pub const FIGURE_DIR: &str = "figures";
@@ -44,7 +44,23 @@ struct Table {
 }
 
 impl Table {
+    /// The rows of the raw CP stresses (what the paper plots) of a file with a `stress` column,
+    /// every row of one without.
     fn read(dir: &Path, name: &str) -> Result<Self, PaperError> {
+        Self::read_stress(dir, name, Stress::Raw)
+    }
+
+    /// The rows of one kind of stress (every row of a file without a `stress` column).
+    fn read_stress(dir: &Path, name: &str, stress: Stress) -> Result<Self, PaperError> {
+        let mut t = Self::read_all(dir, name)?;
+        if let Some(c) = t.header.iter().position(|h| h == "stress") {
+            t.rows
+                .retain(|r| r.get(c).map(String::as_str) == Some(stress.name()));
+        }
+        Ok(t)
+    }
+
+    fn read_all(dir: &Path, name: &str) -> Result<Self, PaperError> {
         let path = dir.join(name);
         let text = std::fs::read_to_string(&path).map_err(|source| PaperError::Read {
             path: path.clone(),
@@ -332,48 +348,74 @@ pub fn figures_from_csv(
             "Fig. 12, uniaxial",
         ),
     ] {
-        let t = Table::read(dir, file)?;
         let kirsch = Kirsch::try_new(HOLE_RADIUS, 1.0, kload).map_err(analytic(2, load))?;
         let mut panels = Vec::new();
-        for (k, comp) in ["sigma_xx_over_sigma0", "sigma_yy_over_sigma0"]
-            .iter()
-            .enumerate()
-        {
-            let label = if k == 0 { "σxx/σ0" } else { "σyy/σ0" };
-            let mut c = Chart::new(&format!("{title}: {label}"), "polar angle θ (deg)", label);
-            for m in t.models() {
-                let (colour, marker) = style(&m);
-                c.push(Series::markers(
-                    &m,
-                    colour,
-                    marker,
-                    t.points(&m, None, "theta_deg", comp)?,
-                ));
+        // Fig. 12 gets a second row: the recovered stresses of the same CPs.
+        let kinds: &[Stress] = if file.starts_with("fig12") {
+            &Stress::ALL
+        } else {
+            &[Stress::Raw]
+        };
+        for &stress in kinds {
+            let t = Table::read_stress(dir, file, stress)?;
+            for (k, comp) in ["sigma_xx_over_sigma0", "sigma_yy_over_sigma0"]
+                .iter()
+                .enumerate()
+            {
+                let label = if k == 0 { "σxx/σ0" } else { "σyy/σ0" };
+                let what = match stress {
+                    Stress::Raw => String::new(),
+                    Stress::Recovered => " (recovered)".to_owned(),
+                };
+                let mut c = Chart::new(
+                    &format!("{title}: {label}{what}"),
+                    "polar angle θ (deg)",
+                    label,
+                );
+                for m in t.models() {
+                    let (colour, marker) = style(&m);
+                    c.push(Series::markers(
+                        &m,
+                        colour,
+                        marker,
+                        t.points(&m, None, "theta_deg", comp)?,
+                    ));
+                }
+                for (r, name, colour) in [
+                    (HOLE_RADIUS, "elasticity, r = r0", "#000000"),
+                    (HOLE_RADIUS + 2.0, "elasticity, r = r0 + 2 mm", "#888888"),
+                ] {
+                    let pts = (0..=720)
+                        .map(|i| {
+                            let th = -180.0 + i as f64 * 0.5;
+                            let (s, cth) = th.to_radians().sin_cos();
+                            let st = kirsch.stress(r * cth, r * s);
+                            (th, if k == 0 { st.xx } else { st.yy })
+                        })
+                        .collect();
+                    c.push(Series::line(name, colour, pts));
+                }
+                c.x_range = Some((-180.0, 180.0));
+                panels.push(c);
             }
-            for (r, name, colour) in [
-                (HOLE_RADIUS, "elasticity, r = r0", "#000000"),
-                (HOLE_RADIUS + 2.0, "elasticity, r = r0 + 2 mm", "#888888"),
-            ] {
-                let pts = (0..=720)
-                    .map(|i| {
-                        let th = -180.0 + i as f64 * 0.5;
-                        let (s, cth) = th.to_radians().sin_cos();
-                        let st = kirsch.stress(r * cth, r * s);
-                        (th, if k == 0 { st.xx } else { st.yy })
-                    })
-                    .collect();
-                c.push(Series::line(name, colour, pts));
-            }
-            c.x_range = Some((-180.0, 180.0));
-            panels.push(c);
         }
         for c in &mut panels {
             c.y_range = shared_range(c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
         }
-        let mut f = Figure::row(panels);
-        f.caption = format!(
-            "Sample 2 ({load}): CPs within 2 mm of the hole against their polar angle; Kirsch's solution at the hole edge and 2 mm away"
-        );
+        let mut f = Figure {
+            panels,
+            columns: 2,
+            caption: String::new(),
+        };
+        f.caption = if kinds.len() > 1 {
+            format!(
+                "Sample 2 ({load}): CPs within 2 mm of the hole against their polar angle, the models' own stresses (top) and the recovered ones (bottom); Kirsch's solution at the hole edge and 2 mm away"
+            )
+        } else {
+            format!(
+                "Sample 2 ({load}): CPs within 2 mm of the hole against their polar angle; Kirsch's solution at the hole edge and 2 mm away"
+            )
+        };
         out.push((file.replace(".csv", ".svg"), f.to_svg()));
     }
     // Figs 13, 14: disc sections, point load and arc load.
@@ -460,6 +502,7 @@ pub const HOLE_CONVERGENCE_FIGURE: &str = "hole_convergence.svg";
 /// [`PaperError::Read`] or [`PaperError::Csv`] for a missing or malformed file.
 pub fn hole_convergence_figure(dir: &Path) -> Result<(String, String), PaperError> {
     use crate::artefacts::hole_convergence::MEAN_FILE;
+    let all = Table::read_all(dir, MEAN_FILE)?;
     let t = Table::read(dir, MEAN_FILE)?;
     let (cs, cr, cc, cm) = (
         t.col("s_mm")?,
@@ -469,6 +512,16 @@ pub fn hole_convergence_figure(dir: &Path) -> Result<(String, String), PaperErro
     );
     let cn = t.col("n_seeds")?;
     let near: Vec<&Vec<String>> = t.rows.iter().filter(|r| r[cr] == "near_2mm").collect();
+    let recovered = Table::read_stress(dir, MEAN_FILE, Stress::Recovered)?;
+    let near_recovered: Vec<&Vec<String>> = if all.header.iter().any(|h| h == "stress") {
+        recovered
+            .rows
+            .iter()
+            .filter(|r| r[cr] == "near_2mm")
+            .collect()
+    } else {
+        Vec::new()
+    };
     let mut models: Vec<&str> = Vec::new();
     let mut sizes: Vec<f64> = Vec::new();
     for r in &near {
@@ -498,40 +551,47 @@ pub fn hole_convergence_figure(dir: &Path) -> Result<(String, String), PaperErro
         sizes.last().copied().unwrap_or(1.0).log10(),
     );
     let mut panels = Vec::new();
-    for (comp, label) in [
-        ("sigma_xx", "σxx"),
-        ("sigma_yy", "σyy"),
-        ("sigma_xy", "σxy"),
-    ] {
-        let mut c = Chart::new(
-            &format!("near the hole: {label}"),
-            "log10(s / mm)",
-            &format!("log10(rms error of {label} / σ0)"),
-        );
-        let mut coarsest = Vec::new();
-        for (m, colour) in models.iter().zip(&colours) {
-            let mut pts: Vec<(f64, f64)> = near
-                .iter()
-                .filter(|r| r[0] == *m && r[cc] == comp)
-                .map(|r| (num(&r[cs]).log10(), num(&r[cm]).log10()))
-                .collect();
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            if let Some(p) = pts.last().filter(|p| p.0 == hi && p.1.is_finite()) {
-                coarsest.push(p.1);
+    let kinds: Vec<(&[&Vec<String>], &str)> = if near_recovered.is_empty() {
+        vec![(&near, "")]
+    } else {
+        vec![(&near, ""), (&near_recovered, " (recovered)")]
+    };
+    for (near, what) in kinds {
+        for (comp, label) in [
+            ("sigma_xx", "σxx"),
+            ("sigma_yy", "σyy"),
+            ("sigma_xy", "σxy"),
+        ] {
+            let mut c = Chart::new(
+                &format!("near the hole: {label}{what}"),
+                "log10(s / mm)",
+                &format!("log10(rms error of {label} / σ0)"),
+            );
+            let mut coarsest = Vec::new();
+            for (m, colour) in models.iter().zip(&colours) {
+                let mut pts: Vec<(f64, f64)> = near
+                    .iter()
+                    .filter(|r| r[0] == *m && r[cc] == comp)
+                    .map(|r| (num(&r[cs]).log10(), num(&r[cm]).log10()))
+                    .collect();
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                if let Some(p) = pts.last().filter(|p| p.0 == hi && p.1.is_finite()) {
+                    coarsest.push(p.1);
+                }
+                c.push(Series::line(m, colour, pts));
             }
-            c.push(Series::line(m, colour, pts));
+            // Slope 1 through the models' mean at the coarsest mesh.
+            if !coarsest.is_empty() && hi > lo {
+                let y = coarsest.iter().sum::<f64>() / coarsest.len() as f64;
+                c.push(Series::line(
+                    "slope 1",
+                    "#000000",
+                    vec![(lo, y - (hi - lo)), (hi, y)],
+                ));
+            }
+            c.x_range = Some((lo - 0.05, hi + 0.05));
+            panels.push(c);
         }
-        // Slope 1 through the models' mean at the coarsest mesh.
-        if !coarsest.is_empty() && hi > lo {
-            let y = coarsest.iter().sum::<f64>() / coarsest.len() as f64;
-            c.push(Series::line(
-                "slope 1",
-                "#000000",
-                vec![(lo, y - (hi - lo)), (hi, y)],
-            ));
-        }
-        c.x_range = Some((lo - 0.05, hi + 0.05));
-        panels.push(c);
     }
     let range = shared_range(
         panels
@@ -543,7 +603,12 @@ pub fn hole_convergence_figure(dir: &Path) -> Result<(String, String), PaperErro
     for c in &mut panels {
         c.y_range = range;
     }
-    let mut f = Figure::row(panels);
+    let rows_of_panels = panels.len() / 3;
+    let mut f = Figure {
+        panels,
+        columns: 3,
+        caption: String::new(),
+    };
     let listed = sizes
         .iter()
         .rev()
@@ -553,7 +618,12 @@ pub fn hole_convergence_figure(dir: &Path) -> Result<(String, String), PaperErro
     f.caption = format!(
         "Sample 2, uniaxial tension along x: rms error against Kirsch of the CPs within 2 mm of \
          the hole, mean over {seeds} seed(s), against the mean cell size s = {listed}; decimal \
-         logarithms on both axes"
+         logarithms on both axes{}",
+        if rows_of_panels > 1 {
+            "; the models' own CP stresses (top) and the recovered ones (bottom)"
+        } else {
+            ""
+        }
     );
     Ok((HOLE_CONVERGENCE_FIGURE.to_owned(), f.to_svg()))
 }

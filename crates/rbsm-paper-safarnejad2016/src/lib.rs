@@ -92,7 +92,7 @@ pub use csv_text::parse_csv;
 pub use disc::length_in_wedge;
 pub use reference::Reference;
 pub use statistics::{ErrorStats, Stats};
-pub use study::{CpSample, Run, Study, StudyConfig, build_tessellation};
+pub use study::{CpSample, Run, Stress, Study, StudyConfig, build_tessellation};
 
 use thiserror::Error;
 

@@ -24,9 +24,10 @@ pub const SUMMARY_FILE: &str = "summary.csv";
 /// The name of the manifest.
 pub const MANIFEST_FILE: &str = "MANIFEST.csv";
 /// The columns of `summary.csv`.
-pub const SUMMARY_HEADER: [&str; 9] = [
+pub const SUMMARY_HEADER: [&str; 10] = [
     "artefact",
     "model",
+    "stress",
     "load",
     "region",
     "component",
@@ -49,6 +50,8 @@ pub struct SummaryRow {
     pub artefact: &'static str,
     /// Model id.
     pub model: String,
+    /// Which CP stress: `raw` or `recovered` ([`crate::Stress`]).
+    pub stress: &'static str,
     /// Load name.
     pub load: &'static str,
     /// `all`, `far_r_gt_4r0` or `near_2mm`.
@@ -120,6 +123,7 @@ impl SummaryRow {
         vec![
             self.artefact.into(),
             self.model.clone().into(),
+            self.stress.into(),
             self.load.into(),
             self.region.into(),
             self.component.into(),
@@ -306,6 +310,7 @@ mod tests {
     fn row(artefact: &'static str, model: &str) -> SummaryRow {
         SummaryRow {
             artefact,
+            stress: "raw",
             model: model.into(),
             load: "uniaxial",
             region: "all",

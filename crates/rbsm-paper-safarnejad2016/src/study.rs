@@ -12,7 +12,8 @@ use rayon::prelude::*;
 use rbsm_geometry::{CellId, NucleiParams, Point2, Tessellation};
 use rbsm_kinematics::Kinematics;
 use rbsm_material::ElasticLaw;
-use rbsm_solver::{Solution, cp_states};
+use rbsm_solver::Solution;
+use rbsm_solver::recovery::cp_states_recovered;
 
 use crate::{
     Case, D_MIN_FACTOR, DEFAULT_ARC_HALF_ANGLE_DEG, E0, NU0, PAPER_MODELS, PaperError, Reference,
@@ -56,6 +57,30 @@ impl StudyConfig {
     }
 }
 
+/// Which stress of a CP a row reports: the model's own (`raw`, what the paper plots) or the
+/// recovered one (`rbsm_solver::recovery`: patch recovery for the triangle-based kinematics, the
+/// cells' Love–Weber average for the facet kinematics).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Stress {
+    /// The CP stress of the kinematics.
+    Raw,
+    /// The recovered stress.
+    Recovered,
+}
+
+impl Stress {
+    /// Both, raw first (the output order).
+    pub const ALL: [Stress; 2] = [Stress::Raw, Stress::Recovered];
+
+    /// `raw` or `recovered`, the value of the CSV column `stress`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stress::Raw => "raw",
+            Stress::Recovered => "recovered",
+        }
+    }
+}
+
 /// Strain and normalised stress at one contact point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CpSample {
@@ -63,6 +88,8 @@ pub struct CpSample {
     pub x: Point2,
     /// $(\sigma_{xx}, \sigma_{yy}, \sigma_{xy})/\sigma_0$.
     pub sigma: [f64; 3],
+    /// The recovered stress over $\sigma_0$ (`None` for a kinematics without a recovery).
+    pub sigma_rec: Option<[f64; 3]>,
     /// $(\varepsilon_{xx}, \varepsilon_{yy}, \varepsilon_{xy})$, tensor shear.
     pub eps: [f64; 3],
 }
@@ -86,6 +113,16 @@ pub struct Run {
     pub cps: Vec<CpSample>,
     /// The solution (DOFs, internal forces).
     pub solution: Solution,
+}
+
+impl CpSample {
+    /// The stress of this kind over $\sigma_0$ (`None`: not recovered).
+    pub fn stress(&self, kind: Stress) -> Option<[f64; 3]> {
+        match kind {
+            Stress::Raw => Some(self.sigma),
+            Stress::Recovered => self.sigma_rec,
+        }
+    }
 }
 
 /// A solved load case before its CPs are evaluated.
@@ -336,7 +373,8 @@ impl Study {
                     .find(|m| m.id() == run.model)
                     .expect("every run's model is in the study");
                 let cps = kin.contact_points(tess);
-                let states = cp_states(kin.as_ref(), tess, &self.law, &cps, &run.solution.q);
+                let states =
+                    cp_states_recovered(kin.as_ref(), tess, &self.law, &cps, &run.solution.q);
                 let stem = format!(
                     "sample{}_{}_{}",
                     case.sample.number(),
@@ -403,13 +441,14 @@ pub(crate) fn solve_on(
         });
     }
     let cps = kin.contact_points(tess);
-    let states = cp_states(kin, tess, law, &cps, &solved.solution.q);
+    let states = cp_states_recovered(kin, tess, law, &cps, &solved.solution.q);
     let samples = cps
         .iter()
         .zip(&states)
         .map(|(cp, st)| CpSample {
             x: cp.x,
             sigma: st.sigma_xy.map(|s| s / sigma0),
+            sigma_rec: st.sigma_rec_xy.map(|r| r.map(|s| s / sigma0)),
             eps: st.eps_xy,
         })
         .collect();

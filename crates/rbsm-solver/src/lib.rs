@@ -26,6 +26,7 @@
 pub mod incremental;
 mod ordering;
 mod pattern;
+pub mod recovery;
 pub mod vtk;
 
 pub use ordering::{FillOrdering, ND_LEAF};

@@ -78,7 +78,8 @@ pub fn cells_vtu<K: Kinematics + ?Sized>(
     Ok(g)
 }
 
-/// The contact points as vertices with their stresses (MPa).
+/// The contact points as vertices with their stresses (MPa), the recovered ones
+/// (`sigma_*_rec_mpa`) too where every state carries one.
 ///
 /// # Errors
 /// [`VtuError`] for a non-finite value.
@@ -93,5 +94,15 @@ pub fn cps_vtu(cps: &[ContactPoint], states: &[CpState]) -> Result<UnstructuredG
     g.add_point_data("sigma_xy_mpa", 1, column(|s| s.sigma_xy[2]))?;
     g.add_point_data("sigma_n_mpa", 1, column(|s| s.sigma_nlt[0]))?;
     g.add_point_data("sigma_t_mpa", 1, column(|s| s.sigma_nlt[2]))?;
+    // The recovered stress (`recovery`), where every CP has one.
+    let recovered: Option<Vec<[f64; 3]>> = states.iter().map(|s| s.sigma_rec_xy).collect();
+    if let Some(rec) = recovered.filter(|r| !r.is_empty()) {
+        for (m, name) in ["sigma_xx_rec_mpa", "sigma_yy_rec_mpa", "sigma_xy_rec_mpa"]
+            .into_iter()
+            .enumerate()
+        {
+            g.add_point_data(name, 1, rec.iter().map(|r| r[m]).collect())?;
+        }
+    }
     Ok(g)
 }

@@ -225,6 +225,17 @@ fn lattice_theta_point_force_radial_segment_union() {
             .iter()
             .all(|r| (r["model"] == "fe-rbsm") != r["owner_tri"].is_empty())
     );
+    // Raw and recovered stresses side by side: every CP of both models has a finite recovered
+    // stress, and the recovered stress is not a copy of the raw one.
+    let mut differ = 0;
+    for r in &cps.rows {
+        for c in ["xx", "yy", "xy"] {
+            let rec = Csv::f(r, &format!("sigma_{c}_rec_mpa"));
+            assert!(rec.is_finite(), "{r:?}");
+            differ += usize::from((rec - Csv::f(r, &format!("sigma_{c}_mpa"))).abs() > 1e-9);
+        }
+    }
+    assert!(differ > 0);
     // The RBSM's cells VTU has θ, the FE-RBSM's has not.
     let g = |name: &str| {
         UnstructuredGrid::parse(&std::fs::read_to_string(dir.path(&format!("out/{name}"))).unwrap())

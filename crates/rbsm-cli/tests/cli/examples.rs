@@ -186,6 +186,9 @@ fn brazilian_disc_with_vtu() {
             "sigma_xy_mpa",
             "sigma_n_mpa",
             "sigma_t_mpa",
+            "sigma_xx_rec_mpa",
+            "sigma_yy_rec_mpa",
+            "sigma_xy_rec_mpa",
         ] {
             assert_eq!(
                 cps.point_array(name).unwrap().values.len(),

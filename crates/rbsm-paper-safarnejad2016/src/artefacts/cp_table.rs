@@ -6,12 +6,19 @@ use rbsm_io::{CsvTable, Field};
 use super::{STRESS_COMPONENTS, manifest_row};
 use crate::output::{ArtefactOutput, OutputFile, SummaryRow};
 use crate::paper::{PaperRow, lookup};
-use crate::{Case, CpSample, ErrorStats, NU0, PaperError, Stats, Study};
+use crate::{Case, CpSample, ErrorStats, NU0, PaperError, Stats, Stress, Study};
 
 /// The per-CP Poisson ratio under uniaxial tension along $y$, over $\nu_0$:
 /// $\nu_{CP}/\nu_0 = -\varepsilon_{xx}/(\varepsilon_{yy}\nu_0)$.
 pub(crate) fn nu_over_nu0(cp: &CpSample) -> f64 {
     -cp.eps[0] / cp.eps[1] / NU0
+}
+
+/// The same ratio from a stress through plane-stress Hooke's law, for the recovered stress
+/// (which has no strain of its own): $\varepsilon_{xx}/\varepsilon_{yy} =
+/// (\sigma_{xx} - \nu_0\sigma_{yy})/(\sigma_{yy} - \nu_0\sigma_{xx})$.
+pub(crate) fn nu_over_nu0_of_stress(s: [f64; 3]) -> f64 {
+    -(s[0] - NU0 * s[1]) / (s[1] - NU0 * s[0]) / NU0
 }
 
 /// Builds a statistics table.
@@ -28,6 +35,7 @@ pub(crate) fn build(
     let mut table = CsvTable::new(&[
         "variable",
         "model",
+        "stress",
         "mean",
         "std",
         "max",
@@ -47,24 +55,38 @@ pub(crate) fn build(
         variables.push((short, long, Some(k)));
     }
     for &(short, long, component) in &variables {
-        for run in runs {
-            let values: Vec<f64> = run
+        for (run, stress) in runs
+            .iter()
+            .flat_map(|r| Stress::ALL.into_iter().map(move |s| (r, s)))
+        {
+            let values: Option<Vec<f64>> = run
                 .cps
                 .iter()
-                .map(|cp| component.map_or_else(|| nu_over_nu0(cp), |k| cp.sigma[k]))
+                .map(|cp| {
+                    let sigma = cp.stress(stress)?;
+                    Some(match (component, stress) {
+                        (Some(k), _) => sigma[k],
+                        (None, Stress::Raw) => nu_over_nu0(cp),
+                        (None, Stress::Recovered) => nu_over_nu0_of_stress(sigma),
+                    })
+                })
                 .collect();
+            let Some(values) = values else {
+                continue;
+            };
             let Some(s) = Stats::of(&values) else {
                 continue;
             };
             let mut row: Vec<Field> = vec![
                 long.into(),
                 run.model.into(),
+                stress.name().into(),
                 s.mean.into(),
                 s.std.into(),
                 s.max.into(),
                 s.min.into(),
             ];
-            match lookup(paper, long, run.model) {
+            match lookup(paper, long, run.model).filter(|_| stress == Stress::Raw) {
                 Some(p) => row.extend(p.iter().map(|&v| Field::Float(v))),
                 None => row.extend([Field::Empty, Field::Empty, Field::Empty, Field::Empty]),
             }
@@ -78,6 +100,7 @@ pub(crate) fn build(
                 summary.push(SummaryRow {
                     artefact: id,
                     model: run.model.to_owned(),
+                    stress: stress.name(),
                     load: case.load.name(),
                     region: "all",
                     component: short,

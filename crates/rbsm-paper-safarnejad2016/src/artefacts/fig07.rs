@@ -8,7 +8,7 @@ use rbsm_io::{CsvTable, Field};
 
 use super::{Artefact, manifest_row};
 use crate::output::{ArtefactOutput, OutputFile, SummaryRow};
-use crate::{Case, ErrorStats, PaperError, Study};
+use crate::{Case, ErrorStats, PaperError, Stress, Study};
 
 /// The file for uniaxial tension.
 pub const FILE_UNIAXIAL: &str = "fig07_mohr_uniaxial.csv";
@@ -48,44 +48,53 @@ fn build(study: &Study) -> Result<ArtefactOutput, PaperError> {
     ] {
         let mut table = CsvTable::new(&[
             "model",
+            "stress",
             "x_mm",
             "y_mm",
             "center_over_sigma0",
             "radius_over_sigma0",
         ]);
         for run in study.runs(case) {
-            let circles: Vec<((f64, f64), (f64, f64))> = run
-                .cps
-                .iter()
-                .map(|cp| (mohr(cp.sigma), mohr(run.reference.at(cp.x))))
-                .collect();
-            for (cp, ((c, r), _)) in run.cps.iter().zip(&circles) {
-                table.push(
-                    file,
-                    vec![
-                        run.model.into(),
-                        cp.x.x.into(),
-                        cp.x.y.into(),
-                        Field::Float(*c),
-                        Field::Float(*r),
-                    ],
-                )?;
-            }
-            for (component, pick) in [("mohr_center", 0usize), ("mohr_radius", 1usize)] {
-                let value = |p: (f64, f64)| if pick == 0 { p.0 } else { p.1 };
-                if let Some(e) = ErrorStats::of(circles.iter().map(|&(a, b)| (value(a), value(b))))
-                {
-                    summary.push(SummaryRow {
-                        artefact: ARTEFACT.id,
-                        model: run.model.to_owned(),
-                        load: case.load.name(),
-                        region: "all",
-                        component,
-                        n_cp: e.n,
-                        rms_error: e.rms,
-                        max_abs_error: e.max_abs,
-                        reference: run.reference.name(),
-                    });
+            for stress in Stress::ALL {
+                let Some(circles) = run
+                    .cps
+                    .iter()
+                    .map(|cp| Some((mohr(cp.stress(stress)?), mohr(run.reference.at(cp.x)))))
+                    .collect::<Option<Vec<((f64, f64), (f64, f64))>>>()
+                else {
+                    continue;
+                };
+                for (cp, ((c, r), _)) in run.cps.iter().zip(&circles) {
+                    table.push(
+                        file,
+                        vec![
+                            run.model.into(),
+                            stress.name().into(),
+                            cp.x.x.into(),
+                            cp.x.y.into(),
+                            Field::Float(*c),
+                            Field::Float(*r),
+                        ],
+                    )?;
+                }
+                for (component, pick) in [("mohr_center", 0usize), ("mohr_radius", 1usize)] {
+                    let value = |p: (f64, f64)| if pick == 0 { p.0 } else { p.1 };
+                    if let Some(e) =
+                        ErrorStats::of(circles.iter().map(|&(a, b)| (value(a), value(b))))
+                    {
+                        summary.push(SummaryRow {
+                            artefact: ARTEFACT.id,
+                            model: run.model.to_owned(),
+                            stress: stress.name(),
+                            load: case.load.name(),
+                            region: "all",
+                            component,
+                            n_cp: e.n,
+                            rms_error: e.rms,
+                            max_abs_error: e.max_abs,
+                            reference: run.reference.name(),
+                        });
+                    }
                 }
             }
             manifest.push(manifest_row(

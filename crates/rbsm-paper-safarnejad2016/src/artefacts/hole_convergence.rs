@@ -44,7 +44,11 @@ use super::Artefact;
 use super::section::{self, FAR, NEAR, Selection};
 use crate::output::{ArtefactOutput, ManifestRow, OutputFile};
 use crate::study::{build_tessellation_sized, solve_on};
-use crate::{Case, D_MIN_FACTOR, PaperError, Run, Sample, Scale, Stats, Study, StudyConfig};
+use crate::{
+    Case, D_MIN_FACTOR, ErrorStats, HOLE_RADIUS, NEAR_HOLE_DISTANCE, PaperError, Run, Sample,
+    Scale, Stats, Stress, Study, StudyConfig,
+};
+use rbsm_geometry::Point2;
 
 /// The per-seed file.
 pub const FILE: &str = "hole_convergence.csv";
@@ -109,13 +113,15 @@ impl Plan {
 pub struct ConvergenceRow {
     /// Model id.
     pub model: &'static str,
+    /// `raw` or `recovered`.
+    pub stress: &'static str,
     /// Mean cell size $s$ (mm).
     pub s_mm: f64,
     /// Seed of the nuclei.
     pub seed: u64,
     /// Number of cells of the mesh.
     pub n_cells: usize,
-    /// `near_2mm` or `far_r_gt_4r0`.
+    /// The region ([`REGIONS`]).
     pub region: &'static str,
     /// `sigma_xx`, `sigma_yy` or `sigma_xy`.
     pub component: &'static str,
@@ -132,9 +138,11 @@ pub struct ConvergenceRow {
 pub struct ConvergenceMean {
     /// Model id.
     pub model: &'static str,
+    /// `raw` or `recovered`.
+    pub stress: &'static str,
     /// Mean cell size $s$ (mm).
     pub s_mm: f64,
-    /// `near_2mm` or `far_r_gt_4r0`.
+    /// The region ([`REGIONS`]).
     pub region: &'static str,
     /// `sigma_xx`, `sigma_yy` or `sigma_xy`.
     pub component: &'static str,
@@ -148,6 +156,49 @@ pub struct ConvergenceMean {
     pub max_abs_error_mean: f64,
 }
 
+/// The regions of the study, in output order: the 2 mm band, the same CPs binned by their
+/// distance $d = r - r_0$ to the hole ($d < 0.5$ mm, CPs next to the chords inside $r_0$
+/// included; $0.5 \le d < 1$; $1 \le d \le 2$), the far field, and the peak.
+pub const REGIONS: [&str; 6] = [
+    NEAR,
+    "near_0_0.5mm",
+    "near_0.5_1mm",
+    "near_1_2mm",
+    FAR,
+    PEAK,
+];
+
+/// The region of the peak: on each side of the hole ($y > 0$ and $y < 0$), the largest
+/// $\sigma_{xx}$ of the band's CPs within $s/2$ of $x = 0$ (about $\theta = \pm 90°$) against
+/// the reference at $(0, \pm r_0)$, Kirsch's $3\sigma_0$ (component `sigma_xx` only; `n_cp` counts
+/// the CPs searched, `rms_error` and `max_abs_error` are over the two sides' errors).
+pub const PEAK: &str = "peak_sigma_xx_theta_pm90";
+
+/// The error of the peak $\sigma_{xx}$ on each side of the hole ([`PEAK`]): the CPs searched and
+/// the two signed errors (top, bottom; `None` for a side without a CP).
+pub fn peak_errors(
+    run: &Run,
+    near: &[usize],
+    s_mm: f64,
+    stress: Stress,
+) -> (usize, [Option<f64>; 2]) {
+    let mut n = 0;
+    let errors = [1.0, -1.0].map(|side: f64| {
+        let mut peak: Option<f64> = None;
+        for &k in near {
+            let cp = &run.cps[k];
+            if cp.x.x.abs() <= 0.5 * s_mm && cp.x.y * side > 0.0 {
+                let v = cp.stress(stress)?[0];
+                n += 1;
+                peak = Some(peak.map_or(v, |p: f64| p.max(v)));
+            }
+        }
+        let reference = run.reference.at(Point2::new(0.0, side * HOLE_RADIUS))[0];
+        peak.map(|p| p - reference)
+    });
+    (n, errors)
+}
+
 /// The rows of one solved mesh.
 fn rows_of(run: &Run, s_mm: f64, seed: u64) -> (Vec<ConvergenceRow>, usize) {
     let near = section::select(run, Selection::NearHole, 0.5 * s_mm);
@@ -155,24 +206,47 @@ fn rows_of(run: &Run, s_mm: f64, seed: u64) -> (Vec<ConvergenceRow>, usize) {
         .filter(|&k| section::in_far_field(run.cps[k].x))
         .collect();
     let n_cp = near.len() + far.len();
-    let rows = [(NEAR, near), (FAR, far)]
-        .iter()
-        .flat_map(|(region, members)| {
-            section::stress_errors(run, members)
-                .into_iter()
-                .map(|(component, e)| ConvergenceRow {
-                    model: run.model,
-                    s_mm,
-                    seed,
-                    n_cells: run.n_cells,
-                    region,
-                    component,
-                    n_cp: e.n,
-                    rms_error: e.rms,
-                    max_abs_error: e.max_abs,
-                })
-        })
-        .collect();
+    let bin = |lo: f64, hi: f64| -> Vec<usize> {
+        near.iter()
+            .copied()
+            .filter(|&k| {
+                let d = run.cps[k].x.coords.norm() - HOLE_RADIUS;
+                (lo == 0.0 || d >= lo) && (d < hi || hi == NEAR_HOLE_DISTANCE)
+            })
+            .collect()
+    };
+    let regions: Vec<(&'static str, Vec<usize>)> = vec![
+        (REGIONS[0], near.clone()),
+        (REGIONS[1], bin(0.0, 0.5)),
+        (REGIONS[2], bin(0.5, 1.0)),
+        (REGIONS[3], bin(1.0, NEAR_HOLE_DISTANCE)),
+        (REGIONS[4], far),
+    ];
+    let mut rows = Vec::new();
+    for stress in Stress::ALL {
+        let row = |region, component, e: ErrorStats| ConvergenceRow {
+            model: run.model,
+            stress: stress.name(),
+            s_mm,
+            seed,
+            n_cells: run.n_cells,
+            region,
+            component,
+            n_cp: e.n,
+            rms_error: e.rms,
+            max_abs_error: e.max_abs,
+        };
+        for (region, members) in &regions {
+            for (component, e) in section::stress_errors(run, members, stress) {
+                rows.push(row(*region, component, e));
+            }
+        }
+        let (searched, errors) = peak_errors(run, &near, s_mm, stress);
+        let found: Vec<f64> = errors.iter().flatten().copied().collect();
+        if let Some(e) = ErrorStats::of(found.iter().map(|&e| (e, 0.0))) {
+            rows.push(row(PEAK, "sigma_xx", ErrorStats { n: searched, ..e }));
+        }
+    }
     (rows, n_cp)
 }
 
@@ -246,8 +320,10 @@ pub fn compute(study: &Study, plan: &Plan) -> Result<Vec<ConvergenceRow>, PaperE
 /// The rows aggregated over the seeds: one per model, $s$, region and component, in the order of
 /// their first appearance in `rows`.
 pub fn means(rows: &[ConvergenceRow]) -> Vec<ConvergenceMean> {
-    type Key = (&'static str, u64, &'static str, &'static str);
-    let key = |r: &ConvergenceRow| -> Key { (r.model, r.s_mm.to_bits(), r.region, r.component) };
+    type Key = (&'static str, &'static str, u64, &'static str, &'static str);
+    let key = |r: &ConvergenceRow| -> Key {
+        (r.model, r.stress, r.s_mm.to_bits(), r.region, r.component)
+    };
     let mut keys: Vec<Key> = Vec::new();
     for r in rows {
         if !keys.contains(&key(r)) {
@@ -261,9 +337,10 @@ pub fn means(rows: &[ConvergenceRow]) -> Vec<ConvergenceMean> {
             let rms: Vec<f64> = group.iter().map(|r| r.rms_error).collect();
             Some(ConvergenceMean {
                 model: k.0,
-                s_mm: f64::from_bits(k.1),
-                region: k.2,
-                component: k.3,
+                stress: k.1,
+                s_mm: f64::from_bits(k.2),
+                region: k.3,
+                component: k.4,
                 n_cells_mean: group.iter().map(|r| r.n_cells as f64).sum::<f64>() / n,
                 n_cp_mean: group.iter().map(|r| r.n_cp as f64).sum::<f64>() / n,
                 rms_error: Stats::of(&rms)?,
@@ -281,6 +358,7 @@ fn build(study: &Study) -> Result<ArtefactOutput, PaperError> {
     let load = Case::HOLE_UNIAXIAL.load.name();
     let mut table = CsvTable::new(&[
         "model",
+        "stress",
         "s_mm",
         "seed",
         "n_cells",
@@ -315,6 +393,7 @@ fn build(study: &Study) -> Result<ArtefactOutput, PaperError> {
                     FILE,
                     vec![
                         r.model.into(),
+                        r.stress.into(),
                         r.s_mm.into(),
                         Field::Text(r.seed.to_string()),
                         r.n_cells.into(),
@@ -331,6 +410,7 @@ fn build(study: &Study) -> Result<ArtefactOutput, PaperError> {
     }
     let mut mean_table = CsvTable::new(&[
         "model",
+        "stress",
         "s_mm",
         "region",
         "component",
@@ -349,6 +429,7 @@ fn build(study: &Study) -> Result<ArtefactOutput, PaperError> {
             MEAN_FILE,
             vec![
                 m.model.into(),
+                m.stress.into(),
                 m.s_mm.into(),
                 m.region.into(),
                 m.component.into(),

@@ -12,7 +12,7 @@ use super::{STRESS_COMPONENTS, manifest_row};
 use crate::output::{ArtefactOutput, OutputFile, SummaryRow};
 use crate::{
     Case, CpSample, ErrorStats, FAR_FIELD_FACTOR, HOLE_RADIUS, NEAR_HOLE_DISTANCE, PaperError, Run,
-    Sample, Study,
+    Sample, Stress, Study,
 };
 
 /// Which CPs a figure shows.
@@ -73,13 +73,20 @@ pub(crate) fn in_far_field(p: Point2) -> bool {
 
 /// The error of each normalised stress component over the CPs `members` (indices into
 /// `run.cps`, summed in this order) against the run's reference at each CP's own position:
-/// `(component name, error)` for $\sigma_{xx}, \sigma_{yy}, \sigma_{xy}$; empty if there are no
-/// members.
-pub(crate) fn stress_errors(run: &Run, members: &[usize]) -> Vec<(&'static str, ErrorStats)> {
-    let pairs: Vec<([f64; 3], [f64; 3])> = members
+/// `(component name, error)` for $\sigma_{xx}, \sigma_{yy}, \sigma_{xy}$ of the raw or the
+/// recovered stress; empty if there are no members (or the stress was not recovered).
+pub(crate) fn stress_errors(
+    run: &Run,
+    members: &[usize],
+    stress: Stress,
+) -> Vec<(&'static str, ErrorStats)> {
+    let Some(pairs) = members
         .iter()
-        .map(|&k| (run.cps[k].sigma, run.reference.at(run.cps[k].x)))
-        .collect();
+        .map(|&k| Some((run.cps[k].stress(stress)?, run.reference.at(run.cps[k].x))))
+        .collect::<Option<Vec<([f64; 3], [f64; 3])>>>()
+    else {
+        return Vec::new();
+    };
     STRESS_COMPONENTS
         .iter()
         .enumerate()
@@ -92,7 +99,7 @@ pub(crate) fn stress_errors(run: &Run, members: &[usize]) -> Vec<(&'static str, 
 pub(crate) fn build(study: &Study, spec: &SectionSpec<'_>) -> Result<ArtefactOutput, PaperError> {
     let near_hole = matches!(spec.selection, Selection::NearHole);
     let with_load = spec.cases.iter().any(|c| c.sample == Sample::Disc);
-    let mut header: Vec<&str> = vec!["model", "x_mm", "y_mm"];
+    let mut header: Vec<&str> = vec!["model", "stress", "x_mm", "y_mm"];
     header.extend(STRESS_COMPONENTS.iter().map(|c| c.1));
     let refs: Vec<String> = STRESS_COMPONENTS
         .iter()
@@ -118,19 +125,29 @@ pub(crate) fn build(study: &Study, spec: &SectionSpec<'_>) -> Result<ArtefactOut
                 .iter()
                 .map(|&k| run.reference.at(run.cps[k].x))
                 .collect();
-            for (&k, r) in chosen.iter().zip(&refs) {
-                let cp = &run.cps[k];
-                let mut row: Vec<Field> = vec![model.into(), cp.x.x.into(), cp.x.y.into()];
-                row.extend(cp.sigma.iter().map(|&v| Field::Float(v)));
-                row.extend(r.iter().map(|&v| Field::Float(v)));
-                if near_hole {
-                    row.push(cp.x.x.hypot(cp.x.y).into());
-                    row.push(cp.x.y.atan2(cp.x.x).to_degrees().into());
+            for stress in Stress::ALL {
+                for (&k, r) in chosen.iter().zip(&refs) {
+                    let cp = &run.cps[k];
+                    let Some(sigma) = cp.stress(stress) else {
+                        continue;
+                    };
+                    let mut row: Vec<Field> = vec![
+                        model.into(),
+                        stress.name().into(),
+                        cp.x.x.into(),
+                        cp.x.y.into(),
+                    ];
+                    row.extend(sigma.iter().map(|&v| Field::Float(v)));
+                    row.extend(r.iter().map(|&v| Field::Float(v)));
+                    if near_hole {
+                        row.push(cp.x.x.hypot(cp.x.y).into());
+                        row.push(cp.x.y.atan2(cp.x.x).to_degrees().into());
+                    }
+                    if with_load {
+                        row.push(case.load.name().into());
+                    }
+                    table.push(spec.file, row)?;
                 }
-                if with_load {
-                    row.push(case.load.name().into());
-                }
-                table.push(spec.file, row)?;
             }
             // Regions of summary.csv.
             let regions: Vec<(&'static str, Vec<usize>)> = if near_hole {
@@ -151,18 +168,21 @@ pub(crate) fn build(study: &Study, spec: &SectionSpec<'_>) -> Result<ArtefactOut
                 vec![(ALL, chosen.clone())]
             };
             for (region, members) in regions {
-                for (component, e) in stress_errors(run, &members) {
-                    summary.push(SummaryRow {
-                        artefact: spec.id,
-                        model: model.to_owned(),
-                        load: case.load.name(),
-                        region,
-                        component,
-                        n_cp: e.n,
-                        rms_error: e.rms,
-                        max_abs_error: e.max_abs,
-                        reference: run.reference.name(),
-                    });
+                for stress in Stress::ALL {
+                    for (component, e) in stress_errors(run, &members, stress) {
+                        summary.push(SummaryRow {
+                            artefact: spec.id,
+                            model: model.to_owned(),
+                            stress: stress.name(),
+                            load: case.load.name(),
+                            region,
+                            component,
+                            n_cp: e.n,
+                            rms_error: e.rms,
+                            max_abs_error: e.max_abs,
+                            reference: run.reference.name(),
+                        });
+                    }
                 }
             }
             manifest.push(manifest_row(
