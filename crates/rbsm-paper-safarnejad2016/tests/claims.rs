@@ -109,6 +109,7 @@ fn rms(
         .find(|r| {
             r.artefact == artefact
                 && r.model == model
+                && r.stress == "raw"
                 && r.load == load
                 && r.region == region
                 && r.component == component

@@ -36,8 +36,13 @@ fn rows_per_model(file: &str, load: Option<&str>) -> Vec<(String, usize)> {
     let text = std::fs::read_to_string(results().join(file)).unwrap();
     let recs = parse_csv(file, &text).unwrap();
     let lc = recs[0].iter().position(|h| h == "load");
+    // The raw rows (the recovered ones, where drawn, are the same CPs).
+    let sc = recs[0].iter().position(|h| h == "stress");
     let mut out: Vec<(String, usize)> = Vec::new();
     for r in &recs[1..] {
+        if sc.is_some_and(|c| r[c] != "raw") {
+            continue;
+        }
         if let (Some(l), Some(c)) = (load, lc)
             && r[c] != l
         {
@@ -88,11 +93,13 @@ fn figures_hold_every_csv_point_and_match_the_committed_svgs() {
                 }
             }
         } else {
+            // Fig. 12 has a second row of panels, the recovered stresses of the same CPs.
+            let panels = if name.starts_with("fig12") { 4 } else { 2 };
             for (m, n) in &models {
                 assert_eq!(
                     s.iter().filter(|x| x.0 == *m && x.1 == *n).count(),
-                    2,
-                    "{name}: {m} should appear in both panels with {n} points"
+                    panels,
+                    "{name}: {m} should appear in all {panels} panels with {n} points"
                 );
             }
             assert!(

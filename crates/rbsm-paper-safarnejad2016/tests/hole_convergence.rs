@@ -5,7 +5,7 @@
 use std::sync::OnceLock;
 
 use rbsm_paper_safarnejad2016::artefacts::hole_convergence::{
-    self, ConvergenceRow, FILE, MEAN_FILE, Plan,
+    self, ConvergenceRow, FILE, MEAN_FILE, PEAK, Plan, REGIONS,
 };
 use rbsm_paper_safarnejad2016::artefacts::{self, fig12};
 use rbsm_paper_safarnejad2016::output::{self, ArtefactOutput, MANIFEST_FILE};
@@ -93,26 +93,36 @@ fn every_registered_model_has_every_row_and_a_manifest_entry() {
     let header = &recs[0];
     assert_eq!(
         header.join(","),
-        "model,s_mm,seed,n_cells,region,component,n_cp,rms_error,max_abs_error"
+        "model,stress,s_mm,seed,n_cells,region,component,n_cp,rms_error,max_abs_error"
     );
-    let (cm, cs, cr, cc, cn) = (
+    let (cm, cst, cs, cr, cc, cn) = (
         col(header, "model"),
+        col(header, "stress"),
         col(header, "s_mm"),
         col(header, "region"),
         col(header, "component"),
         col(header, "n_cp"),
     );
     let registry = rbsm_kinematics::registry();
-    // models × 2 cell sizes × 1 seed × 2 regions × 3 components.
-    assert_eq!(recs.len() - 1, registry.len() * 2 * 2 * 3);
+    // models × 2 cell sizes × 1 seed × 2 stresses × (5 regions × 3 components + the peak).
+    assert_eq!(recs.len() - 1, registry.len() * 2 * 2 * (5 * 3 + 1));
     for entry in registry {
-        for s in [6.0, 3.0] {
-            for region in ["near_2mm", "far_r_gt_4r0"] {
-                for component in ["sigma_xx", "sigma_yy", "sigma_xy"] {
+        for (s, stress) in [6.0, 3.0]
+            .into_iter()
+            .flat_map(|s| ["raw", "recovered"].map(|t| (s, t)))
+        {
+            for region in REGIONS {
+                let components: &[&str] = if region == PEAK {
+                    &["sigma_xx"]
+                } else {
+                    &["sigma_xx", "sigma_yy", "sigma_xy"]
+                };
+                for &component in components {
                     let hits: Vec<&Vec<String>> = recs[1..]
                         .iter()
                         .filter(|r| {
                             r[cm] == entry.id
+                                && r[cst] == stress
                                 && r[cs].parse::<f64>() == Ok(s)
                                 && r[cr] == region
                                 && r[cc] == component
@@ -166,6 +176,7 @@ fn the_s3_row_of_the_study_seed_is_fig12() {
                 .iter()
                 .find(|r| {
                     r.model == model
+                        && r.stress == s.stress
                         && r.s_mm == 3.0
                         && r.seed == seed
                         && r.region == "near_2mm"
@@ -185,7 +196,8 @@ fn the_s3_row_of_the_study_seed_is_fig12() {
             compared += 1;
         }
     }
-    assert_eq!(compared, 3 * data().models.len());
+    // Three components of the raw and of the recovered stress.
+    assert_eq!(compared, 2 * 3 * data().models.len());
 }
 
 #[test]
@@ -199,6 +211,7 @@ fn fe_rbsm_near_hole_error_falls_from_s6_to_s3() {
                 .iter()
                 .find(|r| {
                     r.model == "fe-rbsm"
+                        && r.stress == "raw"
                         && r.s_mm == s
                         && r.region == "near_2mm"
                         && r.component == component

@@ -28,7 +28,8 @@
 //! linear one where the patch cannot determine it (fewer than twelve samples, twice its terms, or
 //! a rank-deficient design matrix: singular values below $10^{-8}$ of the largest).
 //!
-//! *Traction-free boundaries* ([`RecoveryOptions::traction_free`], on by default). A boundary
+//! *Traction-free boundaries* ([`RecoveryOptions::traction_free`], off by default: measured near
+//! the hole it lowers the error of one component and raises another's). A boundary
 //! nucleus whose nodal force vanishes lies on a free part of the boundary, where
 //! $\boldsymbol\sigma\mathbf n = 0$; its recovered value keeps only the stress along the boundary,
 //! $(\mathbf t\cdot\boldsymbol\sigma^*\mathbf t)\,\mathbf t\otimes\mathbf t$ (zero at a free corner).
@@ -104,11 +105,23 @@ pub enum CellToCp {
     LinearFit,
 }
 
+/// Where a boundary nucleus's patch value comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoundaryRule {
+    /// The mean of the neighbouring interior nuclei's polynomials at the boundary nucleus
+    /// (Zienkiewicz & Zhu).
+    InteriorNeighbours,
+    /// Its own one-sided patch where that carries the fit, the interior neighbours' otherwise.
+    OwnPatch,
+}
+
 /// The choices of the recovery.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RecoveryOptions {
     /// Degree of the patch polynomials (patch recovery).
     pub degree: Degree,
+    /// Boundary nuclei (patch recovery).
+    pub boundary: BoundaryRule,
     /// CP value from the cells (cell average).
     pub cell_to_cp: CellToCp,
     /// Patch recovery: at every boundary nucleus that carries no force (its internal force
@@ -119,13 +132,18 @@ pub struct RecoveryOptions {
 }
 
 impl Default for RecoveryOptions {
-    /// Linear patches and the two cells' mean: what measured best near the hole of sample 2 (the
+    /// Quadratic patches where the patch carries them (`fe-allman`'s edge midpoints and
+    /// `fe-quad4`'s CPs give about 18 samples per interior patch; the constant-strain triangle's
+    /// centroids about 6, so `fe-rbsm` stays linear), Zienkiewicz–Zhu's boundary rule, no
+    /// traction-free projection, and the two cells' mean: what measured best near the hole of the
+    /// plate (`tests/recovery.rs`, `near_hole_error_raw_and_recovered`, prints every variant; the
     /// README's recovered-stress section gives the numbers).
     fn default() -> Self {
         Self {
-            degree: Degree::Linear,
+            degree: Degree::Quadratic,
+            boundary: BoundaryRule::InteriorNeighbours,
             cell_to_cp: CellToCp::Mean,
-            traction_free: true,
+            traction_free: false,
         }
     }
 }
@@ -171,7 +189,7 @@ pub fn recover_into<K: Kinematics + ?Sized>(
         StressRecovery::None => return,
         StressRecovery::Patch(points) => {
             let samples = triangle_samples(kin, tess, law, cps, states, q, points);
-            let mut nodal = nodal_patch_values(tess, &samples, options.degree);
+            let mut nodal = nodal_patch_values(tess, &samples, options.degree, options.boundary);
             if options.traction_free {
                 let mut f = vec![0.0; kin.dof_count(tess)];
                 kin.internal_force_into(tess, law, q, &mut f);
@@ -411,6 +429,7 @@ pub fn nodal_patch_values(
     tess: &Tessellation,
     samples: &[Vec<Sample>],
     degree: Degree,
+    boundary: BoundaryRule,
 ) -> Vec<Option<[f64; 3]>> {
     let n = tess.cell_count();
     let fits: Vec<Option<PatchFit>> = (0..n)
@@ -424,12 +443,23 @@ pub fn nodal_patch_values(
             fit_with_fallback(&own, tess.nucleus(c), degree)
         })
         .collect();
+    let own_boundary: Vec<Option<PatchFit>> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let c = CellId(i as u32);
+            if boundary != BoundaryRule::OwnPatch || !tess.is_boundary_cell(c) {
+                return None;
+            }
+            let own = patch_samples(tess, samples, std::iter::once(c));
+            fit_with_fallback(&own, tess.nucleus(c), degree)
+        })
+        .collect();
     (0..n)
         .into_par_iter()
         .map(|i| {
             let c = CellId(i as u32);
             let x = tess.nucleus(c);
-            if let Some(f) = &fits[i] {
+            if let Some(f) = fits[i].as_ref().or(own_boundary[i].as_ref()) {
                 return Some(f.at(x));
             }
             let neighbours = delaunay_neighbours(tess, c);
@@ -652,8 +682,12 @@ mod tests {
                             .collect()
                     })
                     .collect();
-                for degree in [Degree::Linear, Degree::Quadratic] {
-                    let nodal = nodal_patch_values(&tess, &samples, degree);
+                for (degree, rule) in [
+                    (Degree::Linear, BoundaryRule::InteriorNeighbours),
+                    (Degree::Quadratic, BoundaryRule::InteriorNeighbours),
+                    (Degree::Linear, BoundaryRule::OwnPatch),
+                ] {
+                    let nodal = nodal_patch_values(&tess, &samples, degree, rule);
                     let mut worst = 0.0f64;
                     for (i, v) in nodal.iter().enumerate() {
                         let exact = linear_field(tess.nucleus(CellId(i as u32)));

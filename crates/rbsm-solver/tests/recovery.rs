@@ -12,7 +12,7 @@ use rbsm_kinematics::{
     BeamParticle, Component, FeAllman, FeCst, FeQuad4, Kinematics, SpringNetwork,
 };
 use rbsm_material::ElasticLaw;
-use rbsm_solver::recovery::{CellToCp, Degree, RecoveryOptions, recover_into};
+use rbsm_solver::recovery::{BoundaryRule, CellToCp, Degree, RecoveryOptions, recover_into};
 use rbsm_solver::{BoundaryConditions, cp_states};
 
 fn recovered<K: Kinematics + ?Sized>(
@@ -160,71 +160,138 @@ fn pure_bending_recovered_against_raw() {
     }
 }
 
-/// The near-hole error (100 mm plate, s = 3 mm), raw and recovered, for the options.
+/// The near-hole error (100 mm plate, s = 3 and 1.5 mm, CPs within 2 mm of the hole), raw and
+/// recovered, for the recovery's options: the measurements behind the defaults.
 #[test]
 fn near_hole_error_raw_and_recovered() {
     let law = law();
-    for seed in [1, 2, 3] {
-        let t = holed_plate(3.0, seed);
-        for k in models() {
-            let k = k.as_ref();
-            let mut bcs = BoundaryConditions::new(k, &t);
-            let g = [[EPS0, 0.0], [0.0, 0.0]];
-            let (left, right) = (part(&t, "left"), part(&t, "right"));
-            bcs.fix_affine(&t, &left, Component::U, [0.0; 2], g)
-                .unwrap();
-            bcs.fix_affine(&t, &right, Component::U, [0.0; 2], g)
-                .unwrap();
-            let anchor = t
-                .nearest_cell(Point2::new(-50.0, 0.0), Some(&left))
-                .unwrap();
-            bcs.fix(&[anchor], Component::V, 0.0).unwrap();
-            let sol = rbsm_solver::solve(k, &t, &law, &bcs).unwrap();
-            let sigma0 = sol.reaction(&right, Component::U) / 100.0;
-            let kirsch = Kirsch::try_new(R0, sigma0, KirschLoad::UniaxialX).unwrap();
-            let exact = |p: Point2| {
-                let s = kirsch.stress_clamped(p.x, p.y);
-                [s.xx, s.yy, s.xy]
-            };
-            for (degree, how, traction_free) in [
-                (Degree::Linear, CellToCp::Mean, false),
-                (Degree::Linear, CellToCp::Mean, true),
-                (Degree::Quadratic, CellToCp::LinearFit, true),
-            ] {
-                let options = RecoveryOptions {
-                    degree,
-                    cell_to_cp: how,
-                    traction_free,
+    type Variant = (Degree, BoundaryRule, CellToCp, bool);
+    let fe_variants: [Variant; 6] = [
+        (
+            Degree::Linear,
+            BoundaryRule::InteriorNeighbours,
+            CellToCp::Mean,
+            false,
+        ),
+        (
+            Degree::Linear,
+            BoundaryRule::InteriorNeighbours,
+            CellToCp::Mean,
+            true,
+        ),
+        (
+            Degree::Linear,
+            BoundaryRule::OwnPatch,
+            CellToCp::Mean,
+            false,
+        ),
+        (Degree::Linear, BoundaryRule::OwnPatch, CellToCp::Mean, true),
+        (
+            Degree::Quadratic,
+            BoundaryRule::InteriorNeighbours,
+            CellToCp::Mean,
+            false,
+        ),
+        (
+            Degree::Quadratic,
+            BoundaryRule::OwnPatch,
+            CellToCp::Mean,
+            true,
+        ),
+    ];
+    let cell_variants: [Variant; 2] = [
+        (
+            Degree::Linear,
+            BoundaryRule::InteriorNeighbours,
+            CellToCp::Mean,
+            false,
+        ),
+        (
+            Degree::Linear,
+            BoundaryRule::InteriorNeighbours,
+            CellToCp::LinearFit,
+            false,
+        ),
+    ];
+    let seeds = [1, 2, 3];
+    for s in [3.0, 1.5] {
+        let mut table: Vec<(String, String, [f64; 3])> = Vec::new();
+        let mut add = |model: &str, what: String, e: [f64; 3]| match table
+            .iter_mut()
+            .find(|r| r.0 == model && r.1 == what)
+        {
+            Some(r) => (0..3).for_each(|m| r.2[m] += e[m] / seeds.len() as f64),
+            None => table.push((model.to_owned(), what, e.map(|v| v / seeds.len() as f64))),
+        };
+        for seed in seeds {
+            let t = holed_plate(s, seed);
+            for k in models() {
+                let k = k.as_ref();
+                let mut bcs = BoundaryConditions::new(k, &t);
+                let g = [[EPS0, 0.0], [0.0, 0.0]];
+                let (left, right) = (part(&t, "left"), part(&t, "right"));
+                bcs.fix_affine(&t, &left, Component::U, [0.0; 2], g)
+                    .unwrap();
+                bcs.fix_affine(&t, &right, Component::U, [0.0; 2], g)
+                    .unwrap();
+                let anchor = t
+                    .nearest_cell(Point2::new(-50.0, 0.0), Some(&left))
+                    .unwrap();
+                bcs.fix(&[anchor], Component::V, 0.0).unwrap();
+                let sol = rbsm_solver::solve(k, &t, &law, &bcs).unwrap();
+                let sigma0 = sol.reaction(&right, Component::U) / 100.0;
+                let kirsch = Kirsch::try_new(R0, sigma0, KirschLoad::UniaxialX).unwrap();
+                let exact = |p: Point2| {
+                    let s = kirsch.stress_clamped(p.x, p.y);
+                    [s.xx, s.yy, s.xy]
                 };
-                let v = recovered(k, &t, &law, &sol.q, options);
-                let near: Vec<_> = v
-                    .iter()
-                    .filter(|(x, _, _)| x.coords.norm() - R0 <= 2.0)
-                    .collect();
-                let rms = |pick: fn(&(Point2, [f64; 3], [f64; 3])) -> [f64; 3]| -> [f64; 3] {
-                    std::array::from_fn(|m| {
-                        (near
-                            .iter()
-                            .map(|r| ((pick(r)[m] - exact(r.0)[m]) / sigma0).powi(2))
-                            .sum::<f64>()
-                            / near.len() as f64)
-                            .sqrt()
-                    })
+                let variants: &[Variant] = if k.id().starts_with("fe") {
+                    &fe_variants
+                } else {
+                    &cell_variants
                 };
-                let raw = rms(|r| r.1);
-                let rec = rms(|r| r.2);
-                println!(
-                    "seed {seed} {:>14} {degree:?}/{how:?}/free {traction_free}: raw {:.3} {:.3} {:.3}  recovered {:.3} {:.3} {:.3}",
-                    k.id(),
-                    raw[0],
-                    raw[1],
-                    raw[2],
-                    rec[0],
-                    rec[1],
-                    rec[2]
-                );
-                assert!(rec.iter().all(|e| e.is_finite()));
+                for (v, &(degree, boundary, cell_to_cp, traction_free)) in
+                    variants.iter().enumerate()
+                {
+                    let options = RecoveryOptions {
+                        degree,
+                        boundary,
+                        cell_to_cp,
+                        traction_free,
+                    };
+                    let values = recovered(k, &t, &law, &sol.q, options);
+                    let near: Vec<_> = values
+                        .iter()
+                        .filter(|(x, _, _)| x.coords.norm() - R0 <= 2.0)
+                        .collect();
+                    let rms = |pick: fn(&(Point2, [f64; 3], [f64; 3])) -> [f64; 3]| -> [f64; 3] {
+                        std::array::from_fn(|m| {
+                            (near
+                                .iter()
+                                .map(|r| ((pick(r)[m] - exact(r.0)[m]) / sigma0).powi(2))
+                                .sum::<f64>()
+                                / near.len() as f64)
+                                .sqrt()
+                        })
+                    };
+                    if v == 0 {
+                        add(k.id(), "raw".into(), rms(|r| r.1));
+                    }
+                    let rec = rms(|r| r.2);
+                    assert!(rec.iter().all(|e| e.is_finite()));
+                    add(
+                        k.id(),
+                        format!(
+                            "{degree:?}/{boundary:?}/{cell_to_cp:?}/traction-free {traction_free}"
+                        ),
+                        rec,
+                    );
+                }
             }
+        }
+        println!("s = {s} mm, mean over seeds {seeds:?}: rms error / σ0 within 2 mm of the hole");
+        for (model, what, e) in &table {
+            println!("{model:>14} {what:62} {:.3} {:.3} {:.3}", e[0], e[1], e[2]);
         }
     }
 }
