@@ -409,7 +409,7 @@ pub fn figures_from_csv(
         };
         f.caption = if kinds.len() > 1 {
             format!(
-                "Sample 2 ({load}): CPs within 2 mm of the hole against their polar angle, the models' own stresses (top) and the recovered ones (bottom); Kirsch's solution at the hole edge and 2 mm away"
+                "Sample 2 ({load}): CPs within 2 mm of the hole, raw (top) and recovered (bottom); Kirsch at the hole edge and 2 mm away"
             )
         } else {
             format!(
@@ -620,7 +620,7 @@ pub fn hole_convergence_figure(dir: &Path) -> Result<(String, String), PaperErro
          the hole, mean over {seeds} seed(s), against the mean cell size s = {listed}; decimal \
          logarithms on both axes{}",
         if rows_of_panels > 1 {
-            "; the models' own CP stresses (top) and the recovered ones (bottom)"
+            "; raw (top), recovered (bottom)"
         } else {
             ""
         }

@@ -21,8 +21,10 @@ const SEEDS: [u64; 3] = [11, 12, 13];
 /// What one seed's study gives.
 struct SeedData {
     seed: u64,
-    /// `(case, model, variable, std)` over all CPs of sample 1.
+    /// `(case, model, variable, std)` over all CPs of sample 1 (raw CP stresses).
     uniform_std: Vec<(Case, &'static str, &'static str, f64)>,
+    /// The same for the recovered stresses (σ components only).
+    uniform_std_recovered: Vec<(Case, &'static str, &'static str, f64)>,
     summary: Vec<SummaryRow>,
 }
 
@@ -38,6 +40,7 @@ fn compute(scale: Scale, seed: u64, ids: &[&str]) -> SeedData {
         .collect();
     let outputs = artefacts::build_all(&mut study, &chosen, &|_| {}).expect("the study runs");
     let mut uniform_std = Vec::new();
+    let mut uniform_std_recovered = Vec::new();
     for case in [Case::PLATE_UNIAXIAL, Case::PLATE_PURE_SHEAR] {
         if !chosen.iter().any(|a| a.cases.contains(&case)) {
             continue;
@@ -60,11 +63,21 @@ fn compute(scale: Scale, seed: u64, ids: &[&str]) -> SeedData {
                 let s = Stats::of(&values).expect("sample 1 has CPs");
                 uniform_std.push((case, run.model, name, s.std));
             }
+            for (k, name) in COMPONENTS.iter().enumerate() {
+                let values: Vec<f64> = run
+                    .cps
+                    .iter()
+                    .map(|cp| cp.sigma_rec.expect("both models recover")[k])
+                    .collect();
+                let s = Stats::of(&values).expect("sample 1 has CPs");
+                uniform_std_recovered.push((case, run.model, *name, s.std));
+            }
         }
     }
     SeedData {
         seed,
         uniform_std,
+        uniform_std_recovered,
         summary: outputs.into_iter().flat_map(|o| o.summary).collect(),
     }
 }
@@ -167,6 +180,39 @@ fn uniform_fields_fe_rbsm_scatter_is_round_off_rbsm_is_not() {
                     "seed {}: RBSM std of {var} ({}) = {std:e}",
                     d.seed,
                     case.load.name()
+                ),
+                _ => {}
+            }
+        }
+    }
+}
+
+/// Claim 1 with the recovered stresses (not in the paper): the FE-RBSM's patch recovery keeps
+/// uniform fields exact, and the RBSM's Love–Weber cell average smooths its scatter.
+/// Metric: as claim 1, of the recovered $\sigma/\sigma_0$. Threshold: FE-RBSM std < 1e-9; RBSM
+/// recovered std ≤ 0.5 × its raw std, on every seed, load and component (measured on the
+/// committed seed: 0.13–0.39 ×).
+#[test]
+fn uniform_fields_recovered_fe_rbsm_exact_rbsm_smoothed() {
+    for d in quick() {
+        for &(case, model, var, std) in &d.uniform_std_recovered {
+            let raw = d
+                .uniform_std
+                .iter()
+                .find(|r| r.0 == case && r.1 == model && r.2 == var)
+                .expect("a raw row for every recovered one")
+                .3;
+            println!(
+                "seed {} {} {model} {var}: recovered std {std:.3e}, raw {raw:.3e}",
+                d.seed,
+                case.load.name()
+            );
+            match model {
+                "fe-rbsm" => assert!(std < 1e-9, "seed {}: {var} {std:e}", d.seed),
+                "rbsm" => assert!(
+                    std <= 0.5 * raw,
+                    "seed {}: {var} {std:e} vs {raw:e}",
+                    d.seed
                 ),
                 _ => {}
             }

@@ -282,10 +282,65 @@ fn the_figure_has_a_line_per_model_and_component() {
                 .iter()
                 .filter(|s| s.0 == entry.id && s.1 == 2)
                 .count(),
-            3,
-            "{}: one line of two cell sizes in each of the three panels: {series:?}",
+            6,
+            "{}: one line of two cell sizes in each of the three panels, raw and recovered: {series:?}",
             entry.id
         );
     }
-    assert_eq!(series.iter().filter(|s| s.0 == "slope 1").count(), 3);
+    assert_eq!(series.iter().filter(|s| s.0 == "slope 1").count(), 6);
+}
+
+/// Issue 20's question on the quick plate (s = 6 and 3 mm, the study's seed, every model): is
+/// there a kinematics whose recovered stress is at or below the raw RBSM's near-hole rms in
+/// every component at every size? Measured: no (at full size too, README). The test asserts what
+/// we observe, so that a recovery that changes the answer shows up: for every model, some
+/// component at some size has a recovered near-hole rms above the raw RBSM's. It also checks
+/// the far field: the FE kinematics' recovered error there stays within 10 % of their raw one
+/// (both are the discretisation error), and the facet kinematics' Love–Weber average cuts
+/// theirs at least in half (measured at full size: 4–8 ×).
+#[test]
+fn no_recovered_stress_beats_the_raw_rbsm_near_the_hole_everywhere() {
+    let find = |model: &str, stress: &str, s: f64, region: &str, component: &str| {
+        rows()
+            .iter()
+            .find(|r| {
+                r.model == model
+                    && r.stress == stress
+                    && r.s_mm == s
+                    && r.region == region
+                    && r.component == component
+            })
+            .map(|r| r.rms_error)
+            .expect("the row exists")
+    };
+    for &model in &data().models {
+        let mut beaten_somewhere = false;
+        for s in [6.0, 3.0] {
+            for component in ["sigma_xx", "sigma_yy", "sigma_xy"] {
+                let rec = find(model, "recovered", s, "near_2mm", component);
+                let rbsm = find("rbsm", "raw", s, "near_2mm", component);
+                println!("{model} s = {s} {component}: recovered {rec:.4}, raw rbsm {rbsm:.4}");
+                beaten_somewhere |= rec > rbsm;
+                let (far_rec, far_raw) = (
+                    find(model, "recovered", s, "far_r_gt_4r0", component),
+                    find(model, "raw", s, "far_r_gt_4r0", component),
+                );
+                if model.starts_with("fe-") {
+                    assert!(
+                        far_rec <= 1.1 * far_raw,
+                        "{model} s = {s} {component}: far field {far_rec} vs {far_raw}"
+                    );
+                } else {
+                    assert!(
+                        far_rec <= 0.5 * far_raw,
+                        "{model} s = {s} {component}: far field {far_rec} vs {far_raw}"
+                    );
+                }
+            }
+        }
+        assert!(
+            beaten_somewhere,
+            "{model}: recovered at or below the raw RBSM everywhere"
+        );
+    }
 }

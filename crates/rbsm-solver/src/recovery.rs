@@ -333,7 +333,7 @@ impl PatchFit {
         let svd = a.svd(true, true);
         let largest = svd.singular_values.max();
         // Rank check: a patch whose samples lie on a line (linear) or a conic (quadratic).
-        if !(largest > 0.0) || svd.singular_values.min() < 1e-8 * largest {
+        if largest.is_nan() || largest <= 0.0 || svd.singular_values.min() < 1e-8 * largest {
             return None;
         }
         let x = svd.solve(&b, 0.0).ok()?;

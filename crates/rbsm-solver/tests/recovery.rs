@@ -15,13 +15,16 @@ use rbsm_material::ElasticLaw;
 use rbsm_solver::recovery::{BoundaryRule, CellToCp, Degree, RecoveryOptions, recover_into};
 use rbsm_solver::{BoundaryConditions, cp_states};
 
+/// Position, raw and recovered stress of one CP (MPa).
+type CpRow = (Point2, [f64; 3], [f64; 3]);
+
 fn recovered<K: Kinematics + ?Sized>(
     k: &K,
     t: &Tessellation,
     law: &ElasticLaw,
     q: &[f64],
     options: RecoveryOptions,
-) -> Vec<(Point2, [f64; 3], [f64; 3])> {
+) -> Vec<CpRow> {
     let cps = k.contact_points(t);
     let mut states = cp_states(k, t, law, &cps, q);
     recover_into(k, t, law, &cps, q, &mut states, options);
@@ -37,11 +40,7 @@ fn recovered<K: Kinematics + ?Sized>(
         .collect()
 }
 
-fn worst(
-    values: &[(Point2, [f64; 3], [f64; 3])],
-    exact: impl Fn(Point2) -> [f64; 3],
-    scale: f64,
-) -> (f64, f64) {
+fn worst(values: &[CpRow], exact: impl Fn(Point2) -> [f64; 3], scale: f64) -> (f64, f64) {
     let mut out = (0.0f64, 0.0f64);
     for (x, raw, rec) in values {
         let e = exact(*x);
@@ -166,53 +165,18 @@ fn pure_bending_recovered_against_raw() {
 fn near_hole_error_raw_and_recovered() {
     let law = law();
     type Variant = (Degree, BoundaryRule, CellToCp, bool);
+    let (lin, quad) = (Degree::Linear, Degree::Quadratic);
+    let (zz, own) = (BoundaryRule::InteriorNeighbours, BoundaryRule::OwnPatch);
+    let (mean, fit) = (CellToCp::Mean, CellToCp::LinearFit);
     let fe_variants: [Variant; 6] = [
-        (
-            Degree::Linear,
-            BoundaryRule::InteriorNeighbours,
-            CellToCp::Mean,
-            false,
-        ),
-        (
-            Degree::Linear,
-            BoundaryRule::InteriorNeighbours,
-            CellToCp::Mean,
-            true,
-        ),
-        (
-            Degree::Linear,
-            BoundaryRule::OwnPatch,
-            CellToCp::Mean,
-            false,
-        ),
-        (Degree::Linear, BoundaryRule::OwnPatch, CellToCp::Mean, true),
-        (
-            Degree::Quadratic,
-            BoundaryRule::InteriorNeighbours,
-            CellToCp::Mean,
-            false,
-        ),
-        (
-            Degree::Quadratic,
-            BoundaryRule::OwnPatch,
-            CellToCp::Mean,
-            true,
-        ),
+        (lin, zz, mean, false),
+        (lin, zz, mean, true),
+        (lin, own, mean, false),
+        (lin, own, mean, true),
+        (quad, zz, mean, false),
+        (quad, own, mean, true),
     ];
-    let cell_variants: [Variant; 2] = [
-        (
-            Degree::Linear,
-            BoundaryRule::InteriorNeighbours,
-            CellToCp::Mean,
-            false,
-        ),
-        (
-            Degree::Linear,
-            BoundaryRule::InteriorNeighbours,
-            CellToCp::LinearFit,
-            false,
-        ),
-    ];
+    let cell_variants: [Variant; 2] = [(lin, zz, mean, false), (lin, zz, fit, false)];
     let seeds = [1, 2, 3];
     for s in [3.0, 1.5] {
         let mut table: Vec<(String, String, [f64; 3])> = Vec::new();
@@ -264,7 +228,7 @@ fn near_hole_error_raw_and_recovered() {
                         .iter()
                         .filter(|(x, _, _)| x.coords.norm() - R0 <= 2.0)
                         .collect();
-                    let rms = |pick: fn(&(Point2, [f64; 3], [f64; 3])) -> [f64; 3]| -> [f64; 3] {
+                    let rms = |pick: fn(&CpRow) -> [f64; 3]| -> [f64; 3] {
                         std::array::from_fn(|m| {
                             (near
                                 .iter()
