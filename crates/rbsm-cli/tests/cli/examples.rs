@@ -83,8 +83,12 @@ fn check_tables(dir: &Scratch, summary: &serde_json::Value) {
     }
     if dir.path("out/contact_points.csv").exists() {
         let cps = Csv::read(&dir.path("out/contact_points.csv"));
-        assert_eq!(cps.header.len(), 19);
+        assert_eq!(cps.header.len(), 22);
         assert_eq!(cps.header[9], "area_mm2");
+        assert_eq!(
+            cps.header[19..],
+            ["sigma_xx_rec_mpa", "sigma_yy_rec_mpa", "sigma_xy_rec_mpa"]
+        );
         let expected: u64 = models
             .iter()
             .map(|m| m["contact_points"].as_u64().unwrap())
