@@ -23,6 +23,7 @@
 //! | Is $\mathbf K$ symmetric? | `symmetry` | no ([`Symmetry::NonSymmetric`](crate::Symmetry)): the solver uses a sparse LU |
 //! | What does it do under an affine field? | `uniform_strain` | [`UniformStrain::Exact`](crate::UniformStrain) |
 //! | What are its zero-energy modes? | `rigid_modes` | 2 translations + the rigid rotation |
+//! | How is its CP stress recovered (optional, default none)? | `stress_recovery` | [`StressRecovery::Patch`](crate::StressRecovery) at its CPs ([`SamplingPoints::ContactPoints`](crate::SamplingPoints)): its strain belongs to a facet, not one triangle |
 //!
 //! Be honest in `symmetry` and `uniform_strain`: they are claims the suite checks. The Q4 force
 //! form is an example of a trade-off the suite makes visible: it passes the patch test but is

@@ -7,7 +7,8 @@
 //! own position, CPs inside $r_0$ moved radially onto the hole), is meshed with the mean cell
 //! sizes $s$ of [`CELL_SIZES`] ($d_{\min} = 0.8\,s$, as the samples) and the seeds of
 //! [`Plan::of`], and solved with every model of the study. Per model, $s$ and seed it records the
-//! error of each stress component over two regions, in units of $\sigma_0$:
+//! error of each stress component, raw and recovered, over these regions, in units of $\sigma_0$
+//! (and the binned and peak regions of [`REGIONS`]):
 //!
 //! * `near_2mm`: the CPs within 2 mm of the hole's circle, selected and summed in the same order
 //!   as Fig. 12, so that the row of $s = 3$ mm and the study's own sample-2 seed (seed 2 in
@@ -18,12 +19,13 @@
 //!   100 mm), and it includes the CPs on the plate's edges.
 //!
 //! # Files
-//! * [`FILE`] (`hole_convergence.csv`), one row per model, $s$, seed, region and component, in
-//!   that order (models in the study's order, $s$ and seeds as in the [`Plan`], `near_2mm` before
-//!   `far_r_gt_4r0`, then $\sigma_{xx}, \sigma_{yy}, \sigma_{xy}$):
-//!   `model,s_mm,seed,n_cells,region,component,n_cp,rms_error,max_abs_error`.
+//! * [`FILE`] (`hole_convergence.csv`), one row per model, $s$, seed, stress (`raw`, then
+//!   `recovered`: [`crate::Stress`]), region and component, in that order (models in the study's
+//!   order, $s$ and seeds as in the [`Plan`], regions as in [`REGIONS`], then
+//!   $\sigma_{xx}, \sigma_{yy}, \sigma_{xy}$; the peak region has $\sigma_{xx}$ only):
+//!   `model,stress,s_mm,seed,n_cells,region,component,n_cp,rms_error,max_abs_error`.
 //! * [`MEAN_FILE`] (`hole_convergence_mean.csv`), the same rows aggregated over the seeds:
-//!   `model,s_mm,region,component,n_seeds,n_cells_mean,n_cp_mean,rms_error_mean,rms_error_std,`
+//!   `model,stress,s_mm,region,component,n_seeds,n_cells_mean,n_cp_mean,rms_error_mean,rms_error_std,`
 //!   `rms_error_min,rms_error_max,max_abs_error_mean` (population std over the seeds). The figure
 //!   `figures/hole_convergence.svg` is drawn from it.
 //!
