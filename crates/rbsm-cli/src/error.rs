@@ -159,6 +159,20 @@ pub enum CliError {
         /// Why.
         why: String,
     },
+    /// A file of the output folder cannot be written (no space left, a folder removed or
+    /// replaced during the run, …). The run's temporary folder is removed and an earlier output
+    /// is left as it was.
+    #[error(
+        "cannot write `{}`: {source}; nothing was written (an earlier output there is unchanged)",
+        file.display()
+    )]
+    WriteFile {
+        /// The file, where it would have been in the output folder.
+        file: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
     /// A CSV or atomic write failed.
     #[error(transparent)]
     Io(#[from] IoError),

@@ -35,7 +35,7 @@
 use std::fmt::Write as _;
 
 use rbsm_geometry::{CellId, Point2, Tessellation};
-use rbsm_io::{Field, UnstructuredGrid, write_atomic};
+use rbsm_io::{Field, UnstructuredGrid};
 use rbsm_kinematics::{Component, ContactPoint, DofId, Kinematics};
 use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, Softening};
 use rbsm_solver::BoundaryConditions;
@@ -376,7 +376,7 @@ impl Saver<'_> {
         let w = |k: usize| history[k].omega * history[k].kappa * lengths[k];
         if self.csv {
             let name = format!("{id}.cps.{step}.csv");
-            let mut s = CsvStream::create(&self.folder.file(&name), &CPS_STEP_HEADER)?;
+            let mut s = self.folder.csv(&name, &CPS_STEP_HEADER)?;
             let t = self.law.thickness();
             s.write_rows(cps.len(), |k| {
                 let mut row = cp_row(id, k, &cps[k], &states[k], t);
@@ -395,7 +395,8 @@ impl Saver<'_> {
             let name = format!("{id}.cells.{step}.vtu");
             write_grid(
                 &cells_grid(self.kin, self.tess, cps, history, q)?,
-                &self.folder.file(&name),
+                self.folder,
+                &name,
             )?;
             self.files.push(name);
             let mut g = rbsm_solver::vtk::cps_vtu(cps, &states)?;
@@ -404,7 +405,7 @@ impl Saver<'_> {
             g.add_point_data("w_mm", 1, (0..cps.len()).map(w).collect())?;
             g.add_point_data("dissipated_nmm", 1, dissipated.to_vec())?;
             let name = format!("{id}.cps.{step}.vtu");
-            write_grid(&g, &self.folder.file(&name))?;
+            write_grid(&g, self.folder, &name)?;
             self.files.push(name);
         }
         self.saved.push(step);
@@ -553,7 +554,7 @@ pub fn run_model(
     let mut rec = Recorder {
         id,
         save_every: spec.save_every.max(1),
-        steps_csv: CsvStream::create(&folder.file(&steps_name), &STEPS_HEADER)?,
+        steps_csv: folder.csv(&steps_name, &STEPS_HEADER)?,
         saver: Saver {
             kin,
             tess,
@@ -650,7 +651,7 @@ pub fn run_model(
     files.append(&mut saver.files);
     if output.vtu {
         let name = format!("{id}.pvd");
-        write_atomic(&folder.file(&name), pvd(id, &saver.saved).as_bytes())?;
+        folder.write_file(&name, pvd(id, &saver.saved).as_bytes())?;
         files.push(name);
     }
     let name = format!("{id}.cracks.svg");
@@ -658,8 +659,8 @@ pub fn run_model(
         "{id}: cracks (ω > {CRACKED}) at step {} (λ = {:.4e}); peak load {:.4e} N at step {peak_step}",
         last.step, last.load_factor, peak_load
     );
-    write_atomic(
-        &folder.file(&name),
+    folder.write_file(
+        &name,
         cracks_svg(tess, &cps, &last.history, &title).as_bytes(),
     )?;
     files.push(name);

@@ -8,6 +8,7 @@
 //! * [`pipeline`]: the commands `run`, `mesh`, `check` and `list`;
 //! * [`incremental`]: the incremental (cracking) analysis of `rbsm run` and its outputs;
 //! * [`output`]: the atomically written output folder and streamed CSV;
+//! * [`interrupt`]: SIGINT and SIGTERM remove the run's temporary folder;
 //! * [`memory`]: the up-front memory estimate and the measured peak;
 //! * [`progress`]: progress on stderr for runs longer than a second.
 //!
@@ -17,6 +18,7 @@
 pub mod case;
 pub mod error;
 pub mod incremental;
+pub mod interrupt;
 pub mod memory;
 pub mod output;
 pub mod pipeline;
@@ -25,5 +27,6 @@ pub mod progress;
 
 pub use case::Case;
 pub use error::CliError;
+pub use output::WriteFault;
 pub use pipeline::{Options, Report, check, list_text, mesh, run};
 pub use problem::Problem;

@@ -76,6 +76,7 @@ impl Common {
             kinematics,
             quiet: self.quiet,
             ignore_memory_estimate: self.ignore_memory_estimate,
+            write_fault: None,
         }
     }
 }
@@ -123,6 +124,11 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(e) = rbsm_cli::interrupt::install() {
+        eprintln!(
+            "rbsm: warning: cannot handle SIGINT and SIGTERM ({e}); an interrupted run leaves its temporary folder, removed by the next run into the same folder"
+        );
+    }
     match execute(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

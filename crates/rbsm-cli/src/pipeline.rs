@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rbsm_geometry::{CellId, Tessellation};
-use rbsm_io::{CsvTable, Field, UnstructuredGrid, write_atomic};
+use rbsm_io::{CsvTable, Field, UnstructuredGrid};
 use rbsm_kinematics::{Component, ContactPoint, CpState, Kinematics};
 use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver, Solution, SolverError};
 use serde::Serialize;
@@ -23,7 +23,7 @@ use crate::case::Case;
 use crate::error::CliError;
 use crate::incremental::{self, IncrementalSummary, Loading};
 use crate::memory::{self, MemoryEstimate};
-use crate::output::{CsvStream, OutputFolder};
+use crate::output::{CsvStream, OutputFolder, WriteFault};
 use crate::problem::{AppliedCondition, Problem, boundary_conditions};
 use crate::progress::Progress;
 
@@ -36,6 +36,8 @@ pub struct Options {
     pub quiet: bool,
     /// Run even if the memory estimate exceeds `MemAvailable`.
     pub ignore_memory_estimate: bool,
+    /// A write failure to inject into one output file (fault-injection tests; `None` in use).
+    pub write_fault: Option<WriteFault>,
 }
 
 /// Column names of `cells.csv` (`rbsm run`).
@@ -331,7 +333,9 @@ fn prepare(
 ) -> Result<Prepared, CliError> {
     let (problem, memory) = phases.time("read case", None, || load(case_path, stage, opts))?;
     // The output folder before the expensive work, so that an unwritable one fails at once.
-    let folder = out.map(OutputFolder::create).transpose()?;
+    let folder = out
+        .map(|o| OutputFolder::create_with_fault(o, opts.write_fault.clone()))
+        .transpose()?;
     let nuclei = phases.time("nuclei", None, || problem.nuclei())?;
     let tess = phases.time("tessellate", None, || problem.tessellate(&nuclei))?;
     drop(nuclei);
@@ -437,8 +441,8 @@ pub fn check(case_path: &Path, opts: &Options) -> Result<Report, CliError> {
     })
 }
 
-fn write_triangles(tess: &Tessellation, path: &Path) -> Result<(), CliError> {
-    let mut s = CsvStream::create(path, &TRIANGLES_HEADER)?;
+fn write_triangles(tess: &Tessellation, folder: &OutputFolder) -> Result<(), CliError> {
+    let mut s = folder.csv("triangles.csv", &TRIANGLES_HEADER)?;
     let tris = tess.triangles();
     s.write_rows(tris.len(), |t| {
         let n = tris[t].nodes;
@@ -448,23 +452,32 @@ fn write_triangles(tess: &Tessellation, path: &Path) -> Result<(), CliError> {
     Ok(())
 }
 
-pub(crate) fn write_grid(g: &UnstructuredGrid, path: &Path) -> Result<(), CliError> {
-    let f = std::fs::File::create(path).map_err(|e| CliError::output(path, e))?;
+/// Writes `g` as the file `name` of the folder.
+pub(crate) fn write_grid(
+    g: &UnstructuredGrid,
+    folder: &OutputFolder,
+    name: &str,
+) -> Result<(), CliError> {
+    let f = folder.create_file(name)?;
     let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
-    g.write_to(&mut w)?;
+    g.write_to(&mut w).map_err(|e| match e {
+        rbsm_io::VtuError::Stream(source) => folder.write_error(name, source),
+        e => e.into(),
+    })?;
     let f = w
         .into_inner()
-        .map_err(|e| CliError::output(path, e.error()))?;
-    f.sync_all().map_err(|e| CliError::output(path, e))?;
+        .map_err(|e| folder.write_error(name, e.into_error()))?;
+    f.get_ref()
+        .sync_all()
+        .map_err(|e| folder.write_error(name, e))?;
     Ok(())
 }
 
 fn write_summary(folder: &OutputFolder, summary: &Summary) -> Result<(), CliError> {
-    let path = folder.file("summary.json");
-    let mut text = serde_json::to_string_pretty(summary).map_err(|e| CliError::output(&path, e))?;
+    let mut text = serde_json::to_string_pretty(summary)
+        .map_err(|e| CliError::output(folder.target().join("summary.json"), e))?;
     text.push('\n');
-    write_atomic(&path, text.as_bytes())?;
-    Ok(())
+    folder.write_file("summary.json", text.as_bytes())
 }
 
 /// `rbsm mesh`: the nuclei and the tessellation only: `cells.csv` (geometry columns),
@@ -480,7 +493,7 @@ pub fn mesh(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliE
     let tess = &p.tess;
     let mut files = Vec::new();
     phases.time("write cells.csv", None, || -> Result<(), CliError> {
-        let mut s = CsvStream::create(&folder.file("cells.csv"), &MESH_CELLS_HEADER)?;
+        let mut s = folder.csv("cells.csv", &MESH_CELLS_HEADER)?;
         s.write_rows(tess.cell_count(), |i| {
             let c = CellId(i as u32);
             let x = tess.nucleus(c);
@@ -498,7 +511,7 @@ pub fn mesh(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliE
     files.push("cells.csv".to_owned());
     if p.problem.case.output.triangles {
         phases.time("write triangles.csv", None, || {
-            write_triangles(tess, &folder.file("triangles.csv"))
+            write_triangles(tess, &folder)
         })?;
         files.push("triangles.csv".to_owned());
     }
@@ -508,7 +521,7 @@ pub fn mesh(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliE
             let n = tess.cell_count();
             g.add_cell_data("cell", 1, (0..n).map(|c| c as f64).collect())?;
             g.add_cell_data("area_mm2", 1, tess.cell_areas().to_vec())?;
-            write_grid(&g, &folder.file("mesh.vtu"))
+            write_grid(&g, &folder, "mesh.vtu")
         })?;
         files.push("mesh.vtu".to_owned());
     }
@@ -559,7 +572,7 @@ pub fn run(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliEr
 
     if p.problem.case.output.triangles {
         phases.time("write triangles.csv", None, || {
-            write_triangles(&p.tess, &folder.file("triangles.csv"))
+            write_triangles(&p.tess, folder)
         })?;
         files.push("triangles.csv".to_owned());
     }
@@ -627,11 +640,11 @@ fn run_linear(
     let output = p.problem.case.output.clone();
     let mut cells_csv = output
         .cells
-        .then(|| CsvStream::create(&folder.file("cells.csv"), &CELLS_HEADER))
+        .then(|| folder.csv("cells.csv", &CELLS_HEADER))
         .transpose()?;
     let mut cps_csv = output
         .contact_points
-        .then(|| CsvStream::create(&folder.file("contact_points.csv"), &CONTACT_POINTS_HEADER))
+        .then(|| folder.csv("contact_points.csv", &CONTACT_POINTS_HEADER))
         .transpose()?;
     let mut reactions = CsvTable::new(&REACTIONS_HEADER);
     let mut models = Vec::new();
@@ -692,11 +705,13 @@ fn run_linear(
                     let states = rbsm_solver::cp_states(kin, tess, law, &cps, &sol.q);
                     write_grid(
                         &rbsm_solver::vtk::cells_vtu(kin, tess, &sol, &cps, &states)?,
-                        &folder.file(&format!("{id}.cells.vtu")),
+                        folder,
+                        &format!("{id}.cells.vtu"),
                     )?;
                     write_grid(
                         &rbsm_solver::vtk::cps_vtu(&cps, &states)?,
-                        &folder.file(&format!("{id}.cps.vtu")),
+                        folder,
+                        &format!("{id}.cps.vtu"),
                     )
                 })?;
                 files.push(format!("{id}.cells.vtu"));
@@ -721,7 +736,7 @@ fn run_linear(
         files.push("contact_points.csv".to_owned());
     }
     if output.reactions {
-        reactions.write(&folder.file("reactions.csv"))?;
+        folder.write_file("reactions.csv", reactions.as_str().as_bytes())?;
         files.push("reactions.csv".to_owned());
     }
     Ok(models)
@@ -752,7 +767,7 @@ fn run_incremental(
     let loadings = p.loadings.as_ref().expect("set up by `prepare`");
     let mut cells_csv = output
         .cells
-        .then(|| CsvStream::create(&folder.file("cells.csv"), &CELLS_HEADER))
+        .then(|| folder.csv("cells.csv", &CELLS_HEADER))
         .transpose()?;
     let mut reactions = CsvTable::new(&REACTIONS_HEADER);
     let mut models = Vec::new();
@@ -816,7 +831,7 @@ fn run_incremental(
         files.push("cells.csv".to_owned());
     }
     if output.reactions {
-        reactions.write(&folder.file("reactions.csv"))?;
+        folder.write_file("reactions.csv", reactions.as_str().as_bytes())?;
         files.push("reactions.csv".to_owned());
     }
     Ok((models, stopped))

@@ -6,9 +6,14 @@
 //! * a file appears complete or not at all: it is written under a temporary name in the same
 //!   folder and renamed over the target only after a successful flush ([`write_atomic`]). A crash
 //!   or an error mid-way leaves no half-written file behind.
+//!
+//! [`FailAfter`] is the seam for fault-injection tests: any writer behind a byte budget that
+//! fails like a full disk once the budget is spent.
 
+pub mod fault;
 pub mod vtu;
 
+pub use fault::FailAfter;
 pub use vtu::{DataArray, UnstructuredGrid, VtuError};
 
 use std::fmt::Write as _;

@@ -4,6 +4,7 @@
 mod bad_input;
 mod commands;
 mod examples;
+mod faults;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
