@@ -183,8 +183,10 @@ impl Problem {
                 }
             }
         }
-        gate(&case, &models)?;
+        // The domain before the gate (the memory estimate): the estimate divides the domain's
+        // area by s², which means nothing for NaN or overflowing coordinates.
         let domain = build_domain(&case.domain)?;
+        gate(&case, &models)?;
         let problem = Self {
             case,
             law,

@@ -290,6 +290,32 @@ impl Domain {
                 ),
             });
         }
+        // Coordinates so large that an area or an extent overflows (a radius of 1e200, a vertex
+        // at f64::MAX) are as unusable as NaN: every later length and area would be infinite.
+        for (k, c) in components.iter().enumerate() {
+            let (area, extent) = match &c.shape {
+                Shape::Polygon { vertices, .. } => {
+                    let (lo, hi) = bbox(vertices);
+                    (polygon_area(vertices), (hi - lo).norm())
+                }
+                Shape::Circle { radius, .. } => {
+                    (std::f64::consts::PI * radius * radius, 2.0 * radius)
+                }
+            };
+            let what = if k == 0 {
+                "the outer boundary".to_owned()
+            } else {
+                format!("hole{}", k - 1)
+            };
+            check_finite(
+                || format!("the area of {what} (coordinates too large)"),
+                area,
+            )?;
+            check_finite(
+                || format!("the extent of {what} (coordinates too large)"),
+                extent,
+            )?;
+        }
         // Holes strictly inside the outer boundary, and apart from each other.
         for k in 1..components.len() {
             if !strictly_inside(&components[k].shape, &components[0].shape) {
@@ -502,6 +528,15 @@ fn normalised_polygon(name: &str, vertices: &[Point2]) -> Result<Vec<Point2>, Ge
     let area = polygon_area(vertices);
     let (lo, hi) = bbox(vertices);
     let scale = (hi - lo).norm();
+    // Finite vertices can still overflow the area or the extent (a vertex at f64::MAX).
+    check_finite(
+        || format!("the area of {name} (coordinates too large)"),
+        area,
+    )?;
+    check_finite(
+        || format!("the extent of {name} (coordinates too large)"),
+        scale,
+    )?;
     if area.abs() <= 1e-12 * scale * scale {
         return Err(GeometryError::DegeneratePolygon {
             polygon: name.into(),
@@ -780,5 +815,31 @@ mod tests {
             Domain::try_disc(p(f64::INFINITY, 0.0), 1.0),
             Err(GeometryError::NonFinite { .. })
         ));
+        // Finite coordinates whose area or extent overflows (found by the CLI's fuzzing).
+        assert!(matches!(
+            Domain::try_disc(p(0.0, 0.0), 1e300),
+            Err(GeometryError::NonFinite { .. })
+        ));
+        let e = Domain::try_new(
+            Outline::Polygon {
+                vertices: vec![p(0.0, 0.0), p(f64::MAX, 0.0), p(0.0, 1.0)],
+            },
+            vec![],
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("of the outer polygon (coordinates too large)"),
+            "{e}"
+        );
+        let e = Domain::try_new(
+            Outline::Rectangle {
+                min: p(-1e300, -1e300),
+                max: p(1e300, 1e300),
+            },
+            vec![],
+        )
+        .unwrap_err();
+        assert!(matches!(e, GeometryError::NonFinite { .. }), "{e}");
     }
 }

@@ -5,6 +5,8 @@ mod bad_input;
 mod commands;
 mod examples;
 mod faults;
+mod fuzz;
+mod scale;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
