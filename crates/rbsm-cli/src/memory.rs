@@ -94,6 +94,13 @@ pub struct MemoryEstimate {
 /// [`CliError::TooLarge`] with the estimate; [`CliError::Invalid`] for more cells than 32-bit
 /// ids can number (even with `ignore`).
 pub fn check(cells: f64, fp: Footprint, ignore: bool) -> Result<MemoryEstimate, CliError> {
+    if !cells.is_finite() {
+        // An s of 1e-300 overflows area / s²: the estimate below would mean nothing.
+        return Err(CliError::invalid(
+            "[tessellation] s",
+            "more cells than a float can count (area / s² overflows): use a larger s",
+        ));
+    }
     let estimate_mb = estimate_bytes(cells, fp) / MB;
     let available_mb = mem_available_bytes().map(|b| b / MB);
     if let Some(available_mb) = available_mb
@@ -107,7 +114,7 @@ pub fn check(cells: f64, fp: Footprint, ignore: bool) -> Result<MemoryEstimate, 
             available_mb,
         });
     }
-    if cells.is_nan() || cells >= f64::from(u32::MAX) {
+    if cells >= f64::from(u32::MAX) {
         // Cell ids are 32-bit: refused whatever the memory.
         return Err(CliError::invalid(
             "[tessellation] s",
@@ -160,6 +167,14 @@ mod tests {
         assert!(
             check(1e12, FE_RBSM, true).is_err(),
             "beyond 32-bit cell ids"
+        );
+        // An s of 1e-300 (found by the fuzzing): no "inf cells" or "NaN bytes per cell".
+        let e = check(f64::INFINITY, FE_RBSM, false)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("[tessellation] s") && e.contains("overflows"),
+            "{e}"
         );
         let ok = check(1e3, RBSM, false).unwrap();
         assert!(ok.estimate_mb < 100.0);

@@ -296,6 +296,9 @@ fn solve_error(id: &str, e: SolverError) -> CliError {
             "; prescribe enough displacements to hold the body (for example `v = 0` at one nucleus against the translation along y, or a second nucleus against the rotation)"
         }
         SolverError::NoFreeDofs => "; leave some DOFs free",
+        SolverError::Inaccurate { residual } if !residual.is_finite() => {
+            "; the residual is not finite: the solution overflowed double precision (the modulus, the loads or the prescribed values are too large or too small for these units)"
+        }
         _ => "",
     };
     CliError::Solve {

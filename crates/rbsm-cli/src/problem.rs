@@ -80,6 +80,25 @@ fn finite(what: &str, values: &[f64]) -> Result<(), CliError> {
     }
 }
 
+/// The largest magnitude of a prescribed value or a load (mm, rad, N, MPa). With the stiffness
+/// bounded by `rbsm_material::MODULUS_RANGE`, the solve's residual norm squares at most about
+/// (1e50 · 1e100)², which stays finite; a displacement of 1e300 made it NaN.
+pub const MAX_MAGNITUDE: f64 = 1e100;
+
+/// [`finite`], and within ±[`MAX_MAGNITUDE`].
+fn bounded(what: &str, values: &[f64]) -> Result<(), CliError> {
+    finite(what, values)?;
+    match values.iter().find(|v| v.abs() > MAX_MAGNITUDE) {
+        Some(v) => Err(CliError::invalid(
+            what,
+            format!(
+                "{v:e} is too large: prescribed values and loads are limited to ±{MAX_MAGNITUDE:e} (beyond, the solve overflows double precision: change the units)"
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// The domain of a `[domain]` table.
 ///
 /// # Errors
@@ -324,12 +343,12 @@ impl Problem {
                         ));
                     }
                     let vals: Vec<f64> = [u, v, theta].into_iter().flatten().copied().collect();
-                    finite(&what, &vals)?;
+                    bounded(&what, &vals)?;
                 }
                 ConditionSpec::Affine {
                     a, b, components, ..
                 } => {
-                    finite(&what, &[a[0], a[1], b[0][0], b[0][1], b[1][0], b[1][1]])?;
+                    bounded(&what, &[a[0], a[1], b[0][0], b[0][1], b[1][0], b[1][1]])?;
                     if components.is_empty() {
                         return Err(CliError::invalid(
                             what,
@@ -341,11 +360,12 @@ impl Problem {
                     }
                 }
                 ConditionSpec::Radial { centre, u_r, .. } => {
-                    finite(&what, &[centre[0], centre[1], *u_r])?;
+                    finite(&what, &[centre[0], centre[1]])?;
+                    bounded(&what, &[*u_r])?;
                 }
-                ConditionSpec::Force { f, .. } => finite(&what, f)?,
-                ConditionSpec::Traction { t, .. } => finite(&what, t)?,
-                ConditionSpec::Pressure { p, .. } => finite(&what, &[*p])?,
+                ConditionSpec::Force { f, .. } => bounded(&what, f)?,
+                ConditionSpec::Traction { t, .. } => bounded(&what, t)?,
+                ConditionSpec::Pressure { p, .. } => bounded(&what, &[*p])?,
             }
         }
         Ok(())

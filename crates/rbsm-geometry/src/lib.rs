@@ -323,9 +323,12 @@ pub enum GeometryError {
         /// Second nucleus.
         b: usize,
     },
-    /// A boundary edge has a negative half-facet (its opposite angle is obtuse).
+    /// A boundary edge has a negative half-facet (its opposite angle is obtuse): the nucleus
+    /// opposite it lies in its diametral disc, so the Voronoi vertex falls outside the domain.
+    /// Boundary nuclei do that near an acute or re-entrant corner whose edges get unequal
+    /// spacings, and where a hole comes closer than about $s$ to the boundary or to another hole.
     #[error(
-        "boundary edge {a}–{b} of `{part}` has a negative half-facet h = {h} mm (obtuse opposite angle)"
+        "boundary edge {a}–{b} of `{part}` has a negative half-facet h = {h} mm (obtuse opposite angle: a nucleus lies in the edge's diametral disc, as near an acute or re-entrant corner, or a hole closer than about s to the boundary or another hole); try a smaller s, or a wider gap"
     )]
     NegativeBoundaryHalfFacet {
         /// First nucleus.

@@ -33,8 +33,10 @@ pub use damage::{ContactLaw, CpHistory, DamageLaw, Softening};
 #[non_exhaustive]
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum MaterialError {
-    /// Young's modulus must be finite and positive.
-    #[error("Young's modulus E = {e} MPa is invalid: it must be finite and > 0")]
+    /// Young's modulus must be finite and within [`MODULUS_RANGE`].
+    #[error(
+        "Young's modulus E = {e} MPa is invalid: it must be finite and in [1e-50, 1e50] (beyond, the stiffness overflows double precision in the solve: change the units)"
+    )]
     YoungsModulus {
         /// The rejected value (MPa).
         e: f64,
@@ -45,8 +47,10 @@ pub enum MaterialError {
         /// The rejected value.
         nu: f64,
     },
-    /// The thickness must be finite and positive.
-    #[error("thickness t = {t} mm is invalid: it must be finite and > 0")]
+    /// The thickness must be finite and within [`MODULUS_RANGE`].
+    #[error(
+        "thickness t = {t} mm is invalid: it must be finite and in [1e-50, 1e50] (beyond, the stiffness overflows double precision in the solve: change the units)"
+    )]
     Thickness {
         /// The rejected value (mm).
         t: f64,
@@ -95,6 +99,16 @@ impl Hypothesis {
     }
 }
 
+/// The range of Young's modulus (MPa) and of the thickness (mm): their product scales every
+/// stiffness, and the solve squares stiffness times displacement in its residual norm, so a
+/// modulus of 1e300 (or 1e-300) overflows (underflows) to a NaN residual. Within this range, with
+/// loads and prescribed values up to 1e100, everything stays finite.
+pub const MODULUS_RANGE: (f64, f64) = (1e-50, 1e50);
+
+fn in_range(x: f64) -> bool {
+    x.is_finite() && x >= MODULUS_RANGE.0 && x <= MODULUS_RANGE.1
+}
+
 /// An isotropic linear elastic law in 2D, with the thickness of the slab.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElasticLaw {
@@ -109,21 +123,21 @@ impl ElasticLaw {
     /// thickness `thickness` (mm).
     ///
     /// # Errors
-    /// [`MaterialError`] if `e` ≤ 0, `nu` ∉ (−1, 0.5), `thickness` ≤ 0, or any value is NaN or
-    /// infinite.
+    /// [`MaterialError`] if `e` or `thickness` is outside [`MODULUS_RANGE`] (zero or negative
+    /// included), `nu` ∉ (−1, 0.5), or any value is NaN or infinite.
     pub fn try_new(
         e: f64,
         nu: f64,
         hypothesis: Hypothesis,
         thickness: f64,
     ) -> Result<Self, MaterialError> {
-        if !(e.is_finite() && e > 0.0) {
+        if !in_range(e) {
             return Err(MaterialError::YoungsModulus { e });
         }
         if !(nu.is_finite() && nu > -1.0 && nu < 0.5) {
             return Err(MaterialError::PoissonRatio { nu });
         }
-        if !(thickness.is_finite() && thickness > 0.0) {
+        if !in_range(thickness) {
             return Err(MaterialError::Thickness { t: thickness });
         }
         Ok(Self {
@@ -306,6 +320,19 @@ mod tests {
             ElasticLaw::try_new(f64::NAN, 0.2, P, 1.0),
             Err(MaterialError::YoungsModulus { .. })
         ));
+        // Beyond double precision's reach in the solve (found by the CLI's fuzzing).
+        for e in [1e300, f64::MAX, 1e-300, 5e-324] {
+            assert_eq!(
+                ElasticLaw::try_new(e, 0.2, P, 1.0),
+                Err(MaterialError::YoungsModulus { e })
+            );
+        }
+        assert!(ElasticLaw::try_new(1e15, 0.2, P, 1.0).is_ok());
+        assert!(ElasticLaw::try_new(1e-9, 0.2, P, 1.0).is_ok());
+        assert_eq!(
+            ElasticLaw::try_new(1.0, 0.2, P, 1e60),
+            Err(MaterialError::Thickness { t: 1e60 })
+        );
         assert!(matches!(
             ElasticLaw::try_new(f64::INFINITY, 0.2, P, 1.0),
             Err(MaterialError::YoungsModulus { .. })

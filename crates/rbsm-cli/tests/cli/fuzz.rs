@@ -148,6 +148,8 @@ fn distance_to_outline(v: &[[f64; 2]], p: [f64; 2]) -> f64 {
 /// What the checks need to know of a generated case.
 #[derive(Debug, Clone, Default)]
 struct Expect {
+    /// The domain kind, its number of holes and L / s, for the verbose listing.
+    shape: String,
     /// Under an affine condition on the whole boundary: B (row by row), E, ν, plane strain.
     affine: Option<([[f64; 2]; 2], f64, f64, bool)>,
 }
@@ -336,6 +338,7 @@ fn well_formed(d: &mut Draw, max_cells: f64) -> (Table, Expect) {
         tags.push(format!("hole{k}"));
     }
     domain.insert(0, ("kind", text(kind)));
+    let holes_count = holes.len();
     if !holes.is_empty() {
         domain.push(("holes", Value::Array(holes)));
     }
@@ -379,7 +382,10 @@ fn well_formed(d: &mut Draw, max_cells: f64) -> (Table, Expect) {
     case.insert("tessellation".into(), tessellation);
     let mut parts = Table::new();
     let mut conditions = Vec::new();
-    let mut expect = Expect::default();
+    let mut expect = Expect {
+        shape: format!("{kind}, {} holes, L/s = {:.0}", holes_count, l / s),
+        ..Expect::default()
+    };
     let point = |d: &mut Draw| xy(d.range(lo[0], hi[0]), d.range(lo[1], hi[1]));
     let small = |d: &mut Draw| d.range(-1.0, 1.0) * 1e-3;
     let ids: Vec<&str> = if d.chance(0.3) {
@@ -403,6 +409,58 @@ fn well_formed(d: &mut Draw, max_cells: f64) -> (Table, Expect) {
         ]));
         expect.affine = Some((b, e, nu, plane_strain));
         FE.iter()
+            .copied()
+            .filter(|_| d.chance(0.5))
+            .collect::<Vec<_>>()
+    } else if d.chance(0.05) {
+        // A few load steps of an incremental (cracking) analysis: one part held, another pulled;
+        // at most 40 cells and 4 steps, so that it stays quick.
+        let coarse = s.max((area / 40.0).sqrt());
+        case.get_mut("tessellation")
+            .and_then(Value::as_table_mut)
+            .expect("the tessellation table")
+            .insert("s".into(), Value::Float(coarse));
+        let support = d.pick(&outer_tags);
+        let pull = d.pick(&tags);
+        let f_t = e * 1e-4 * d.range(0.5, 2.0);
+        case.get_mut("material")
+            .and_then(Value::as_table_mut)
+            .expect("the material table")
+            .insert(
+                "damage".into(),
+                table(vec![
+                    ("law", text("lattice-damage")),
+                    ("f_t", Value::Float(f_t)),
+                    ("G_F", Value::Float(f_t * s * d.log(0.01, 1.0))),
+                ]),
+            );
+        conditions.push(table(vec![
+            ("kind", text("displacement")),
+            ("on", text(&support)),
+            ("u", Value::Float(0.0)),
+            ("v", Value::Float(0.0)),
+        ]));
+        let component = d.pick(&["u", "v"]);
+        conditions.push(table(vec![
+            ("kind", text("displacement")),
+            ("on", text(&pull)),
+            (component, Value::Float(2.0 * f_t / e * l)),
+        ]));
+        case.insert(
+            "analysis".into(),
+            table(vec![
+                ("kind", text("incremental")),
+                ("control", text("load-factor")),
+                ("step", Value::Float(0.25)),
+                ("final", Value::Float(1.0)),
+                ("load", text(&pull)),
+                ("load_component", text(component)),
+                ("save_every", Value::Integer(2)),
+                ("max_steps", Value::Integer(4)),
+            ]),
+        );
+        ["fe-rbsm", "rbsm", "spring-network"]
+            .iter()
             .copied()
             .filter(|_| d.chance(0.5))
             .collect::<Vec<_>>()
@@ -430,7 +488,7 @@ fn well_formed(d: &mut Draw, max_cells: f64) -> (Table, Expect) {
         }
         for _ in 0..d.int(1, 3) {
             let on = d.pick(&tags);
-            let load = match d.int(0, 8) {
+            let load = match d.int(0, 9) {
                 0 | 1 => table(vec![
                     ("kind", text("traction")),
                     ("on", text(&on)),
@@ -528,6 +586,23 @@ fn well_formed(d: &mut Draw, max_cells: f64) -> (Table, Expect) {
                             ("t", xy(d.range(-1.0, 1.0), d.range(-1.0, 1.0))),
                         ])
                     }
+                }
+                8 => {
+                    // A segment along the first edge of the outline (for a disc, a chord).
+                    let (a, b) = (outline[0], outline[1]);
+                    parts.insert(
+                        "seg".into(),
+                        table(vec![
+                            ("kind", text("segment")),
+                            ("a", xy(a[0], a[1])),
+                            ("b", xy(b[0], b[1])),
+                        ]),
+                    );
+                    table(vec![
+                        ("kind", text("traction")),
+                        ("on", text("seg")),
+                        ("t", xy(d.range(-1.0, 1.0), d.range(-1.0, 1.0))),
+                    ])
                 }
                 _ => {
                     let other = d.pick(&tags);
@@ -783,7 +858,7 @@ fn check_outputs(out: &Path, expect: &Expect) -> Result<(), String> {
     for m in summary["models"].as_array().unwrap() {
         if let Some(r) = m.get("residual") {
             let r = r.as_f64().ok_or(format!("residual {r}"))?;
-            if !(r < 1e-8) {
+            if r.is_nan() || r >= 1e-8 {
                 return Err(format!("{}: relative residual {r:e}", m["id"]));
             }
         }
@@ -828,7 +903,8 @@ fn check_outputs(out: &Path, expect: &Expect) -> Result<(), String> {
                 ("sigma_xy_mpa", sxy),
             ] {
                 let got = Csv::f(row, key);
-                if !((got - want).abs() <= 1e-8 * norm) {
+                let error = (got - want).abs();
+                if error.is_nan() || error > 1e-8 * norm {
                     return Err(format!(
                         "{} cp {}: {key} = {got:e}, exact {want:e} (error {:.1e} of |σ|)",
                         row["model"],
@@ -858,6 +934,10 @@ fn typed(e: &CliError) -> bool {
             | CliError::Condition { .. }
             | CliError::Solve { .. }
             | CliError::TooLarge { .. }
+            | CliError::Damage(_)
+            | CliError::CannotCrack { .. }
+            | CliError::Incremental { .. }
+            | CliError::Stopped { .. }
     )
 }
 
@@ -899,8 +979,12 @@ fn run_case(
     let tally = outcome(&r);
     if std::env::var_os("RBSM_FUZZ_VERBOSE").is_some() {
         match &r {
-            Ok(rep) => eprintln!("case {k} ({seconds:.3} s): {}", rep.lines.join("; ")),
-            Err(e) => eprintln!("case {k} ({seconds:.3} s): {e}"),
+            Ok(rep) => eprintln!(
+                "case {k} ({seconds:.3} s; {}): {}",
+                expect.shape,
+                rep.lines.join("; ")
+            ),
+            Err(e) => eprintln!("case {k} ({seconds:.3} s; {}): {e}", expect.shape),
         }
     }
     let verdict = match &r {
@@ -971,7 +1055,16 @@ fn fuzz(family: &str, seed: u64, malformed: bool) {
         let text = toml::to_string(&case).unwrap();
         let (t, verdict) = run_case(&dir, k, &text, &expect, &mutation);
         *tally.entry(t).or_default() += 1;
+        if (k + 1) % 1000 == 0 {
+            eprintln!(
+                "fuzz {family}: {} cases, {} failures so far",
+                k + 1,
+                failures.len()
+            );
+        }
         if let Err(why) = verdict {
+            // At once, so that a long run shows its failures while it goes on.
+            eprintln!("FAILED case {k} ({family}) {}: {why}", mutation.description);
             failures.push(format!(
                 "case {k} ({family}, RBSM_FUZZ_ONLY={k}) {}: {why}\n{text}",
                 mutation.description
@@ -1105,5 +1198,58 @@ v = 0.0
             m.contains("outer polygon") && m.contains("too large"),
             "{m}"
         );
+    }
+
+    const SQUARE: &str =
+        "kind = \"polygon\"\nvertices = [[0.0, 0.0], [20.0, 0.0], [20.0, 10.0], [0.0, 10.0]]";
+
+    /// Malformed cases 687 and 1926: `s = 5e-324` made area / s² infinite and the error read
+    /// "about inf cells need an estimated inf MB (NaN bytes per cell)".
+    #[test]
+    fn an_s_whose_cell_count_overflows_is_refused_naming_s() {
+        let e = run("reg-tiny-s", &case(SQUARE).replace("s = 2.0", "s = 5e-324"));
+        let m = e.to_string();
+        assert!(
+            m.contains("[tessellation] s") && m.contains("overflows"),
+            "{m}"
+        );
+        assert!(!m.contains("inf ") && !m.contains("NaN"), "{m}");
+    }
+
+    /// Malformed cases 838 and 1119: E = 1e300 (or f64::MAX) passed as a positive modulus and the
+    /// solve ended in "relative residual NaN".
+    #[test]
+    fn a_modulus_beyond_double_precision_is_refused_by_the_material() {
+        for e in ["1e300", "1.7976931348623157e308", "1e-300"] {
+            let err = run(
+                "reg-huge-e",
+                &case(SQUARE).replace("E = 1000.0", &format!("E = {e}")),
+            );
+            let m = err.to_string();
+            assert!(matches!(err, CliError::Material(_)), "{err:?}");
+            assert!(
+                m.contains("[material]") && m.contains("[1e-50, 1e50]"),
+                "{m}"
+            );
+        }
+    }
+
+    /// Malformed cases 722, 1134, 1780, 2205, 2506, 2524, 2621, 3631, 4587: a prescribed value of
+    /// ±1e300 (`u`, `v`, an affine `a` or `B`) overflowed the solve to a NaN residual.
+    #[test]
+    fn prescribed_values_beyond_double_precision_are_refused_naming_the_condition() {
+        for (k, extra) in [
+            "[[conditions]]\nkind = \"displacement\"\non = \"edge2\"\nv = -1e300",
+            "[[conditions]]\nkind = \"affine\"\non = \"edge2\"\nB = [[0.0, 0.0], [0.0, -1e300]]",
+            "[[conditions]]\nkind = \"affine\"\non = \"edge2\"\na = [1.7976931348623157e308, 0.0]\nB = [[0.0, 0.0], [0.0, 0.0]]",
+            "[[conditions]]\nkind = \"traction\"\non = \"edge2\"\nt = [1e300, 0.0]",
+        ]
+        .iter()
+        .enumerate()
+        {
+            let e = run(&format!("reg-huge-value-{k}"), &format!("{}\n{extra}\n", case(SQUARE)));
+            let m = e.to_string();
+            assert!(m.contains("conditions[1]") && m.contains("too large"), "{m}");
+        }
     }
 }
