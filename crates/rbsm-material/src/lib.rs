@@ -35,7 +35,7 @@ pub use damage::{ContactLaw, CpHistory, DamageLaw, Softening};
 pub enum MaterialError {
     /// Young's modulus must be finite and within [`MODULUS_RANGE`].
     #[error(
-        "Young's modulus E = {e} MPa is invalid: it must be finite and in [1e-50, 1e50] (beyond, the stiffness overflows double precision in the solve: change the units)"
+        "Young's modulus E = {e} MPa is invalid: it must be finite and > 0, within [1e-50, 1e50] (beyond, the stiffness overflows double precision in the solve: change the units)"
     )]
     YoungsModulus {
         /// The rejected value (MPa).
@@ -49,7 +49,7 @@ pub enum MaterialError {
     },
     /// The thickness must be finite and within [`MODULUS_RANGE`].
     #[error(
-        "thickness t = {t} mm is invalid: it must be finite and in [1e-50, 1e50] (beyond, the stiffness overflows double precision in the solve: change the units)"
+        "thickness t = {t} mm is invalid: it must be finite and > 0, within [1e-50, 1e50] (beyond, the stiffness overflows double precision in the solve: change the units)"
     )]
     Thickness {
         /// The rejected value (mm).
