@@ -1098,6 +1098,17 @@ fn the_generator_is_pinned() {
     let again = well_formed(&mut Draw::new(0x5EED_0000), MAX_CELLS).0;
     assert_eq!(case, again);
     assert!(case.contains_key("domain") && case.contains_key("conditions"));
+    // The first draws of the seed, to the bit (ChaCha8 and the top 53 bits).
+    let mut d = Draw::new(0x5EED_0000);
+    let first: Vec<String> = (0..3).map(|_| format!("{:.17e}", d.u())).collect();
+    assert_eq!(
+        first,
+        [
+            "3.84840374775959559e-1",
+            "7.37224422797944090e-1",
+            "4.93971183736789943e-2"
+        ]
+    );
 }
 
 /// Every failure the fuzzing found, as a case of its own (the fuzz case that found it in the
