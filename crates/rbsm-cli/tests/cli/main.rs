@@ -4,6 +4,9 @@
 mod bad_input;
 mod commands;
 mod examples;
+mod faults;
+mod fuzz;
+mod scale;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
