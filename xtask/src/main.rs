@@ -39,9 +39,38 @@ fn main() -> ExitCode {
     }
 }
 
-/// Runs `cargo run --release -p <package> --bin <bin> -- <args>` and forwards its exit code.
+/// Builds `<package> --bin <bin>` in release mode with cargo's progress shown (the first build
+/// of a clean clone compiles every dependency optimised, which takes minutes on two cores; a
+/// silent terminal would look hung), after one line saying so.
+fn build_release_bin(cargo: &str, package: &str, bin: &str) -> Result<(), ExitCode> {
+    eprintln!(
+        "xtask: building `{package} --bin {bin}` (release; from a clean clone this takes several minutes, cargo's progress follows)"
+    );
+    let status = Command::new(cargo)
+        .args([
+            "build", "--release", "--locked", "-p", package, "--bin", bin,
+        ])
+        .status();
+    match status {
+        Ok(s) if s.success() => Ok(()),
+        Ok(s) => {
+            eprintln!("error: building `{package} --bin {bin}` failed ({s})");
+            Err(ExitCode::FAILURE)
+        }
+        Err(e) => {
+            eprintln!("error: could not start cargo: {e}");
+            Err(ExitCode::FAILURE)
+        }
+    }
+}
+
+/// Builds (with progress) and then runs `cargo run --release -p <package> --bin <bin> --
+/// <args>` quietly (the build is then up to date), forwarding its exit code.
 fn run_release_bin(package: &str, bin: &str, args: &[String]) -> ExitCode {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    if let Err(code) = build_release_bin(&cargo, package, bin) {
+        return code;
+    }
     let status = Command::new(cargo)
         .args([
             "run",
@@ -113,20 +142,8 @@ fn phases(args: &[String]) -> ExitCode {
         }
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
-    let build = Command::new(&cargo)
-        .args([
-            "build",
-            "--release",
-            "--quiet",
-            "-p",
-            "rbsm-solver",
-            "--bin",
-            "phases",
-        ])
-        .status();
-    if !matches!(build, Ok(s) if s.success()) {
-        eprintln!("error: could not build the `phases` binary");
-        return ExitCode::FAILURE;
+    if let Err(code) = build_release_bin(&cargo, "rbsm-solver", "phases") {
+        return code;
     }
     let mut columns: Vec<Vec<(String, String)>> = Vec::new();
     for n in &sizes {

@@ -7,8 +7,9 @@
 //! anything else is refused, so a mistyped `--out` never deletes a user's folder.
 //!
 //! Large tables (`cells.csv`, `contact_points.csv` with millions of rows) are streamed: rows
-//! are formatted in parallel, a chunk at a time, by [`rbsm_io::CsvTable`] (so every float is
-//! `{:.12e}` and NaN is refused) and appended to the file in order.
+//! are formatted in parallel, a chunk at a time, by [`rbsm_io::CsvTable`] (the `csv` crate's
+//! writer: every float is `{:.12e}`, NaN is refused, quoting is the crate's) and appended to the
+//! file in order.
 
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
@@ -353,7 +354,6 @@ impl CsvStream {
     where
         F: Fn(usize) -> Vec<Field> + Sync,
     {
-        let header_len = CsvTable::new(&self.header).as_str().len();
         let batch = CHUNK * 4 * rayon::current_num_threads().max(1);
         let mut start = 0;
         while start < n {
@@ -372,7 +372,7 @@ impl CsvStream {
                 .collect::<Result<_, rbsm_io::IoError>>()?;
             for t in &tables {
                 self.w
-                    .write_all(&t.as_str().as_bytes()[header_len..])
+                    .write_all(t.rows_bytes())
                     .map_err(|e| self.error(e))?;
             }
             start = end;

@@ -1,4 +1,9 @@
-//! Output for rbsm: CSV with a fixed float format, VTU grids ([`vtu`]) and atomic file writing.
+//! Input and output for rbsm: CSV with a fixed float format, VTU grids ([`vtu`]) and atomic file
+//! writing.
+//!
+//! CSV is written and read by the `csv` crate ([`CsvTable`], [`read_records`]): comma-separated,
+//! `\n` line ends, a field quoted only when it holds a comma, a quote or a line break (a boundary
+//! tag list `bottom;left` is not quoted, a title `Fig. 8, x = 0` is).
 //!
 //! Every writer of the workspace goes through this crate, so that
 //! * floats are written as `{:.12e}` (thirteen significant digits: enough to compare results to
@@ -16,7 +21,6 @@ pub mod vtu;
 pub use fault::FailAfter;
 pub use vtu::{DataArray, UnstructuredGrid, VtuError};
 
-use std::fmt::Write as _;
 use std::fs;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -47,6 +51,17 @@ pub enum IoError {
         got: usize,
         /// Fields in the header.
         want: usize,
+    },
+    /// A CSV text cannot be read: invalid UTF-8, or a record whose field count differs from the
+    /// first record's.
+    #[error("`{file}`, line {line}: {why}")]
+    Csv {
+        /// File name (for the message).
+        file: String,
+        /// One-based line of the offending record.
+        line: u64,
+        /// What is wrong.
+        why: String,
     },
     /// A number to be written is NaN or infinite: results must never contain them.
     #[error("CSV `{file}`, row {row}, column `{column}`: the value {value} is not finite")]
@@ -150,19 +165,34 @@ impl From<Option<f64>> for Field {
 #[derive(Debug, Clone)]
 pub struct CsvTable {
     header: Vec<String>,
-    text: String,
+    bytes: Vec<u8>,
     rows: usize,
+}
+
+/// Appends one record to `bytes` in the one CSV dialect of rbsm: `,`, `\n`, quotes only where
+/// needed.
+fn push_record<S: AsRef<[u8]>>(bytes: &mut Vec<u8>, record: &[S]) {
+    // A small staging buffer: the writer is made per record (longer records are written through
+    // in pieces), and a row of numbers is about 20 bytes a field.
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .quote_style(csv::QuoteStyle::Necessary)
+        .buffer_capacity(512)
+        .from_writer(bytes);
+    // Writing into a `Vec` cannot fail (the only errors of `csv::Writer` are the sink's).
+    w.write_record(record).expect("writing CSV to memory");
+    w.flush().expect("flushing CSV to memory");
 }
 
 impl CsvTable {
     /// A table with the given column names.
     pub fn new<S: AsRef<str>>(header: &[S]) -> Self {
         let header: Vec<String> = header.iter().map(|s| s.as_ref().to_owned()).collect();
-        let mut text = String::new();
-        push_record(&mut text, header.iter().map(|h| quote(h)));
+        let mut bytes = Vec::new();
+        push_record(&mut bytes, &header);
         Self {
             header,
-            text,
+            bytes,
             rows: 0,
         }
     }
@@ -199,7 +229,7 @@ impl CsvTable {
         let mut cells = Vec::with_capacity(row.len());
         for (k, field) in row.into_iter().enumerate() {
             cells.push(match field {
-                Field::Text(s) => quote(&s),
+                Field::Text(s) => s,
                 Field::Float(x) if x.is_finite() => fmt_f64(x),
                 Field::Float(x) => {
                     return Err(IoError::NonFinite {
@@ -213,14 +243,22 @@ impl CsvTable {
                 Field::Empty => String::new(),
             });
         }
-        push_record(&mut self.text, cells.into_iter());
+        push_record(&mut self.bytes, &cells);
         self.rows += 1;
         Ok(())
     }
 
     /// The CSV text (header and rows, `\n` line ends).
     pub fn as_str(&self) -> &str {
-        &self.text
+        // Every field pushed was a `String`, and the writer adds only ASCII.
+        std::str::from_utf8(&self.bytes).expect("CSV built from UTF-8 fields")
+    }
+
+    /// The CSV bytes of the data rows only (no header): what a streamed file appends.
+    pub fn rows_bytes(&self) -> &[u8] {
+        let mut header = Vec::new();
+        push_record(&mut header, &self.header);
+        &self.bytes[header.len()..]
     }
 
     /// Writes the table to `path` atomically ([`write_atomic`]).
@@ -228,26 +266,43 @@ impl CsvTable {
     /// # Errors
     /// [`IoError::Write`].
     pub fn write(&self, path: &Path) -> Result<(), IoError> {
-        write_atomic(path, self.text.as_bytes())
+        write_atomic(path, &self.bytes)
     }
 }
 
-fn quote(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_owned()
+/// Reads CSV bytes into records of fields (the header is the first record; quotes removed,
+/// `\r\n` and `\n` line ends, a missing final line end accepted, blank lines skipped). `file`
+/// names the text in errors.
+///
+/// # Errors
+/// [`IoError::Csv`] naming the line: invalid UTF-8, or a record with another field count than
+/// the first.
+pub fn read_records(file: &str, bytes: &[u8]) -> Result<Vec<Vec<String>>, IoError> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(bytes);
+    let mut records = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| csv_error(file, &e))?;
+        records.push(record.iter().map(str::to_owned).collect());
     }
+    Ok(records)
 }
 
-fn push_record(text: &mut String, cells: impl Iterator<Item = String>) {
-    for (k, c) in cells.enumerate() {
-        if k > 0 {
-            text.push(',');
-        }
-        let _ = write!(text, "{c}");
+fn csv_error(file: &str, e: &csv::Error) -> IoError {
+    let line = e.position().map_or(0, csv::Position::line);
+    let why = match e.kind() {
+        csv::ErrorKind::UnequalLengths {
+            expected_len, len, ..
+        } => format!("{len} fields, the first record has {expected_len}"),
+        csv::ErrorKind::Utf8 { err, .. } => format!("field {} is not UTF-8", err.field() + 1),
+        _ => e.to_string(),
+    };
+    IoError::Csv {
+        file: file.to_owned(),
+        line,
+        why,
     }
-    text.push('\n');
 }
 
 #[cfg(test)]
@@ -295,6 +350,47 @@ mod tests {
             .unwrap_err();
         assert!(e.to_string().contains("x_mm"), "{e}");
         assert_eq!(t.len(), 2);
+    }
+
+    #[test]
+    fn quoting_is_the_crates_and_reads_back() {
+        let mut t = CsvTable::new(&["a", "b,c", "tags"]);
+        t.push(
+            "t",
+            vec![
+                Field::from("x \"y\", z"),
+                Field::Float(1.5),
+                Field::from("bottom;left"),
+            ],
+        )
+        .unwrap();
+        t.push(
+            "t",
+            vec![Field::Int(3), Field::from("line\nbreak"), Field::from("")],
+        )
+        .unwrap();
+        assert_eq!(
+            t.as_str(),
+            "a,\"b,c\",tags\n\"x \"\"y\"\", z\",1.500000000000e0,bottom;left\n3,\"line\nbreak\",\n"
+        );
+        let rows = read_records("t", t.as_str().as_bytes()).unwrap();
+        assert_eq!(rows.len(), 3);
+        assert_eq!(rows[0], ["a", "b,c", "tags"]);
+        assert_eq!(rows[1], ["x \"y\", z", "1.500000000000e0", "bottom;left"]);
+        assert_eq!(rows[2], ["3", "line\nbreak", ""]);
+        assert_eq!(t.rows_bytes(), &t.as_str().as_bytes()[13..]);
+    }
+
+    #[test]
+    fn reading_accepts_crlf_and_names_the_line_of_a_ragged_record() {
+        let rows = read_records("t", b"a,b\r\n1,2").unwrap();
+        assert_eq!(rows, vec![vec!["a", "b"], vec!["1", "2"]]);
+        let e = read_records("f.csv", b"a,b\n1,2\n3\n").unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains("f.csv") && msg.contains("line 3"), "{msg}");
+        let e = read_records("g.csv", b"a,b\n1,\xff\n").unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains("line 2") && msg.contains("UTF-8"), "{msg}");
     }
 
     #[test]

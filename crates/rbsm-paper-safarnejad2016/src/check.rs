@@ -9,7 +9,7 @@
 use std::fs;
 use std::path::Path;
 
-use crate::{PaperError, parse_csv};
+use crate::PaperError;
 
 /// Absolute part of the tolerance.
 pub const ABS_TOL: f64 = 1e-9;
@@ -81,7 +81,7 @@ fn read(dir: &Path, name: &str) -> Result<Vec<Vec<String>>, PaperError> {
         path: path.clone(),
         source,
     })?;
-    parse_csv(name, &text)
+    Ok(rbsm_io::read_records(name, text.as_bytes())?)
 }
 
 /// Compares the CSV files of `fresh` with those of `committed`.

@@ -8,7 +8,8 @@
 //! * **Arc load** (force control): a uniform radial pressure $p$ on the two arcs of half-angle
 //!   $\alpha_c$ about the poles. Each boundary cell receives the nodal force $p\,t\,\ell_I$
 //!   towards the centre, with $\ell_I$ the length of its boundary segments (the halves of the
-//!   rim's chords next to its nucleus) inside the arc ([`length_in_wedge`]); so the nuclei within
+//!   rim's chords next to its nucleus) inside the arc (the geometry crate's one arc rule,
+//!   [`Tessellation::lengths_in_sector`], which the `rbsm` CLI uses too); so the nuclei within
 //!   the arc are loaded and the lumped lengths add up to the loaded part of the rim polygon.
 //!   $u = 0$ at both poles and $v = 0$ at the bottom pole hold the disc against rigid motion
 //!   (the loads balance by symmetry, so these supports carry only round-off).
@@ -20,7 +21,7 @@
 //! are nuclei and the loaded sets are mirror images of each other.
 
 use rbsm_analytic::{BrazilianPointLoad, Hondros};
-use rbsm_geometry::{CellId, Domain, GeometryError, Point2, Tessellation, Vector2};
+use rbsm_geometry::{CellId, Domain, GeometryError, Point2, Sector, Tessellation, Vector2};
 use rbsm_kinematics::{Component, Kinematics};
 use rbsm_material::ElasticLaw;
 use rbsm_solver::{BoundaryConditions, solve};
@@ -33,43 +34,9 @@ pub(crate) fn domain(scale: Scale) -> Result<Domain, GeometryError> {
     Domain::try_disc(Point2::origin(), 0.5 * scale.disc_diameter())
 }
 
-/// The length of the part of the segment $[\mathbf a, \mathbf b]$ inside the wedge of
-/// half-angle `alpha` (rad, below $\pi/2$) about the unit direction `axis` from `centre` (mm).
-///
-/// The wedge is the intersection of two half-planes bounded by the rays at $\pm\alpha$ from
-/// `axis`; each condition is linear along the segment, so the inside part is one interval of the
-/// segment's parameter.
-pub fn length_in_wedge(a: Point2, b: Point2, centre: Point2, axis: Vector2, alpha: f64) -> f64 {
-    let rotate = |v: Vector2, t: f64| {
-        let (s, c) = t.sin_cos();
-        Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y)
-    };
-    let cross = |u: Vector2, v: Vector2| u.x * v.y - u.y * v.x;
-    let (e_minus, e_plus) = (rotate(axis, -alpha), rotate(axis, alpha));
-    let (pa, d) = (a - centre, b - a);
-    let (mut lo, mut hi) = (0.0f64, 1.0f64);
-    // Inside: counter-clockwise of e_minus, clockwise of e_plus, and on the side of `axis`;
-    // each as c0 + t c1 >= 0 for the point a + t d.
-    for (c0, c1) in [
-        (cross(e_minus, pa), cross(e_minus, d)),
-        (cross(pa, e_plus), cross(d, e_plus)),
-        (axis.dot(&pa), axis.dot(&d)),
-    ] {
-        if c1 == 0.0 {
-            if c0 < 0.0 {
-                return 0.0;
-            }
-        } else if c1 > 0.0 {
-            lo = lo.max(-c0 / c1);
-        } else {
-            hi = hi.min(-c0 / c1);
-        }
-    }
-    if hi > lo { (hi - lo) * d.norm() } else { 0.0 }
-}
-
 /// The arc-load nodal forces: `(cell, force)` for every rim cell with boundary length inside
-/// one of the two arcs, in increasing cell id, for the pressure `p` (MPa).
+/// one of the two arcs, in increasing cell id, for the pressure `p` (MPa): the geometry crate's
+/// one arc rule ([`Tessellation::lengths_in_sector`]), the force radial towards the centre.
 pub(crate) fn arc_forces(
     tess: &Tessellation,
     thickness: f64,
@@ -77,24 +44,27 @@ pub(crate) fn arc_forces(
     alpha: f64,
 ) -> Vec<(CellId, Vector2)> {
     let centre = Point2::origin();
-    let axes = [Vector2::new(0.0, 1.0), Vector2::new(0.0, -1.0)];
-    let mut out = Vec::new();
-    for cell in cells(tess, "rim") {
-        let ell: f64 = tess
-            .boundary_segments(cell)
-            .iter()
-            .map(|s| {
-                axes.iter()
-                    .map(|&axis| length_in_wedge(s.a, s.b, centre, axis, alpha))
-                    .sum::<f64>()
-            })
-            .sum();
-        if ell > 0.0 {
+    // The disc's domain is built in this module, with its `rim`.
+    let rim = tess.part_id("rim").expect("the disc has a rim");
+    let mut lengths: Vec<(CellId, f64)> = [Vector2::new(0.0, 1.0), Vector2::new(0.0, -1.0)]
+        .into_iter()
+        .flat_map(|axis| {
+            let sector = Sector {
+                centre,
+                axis,
+                half_angle: alpha,
+            };
+            tess.lengths_in_sector(rim, &sector)
+        })
+        .collect();
+    lengths.sort_by_key(|(c, _)| *c);
+    lengths
+        .into_iter()
+        .map(|(cell, ell)| {
             let x = tess.nucleus(cell) - centre;
-            out.push((cell, -(p * thickness * ell) * x / x.norm()));
-        }
-    }
-    out
+            (cell, -(p * thickness * ell) * x / x.norm())
+        })
+        .collect()
 }
 
 /// Solves one load of sample 3.
@@ -156,30 +126,6 @@ pub(crate) fn solve_load(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn wedge_clips_segments() {
-        let o = Point2::origin();
-        let up = Vector2::new(0.0, 1.0);
-        let a = 30f64.to_radians();
-        // A horizontal segment at y = 1 across the whole wedge: its inside part is 2 tan 30°.
-        let l = length_in_wedge(Point2::new(-2.0, 1.0), Point2::new(2.0, 1.0), o, up, a);
-        assert!((l - 2.0 * a.tan()).abs() < 1e-14, "{l}");
-        // Half inside, reversed direction.
-        let l = length_in_wedge(Point2::new(0.0, 1.0), Point2::new(-2.0, 1.0), o, up, a);
-        assert!((l - a.tan()).abs() < 1e-14, "{l}");
-        // Entirely inside, entirely outside, and on the opposite side of the centre.
-        let l = length_in_wedge(Point2::new(-0.1, 1.0), Point2::new(0.1, 1.0), o, up, a);
-        assert!((l - 0.2).abs() < 1e-15);
-        assert_eq!(
-            length_in_wedge(Point2::new(1.0, 1.0), Point2::new(2.0, 1.0), o, up, a),
-            0.0
-        );
-        assert_eq!(
-            length_in_wedge(Point2::new(-0.1, -1.0), Point2::new(0.1, -1.0), o, up, a),
-            0.0
-        );
-    }
 
     #[test]
     fn arc_forces_add_up_to_the_arc() {

@@ -13,7 +13,7 @@ use rbsm_analytic::{BrazilianPointLoad, Hondros, Kirsch, KirschLoad, StressField
 use rbsm_geometry::{CellId, Tessellation};
 use rbsm_plot::{Chart, Figure, Marker, MeshDrawing, Series};
 
-use crate::{HOLE_RADIUS, PaperError, Sample, Scale, Stress, parse_csv};
+use crate::{HOLE_RADIUS, PaperError, Sample, Scale, Stress};
 
 /// The folder of the figures inside the results folder.
 pub const FIGURE_DIR: &str = "figures";
@@ -66,7 +66,7 @@ impl Table {
             path: path.clone(),
             source,
         })?;
-        let mut recs = parse_csv(name, &text)?;
+        let mut recs = rbsm_io::read_records(name, text.as_bytes())?;
         if recs.is_empty() {
             return Err(PaperError::Csv {
                 file: name.to_owned(),

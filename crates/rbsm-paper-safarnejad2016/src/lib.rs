@@ -77,7 +77,6 @@
 
 pub mod artefacts;
 pub mod check;
-mod csv_text;
 mod disc;
 pub mod figures;
 mod holed_plate;
@@ -88,8 +87,6 @@ mod reference;
 mod statistics;
 mod study;
 
-pub use csv_text::parse_csv;
-pub use disc::length_in_wedge;
 pub use reference::Reference;
 pub use statistics::{ErrorStats, Stats};
 pub use study::{CpSample, Run, Stress, Study, StudyConfig, build_tessellation};

@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 use rbsm_io::{CsvTable, Field};
 
-use crate::{PaperError, artefacts, parse_csv};
+use crate::{PaperError, artefacts};
 
 /// The name of the summary file.
 pub const SUMMARY_FILE: &str = "summary.csv";
@@ -185,7 +185,7 @@ fn merged_index(
                 path: path.clone(),
                 source,
             })?;
-            let records = parse_csv(name, &text)?;
+            let records = rbsm_io::read_records(name, text.as_bytes())?;
             // A file with another header (an older layout) is replaced, not merged.
             if records
                 .first()
@@ -345,7 +345,7 @@ mod tests {
         // Regenerate fig10 only: table1's row stays, fig10's is replaced, order is canonical.
         let partial = assemble(&[output("fig10", "b")], Some(&dir)).unwrap();
         let summary = partial.iter().find(|f| f.name == SUMMARY_FILE).unwrap();
-        let rows = parse_csv("s", summary.table.as_str()).unwrap();
+        let rows = rbsm_io::read_records("s", summary.table.as_str().as_bytes()).unwrap();
         assert_eq!(rows.len(), 3);
         assert_eq!((rows[1][0].as_str(), rows[1][1].as_str()), ("table1", "a"));
         assert_eq!((rows[2][0].as_str(), rows[2][1].as_str()), ("fig10", "b"));

@@ -2,7 +2,7 @@
 //! standard deviation, maximum and minimum over all CPs of one random mesh per model). They are
 //! compiled into the binary, so it runs from any folder.
 
-use crate::{PaperError, parse_csv};
+use crate::PaperError;
 
 /// One row of a transcribed table.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,7 +19,7 @@ const TABLE1: &str = include_str!("../../../data/safarnejad2016/table1.csv");
 const TABLE2: &str = include_str!("../../../data/safarnejad2016/table2.csv");
 
 fn parse(file: &str, text: &str) -> Result<Vec<PaperRow>, PaperError> {
-    let records = parse_csv(file, text)?;
+    let records = rbsm_io::read_records(file, text.as_bytes())?;
     let want = ["variable", "model", "mean", "std", "max", "min"];
     let bad = |line: usize, why: String| PaperError::Csv {
         file: file.to_owned(),

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use rbsm_paper_safarnejad2016::figures::{FIGURE_DIR, figures_from_csv, mesh_figures};
-use rbsm_paper_safarnejad2016::{Scale, StudyConfig, build_tessellation, parse_csv};
+use rbsm_paper_safarnejad2016::{Scale, StudyConfig, build_tessellation};
 
 fn results() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../results")
@@ -34,7 +34,7 @@ fn series(svg: &str) -> Vec<(String, usize)> {
 
 fn rows_per_model(file: &str, load: Option<&str>) -> Vec<(String, usize)> {
     let text = std::fs::read_to_string(results().join(file)).unwrap();
-    let recs = parse_csv(file, &text).unwrap();
+    let recs = rbsm_io::read_records(file, text.as_bytes()).unwrap();
     let lc = recs[0].iter().position(|h| h == "load");
     // The raw rows (the recovered ones, where drawn, are the same CPs).
     let sc = recs[0].iter().position(|h| h == "stress");

@@ -9,7 +9,7 @@ use rbsm_paper_safarnejad2016::artefacts::hole_convergence::{
 };
 use rbsm_paper_safarnejad2016::artefacts::{self, fig12};
 use rbsm_paper_safarnejad2016::output::{self, ArtefactOutput, MANIFEST_FILE};
-use rbsm_paper_safarnejad2016::{PaperError, Scale, Seeds, Study, StudyConfig, figures, parse_csv};
+use rbsm_paper_safarnejad2016::{PaperError, Scale, Seeds, Study, StudyConfig, figures};
 
 /// What the quick study with every model gives.
 struct Data {
@@ -57,7 +57,7 @@ fn records(name: &str) -> Vec<Vec<String>> {
         .iter()
         .find(|f| f.name == name)
         .expect("the artefact writes the file");
-    parse_csv(name, file.table.as_str()).expect("valid CSV")
+    rbsm_io::read_records(name, file.table.as_str().as_bytes()).expect("valid CSV")
 }
 
 fn col(header: &[String], name: &str) -> usize {
@@ -152,7 +152,7 @@ fn every_registered_model_has_every_row_and_a_manifest_entry() {
     // MANIFEST.csv: one row per model and mesh for the per-seed file.
     let files = output::assemble(&[output("hole_convergence").clone()], None).unwrap();
     let manifest = files.iter().find(|f| f.name == MANIFEST_FILE).unwrap();
-    let man = parse_csv(MANIFEST_FILE, manifest.table.as_str()).unwrap();
+    let man = rbsm_io::read_records(MANIFEST_FILE, manifest.table.as_str().as_bytes()).unwrap();
     let per_seed = man[1..].iter().filter(|r| r[0] == FILE).count();
     assert_eq!(per_seed, registry.len() * 2);
     assert_eq!(
