@@ -20,11 +20,21 @@
 //! $(d_y, -d_x)/|\mathbf d|$ (the domain is on the left), so
 //! $\mathbf F = -p\,t_h\,(d_y, -d_x)$. The forces on a closed ring under a uniform pressure sum to
 //! zero exactly, as they must.
+//!
+//! # Loads on an arc
+//! A traction or pressure on an `arc` part (`[parts.<name>] kind = "arc"`) follows the geometry
+//! crate's one arc rule ([`Tessellation::lengths_in_sector`], which the paper crate's Brazilian
+//! disc uses too): the boundary polygon inside the angular sector is loaded, whichever nuclei
+//! lie near the ends of the arc, each cell of the tag carrying the length $\ell_I$ of its
+//! boundary segments inside the sector, as $\mathbf F = \mathbf t\,\ell_I\,t_h$ for a
+//! traction and $\mathbf F = p\,\ell_I\,t_h\,(\mathbf c - \mathbf x_I)/|\mathbf c - \mathbf x_I|$
+//! (radial, towards the arc's centre $\mathbf c$) for a pressure.
 
 use std::collections::BTreeMap;
 
 use rbsm_geometry::{
-    CellId, Domain, Hole, Line, Nuclei, NucleiParams, Outline, Point2, Tessellation, Vector2,
+    CellId, Domain, Hole, Line, Nuclei, NucleiParams, Outline, Point2, Sector, Tessellation,
+    Vector2,
     generate_nuclei, square_lattice,
 };
 use rbsm_kinematics::{Component, Kinematics};
@@ -598,13 +608,25 @@ impl Problem {
                 }
                 ConditionSpec::Traction { t, .. } => {
                     let t = Vector2::new(t[0], t[1]);
-                    forces = edge_forces(tess, &cells, self.law.thickness(), |d| t * d.norm());
+                    forces = match self.arc_lengths(tess, c) {
+                        Some(arc) => arc_forces(tess, &arc?, self.law.thickness(), |ell, _| {
+                            t * ell
+                        }),
+                        None => {
+                            edge_forces(tess, &cells, self.law.thickness(), |d| t * d.norm())
+                        }
+                    };
                 }
                 ConditionSpec::Pressure { p, .. } => {
                     let p = *p;
-                    forces = edge_forces(tess, &cells, self.law.thickness(), |d| {
-                        -p * Vector2::new(d.y, -d.x)
-                    });
+                    forces = match self.arc_lengths(tess, c) {
+                        Some(arc) => arc_forces(tess, &arc?, self.law.thickness(), |ell, inward| {
+                            p * ell * inward
+                        }),
+                        None => edge_forces(tess, &cells, self.law.thickness(), |d| {
+                            -p * Vector2::new(d.y, -d.x)
+                        }),
+                    };
                     if forces.is_empty() {
                         return Err(CliError::EmptySelection {
                             by: label,
@@ -633,6 +655,66 @@ impl Problem {
         }
         Ok(out)
     }
+}
+
+impl Problem {
+    /// For a condition `on` an arc part (and without `at`): the arc rule's lengths, with the
+    /// arc's centre, or an error for a nucleus at the centre (no radial direction there).
+    fn arc_lengths(&self, tess: &Tessellation, c: &ConditionSpec) -> Option<Result<ArcLengths, CliError>> {
+        if c.at().is_some() {
+            return None;
+        }
+        let Some(PartSpec::Arc {
+            of,
+            centre,
+            from_deg,
+            to_deg,
+        }) = self.case.parts.get(c.on()?)
+        else {
+            return None;
+        };
+        // `check_parts` made sure `of` is a tag; `resolved` filled the centre.
+        let id = tess.part_id(of).expect("arcs are on domain tags");
+        let centre = point(centre.unwrap_or_default());
+        let sector = Sector::from_angles(centre, from_deg.to_radians(), to_deg.to_radians());
+        let lengths = tess.lengths_in_sector(id, &sector);
+        let s = tess.mean_cell_size();
+        for &(cell, _) in &lengths {
+            let x = tess.nucleus(cell);
+            if (x - centre).norm() <= 1e-9 * s {
+                return Some(Err(CliError::invalid(
+                    format!("[parts.{}]", c.on().unwrap_or_default()),
+                    format!(
+                        "nucleus {cell} lies at the arc's centre ({}, {}): the direction of a pressure is undefined there",
+                        x.x, x.y
+                    ),
+                )));
+            }
+        }
+        Some(Ok(ArcLengths { centre, lengths }))
+    }
+}
+
+/// The arc rule's loaded lengths of a part and the arc's centre.
+struct ArcLengths {
+    centre: Point2,
+    lengths: Vec<(CellId, f64)>,
+}
+
+/// Nodal forces of a load on an arc: `load(ℓ t_h, inward unit vector)` for each loaded cell.
+fn arc_forces(
+    tess: &Tessellation,
+    arc: &ArcLengths,
+    thickness: f64,
+    load: impl Fn(f64, Vector2) -> Vector2,
+) -> Vec<(CellId, Vector2)> {
+    arc.lengths
+        .iter()
+        .map(|&(cell, ell)| {
+            let inward = (arc.centre - tess.nucleus(cell)).normalize();
+            (cell, load(ell * thickness, inward))
+        })
+        .collect()
 }
 
 /// Names joined with `, `, runs of three or more numbered names (`hole0.edge0`, `hole0.edge1`,

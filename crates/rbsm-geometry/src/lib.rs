@@ -48,7 +48,7 @@ mod tessellation;
 
 pub use domain::{BoundaryPart, Domain, Hole, Outline, PartKind};
 pub use nuclei::{Nuclei, NucleiParams, NucleiRng, generate_nuclei, square_lattice};
-pub use query::{Line, select_in_band, select_near_circle};
+pub use query::{Line, Sector, select_in_band, select_near_circle};
 pub use tessellation::{
     BoundarySegment, Facet, FacetGeometry, HalfFacet, Ring, Tessellation, Triangle,
 };

@@ -15,7 +15,9 @@ use rayon::prelude::*;
 
 use crate::domain::{Domain, Shape};
 use crate::region::{Region, RegionShape};
-use crate::{CellId, FacetId, GeometryError, HalfFacetId, PartId, Point2, TriId, Vector2};
+use crate::{
+    CellId, FacetId, GeometryError, HalfFacetId, PartId, Point2, Sector, TriId, Vector2,
+};
 
 /// A counter-clockwise Delaunay triangle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -796,6 +798,26 @@ impl Tessellation {
                 let d = self.nucleus(c) - centre;
                 let a = (d.y.atan2(d.x) - from).rem_euclid(tau);
                 a <= span + 1e-9 || a >= tau - 1e-9
+            })
+            .collect()
+    }
+
+    /// The one rule for loads on an arc: the boundary of $\Omega_h$ (the polygon through the
+    /// boundary nuclei) inside `sector` is loaded, each cell of `part` carrying the length
+    /// $\ell_I$ of its [`BoundarySegment`]s (the halves of the boundary edges next to its nucleus)
+    /// inside the sector. Returns `(cell, ℓ)` for every cell of `part` with $\ell > 0$, in
+    /// increasing id; the lengths add up to the part's loaded boundary whichever nuclei happen to
+    /// lie near the ends of the arc.
+    pub fn lengths_in_sector(&self, part: PartId, sector: &Sector) -> Vec<(CellId, f64)> {
+        self.cells_on_part(part)
+            .into_iter()
+            .filter_map(|c| {
+                let ell: f64 = self
+                    .boundary_segments(c)
+                    .iter()
+                    .map(|s| sector.length_inside(s.a, s.b))
+                    .sum();
+                (ell > 0.0).then_some((c, ell))
             })
             .collect()
     }

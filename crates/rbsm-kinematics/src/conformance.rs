@@ -360,7 +360,7 @@ pub fn run_on_meshes<K: Kinematics + ?Sized>(
         UniformStrain::Exact => Some(None),
         UniformStrain::Mean { tol } => Some(Some(tol)),
         UniformStrain::Restricted { nu } if (law.nu() - nu).abs() <= 1e-12 => Some(None),
-        UniformStrain::Restricted { .. } => None,
+        UniformStrain::Restricted { .. } | UniformStrain::Inexact => None,
     };
     // On its own (larger) mesh: see `uniform_strain_tessellation`.
     let ucps = k.contact_points(uniform);

@@ -107,7 +107,7 @@
 //! | 1 | rigid modes | each mode of `rigid_modes` (one value per DOF) gives zero internal force and zero CP strain | force $\le 10^{-12}\max|\mathbf K|\max|\mathbf q|$; strain $\le 10^{-12}\max|\mathbf q|/s$ |
 //! | 2 | null space | exactly as many zero eigenvalues (symmetric) or singular values (non-symmetric) as rigid modes: no spurious mode, none missing | zero means $\le 10^{-10}$ of the largest |
 //! | 3 | symmetry | if declared `Symmetric`, $\mathbf K = \mathbf K^T$; if `NonSymmetric`, only measured | $\max|\mathbf K - \mathbf K^T| \le 10^{-12}\max|\mathbf K|$ |
-//! | 4 | uniform strain | three affine fields on all DOFs ($\theta = \omega$): $\varepsilon_{xx} = 10^{-3}$; a pure shear $\gamma_{xy} = 10^{-3}$; a general gradient with a rotation — on a separate 200 mm square with $s = 6$ mm (about 1100 cells, [`uniform_strain_tessellation`](crate::conformance::uniform_strain_tessellation)) | `Exact`: every CP strain and stress within $10^{-9}$ of its largest exact component, and the internal force of every interior cell $\le 10^{-9}\max|\boldsymbol\sigma|\,s\,t$; `Mean { tol }`: the volume-weighted mean CP stress over CPs between interior cells within `tol`$\cdot\max|\boldsymbol\sigma|$; `Restricted { nu }`: `Exact` when the law's $\nu$ is `nu` (to $10^{-12}$), otherwise not checked |
+//! | 4 | uniform strain | three affine fields on all DOFs ($\theta = \omega$): $\varepsilon_{xx} = 10^{-3}$; a pure shear $\gamma_{xy} = 10^{-3}$; a general gradient with a rotation — on a separate 200 mm square with $s = 6$ mm (about 1100 cells, [`uniform_strain_tessellation`](crate::conformance::uniform_strain_tessellation)) | `Exact`: every CP strain and stress within $10^{-9}$ of its largest exact component, and the internal force of every interior cell $\le 10^{-9}\max|\boldsymbol\sigma|\,s\,t$; `Mean { tol }`: the volume-weighted mean CP stress over CPs between interior cells within `tol`$\cdot\max|\boldsymbol\sigma|$; `Restricted { nu }`: `Exact` when the law's $\nu$ is `nu` (to $10^{-12}$), otherwise not checked; `Inexact` (exact for no law): not checked |
 //! | 5 | CP volumes | the CP volumes tile the domain | $|\sum V_{CP} - |\Omega_h||\le 10^{-12}|\Omega_h|$ |
 //! | 6 | invariance | on the nuclei rotated by 0.6 rad and moved by (250, −80) mm, $\mathbf K' = \mathbf R\mathbf K\mathbf R^T$ | $10^{-9}\max|\mathbf K|$ |
 //! | 7 | consistency | $\mathbf K\mathbf u = \mathbf F^{\rm int}(\mathbf u)$ for a pseudo-random $\mathbf u$; central differences (step $10^{-3}$) of $\mathbf F^{\rm int}$ reproduce every $(n/7)$-th column of $\mathbf K$ | $10^{-12}\max|\mathbf F^{\rm int}|$; $10^{-8}\max|\mathbf K|$ |
@@ -118,7 +118,7 @@
 //! $9\times10^{-14}$; volumes $6\times10^{-16}$; invariance $6\times10^{-15}$; $|\mathbf K\mathbf u -
 //! \mathbf F^{\rm int}|$ $3\times10^{-16}$, finite differences $2\times10^{-13}$; CP forces exact.
 //! If your kinematics cannot pass a check, do not loosen the suite: declare what it does
-//! (`Mean`, `Restricted`, `NonSymmetric`), and document the measured values and the reason.
+//! (`Mean`, `Restricted`, `Inexact`, `NonSymmetric`), and document the measured values and the reason.
 //!
 //! ## 6. The whole file in miniature
 //! The kinematics below is `fe-quad4` again, written against the trait with only the public

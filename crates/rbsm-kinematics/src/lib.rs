@@ -113,6 +113,9 @@ pub enum UniformStrain {
         /// The Poisson ratio at which it is exact.
         nu: f64,
     },
+    /// Exact for no elastic law (the spring network with an explicit $\alpha \ne 1$): the
+    /// affine field is not reproduced, and the conformance suite checks nothing here.
+    Inexact,
 }
 
 /// A named zero-energy mode of the unrestrained model (a global DOF vector).

@@ -129,7 +129,7 @@
 //! (so that $E_n = E$ and the law's stress is $E\boldsymbol\varepsilon$). With $\alpha$ from the law that is
 //! the case $\nu = 0$: it declares [`UniformStrain::Restricted`] `{ nu: 0 }`. With an explicit
 //! $\alpha \ne 1$ there is no Poisson ratio at which it is exact, and it declares
-//! `Restricted { nu: NaN }`, which matches no law (the check is then skipped). For $\nu \ne 0$
+//! [`UniformStrain::Inexact`] (the check is then skipped). For $\nu \ne 0$
 //! (α ≠ 1) the affine field is not in equilibrium — the facet tractions $E_n(\varepsilon_{nn}, \alpha\varepsilon_{nt})$
 //! are not those of any uniform stress — and the CP stresses scatter even under a uniform load.
 //!
@@ -341,7 +341,7 @@ impl Kinematics for SpringNetwork {
 
     fn uniform_strain(&self) -> UniformStrain {
         match self.alpha {
-            Some(a) if a >= 0.0 && a != 1.0 => UniformStrain::Restricted { nu: f64::NAN },
+            Some(a) if a >= 0.0 && a != 1.0 => UniformStrain::Inexact,
             _ => UniformStrain::Restricted { nu: 0.0 },
         }
     }

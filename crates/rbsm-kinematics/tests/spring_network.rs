@@ -93,10 +93,10 @@ fn conforms_with_the_uniform_strain_check_at_nu_zero() {
         SpringNetwork::default().uniform_strain(),
         UniformStrain::Restricted { nu: 0.0 }
     );
-    assert!(matches!(
+    assert_eq!(
         SpringNetwork::with_alpha(0.5).uniform_strain(),
-        UniformStrain::Restricted { nu } if nu.is_nan()
-    ));
+        UniformStrain::Inexact
+    );
 }
 
 #[test]
