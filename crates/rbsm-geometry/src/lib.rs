@@ -9,7 +9,9 @@
 //!    `left`; `edge0`…; `rim`; `hole0`, `hole0.edge0`…).
 //! 2. [`generate_nuclei`] places the nuclei ("seeds" of the cells): first on the boundary, then
 //!    inside by random sequential addition (RSA) with a minimum distance; [`square_lattice`] gives a
-//!    regular arrangement for exactness tests. The computational domain $\Omega_h$ is the polygon
+//!    regular arrangement for exactness tests; [`nuclei_from_points`] takes a user's own points
+//!    (another code's mesh, a regular arrangement) and tags those on the boundary by position.
+//!    The computational domain $\Omega_h$ is the polygon
 //!    through the boundary nuclei (circles become inscribed polygons).
 //! 3. [`Tessellation::try_from_nuclei`] triangulates the nuclei (Delaunay), keeps the triangles
 //!    inside $\Omega_h$ and builds the dual: circumcentres, half-facets with **signed** lengths,
@@ -47,7 +49,9 @@ mod region;
 mod tessellation;
 
 pub use domain::{BoundaryPart, Domain, Hole, Outline, PartKind};
-pub use nuclei::{Nuclei, NucleiParams, NucleiRng, generate_nuclei, square_lattice};
+pub use nuclei::{
+    Nuclei, NucleiParams, NucleiRng, generate_nuclei, nuclei_from_points, square_lattice,
+};
 pub use query::{Line, Sector, select_in_band, select_near_circle};
 pub use tessellation::{
     BoundarySegment, Facet, FacetGeometry, HalfFacet, Ring, Tessellation, Triangle,
@@ -339,6 +343,25 @@ pub enum GeometryError {
         part: String,
         /// Signed length (mm).
         h: f64,
+    },
+    /// A boundary edge of a user's point set is not a Gabriel edge: a nucleus lies inside its
+    /// diametral disc (generated nuclei never do; see the crate docs).
+    #[error(
+        "boundary edge {a}–{b} of `{part}` is not a Gabriel edge: nucleus {inside} at ({x}, {y}) lies inside its diametral disc (move it away from the boundary, or add boundary nuclei between {a} and {b})"
+    )]
+    NotGabriel {
+        /// First nucleus of the edge.
+        a: usize,
+        /// Second nucleus of the edge.
+        b: usize,
+        /// Part name.
+        part: String,
+        /// The nucleus inside the disc.
+        inside: usize,
+        /// x (mm).
+        x: f64,
+        /// y (mm).
+        y: f64,
     },
     /// A circumcentre (Voronoi vertex) lies outside the domain.
     #[error(

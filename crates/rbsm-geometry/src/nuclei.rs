@@ -351,6 +351,103 @@ fn midpoint(a: Point2, b: Point2) -> Point2 {
     Point2::new(0.5 * (a.x + b.x), 0.5 * (a.y + b.y))
 }
 
+/// A user's own nuclei: the points on the boundary (within $10^{-9}\,s$ of a part,
+/// $s = \sqrt{|\Omega|/N}$ the mean cell size) are recognised by position and tagged like generated
+/// ones (corners with both edges, a polygonal hole's nuclei also with `hole{k}`), the others are
+/// interior nuclei; the order is kept (nucleus $k$ becomes cell $k$). Every boundary edge between
+/// consecutive boundary nuclei must be a Gabriel edge, as generated ones are by construction.
+/// [`crate::Tessellation::try_from_nuclei`] then checks the rest (a point outside the domain, …).
+///
+/// # Errors
+/// Naming the point by its index: [`GeometryError::NonFinite`], [`GeometryError::DuplicateNucleus`]
+/// (exactly equal coordinates), [`GeometryError::NotGabriel`]; naming the boundary:
+/// [`GeometryError::TooFewBoundaryNuclei`] (a component with fewer than 3),
+/// [`GeometryError::MissingCornerNucleus`]; [`GeometryError::NoTriangles`] for fewer than 3 points.
+pub fn nuclei_from_points(domain: &Domain, points: &[Point2]) -> Result<Nuclei, GeometryError> {
+    let n = points.len();
+    if n < 3 {
+        return Err(GeometryError::NoTriangles { n });
+    }
+    for (k, p) in points.iter().enumerate() {
+        crate::check_finite(|| format!("nucleus {k} x"), p.x)?;
+        crate::check_finite(|| format!("nucleus {k} y"), p.y)?;
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| {
+        (points[i].x, points[i].y, i)
+            .partial_cmp(&(points[j].x, points[j].y, j))
+            .expect("finite coordinates")
+    });
+    if let Some(w) = order
+        .windows(2)
+        .filter(|w| points[w[0]] == points[w[1]])
+        .min_by_key(|w| (w[0].min(w[1]), w[0].max(w[1])))
+    {
+        let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
+        return Err(GeometryError::DuplicateNucleus {
+            a,
+            b,
+            x: points[a].x,
+            y: points[a].y,
+        });
+    }
+    // The same tolerance as `Tessellation::try_from_nuclei`'s check of tags.
+    let s = (domain.area() / n as f64).sqrt();
+    let tol = 1e-9 * s;
+    let tags = domain.tag_points(points, tol);
+    let (rings, _) = crate::tessellation::build_rings(domain, points, &tags, tol)?;
+    // Gabriel: no nucleus strictly inside the diametral disc of a boundary edge (the test of
+    // random sequential addition). Buckets of the longest half edge hold every candidate.
+    let edges: Vec<(usize, usize, PartId)> = rings
+        .iter()
+        .flat_map(|r| {
+            let m = r.nuclei.len();
+            (0..m).map(move |k| {
+                (
+                    r.nuclei[k].index(),
+                    r.nuclei[(k + 1) % m].index(),
+                    r.parts[k],
+                )
+            })
+        })
+        .collect();
+    let max_half = edges
+        .iter()
+        .map(|&(a, b, _)| 0.5 * (points[b] - points[a]).norm())
+        .fold(0.0, f64::max);
+    let (lo, hi) = domain.bounding_box();
+    let mut grid = Grid::new(lo, hi, max_half.max(s));
+    for p in points {
+        grid.insert(*p);
+    }
+    for &(a, b, part) in &edges {
+        let (pa, pb) = (points[a], points[b]);
+        let mut inside = None;
+        grid.any_near(midpoint(pa, pb), |k| {
+            let c = points[k];
+            let hit = k != a && k != b && (pa - c).dot(&(pb - c)) < 0.0;
+            if hit && inside.is_none_or(|i| k < i) {
+                inside = Some(k);
+            }
+            false
+        });
+        if let Some(k) = inside {
+            return Err(GeometryError::NotGabriel {
+                a,
+                b,
+                part: domain.part(part).name.clone(),
+                inside: k,
+                x: points[k].x,
+                y: points[k].y,
+            });
+        }
+    }
+    Ok(Nuclei {
+        points: points.to_vec(),
+        tags,
+    })
+}
+
 /// The square lattice on a rectangle without holes: spacing $W/\mathrm{round}(W/s)$ by
 /// $H/\mathrm{round}(H/s)$, nuclei on the edges included, tagged. Its Delaunay diagonals have
 /// zero-length facets (four cocircular nuclei per square), which the tessellation skips.

@@ -180,7 +180,9 @@ mod tests {
             half_angle: 0.1,
         };
         assert_eq!(narrow.length_inside(p(-0.01, -1.0), p(0.01, -1.0)), 0.0);
-        assert!((narrow.length_inside(p(-1.0, 1.0), p(1.0, 1.0)) - 2.0 * 0.1f64.tan()).abs() < 1e-12);
+        assert!(
+            (narrow.length_inside(p(-1.0, 1.0), p(1.0, 1.0)) - 2.0 * 0.1f64.tan()).abs() < 1e-12
+        );
         // Wider than a half-plane: the complement of the opposite sector.
         let wide = Sector::from_angles(p(0.0, 0.0), 0.0, 1.5 * std::f64::consts::PI);
         let l = wide.length_inside(p(1.0, -1.0), p(1.0, 1.0));

@@ -15,9 +15,7 @@ use rayon::prelude::*;
 
 use crate::domain::{Domain, Shape};
 use crate::region::{Region, RegionShape};
-use crate::{
-    CellId, FacetId, GeometryError, HalfFacetId, PartId, Point2, Sector, TriId, Vector2,
-};
+use crate::{CellId, FacetId, GeometryError, HalfFacetId, PartId, Point2, Sector, TriId, Vector2};
 
 /// A counter-clockwise Delaunay triangle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -835,7 +833,7 @@ impl Tessellation {
 }
 
 /// Orders the boundary nuclei of each component along it and builds $\Omega_h$.
-fn build_rings(
+pub(crate) fn build_rings(
     domain: &Domain,
     nuclei: &[Point2],
     tags: &[Vec<PartId>],

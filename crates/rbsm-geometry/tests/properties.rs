@@ -512,6 +512,103 @@ fn bad_inputs_return_their_errors() {
     assert!(Tessellation::try_from_nuclei(&line, &pts, &tags).is_err());
 }
 
+/// Whether two tessellations agree bit for bit: nuclei, tags, triangles, facets, areas.
+fn assert_same_tessellation(name: &str, a: &Tessellation, b: &Tessellation) {
+    let bits = |v: &[Point2]| {
+        v.iter()
+            .map(|p| (p.x.to_bits(), p.y.to_bits()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(a.nuclei()), bits(b.nuclei()), "{name}: nuclei");
+    for c in 0..a.cell_count() as u32 {
+        assert_eq!(
+            a.cell_tags(CellId(c)),
+            b.cell_tags(CellId(c)),
+            "{name}: tags of {c}"
+        );
+    }
+    assert_eq!(a.triangles(), b.triangles(), "{name}: triangles");
+    assert_eq!(a.facets(), b.facets(), "{name}: facets");
+    let area_bits = |t: &Tessellation| {
+        t.cell_areas()
+            .iter()
+            .map(|x| x.to_bits())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(area_bits(a), area_bits(b), "{name}: areas");
+}
+
+#[test]
+fn users_points_recognise_the_generated_boundary_and_give_the_same_tessellation() {
+    for (name, domain, s) in domains() {
+        let generated = generate_nuclei(&domain, &NucleiParams::new(s, 3)).unwrap();
+        let from_points = nuclei_from_points(&domain, &generated.points).unwrap();
+        assert_eq!(from_points.tags, generated.tags, "{name}: tags by position");
+        let a = Tessellation::try_from_nuclei(&domain, &generated.points, &generated.tags).unwrap();
+        let b =
+            Tessellation::try_from_nuclei(&domain, &from_points.points, &from_points.tags).unwrap();
+        assert_same_tessellation(name, &a, &b);
+    }
+    let lattice = square_lattice(&square(20.0), 2.0).unwrap();
+    let from_points = nuclei_from_points(&square(20.0), &lattice.points).unwrap();
+    assert_eq!(from_points.tags, lattice.tags);
+}
+
+#[test]
+fn users_points_errors_name_the_point() {
+    let d = square(10.0);
+    let lattice = square_lattice(&d, 2.5).unwrap();
+    // A duplicate: the two indices.
+    let mut pts = lattice.points.clone();
+    pts.push(pts[7]);
+    assert_eq!(
+        nuclei_from_points(&d, &pts).unwrap_err(),
+        GeometryError::DuplicateNucleus {
+            a: 7,
+            b: pts.len() - 1,
+            x: pts[7].x,
+            y: pts[7].y
+        }
+    );
+    // A point just inside an edge's diametral disc: not Gabriel, naming it.
+    let mut pts = lattice.points.clone();
+    let k = pts.len();
+    pts.push(p(-3.75, -4.5)); // below the middle of the edge from (-5, -5) to (-2.5, -5)
+    let err = nuclei_from_points(&d, &pts).unwrap_err();
+    assert!(
+        matches!(&err, GeometryError::NotGabriel { inside, part, .. } if *inside == k && part == "bottom"),
+        "{err}"
+    );
+    // A point outside the domain: the tessellation names it.
+    let mut pts = lattice.points.clone();
+    pts.push(p(0.3, 7.0));
+    let n = nuclei_from_points(&d, &pts).unwrap();
+    let err = Tessellation::try_from_nuclei(&d, &n.points, &n.tags).unwrap_err();
+    assert!(
+        matches!(err, GeometryError::NucleusOutside { nucleus, .. } if nucleus == k),
+        "{err}"
+    );
+    // A hole without nuclei, and a corner without one.
+    let holed = plate_with_hole();
+    let pts: Vec<Point2> = square_lattice(&square(60.0), 3.0).unwrap().points;
+    let pts: Vec<Point2> = pts.into_iter().filter(|q| q.coords.norm() > 6.0).collect();
+    let err = nuclei_from_points(&holed, &pts).unwrap_err();
+    assert!(
+        matches!(&err, GeometryError::TooFewBoundaryNuclei { component, n: 0 } if component == "hole0"),
+        "{err}"
+    );
+    let pts: Vec<Point2> = lattice.points[1..].to_vec();
+    let err = nuclei_from_points(&d, &pts).unwrap_err();
+    assert!(
+        matches!(err, GeometryError::MissingCornerNucleus { vertex: 0, .. }),
+        "{err}"
+    );
+    assert!(matches!(
+        nuclei_from_points(&d, &[p(0.0, 0.0), p(1.0, f64::NAN), p(1.0, 1.0)]).unwrap_err(),
+        GeometryError::NonFinite { .. }
+    ));
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
     #[test]
