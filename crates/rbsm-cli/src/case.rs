@@ -413,13 +413,39 @@ pub enum TessellationSpec {
         /// Spacing (mm).
         s: f64,
     },
+    /// The user's own nuclei, from a CSV file with columns `x_mm,y_mm` and an optional
+    /// `boundary` (tags joined with `;`, as `rbsm mesh` writes `nuclei.csv`); other columns are
+    /// ignored. Nuclei on the boundary are recognised by position (within $10^{-9}\,s$,
+    /// $s = \sqrt{|\Omega|/N}$) and tagged like generated ones; a `boundary` field, where given,
+    /// must name the same tags.
+    Points {
+        /// The file, relative to the case file's folder.
+        file: String,
+        /// The file's rows, filled when the case is read ([`Case::read_points`]).
+        #[serde(skip)]
+        rows: PointRows,
+    },
+}
+
+/// The rows of a `[tessellation] kind = "points"` file.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PointRows {
+    /// The file as opened (the case file's folder joined with `file`).
+    pub path: std::path::PathBuf,
+    /// The points (mm), in file order.
+    pub points: Vec<Xy>,
+    /// The `boundary` field of each row, if the file has that column.
+    pub boundary: Option<Vec<String>>,
+    /// The mean cell size $\sqrt{|\Omega|/N}$ (mm) of the domain as written.
+    pub s: f64,
 }
 
 impl TessellationSpec {
-    /// The mean cell size $s$ (mm).
+    /// The mean cell size $s$ (mm); for `points`, $\sqrt{|\Omega|/N}$ (0 before the file is read).
     pub fn s(&self) -> f64 {
         match self {
             TessellationSpec::Random { s, .. } | TessellationSpec::Lattice { s } => *s,
+            TessellationSpec::Points { rows, .. } => rows.s,
         }
     }
 }
@@ -714,6 +740,75 @@ impl Case {
         })
     }
 
+    /// Reads the points file of a `[tessellation] kind = "points"` case (relative to
+    /// `case_dir`); nothing for other kinds.
+    ///
+    /// # Errors
+    /// [`CliError::Read`] if the file cannot be read; [`CliError::PointsFile`] naming the line
+    /// for a file that is not CSV, has no `x_mm` or `y_mm` column, a value that is not a finite
+    /// number, or no rows.
+    pub fn read_points(&mut self, case_dir: &std::path::Path) -> Result<(), CliError> {
+        let area = self.domain_area();
+        let TessellationSpec::Points { file, rows } = &mut self.tessellation else {
+            return Ok(());
+        };
+        let path = case_dir.join(&*file);
+        let bytes = std::fs::read(&path).map_err(|source| CliError::Read {
+            path: path.clone(),
+            source,
+        })?;
+        let bad = |line: u64, why: String| CliError::PointsFile {
+            path: path.clone(),
+            line,
+            why,
+        };
+        let records = rbsm_io::read_records(file, &bytes).map_err(|e| match e {
+            rbsm_io::IoError::Csv { line, why, .. } => bad(line, format!("not CSV: {why}")),
+            other => bad(0, other.to_string()),
+        })?;
+        let Some(header) = records.first() else {
+            return Err(bad(1, "the file is empty; want the header `x_mm,y_mm` (and optionally `boundary`) and one row per nucleus".into()));
+        };
+        let column = |name: &str| header.iter().position(|h| h.trim() == name);
+        let (Some(cx), Some(cy)) = (column("x_mm"), column("y_mm")) else {
+            return Err(bad(
+                1,
+                format!(
+                    "the header `{}` has no `x_mm` and `y_mm` columns (mm); want `x_mm,y_mm` and optionally `boundary`",
+                    header.join(",")
+                ),
+            ));
+        };
+        let cb = column("boundary");
+        if records.len() < 2 {
+            return Err(bad(1, "the file has a header but no nuclei".into()));
+        }
+        let mut points = Vec::with_capacity(records.len() - 1);
+        let mut boundary = cb.map(|_| Vec::with_capacity(records.len() - 1));
+        for (k, r) in records[1..].iter().enumerate() {
+            let line = k as u64 + 2;
+            let value = |c: usize| -> Result<f64, CliError> {
+                let text = r[c].trim();
+                match text.parse::<f64>() {
+                    Ok(v) if v.is_finite() => Ok(v),
+                    _ => Err(bad(
+                        line,
+                        format!("`{}` = `{text}` is not a finite number (mm)", header[c]),
+                    )),
+                }
+            };
+            points.push([value(cx)?, value(cy)?]);
+            if let (Some(b), Some(c)) = (boundary.as_mut(), cb) {
+                b.push(r[c].trim().to_owned());
+            }
+        }
+        rows.s = (area / points.len() as f64).sqrt();
+        rows.path = path;
+        rows.points = points;
+        rows.boundary = boundary;
+        Ok(())
+    }
+
     /// The case with every default filled in, running `ids` (or the case's own list).
     ///
     /// # Errors
@@ -758,6 +853,14 @@ impl Case {
             }
         }
 
+        if let TessellationSpec::Points { file, rows } = &case.tessellation {
+            if rows.points.is_empty() {
+                return Err(CliError::invalid(
+                    "[tessellation] file",
+                    format!("the points of `{file}` were not read (Case::read_points)"),
+                ));
+            }
+        }
         let s = case.tessellation.s();
         if !(s.is_finite() && s > 0.0) {
             return Err(CliError::invalid(
@@ -967,6 +1070,39 @@ impl Case {
     /// written (holes subtracted, an ellipse as an ellipse) over $s^2$; for the lattice, its node
     /// count over the bounding box.
     pub fn estimated_cells(&self) -> f64 {
+        let area = self.domain_area();
+        match &self.tessellation {
+            TessellationSpec::Random { s, .. } => area / (s * s),
+            TessellationSpec::Lattice { s } => {
+                let (lo, hi) = self.domain_box();
+                ((hi[0] - lo[0]).abs() / s + 1.0) * ((hi[1] - lo[1]).abs() / s + 1.0)
+            }
+            TessellationSpec::Points { rows, .. } => rows.points.len() as f64,
+        }
+    }
+
+    /// The domain's box as written: `(min, max)`.
+    fn domain_box(&self) -> (Xy, Xy) {
+        match &self.domain {
+            DomainSpec::Rectangle { min, max, .. } => (*min, *max),
+            DomainSpec::Disc { centre, radius, .. } => (
+                [centre[0] - radius, centre[1] - radius],
+                [centre[0] + radius, centre[1] + radius],
+            ),
+            DomainSpec::Polygon { vertices, .. } => {
+                let fold = |f: fn(f64, f64) -> f64, init: f64, k: usize| {
+                    vertices.iter().map(|v| v[k]).fold(init, f)
+                };
+                (
+                    [fold(f64::min, f64::MAX, 0), fold(f64::min, f64::MAX, 1)],
+                    [fold(f64::max, f64::MIN, 0), fold(f64::max, f64::MIN, 1)],
+                )
+            }
+        }
+    }
+
+    /// The area of the domain as written (holes subtracted, an ellipse as an ellipse), mm².
+    pub fn domain_area(&self) -> f64 {
         let shoelace = |v: &[Xy]| {
             let n = v.len();
             (0..n)
@@ -978,29 +1114,10 @@ impl Case {
                 .abs()
                 * 0.5
         };
-        let (outer, (lo, hi)) = match &self.domain {
-            DomainSpec::Rectangle { min, max, .. } => {
-                ((max[0] - min[0]) * (max[1] - min[1]), (*min, *max))
-            }
-            DomainSpec::Disc { centre, radius, .. } => (
-                PI * radius * radius,
-                (
-                    [centre[0] - radius, centre[1] - radius],
-                    [centre[0] + radius, centre[1] + radius],
-                ),
-            ),
-            DomainSpec::Polygon { vertices, .. } => {
-                let fold = |f: fn(f64, f64) -> f64, init: f64, k: usize| {
-                    vertices.iter().map(|v| v[k]).fold(init, f)
-                };
-                (
-                    shoelace(vertices),
-                    (
-                        [fold(f64::min, f64::MAX, 0), fold(f64::min, f64::MAX, 1)],
-                        [fold(f64::max, f64::MIN, 0), fold(f64::max, f64::MIN, 1)],
-                    ),
-                )
-            }
+        let outer = match &self.domain {
+            DomainSpec::Rectangle { min, max, .. } => (max[0] - min[0]) * (max[1] - min[1]),
+            DomainSpec::Disc { radius, .. } => PI * radius * radius,
+            DomainSpec::Polygon { vertices, .. } => shoelace(vertices),
         };
         let holes: f64 = self
             .domain
@@ -1012,12 +1129,7 @@ impl Case {
                 HoleSpec::Ellipse { semi_axes, .. } => PI * semi_axes[0] * semi_axes[1],
             })
             .sum();
-        match &self.tessellation {
-            TessellationSpec::Random { s, .. } => (outer - holes).abs() / (s * s),
-            TessellationSpec::Lattice { s } => {
-                ((hi[0] - lo[0]).abs() / s + 1.0) * ((hi[1] - lo[1]).abs() / s + 1.0)
-            }
-        }
+        (outer - holes).abs()
     }
 }
 

@@ -82,6 +82,30 @@ pub enum CliError {
     /// `[domain]` is invalid (bad sizes, holes outside the domain or overlapping, …).
     #[error("[domain]: {0}")]
     Domain(#[source] GeometryError),
+    /// A `[tessellation] kind = "points"` file is not usable: not CSV, no `x_mm`/`y_mm`
+    /// columns, a value that is not a number, a `boundary` field that disagrees with the
+    /// position (line 1 is the header, line `k + 2` nucleus `k`).
+    #[error("[tessellation] points file `{path}`, line {line}: {why}")]
+    PointsFile {
+        /// The file.
+        path: PathBuf,
+        /// One-based line.
+        line: u64,
+        /// What is wrong.
+        why: String,
+    },
+    /// The nuclei of a points file do not make a valid tessellation (nucleus `k` is on line
+    /// `k + 2` of the file).
+    #[error("[tessellation] points file `{path}`: {source}{lines}")]
+    PointsGeometry {
+        /// The file.
+        path: PathBuf,
+        /// Where the nuclei named by `source` are in the file (`; nucleus 7 is on line 9`).
+        lines: String,
+        /// The geometry crate's error, naming the nuclei.
+        #[source]
+        source: GeometryError,
+    },
     /// The nuclei or the tessellation cannot be built.
     #[error("[tessellation]: {0}")]
     Tessellation(#[source] GeometryError),

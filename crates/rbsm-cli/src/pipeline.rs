@@ -55,6 +55,10 @@ pub const CELLS_HEADER: [&str; 9] = [
 
 /// Column names of `cells.csv` written by `rbsm mesh`.
 pub const MESH_CELLS_HEADER: [&str; 5] = ["cell", "x_mm", "y_mm", "area_mm2", "boundary"];
+/// Columns of `nuclei.csv` (`rbsm mesh`), the format `[tessellation] kind = "points"` reads:
+/// coordinates in the shortest text that reads back to the same bits, so that the file gives
+/// the same tessellation bit for bit.
+pub const NUCLEI_HEADER: [&str; 3] = ["x_mm", "y_mm", "boundary"];
 
 /// Column names of `contact_points.csv`.
 pub const CONTACT_POINTS_HEADER: [&str; 19] = [
@@ -254,7 +258,9 @@ fn load(
         path: case_path.to_path_buf(),
         source,
     })?;
-    let case = Case::from_toml(&text, &case_path.display().to_string())?;
+    let mut case = Case::from_toml(&text, &case_path.display().to_string())?;
+    let case_dir = case_path.parent().unwrap_or_else(|| Path::new(""));
+    case.read_points(case_dir)?;
     let mut estimate = None;
     let problem = Problem::try_new_gated(&case, opts.kinematics.as_deref(), |case, models| {
         let fp = match stage {
@@ -499,7 +505,7 @@ fn write_summary(folder: &OutputFolder, summary: &Summary) -> Result<(), CliErro
 }
 
 /// `rbsm mesh`: the nuclei and the tessellation only: `cells.csv` (geometry columns),
-/// `triangles.csv`, `mesh.vtu` if asked, `summary.json`.
+/// `nuclei.csv` (to be read back with `[tessellation] kind = "points"`), `triangles.csv`, `mesh.vtu` if asked, `summary.json`.
 ///
 /// # Errors
 /// Validation errors of the geometry, [`CliError::Output`].
@@ -527,6 +533,21 @@ pub fn mesh(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliE
         Ok(())
     })?;
     files.push("cells.csv".to_owned());
+    phases.time("write nuclei.csv", None, || -> Result<(), CliError> {
+        let mut s = CsvStream::create(&folder.file("nuclei.csv"), &NUCLEI_HEADER)?;
+        s.write_rows(tess.cell_count(), |i| {
+            let c = CellId(i as u32);
+            let x = tess.nucleus(c);
+            vec![
+                Field::Exact(x.x),
+                Field::Exact(x.y),
+                tags_text(tess, c).into(),
+            ]
+        })?;
+        s.finish()?;
+        Ok(())
+    })?;
+    files.push("nuclei.csv".to_owned());
     if p.problem.case.output.triangles {
         phases.time("write triangles.csv", None, || {
             write_triangles(tess, &folder)

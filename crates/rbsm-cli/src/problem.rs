@@ -33,17 +33,16 @@
 use std::collections::BTreeMap;
 
 use rbsm_geometry::{
-    CellId, Domain, Hole, Line, Nuclei, NucleiParams, Outline, Point2, Sector, Tessellation,
-    Vector2,
-    generate_nuclei, square_lattice,
+    CellId, Domain, GeometryError, Hole, Line, Nuclei, NucleiParams, Outline, Point2, Sector,
+    Tessellation, Vector2, generate_nuclei, nuclei_from_points, square_lattice,
 };
 use rbsm_kinematics::{Component, Kinematics};
 use rbsm_material::{DamageLaw, ElasticLaw, Hypothesis};
 use rbsm_solver::BoundaryConditions;
 
 use crate::case::{
-    Case, ConditionSpec, DomainSpec, HoleSpec, HypothesisSpec, PartSpec, TessellationSpec,
-    UvComponent, Xy, ellipse_vertices,
+    Case, ConditionSpec, DomainSpec, HoleSpec, HypothesisSpec, PartSpec, PointRows,
+    TessellationSpec, UvComponent, Xy, ellipse_vertices,
 };
 use crate::error::CliError;
 
@@ -397,8 +396,51 @@ impl Problem {
                 },
             ),
             TessellationSpec::Lattice { s } => square_lattice(&self.domain, *s),
+            TessellationSpec::Points { rows, .. } => return self.points_nuclei(rows),
         }
         .map_err(CliError::Tessellation)
+    }
+
+    /// The nuclei of a points file: tagged by position, the `boundary` column (if any) checked
+    /// against those tags row by row.
+    fn points_nuclei(&self, rows: &PointRows) -> Result<Nuclei, CliError> {
+        let points: Vec<Point2> = rows.points.iter().copied().map(point).collect();
+        let nuclei =
+            nuclei_from_points(&self.domain, &points).map_err(|e| points_error(rows, e))?;
+        if let Some(boundary) = &rows.boundary {
+            for (k, (given, tags)) in boundary.iter().zip(&nuclei.tags).enumerate() {
+                let mut given: Vec<&str> = given
+                    .split(';')
+                    .map(str::trim)
+                    .filter(|t| !t.is_empty())
+                    .collect();
+                given.sort_unstable();
+                let mut found: Vec<&str> = tags
+                    .iter()
+                    .map(|t| self.domain.part(*t).name.as_str())
+                    .collect();
+                found.sort_unstable();
+                if given != found {
+                    let p = points[k];
+                    return Err(CliError::PointsFile {
+                        path: rows.path.clone(),
+                        line: k as u64 + 2,
+                        why: format!(
+                            "nucleus {k} at ({}, {}) says boundary `{}`, but by its position it is {}",
+                            p.x,
+                            p.y,
+                            given.join(";"),
+                            if found.is_empty() {
+                                "an interior nucleus (leave `boundary` empty)".to_owned()
+                            } else {
+                                format!("on `{}`", found.join(";"))
+                            }
+                        ),
+                    });
+                }
+            }
+        }
+        Ok(nuclei)
     }
 
     /// The tessellation of the nuclei.
@@ -407,8 +449,12 @@ impl Problem {
     /// [`CliError::Tessellation`]: the quality checks of the geometry crate (a hole too close to
     /// an edge or to another hole, …), naming the edge or triangle.
     pub fn tessellate(&self, nuclei: &Nuclei) -> Result<Tessellation, CliError> {
-        Tessellation::try_from_nuclei(&self.domain, &nuclei.points, &nuclei.tags)
-            .map_err(CliError::Tessellation)
+        Tessellation::try_from_nuclei(&self.domain, &nuclei.points, &nuclei.tags).map_err(|e| {
+            match &self.case.tessellation {
+                TessellationSpec::Points { rows, .. } => points_error(rows, e),
+                _ => CliError::Tessellation(e),
+            }
+        })
     }
 
     /// The cells of a part (a domain tag or a `[parts.<name>]`), in increasing id; `by` names the
@@ -609,20 +655,20 @@ impl Problem {
                 ConditionSpec::Traction { t, .. } => {
                     let t = Vector2::new(t[0], t[1]);
                     forces = match self.arc_lengths(tess, c) {
-                        Some(arc) => arc_forces(tess, &arc?, self.law.thickness(), |ell, _| {
-                            t * ell
-                        }),
-                        None => {
-                            edge_forces(tess, &cells, self.law.thickness(), |d| t * d.norm())
+                        Some(arc) => {
+                            arc_forces(tess, &arc?, self.law.thickness(), |ell, _| t * ell)
                         }
+                        None => edge_forces(tess, &cells, self.law.thickness(), |d| t * d.norm()),
                     };
                 }
                 ConditionSpec::Pressure { p, .. } => {
                     let p = *p;
                     forces = match self.arc_lengths(tess, c) {
-                        Some(arc) => arc_forces(tess, &arc?, self.law.thickness(), |ell, inward| {
-                            p * ell * inward
-                        }),
+                        Some(arc) => {
+                            arc_forces(tess, &arc?, self.law.thickness(), |ell, inward| {
+                                p * ell * inward
+                            })
+                        }
                         None => edge_forces(tess, &cells, self.law.thickness(), |d| {
                             -p * Vector2::new(d.y, -d.x)
                         }),
@@ -660,7 +706,11 @@ impl Problem {
 impl Problem {
     /// For a condition `on` an arc part (and without `at`): the arc rule's lengths, with the
     /// arc's centre, or an error for a nucleus at the centre (no radial direction there).
-    fn arc_lengths(&self, tess: &Tessellation, c: &ConditionSpec) -> Option<Result<ArcLengths, CliError>> {
+    fn arc_lengths(
+        &self,
+        tess: &Tessellation,
+        c: &ConditionSpec,
+    ) -> Option<Result<ArcLengths, CliError>> {
         if c.at().is_some() {
             return None;
         }
@@ -715,6 +765,37 @@ fn arc_forces(
             (cell, load(ell * thickness, inward))
         })
         .collect()
+}
+
+/// A geometry error about a points file's nuclei, with the lines of the nuclei it names.
+fn points_error(rows: &PointRows, e: GeometryError) -> CliError {
+    use GeometryError as G;
+    let named: Vec<usize> = match &e {
+        G::DuplicateNucleus { a, b, .. } => vec![*a, *b],
+        G::NotGabriel { a, b, inside, .. } => vec![*inside, *a, *b],
+        G::BoundaryEdgeNotDelaunay { a, b, .. }
+        | G::StrayBoundaryEdge { a, b }
+        | G::NegativeBoundaryHalfFacet { a, b, .. } => vec![*a, *b],
+        G::NucleusOutside { nucleus, .. }
+        | G::NucleusNotTriangulated { nucleus, .. }
+        | G::NucleusOffBoundary { nucleus, .. } => vec![*nucleus],
+        G::CircumcentreOutside { a, b, c, .. } => vec![*a, *b, *c],
+        _ => Vec::new(),
+    };
+    let lines = named
+        .iter()
+        .map(|k| format!("nucleus {k} is on line {}", k + 2))
+        .collect::<Vec<_>>()
+        .join(", ");
+    CliError::PointsGeometry {
+        path: rows.path.clone(),
+        lines: if lines.is_empty() {
+            String::new()
+        } else {
+            format!(" ({lines})")
+        },
+        source: e,
+    }
 }
 
 /// Names joined with `, `, runs of three or more numbered names (`hole0.edge0`, `hole0.edge1`,

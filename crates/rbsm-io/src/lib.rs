@@ -119,6 +119,9 @@ pub enum Field {
     Text(String),
     /// A float, written as `{:.12e}`; NaN and infinities are refused.
     Float(f64),
+    /// A float written as `{:e}`, the shortest text that reads back to the same bits (for
+    /// inputs written to be read again, such as nuclei); NaN and infinities are refused.
+    Exact(f64),
     /// An integer.
     Int(i64),
     /// An empty field (a value that does not apply, e.g. θ of a kinematics without rotations).
@@ -231,7 +234,8 @@ impl CsvTable {
             cells.push(match field {
                 Field::Text(s) => s,
                 Field::Float(x) if x.is_finite() => fmt_f64(x),
-                Field::Float(x) => {
+                Field::Exact(x) if x.is_finite() => format!("{x:e}"),
+                Field::Float(x) | Field::Exact(x) => {
                     return Err(IoError::NonFinite {
                         file: file.to_owned(),
                         row: self.rows,
@@ -313,6 +317,35 @@ mod tests {
     fn float_format_is_fixed() {
         assert_eq!(fmt_f64(1.0), "1.000000000000e0");
         assert_eq!(fmt_f64(-0.000123456789012345), "-1.234567890123e-4");
+    }
+
+    #[test]
+    fn exact_floats_read_back_to_the_same_bits() {
+        let xs = [0.1 + 0.2, -1.0 / 3.0, 150.0, 5e-324, 1.7976931348623157e308];
+        let mut t = CsvTable::new(&["x"]);
+        for x in xs {
+            t.push("t", vec![Field::Exact(x)]).unwrap();
+        }
+        assert!(
+            t.as_str().starts_with("x\n3.0000000000000004e-1\n"),
+            "{}",
+            t.as_str()
+        );
+        let back: Vec<f64> = read_records("t", t.as_str().as_bytes()).unwrap()[1..]
+            .iter()
+            .map(|r| r[0].parse().unwrap())
+            .collect();
+        assert_eq!(back.map_bits(), xs.map_bits());
+        assert!(t.push("t", vec![Field::Exact(f64::INFINITY)]).is_err());
+    }
+
+    trait Bits {
+        fn map_bits(&self) -> Vec<u64>;
+    }
+    impl Bits for [f64] {
+        fn map_bits(&self) -> Vec<u64> {
+            self.iter().map(|x| x.to_bits()).collect()
+        }
     }
 
     #[test]

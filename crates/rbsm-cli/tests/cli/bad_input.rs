@@ -472,3 +472,81 @@ fn bad_damage_laws_and_kinematics_that_cannot_crack_are_refused() {
         &["kinematics `fe-quad4` cannot carry a damage law"],
     );
 }
+
+/// A 10 × 10 mm square on a 2.5 mm lattice of nuclei written as a points file, and the case
+/// reading it.
+fn points_case(dir: &Scratch, extra_rows: &str, header: &str) -> String {
+    let mut text = format!("{header}\n");
+    for j in 0..5 {
+        for i in 0..5 {
+            let tags = if header.contains("boundary") { "," } else { "" };
+            text.push_str(&format!("{},{}{tags}\n", 2.5 * i as f64, 2.5 * j as f64));
+        }
+    }
+    text.push_str(extra_rows);
+    std::fs::write(dir.path("pts.csv"), text).unwrap();
+    let case = SMALL
+        .replace("max = [20.0, 10.0]", "max = [10.0, 10.0]")
+        .replace(
+            "kind = \"random\"\ns = 2.0\nseed = 5",
+            "kind = \"points\"\nfile = \"pts.csv\"",
+        );
+    dir.case("case.toml", &case)
+}
+
+#[test]
+fn a_bad_points_file_is_refused_naming_the_row() {
+    let cases: [(&str, &str, &str, &[&str]); 7] = [
+        (
+            "dup",
+            "6,6\n5,5\n",
+            "x_mm,y_mm",
+            &["nuclei 12 and 26 coincide", "line 14", "line 28"],
+        ),
+        (
+            "outside",
+            "5,12\n",
+            "x_mm,y_mm",
+            &["nucleus 25", "line 27", "not strictly inside"],
+        ),
+        (
+            "gabriel",
+            "1.25,0.5\n",
+            "x_mm,y_mm",
+            &["not a Gabriel edge", "bottom", "line 27"],
+        ),
+        (
+            "number",
+            "5,abc\n",
+            "x_mm,y_mm",
+            &["line 27", "`y_mm` = `abc`"],
+        ),
+        ("ragged", "5\n", "x_mm,y_mm", &["line 27", "not CSV"]),
+        ("columns", "", "x,y", &["line 1", "no `x_mm` and `y_mm`"]),
+        (
+            "tags",
+            "",
+            "x_mm,y_mm,boundary",
+            &["line 2", "says boundary ``", "`bottom;left`"],
+        ),
+    ];
+    for (name, rows, header, expect) in cases {
+        let dir = Scratch::new(&format!("bad-points-{name}"));
+        let case = points_case(&dir, rows, header);
+        let o = rbsm(&["mesh", &case, "--out", &dir.arg("out"), "--quiet"]);
+        let (_, stderr) = texts(&o);
+        assert_eq!(o.status.code(), Some(1), "{name}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        for e in expect {
+            assert!(stderr.contains(e), "{name}: expected `{e}` in: {stderr}");
+        }
+        assert_eq!(dir.entries(), ["case.toml", "pts.csv"], "{name}: no output");
+    }
+    // A missing file names its path.
+    let dir = Scratch::new("bad-points-missing");
+    let case = points_case(&dir, "", "x_mm,y_mm");
+    std::fs::remove_file(dir.path("pts.csv")).unwrap();
+    let o = rbsm(&["check", &case, "--quiet"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(texts(&o).1.contains("pts.csv"), "{}", texts(&o).1);
+}

@@ -58,6 +58,39 @@ fn list_shows_kinematics_parameters_domains_and_tags() {
     }
 }
 
+/// A plate with a hole (random nuclei) meshed, its `nuclei.csv` read back as `kind = "points"`:
+/// the same tessellation bit for bit (the same `nuclei.csv`, `cells.csv` and `triangles.csv`).
+#[test]
+fn nuclei_csv_read_back_as_points_gives_the_same_tessellation() {
+    let dir = Scratch::new("points-round-trip");
+    let domain = "[domain]\nkind = \"rectangle\"\nmin = [-15.0, -15.0]\nmax = [15.0, 15.0]\n\n[[domain.holes]]\nkind = \"circle\"\ncentre = [1.0, 0.5]\nradius = 4.0\n";
+    let material = "[material]\nE = 1000.0\nnu = 0.25\nhypothesis = \"plane-stress\"\n";
+    let random = dir.case(
+        "random.toml",
+        &format!("{material}\n{domain}\n[tessellation]\nkind = \"random\"\ns = 1.5\nseed = 11\n\n[output]\ntriangles = true\n"),
+    );
+    let o = rbsm(&["mesh", &random, "--out", &dir.arg("a")]);
+    assert!(o.status.success(), "{}", texts(&o).1);
+    std::fs::copy(dir.path("a/nuclei.csv"), dir.path("mine.csv")).unwrap();
+    let points = dir.case(
+        "points.toml",
+        &format!("{material}\n{domain}\n[tessellation]\nkind = \"points\"\nfile = \"mine.csv\"\n\n[output]\ntriangles = true\n"),
+    );
+    let o = rbsm(&["mesh", &points, "--out", &dir.arg("b")]);
+    assert!(o.status.success(), "{}", texts(&o).1);
+    for f in ["nuclei.csv", "cells.csv", "triangles.csv"] {
+        let (a, b) = (
+            std::fs::read(dir.path(&format!("a/{f}"))).unwrap(),
+            std::fs::read(dir.path(&format!("b/{f}"))).unwrap(),
+        );
+        assert!(a == b, "{f} differs");
+    }
+    let nuclei = Csv::read(&dir.path("a/nuclei.csv"));
+    assert_eq!(nuclei.header, ["x_mm", "y_mm", "boundary"]);
+    assert!(nuclei.rows.iter().any(|r| r["boundary"] == "hole0"));
+    assert!(nuclei.rows.iter().any(|r| r["boundary"] == "bottom;left"));
+}
+
 #[test]
 fn mesh_writes_the_geometry_only() {
     let dir = Scratch::new("mesh");
@@ -72,7 +105,13 @@ fn mesh_writes_the_geometry_only() {
     names.sort();
     assert_eq!(
         names,
-        ["cells.csv", "mesh.vtu", "summary.json", "triangles.csv"]
+        [
+            "cells.csv",
+            "mesh.vtu",
+            "nuclei.csv",
+            "summary.json",
+            "triangles.csv"
+        ]
     );
     let cells = Csv::read(&dir.path("out/cells.csv"));
     assert_eq!(

@@ -112,6 +112,26 @@ fn reaction(dir: &Scratch, model: &str, part: &str, component: &str) -> f64 {
     Csv::f(row, "reaction_n")
 }
 
+/// Users' own nuclei from a file: the hexagonal arrangement's 45 nuclei, its boundary
+/// recognised by position, and the FE-RBSM exact under the uniform strain it imposes.
+#[test]
+fn hexagonal_points_from_a_file() {
+    let (dir, summary) = run_example("hexagonal_points");
+    assert_eq!(summary["counts"]["cells"], 45);
+    assert_eq!(summary["counts"]["boundary_cells"], 22); // 6 + 6 along x, 5 + 5 along y
+    // sigma_xx = E eps0 = 3 MPa over H = 6 a sqrt(3)/2 mm, t = 1 mm.
+    let exact = 3.0 * 6.0 * 2.0 * 3f64.sqrt() / 2.0;
+    let right = reaction(&dir, "fe-rbsm", "right", "u");
+    assert!((right / exact - 1.0).abs() < 1e-9, "{right} vs {exact}");
+    let cells = Csv::read(&dir.path("out/cells.csv"));
+    let corner = cells
+        .rows
+        .iter()
+        .find(|r| r["model"] == "fe-rbsm" && r["cell"] == "0")
+        .unwrap();
+    assert_eq!(corner["boundary"], "bottom;left");
+}
+
 #[test]
 fn plate_with_hole_sample_2() {
     let (dir, summary) = run_example("plate_with_hole");

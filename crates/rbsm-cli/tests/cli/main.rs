@@ -79,7 +79,7 @@ pub fn example(name: &str) -> String {
         .to_string()
 }
 
-/// A CSV file as its header and rows of named fields (our files quote nothing they need).
+/// A CSV file as its header and rows of named fields, read by the same reader as rbsm's.
 pub struct Csv {
     /// Column names.
     pub header: Vec<String>,
@@ -90,25 +90,13 @@ pub struct Csv {
 impl Csv {
     /// Reads a file.
     pub fn read(path: &Path) -> Self {
-        let text =
-            std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let mut lines = text.lines();
-        let header: Vec<String> = lines
-            .next()
+        let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut records = rbsm_io::read_records(&path.display().to_string(), &bytes)
             .unwrap()
-            .split(',')
-            .map(str::to_owned)
-            .collect();
-        let rows = lines
-            .map(|l| {
-                let f: Vec<&str> = l.split(',').collect();
-                assert_eq!(f.len(), header.len(), "{l}");
-                header
-                    .iter()
-                    .cloned()
-                    .zip(f.iter().map(|s| (*s).to_owned()))
-                    .collect()
-            })
+            .into_iter();
+        let header = records.next().unwrap();
+        let rows = records
+            .map(|f| header.iter().cloned().zip(f).collect())
             .collect();
         Self { header, rows }
     }
