@@ -300,3 +300,21 @@ fn one_solver_serves_several_load_cases() {
         Err(SolverError::PatternMismatch)
     ));
 }
+
+/// The library example `examples/plate_with_hole.rs`, run here so that it stays runnable and
+/// its stress concentration stays near Kirsch's 3.
+#[allow(dead_code)] // its `main`, which only calls `run`
+#[path = "../examples/plate_with_hole.rs"]
+mod plate_with_hole;
+
+#[test]
+fn the_plate_with_hole_example_runs_and_finds_the_concentration() {
+    let results = plate_with_hole::run().unwrap();
+    assert_eq!(results.len(), 2);
+    for (name, c) in results {
+        // σ0 near E ε0 = 3 MPa (the hole takes a little); next to the poles well above the far
+        // field and below Kirsch's 3 at the hole itself (measured: 2.46 and 2.36).
+        assert!((c.sigma0 / 3.0 - 1.0).abs() < 0.05, "{name}: {c:?}");
+        assert!(c.at_poles > 2.0 && c.at_poles < 3.2, "{name}: {c:?}");
+    }
+}
