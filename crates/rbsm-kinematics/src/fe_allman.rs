@@ -37,7 +37,7 @@
 //! $\mathbf p$, $\pm\,\mathbf p\cdot\boldsymbol\nu\,l^2/12$ per edge, which do not cancel between a cell's two
 //! boundary edges of unequal length: the patch tests then fail, by 31 % (uniaxial) and 50 % (pure
 //! shear) of $\sigma_0$ at the worst CP of the paper's sample 1 (`rbsm-solver`'s
-//! `tests/fe_allman.rs`). Straight boundary edges make every shape function of a rotation vanish
+//! `tests/kinematics/fe_allman.rs`). Straight boundary edges make every shape function of a rotation vanish
 //! on the boundary, so a rotation never does work against a boundary traction, the patch tests
 //! are exact with the rotations free, and the field stays conforming (a boundary edge belongs to
 //! one triangle). The price is the quadratic enrichment of the boundary edges, the hole's chords
@@ -64,7 +64,7 @@
 //! integrated at the centroid only (one constraint per triangle: enough to remove the modes
 //! without stiffening the element; the full quadratic integral would impose three).
 //! $\beta$ is the parameter `drill_factor` (default 1: Hughes and Brezzi's $\gamma = \mu$). Measured
-//! near the hole (`rbsm-solver`'s `tests/fe_allman.rs`): from $\beta = 10^{-4}$ to 1 the rms
+//! near the hole (`rbsm-solver`'s `tests/solver/fe_allman.rs`): from $\beta = 10^{-4}$ to 1 the rms
 //! errors move by at most 0.02 $\sigma_0$; at $\beta = 100$ the element stiffens and they grow by
 //! a third to a half.
 //!

@@ -42,7 +42,7 @@
 //! $\mathbf K_{\rm FE\text{-}RBSM} = \sum_e A_e t\,\mathbf B_e^T\mathbf D\mathbf B_e = \mathbf K_{\rm CST}$:
 //! symmetric, and exact for every uniform strain (the patch test). The stiffness blocks are
 //! therefore the per-triangle CST blocks; the per-CP assembly is kept as a test
-//! (`tests/cst_equivalence.rs`) that must agree to round-off. It is a vertex-centred finite-volume
+//! (`tests/kinematics/cst_equivalence.rs`) that must agree to round-off. It is a vertex-centred finite-volume
 //! scheme on the Voronoi dual.
 
 use rayon::prelude::*;

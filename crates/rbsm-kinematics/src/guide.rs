@@ -82,7 +82,7 @@
 //! others.
 //!
 //! ## 4. Tests
-//! * `tests/conformance.rs` runs the suite on **every registry entry**, in plane stress
+//! * `tests/kinematics/conformance.rs` runs the suite on **every registry entry**, in plane stress
 //!   ($E = 30\,000$ MPa, $\nu = 0.2$, $t = 1$ mm) and in plane strain ($\nu = 0.3$, $t = 2$ mm):
 //!   registering is enough. Its output (`--nocapture`) is the report of each check.
 //! * Your own `tests/<name>.rs` for the properties the suite cannot know: for `fe-quad4`, that

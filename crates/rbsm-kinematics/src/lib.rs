@@ -28,7 +28,7 @@
 //!
 //! # Adding a kinematics
 //! One new file implementing [`Kinematics`], one entry in [`registry`], one line in the
-//! conformance test (`tests/conformance.rs`). The trait's documentation carries a complete toy
+//! conformance test (`tests/kinematics/conformance.rs`). The trait's documentation carries a complete toy
 //! implementation.
 //!
 //! The [`guide`] walks through adding one, with `fe-quad4` as the worked example, and lists what

@@ -17,7 +17,7 @@
 //! cargo run --release -p rbsm-solver --example plate_with_hole
 //! ```
 //!
-//! The solver crate's tests run it (`tests/patch.rs`), so it stays runnable.
+//! The solver crate's tests run it (`tests/solver/patch.rs`), so it stays runnable.
 
 use rbsm_geometry::{CellId, Domain, Hole, NucleiParams, Outline, Point2, Tessellation};
 use rbsm_kinematics::{BeamParticle, Component, FeCst, Kinematics};

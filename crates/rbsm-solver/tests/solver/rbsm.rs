@@ -4,10 +4,9 @@
 //! Uniaxial tension must give the apparent modulus E0 (within 1 %), a mean per-CP Poisson ratio
 //! close to ν0 and a CP scatter of σyy of the size the paper reports (its Table 1: std 0.039).
 //! The statistics of uniaxial tension and pure shear are printed for comparison with Tables 1–2
-//! (`cargo test -p rbsm-solver --test rbsm -- --nocapture`).
+//! (`cargo test -p rbsm-solver --test solver rbsm:: -- --nocapture`).
 
-mod common;
-use common::*;
+use crate::common::*;
 
 use rbsm_kinematics::{BeamParticle, Component, CpState, Kinematics};
 use rbsm_solver::{cp_states, solve};

@@ -3,10 +3,9 @@
 //! every CP; on a 100 mm plate with a hole (r0 = 5 mm) the error near the hole is measured
 //! against Kirsch's solution next to the FE-RBSM and the RBSM at s = 3 and 1.5 mm, and with the
 //! drilling penalty varied over six orders of magnitude
-//! (`cargo test -p rbsm-solver --test fe_allman -- --nocapture` prints it).
+//! (`cargo test -p rbsm-solver --test solver fe_allman:: -- --nocapture` prints it).
 
-mod common;
-use common::*;
+use crate::common::*;
 
 use rbsm_kinematics::{BeamParticle, Component, FeAllman, FeCst, Kinematics, Symmetry};
 

@@ -2,10 +2,9 @@
 //! the solver factorizes it with the sparse LU. On the paper's sample 1 (100 mm square,
 //! s = 5 mm, random nuclei) the patch tests must be exact at every CP; on a plate with a hole the
 //! error near the hole is measured against Kirsch's solution, next to the FE-RBSM and the RBSM
-//! (`cargo test -p rbsm-solver --test fe_quad4 -- --nocapture` prints it).
+//! (`cargo test -p rbsm-solver --test solver fe_quad4:: -- --nocapture` prints it).
 
-mod common;
-use common::*;
+use crate::common::*;
 
 use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation};
 use rbsm_kinematics::fe_quad4::cp_operator;
@@ -130,7 +129,7 @@ fn plate_with_hole_near_hole_error_is_measured() {
 
 /// The size the model is meant for: uniaxial tension on a 316 mm square with s = 1 mm (about
 /// 10^5 cells) through the LU path, with the solver's phase timings. Slow: run it with
-/// `cargo test --release -p rbsm-solver --test fe_quad4 -- --ignored --nocapture`.
+/// `cargo test --release -p rbsm-solver --test solver fe_quad4:: -- --ignored --nocapture`.
 #[test]
 #[ignore = "10^5 cells: a timing, not a check"]
 fn hundred_thousand_cells_solve_by_lu() {

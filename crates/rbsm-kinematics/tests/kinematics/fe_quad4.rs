@@ -3,7 +3,7 @@
 //! fails the patch test (measured); the CST fallbacks occur and are counted; the bilinear
 //! element itself (inverse map, strain operator) is right.
 //!
-//! The measurements are printed: `cargo test -p rbsm-kinematics --test fe_quad4 -- --nocapture`.
+//! The measurements are printed: `cargo test -p rbsm-kinematics --test kinematics fe_quad4:: -- --nocapture`.
 
 use nalgebra::{DMatrix, DVector};
 use rbsm_geometry::{Domain, HalfFacetId, NucleiParams, Point2, Tessellation, Vector2};

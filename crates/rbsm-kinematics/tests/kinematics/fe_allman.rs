@@ -3,7 +3,7 @@
 //! integrates the element energy exactly, and the drilling penalty is what removes the spurious
 //! equal-rotation mode (without it the stiffness has four zero eigenvalues, with it three).
 //!
-//! The measurements are printed: `cargo test -p rbsm-kinematics --test fe_allman -- --nocapture`.
+//! The measurements are printed: `cargo test -p rbsm-kinematics --test kinematics fe_allman:: -- --nocapture`.
 
 use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation, TriId, Vector2};
 use rbsm_kinematics::fe_allman::AllmanTriangle;

@@ -1,8 +1,7 @@
 //! End-to-end patch tests on the paper's sample 1 (100 mm square, s = 5 mm, random nuclei) and
 //! the solver's typed errors.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 use rbsm_geometry::{CellId, Point2, Tessellation};
 use rbsm_kinematics::{Component, FeCst, Kinematics};
@@ -304,7 +303,7 @@ fn one_solver_serves_several_load_cases() {
 /// The library example `examples/plate_with_hole.rs`, run here so that it stays runnable and
 /// its stress concentration stays near Kirsch's 3.
 #[allow(dead_code)] // its `main`, which only calls `run`
-#[path = "../examples/plate_with_hole.rs"]
+#[path = "../../examples/plate_with_hole.rs"]
 mod plate_with_hole;
 
 #[test]

@@ -6,10 +6,9 @@
 //! Poisson ratio is ν = −ε_xx/ε0 with ε_xx the change of the mean u of the right and left edge
 //! nuclei over the width. For α in {1, 0.5, 0.25} and three seeds: E at or below the affine
 //! estimate 2E_n(1+α)/(3+α) and within 20 % of it, ν above the affine estimate (1−α)/(3+α) for
-//! α < 1. The table is printed (`cargo test -p rbsm-solver --test spring_network -- --nocapture`).
+//! α < 1. The table is printed (`cargo test -p rbsm-solver --test solver spring_network:: -- --nocapture`).
 
-mod common;
-use common::*;
+use crate::common::*;
 
 use rbsm_geometry::CellId;
 use rbsm_kinematics::spring_network::{ALPHA_MIN, affine_constants};

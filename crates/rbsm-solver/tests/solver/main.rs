@@ -1,0 +1,13 @@
+//! The solver's integration tests, one binary (one link of faer and the workspace instead of
+//! seven): patch tests, each kinematics on the paper's samples, cracking and the notched strip.
+//! `cargo test -p rbsm-solver --test solver <module>::` runs one module.
+
+mod common;
+
+mod cracking;
+mod fe_allman;
+mod fe_quad4;
+mod notched_strip;
+mod patch;
+mod rbsm;
+mod spring_network;
