@@ -48,7 +48,13 @@ fn build_release_bin(cargo: &str, package: &str, bin: &str) -> Result<(), ExitCo
     );
     let status = Command::new(cargo)
         .args([
-            "build", "--release", "--locked", "-p", package, "--bin", bin,
+            "build",
+            "--release",
+            "--locked",
+            "-p",
+            package,
+            "--bin",
+            bin,
         ])
         .status();
     match status {
