@@ -853,13 +853,13 @@ impl Case {
             }
         }
 
-        if let TessellationSpec::Points { file, rows } = &case.tessellation {
-            if rows.points.is_empty() {
-                return Err(CliError::invalid(
-                    "[tessellation] file",
-                    format!("the points of `{file}` were not read (Case::read_points)"),
-                ));
-            }
+        if let TessellationSpec::Points { file, rows } = &case.tessellation
+            && rows.points.is_empty()
+        {
+            return Err(CliError::invalid(
+                "[tessellation] file",
+                format!("the points of `{file}` were not read (Case::read_points)"),
+            ));
         }
         let s = case.tessellation.s();
         if !(s.is_finite() && s > 0.0) {
