@@ -136,7 +136,7 @@ impl Default for RecoveryOptions {
     /// `fe-quad4`'s CPs give about 18 samples per interior patch; the constant-strain triangle's
     /// centroids about 6, so `fe-rbsm` stays linear), Zienkiewicz–Zhu's boundary rule, no
     /// traction-free projection, and the two cells' mean: what measured best near the hole of the
-    /// plate (`tests/recovery.rs`, `near_hole_error_raw_and_recovered`, prints every variant; the
+    /// plate (`tests/solver/recovery.rs`, `near_hole_error_raw_and_recovered`, prints every variant; the
     /// README's recovered-stress section gives the numbers).
     fn default() -> Self {
         Self {

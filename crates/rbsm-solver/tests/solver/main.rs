@@ -1,5 +1,6 @@
 //! The solver's integration tests, one binary (one link of faer and the workspace instead of
-//! seven): patch tests, each kinematics on the paper's samples, cracking and the notched strip.
+//! eight): patch tests, each kinematics on the paper's samples, stress recovery, cracking and the
+//! notched strip.
 //! `cargo test -p rbsm-solver --test solver <module>::` runs one module.
 
 mod common;
@@ -10,4 +11,5 @@ mod fe_quad4;
 mod notched_strip;
 mod patch;
 mod rbsm;
+mod recovery;
 mod spring_network;

@@ -1,10 +1,9 @@
 //! Recovered stresses end to end (`rbsm_solver::recovery`): patch recovery of the triangle-based
 //! kinematics and the Love–Weber cell average of the facet kinematics, on uniform fields, pure
-//! bending and the plate with a hole (`cargo test -p rbsm-solver --test recovery --
-//! --nocapture` prints the measured errors).
+//! bending and the plate with a hole (`cargo test -p rbsm-solver --test
+//! solver recovery:: -- --nocapture` prints the measured errors).
 
-mod common;
-use common::*;
+use crate::common::*;
 
 use rbsm_analytic::{Kirsch, KirschLoad};
 use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation};
