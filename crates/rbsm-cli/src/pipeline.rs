@@ -534,7 +534,7 @@ pub fn mesh(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliE
     })?;
     files.push("cells.csv".to_owned());
     phases.time("write nuclei.csv", None, || -> Result<(), CliError> {
-        let mut s = CsvStream::create(&folder.file("nuclei.csv"), &NUCLEI_HEADER)?;
+        let mut s = folder.csv("nuclei.csv", &NUCLEI_HEADER)?;
         s.write_rows(tess.cell_count(), |i| {
             let c = CellId(i as u32);
             let x = tess.nucleus(c);
