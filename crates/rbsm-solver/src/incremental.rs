@@ -14,7 +14,9 @@
 //! * [`Control::Dissipation`] (*indirect control by energy*): the energy released per step,
 //!   $\tfrac12(\mathbf F_{n-1}\cdot\mathbf q_n - \mathbf F_n\cdot\mathbf q_{n-1})$, grows by the
 //!   step (Gutiérrez 2004), from the elastic limit on. It needs no choice of DOFs and passes
-//!   every snap-back, because a damage model dissipates monotonically.
+//!   every snap-back, because a damage model dissipates monotonically. The first dissipative
+//!   step is at most `energy_tol_pre_peak` times the elastic energy at the elastic limit (the
+//!   balance tolerance there), and grows like any other step.
 //!
 //! # Iterations
 //! [`Iteration::Newton`] (default): Newton–Raphson on equilibrium and the constraint, with the
@@ -24,7 +26,8 @@
 //! and $\delta\mathbf q_F = \mathbf K_t^{-1}(\hat{\mathbf F}_f - \mathbf K_{t,fp}\hat{\mathbf q}_p)$, then
 //! $\delta\lambda$ from the linearised constraint. The damage is always the law's at the current
 //! strains (the trial history $\kappa = \max(\kappa_{n-1}, \varepsilon_{eq})$). Where Newton fails
-//! (typically a few CPs cycling between loading and unloading), the step is retried with
+//! (typically a few CPs cycling between loading and unloading; an attempt is given up early
+//! when its error grows a hundredfold), the step is retried with
 //! [`Iteration::Secant`] iterations (solve with $\mathbf K_s(\omega)$, update the damage, repeat;
 //! Anderson-accelerated), and only then halved. Convergence: the largest damage change is at
 //! most `damage_tol` ($10^{-6}$) and
@@ -374,6 +377,8 @@ pub struct IncrementalResult {
     /// Number of CPs whose release rate was negative while their damage grew (the RBSM's
     /// volumetric term where cells contract).
     pub negative_release_cps: usize,
+    /// Numeric factorizations in all (secant and tangent matrices, failed attempts included).
+    pub factorizations: usize,
 }
 
 impl IncrementalResult {
@@ -466,6 +471,15 @@ impl LawSite<'_> {
     }
 }
 
+/// Writes the free-DOF values `x` into `q` (all DOFs; prescribed ones untouched).
+fn scatter(free: &[u32], q: &mut [f64], x: &[f64]) {
+    for (d, qd) in q.iter_mut().enumerate() {
+        if free[d] != u32::MAX {
+            *qd = x[free[d] as usize];
+        }
+    }
+}
+
 /// The linear algebra of the iterations: one pattern and symbolic factorization, and the numeric
 /// factor of the last secant matrix $\mathbf K_s(\omega)$ with its unit-load solution
 /// $\hat{\mathbf q}$, reused while no CP's damage changes.
@@ -475,7 +489,11 @@ struct SecantSolver<'a> {
     law: &'a ElasticLaw,
     bcs: &'a BoundaryConditions,
     cps: &'a [ContactPoint],
+    /// The secant matrix's solver (Cholesky where the secant matrix is symmetric).
     linear: LinearSolver,
+    /// The tangent's LU solver where the secant matrix is symmetric (Cholesky); `None` where
+    /// the secant matrix's own LU solver takes the tangent too.
+    tangent: Option<LinearSolver>,
     /// The damage of the kept secant factor, the factor and $\hat{\mathbf q}$.
     cache: Option<(Vec<f64>, crate::Numeric, Vec<f64>)>,
     factorizations: usize,
@@ -486,12 +504,7 @@ struct SecantSolver<'a> {
 
 impl SecantSolver<'_> {
     fn scatter(&self, q: &mut [f64], x: &[f64]) {
-        let free = &self.linear.pattern.free_index;
-        for (d, qd) in q.iter_mut().enumerate() {
-            if free[d] != u32::MAX {
-                *qd = x[free[d] as usize];
-            }
-        }
+        scatter(&self.linear.pattern.free_index, q, x);
     }
 
     /// Assembles (secant blocks, or tangent blocks where `rates` has a loading CP) and
@@ -501,6 +514,25 @@ impl SecantSolver<'_> {
         omega: &[f64],
         tangent: Option<(&[[f64; 2]], &[f64])>,
     ) -> Result<(crate::Numeric, AssembledSystem), SolverError> {
+        let system = self.assemble(omega, tangent)?;
+        let t = std::time::Instant::now();
+        let solver = match (&self.tangent, tangent) {
+            (Some(lu), Some(_)) => lu,
+            _ => &self.linear,
+        };
+        let numeric = solver.factorize(&system)?.into_numeric();
+        self.t_factorize += t.elapsed().as_secs_f64();
+        self.factorizations += 1;
+        Ok((numeric, system))
+    }
+
+    /// Assembles the secant matrix (`tangent = None`) in the secant solver's pattern, or the
+    /// tangent in the tangent solver's.
+    fn assemble(
+        &mut self,
+        omega: &[f64],
+        tangent: Option<(&[[f64; 2]], &[f64])>,
+    ) -> Result<AssembledSystem, SolverError> {
         let t = std::time::Instant::now();
         let damage = Damage::new(self.cps, omega);
         let (crack, tess, law) = (self.crack, self.tess, self.law);
@@ -509,17 +541,16 @@ impl SecantSolver<'_> {
                 |b, k| crack.secant_block_values_into(tess, law, &damage, b, k),
                 self.bcs,
             )?,
-            Some((rates, u)) => self.linear.assemble_with(
-                |b, k| crack.tangent_block_values_into(tess, law, &damage, rates, u, b, k),
-                self.bcs,
-            )?,
+            Some((rates, u)) => {
+                let solver = self.tangent.as_ref().unwrap_or(&self.linear);
+                solver.assemble_with(
+                    |b, k| crack.tangent_block_values_into(tess, law, &damage, rates, u, b, k),
+                    self.bcs,
+                )?
+            }
         };
         self.t_assemble += t.elapsed().as_secs_f64();
-        let t = std::time::Instant::now();
-        let numeric = self.linear.factorize(&system)?.into_numeric();
-        self.t_factorize += t.elapsed().as_secs_f64();
-        self.factorizations += 1;
-        Ok((numeric, system))
+        Ok(system)
     }
 
     /// $\hat{\mathbf q}$ for the damage `omega`, refactorizing only if it changed.
@@ -629,19 +660,21 @@ impl SecantSolver<'_> {
         minus_residual: &[f64],
     ) -> Result<(Vec<f64>, Vec<f64>), SolverError> {
         let loading = rates.iter().any(|r| r[0] != 0.0 || r[1] != 0.0);
-        let solve_r = |solver: &Self, numeric: crate::Numeric| {
-            let factor = crate::NumericFactor::from_numeric(&solver.linear, numeric);
-            let mut x = minus_residual.to_vec();
-            factor.solve_in_place(&mut x);
-            let mut dq = vec![0.0; u.len()];
-            solver.scatter(&mut dq, &x);
-            (dq, factor.into_numeric())
-        };
+        // Solves with a kept factor of `solver`, scattered over all DOFs onto `base`.
+        let solve =
+            |solver: &LinearSolver, numeric: crate::Numeric, rhs: &[f64], base: Vec<f64>| {
+                let factor = crate::NumericFactor::from_numeric(solver, numeric);
+                let mut x = rhs.to_vec();
+                factor.solve_in_place(&mut x);
+                let mut dq = base;
+                scatter(&solver.pattern.free_index, &mut dq, &x);
+                (dq, factor.into_numeric())
+            };
         if !loading {
             self.unit_solution(omega)?;
             let t = std::time::Instant::now();
             let (key, numeric, q_hat) = self.cache.take().expect("just computed");
-            let (dq_r, numeric) = solve_r(self, numeric);
+            let (dq_r, numeric) = solve(&self.linear, numeric, minus_residual, vec![0.0; u.len()]);
             self.t_solve += t.elapsed().as_secs_f64();
             let out = (dq_r, q_hat.clone());
             self.cache = Some((key, numeric, q_hat));
@@ -649,16 +682,9 @@ impl SecantSolver<'_> {
         }
         let (numeric, system) = self.factor(omega, Some((rates, u)))?;
         let t = std::time::Instant::now();
-        let (dq_r, numeric) = solve_r(self, numeric);
-        let factor = crate::NumericFactor::from_numeric(&self.linear, numeric);
-        let AssembledSystem {
-            rhs, q_prescribed, ..
-        } = system;
-        let mut x = rhs;
-        factor.solve_in_place(&mut x);
-        drop(factor);
-        let mut dq_f = q_prescribed;
-        self.scatter(&mut dq_f, &x);
+        let lu = self.tangent.as_ref().unwrap_or(&self.linear);
+        let (dq_r, numeric) = solve(lu, numeric, minus_residual, vec![0.0; u.len()]);
+        let (dq_f, _) = solve(lu, numeric, &system.rhs, system.q_prescribed.clone());
         self.t_solve += t.elapsed().as_secs_f64();
         if dq_r.iter().chain(&dq_f).any(|v| !v.is_finite()) {
             return Err(SolverError::Singular {
@@ -864,7 +890,11 @@ fn newton_iterations(
 /// relative residual and the damage change) of its iterations so far: the latest 100 times the
 /// best, or still above 10 after three iterations. Such an attempt only costs factorizations
 /// (on the notched strip at s = 4 mm the first dissipative step spent 30 s in 200 of them);
-/// it is given up for the secant iterations and a halved step.
+/// it is given up for the secant iterations and a halved step. A slow attempt is not given up:
+/// Newton cycling between a CP's loading and unloading branches just above the tolerance for
+/// tens of iterations usually converges once the cycling CPs enter the tangent with their
+/// secant stiffness; giving such attempts up after 20 iterations made the s = 4 mm strip stop
+/// at step 31 (`spring-network`) and 40 (`rbsm`), halving down to the floor.
 fn diverged(errors: &mut Vec<f64>, error: f64) -> bool {
     errors.push(error);
     let best = errors.iter().copied().fold(f64::INFINITY, f64::min);
@@ -1167,13 +1197,25 @@ pub fn run<K: Kinematics + ?Sized>(
         }
     }
     let nonsymmetric = crack.secant_symmetry() != rbsm_kinematics::Symmetry::Symmetric;
-    // Newton's tangent is non-symmetric for every kinematics (LU); secant iterations keep the
-    // secant matrix's symmetry (Cholesky where it is symmetric).
-    let symmetry = match options.iteration {
-        Iteration::Newton => rbsm_kinematics::Symmetry::NonSymmetric,
-        Iteration::Secant => crack.secant_symmetry(),
+    // The secant matrix keeps the kinematics' secant symmetry (Cholesky where symmetric).
+    // Newton's tangent is non-symmetric for every kinematics: where the secant matrix is
+    // symmetric the tangent gets its own LU solver, so that the secant solves (the unit-load
+    // solutions, the secant fallback) keep the Cholesky factorization, about ten times cheaper.
+    let secant_symmetry = crack.secant_symmetry();
+    let linear =
+        LinearSolver::try_new_with_symmetry(kin, tess, bcs, options.ordering, secant_symmetry)?;
+    let tangent = match (options.iteration, secant_symmetry) {
+        (Iteration::Newton, rbsm_kinematics::Symmetry::Symmetric) => {
+            Some(LinearSolver::try_new_with_symmetry(
+                kin,
+                tess,
+                bcs,
+                options.ordering,
+                rbsm_kinematics::Symmetry::NonSymmetric,
+            )?)
+        }
+        _ => None,
     };
-    let linear = LinearSolver::try_new_with_symmetry(kin, tess, bcs, options.ordering, symmetry)?;
     let n = kin.dof_count(tess);
     let prescribed: Vec<bool> = bcs.prescribed().iter().map(Option::is_some).collect();
     let eq = Equilibrium {
@@ -1192,8 +1234,10 @@ pub fn run<K: Kinematics + ?Sized>(
         bcs,
         cps: &cps,
         linear,
+        tangent,
         cache: None,
         factorizations: 0,
+
         t_assemble: 0.0,
         t_factorize: 0.0,
         t_solve: 0.0,
@@ -1513,6 +1557,17 @@ pub fn run<K: Kinematics + ?Sized>(
                         size = (1.5 * size).min(options.max_step.max(options.step));
                         good_in_a_row = 0;
                     }
+                    if options.control == Control::Dissipation && steps.len() == 1 {
+                        // The first dissipative step starts from the elastic limit, where W is
+                        // the elastic energy alone and the balance tolerance a thousandth of it;
+                        // the step's error |τ − ΔD| is of the order of τ (many CPs damage at
+                        // once, along a curved path), so τ starts at the tolerance times W and
+                        // grows from there. On the notched strip at s = 4 mm the nominal first
+                        // step failed the balance four times (6e-2 … 2.7e-3 of W) and cost 656
+                        // of the curve's 2 310 factorizations.
+                        size = size
+                            .min((options.energy_tol_pre_peak * work.abs()).max(options.min_step));
+                    }
                     if let Some(fv) = options.final_value
                         && last.control >= fv
                     {
@@ -1544,6 +1599,7 @@ pub fn run<K: Kinematics + ?Sized>(
             }
         }
     }
+    let factorizations = solver.factorizations;
     let timings = vec![
         ("setup", setup),
         ("assemble", solver.t_assemble),
@@ -1562,5 +1618,39 @@ pub fn run<K: Kinematics + ?Sized>(
         stop_reason,
         timings,
         negative_release_cps: negative_release.iter().filter(|&&b| b).count(),
+        factorizations,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::diverged;
+
+    fn first_verdict(errors: &[f64]) -> Option<usize> {
+        let mut seen = Vec::new();
+        errors.iter().position(|&e| diverged(&mut seen, e))
+    }
+
+    #[test]
+    fn newton_is_given_up_when_it_diverges_and_not_while_it_converges_or_cycles() {
+        // Quadratic convergence: never given up.
+        assert_eq!(first_verdict(&[1e-1, 1e-2, 1e-4, 1e-8, 1e-15]), None);
+        // A jump to 100 times the best (above 1e-3).
+        assert_eq!(first_verdict(&[1e-2, 1e-3, 0.5]), Some(2));
+        // Still above 10 after three iterations.
+        assert_eq!(first_verdict(&[50.0, 20.0, 15.0]), Some(2));
+        // A 2-cycle just above the tolerance is left to run (it usually breaks).
+        let cycle: Vec<f64> = (0..40)
+            .map(|k| {
+                if k < 5 {
+                    10f64.powi(-k)
+                } else if k % 2 == 0 {
+                    8e-7
+                } else {
+                    3e-6
+                }
+            })
+            .collect();
+        assert_eq!(first_verdict(&cycle), None);
+    }
 }

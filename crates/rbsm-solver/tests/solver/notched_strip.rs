@@ -59,6 +59,13 @@ fn run_with(
     bcs.fix(&[c], Component::U, 0.0).unwrap();
     let mut opts = IncrementalOptions::new(Control::Dissipation, step);
     opts.max_step = 4.0 * step;
+    // RBSM_STRIP_MAX_STEPS cuts the curve short (for timing comparisons).
+    if let Some(m) = std::env::var("RBSM_STRIP_MAX_STEPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        opts.max_steps = m;
+    }
     tune(&mut opts);
     opts.load = top
         .iter()
@@ -115,6 +122,10 @@ fn report(id: &str, tess: &Tessellation, r: &Run) -> (f64, f64) {
         steps.iter().map(|s| s.iterations).sum::<usize>(),
         steps.iter().map(|s| s.factorizations).sum::<usize>(),
         r.seconds,
+    );
+    println!(
+        "  {id}: {} factorizations in all (failed attempts included); seconds per phase {:?}",
+        r.result.factorizations, r.result.timings
     );
     (r.result.peak_load(), g)
 }
