@@ -105,7 +105,13 @@
 //! `facets + cells` blocks: block $f <$ `facets` is the 6 × 6 spring-and-beam block of facet $f$
 //! over $\mathbf q_f$; block `facets` $+ I$ is the volumetric block of cell $I$ over the DOFs of the
 //! cell and of its neighbours (the cell first, then the neighbours in the order of
-//! [`Tessellation::cell_facets`]). The volumetric term couples second neighbours.
+//! [`Tessellation::cell_facets`]). The volumetric term couples second neighbours. Its blocks are
+//! declared as outer products ([`Kinematics::outer_product_blocks`],
+//! [`BeamParticle::volumetric_vector_with`]), so a solver can keep the cells' pressures
+//! $\pi_I = \lambda V_I\varepsilon_V^{(I)}$ as unknowns instead: the system
+//! $\begin{bmatrix}\mathbf K_s & \mathbf G^T\\ \mathbf G & -\boldsymbol\Lambda^{-1}\end{bmatrix}$, with
+//! $\mathbf K_s$ the springs and beams, the rows of $\mathbf G$ the $\mathbf g_I^T$ and
+//! $\boldsymbol\Lambda = \operatorname{diag}(\lambda V_I)$, couples first neighbours only.
 //! [`Kinematics::internal_force_into`] evaluates $\mathbf K\mathbf q = \sum_f\mathbf J_f^T\mathbf f_f$
 //! plus the beam moments from the forces themselves, with all the cells' volumetric strains
 //! computed in one pass.
@@ -363,35 +369,58 @@ impl BeamParticle {
             k[6 * 2 + 5] -= kt;
             k[6 * 5 + 2] -= kt;
         } else {
-            // Volumetric term of one cell: λ V g gᵀ over the cell and its neighbours, with
-            // g = 1/(2V) Σ_f (1 − ω_f) A_f J_fᵀ n_f.
-            let cell = CellId((block - nf) as u32);
-            let facets = tess.cell_facets(cell);
-            let m = 3 * (1 + facets.len());
-            let v = tess.cell_area(cell) * law.thickness();
+            // Volumetric term of one cell: λ V g gᵀ over the cell and its neighbours.
+            let m = k.len().isqrt();
             let mut g = vec![0.0; m];
-            for (pos, &f) in facets.iter().enumerate() {
-                let link = FacetLink::new(tess, f);
-                let w = keep(f.index()) * link.b * law.thickness() / (2.0 * v);
-                let jt = link.jump_transpose(w * link.normal);
-                // The cell's own DOFs are at 0, the neighbour's at 3 (1 + pos).
-                let (own, other) = if link.cells[0] == cell {
-                    (0, 3)
-                } else {
-                    (3, 0)
-                };
-                for a in 0..3 {
-                    g[a] += jt[own + a];
-                    g[3 * (1 + pos) + a] += jt[other + a];
-                }
-            }
-            let lv = law.lambda() * v;
+            let lv =
+                self.volumetric_vector_with(tess, law, keep, CellId((block - nf) as u32), &mut g);
             for r in 0..m {
                 for c in 0..m {
                     k[m * r + c] = lv * g[r] * g[c];
                 }
             }
         }
+    }
+
+    /// The volumetric vector of a cell, $\mathbf g_I = \frac{1}{2V_I}\sum_f(1-\omega_f)A_f\mathbf J_f^T\mathbf n_f$
+    /// over the DOFs of the cell and of its neighbours (the order of the cell's volumetric block:
+    /// the cell, then its neighbours in [`Tessellation::cell_facets`] order), so that
+    /// $\varepsilon_V^{(I)} = \mathbf g_I^T\mathbf q$; written into `g` (`3 (1 + facets)` entries,
+    /// overwritten). Returns $\lambda V_I$, the coefficient of the block
+    /// $\lambda V_I\,\mathbf g_I\mathbf g_I^T$. `keep(f)` $= 1 - \omega_f$ (1 for the elastic
+    /// stiffness): the secant of a damaged model, for the augmented form of the cracking solver.
+    pub fn volumetric_vector_with(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        keep: &(impl Fn(usize) -> f64 + Sync),
+        cell: CellId,
+        g: &mut [f64],
+    ) -> f64 {
+        let facets = tess.cell_facets(cell);
+        assert_eq!(
+            g.len(),
+            3 * (1 + facets.len()),
+            "one entry per DOF of the block"
+        );
+        g.fill(0.0);
+        let v = tess.cell_area(cell) * law.thickness();
+        for (pos, &f) in facets.iter().enumerate() {
+            let link = FacetLink::new(tess, f);
+            let w = keep(f.index()) * link.b * law.thickness() / (2.0 * v);
+            let jt = link.jump_transpose(w * link.normal);
+            // The cell's own DOFs are at 0, the neighbour's at 3 (1 + pos).
+            let (own, other) = if link.cells[0] == cell {
+                (0, 3)
+            } else {
+                (3, 0)
+            };
+            for a in 0..3 {
+                g[a] += jt[own + a];
+                g[3 * (1 + pos) + a] += jt[other + a];
+            }
+        }
+        law.lambda() * v
     }
 
     /// $\mathbf F^{\rm int} = \mathbf K_s\mathbf u$ with the secant factors `keep(f)` of the facets.
@@ -504,6 +533,22 @@ impl Kinematics for BeamParticle {
 
     fn internal_force_into(&self, tess: &Tessellation, law: &ElasticLaw, u: &[f64], f: &mut [f64]) {
         self.internal_force_with(tess, law, &|_| 1.0, u, f);
+    }
+
+    fn outer_product_blocks(&self, tess: &Tessellation) -> std::ops::Range<usize> {
+        let nf = tess.facets().len();
+        nf..nf + tess.cell_count()
+    }
+
+    fn outer_product_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        block: usize,
+        g: &mut [f64],
+    ) -> f64 {
+        let cell = CellId((block - tess.facets().len()) as u32);
+        self.volumetric_vector_with(tess, law, &|_| 1.0, cell, g)
     }
 
     fn cp_force(

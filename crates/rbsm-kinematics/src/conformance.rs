@@ -296,6 +296,38 @@ pub fn run_on_meshes<K: Kinematics + ?Sized>(
         ),
     ));
 
+    // 1b. Declared outer-product blocks are c g gᵀ.
+    let outer = k.outer_product_blocks(tess);
+    if !outer.is_empty() {
+        let (mut dofs, mut worst) = (Vec::new(), 0.0f64);
+        for b in outer.clone() {
+            k.block_dofs_into(tess, b, &mut dofs);
+            let m = dofs.len();
+            let mut block = vec![0.0; m * m];
+            k.block_values_into(tess, law, b, &mut block);
+            let mut g = vec![0.0; m];
+            let c = k.outer_product_into(tess, law, b, &mut g);
+            let bmax = max_abs(block.iter().copied()).max(f64::MIN_POSITIVE);
+            for r in 0..m {
+                for col in 0..m {
+                    worst = worst.max((block[m * r + col] - c * g[r] * g[col]).abs() / bmax);
+                }
+            }
+        }
+        if worst > 1e-12 {
+            return Err(fail(
+                "outer-product blocks",
+                format!(
+                    "a declared outer-product block differs from c g gᵀ by {worst:.3e} of its largest entry (limit 1e-12)"
+                ),
+            ));
+        }
+        report.checks.push((
+            "outer-product blocks",
+            format!("{} blocks equal c g gᵀ to {worst:.2e}", outer.len()),
+        ));
+    }
+
     // 2. Null space.
     let (values, kind) = match k.symmetry() {
         Symmetry::Symmetric => (

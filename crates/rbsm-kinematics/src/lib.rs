@@ -605,6 +605,29 @@ pub trait Kinematics: Sync {
     fn dof_count(&self, tess: &Tessellation) -> usize {
         tess.cell_count() * self.dof_components().len()
     }
+    /// The blocks that are scaled outer products $c_b\,\mathbf g_b\mathbf g_b^T$ over their DOFs
+    /// (the RBSM's volumetric term, $\lambda V_I\,\mathbf g_I\mathbf g_I^T$). A solver may keep
+    /// $\pi_b = c_b\,\mathbf g_b^T\mathbf q$ as an extra unknown instead of assembling these
+    /// blocks, which avoids the coupling they create between all the DOFs of a block (the
+    /// quasi-definite augmented form). Empty unless the kinematics says otherwise.
+    fn outer_product_blocks(&self, _tess: &Tessellation) -> std::ops::Range<usize> {
+        0..0
+    }
+    /// For a block of [`Kinematics::outer_product_blocks`]: writes $\mathbf g_b$ (one entry per
+    /// DOF of [`Kinematics::block_dofs_into`], overwriting `g`) and returns $c_b$, so that
+    /// [`Kinematics::block_values_into`] of the block is $c_b\,\mathbf g_b\mathbf g_b^T$ (the
+    /// conformance suite checks it). The default writes zeros and returns 0, which no solver
+    /// takes for an outer product.
+    fn outer_product_into(
+        &self,
+        _tess: &Tessellation,
+        _law: &ElasticLaw,
+        _block: usize,
+        g: &mut [f64],
+    ) -> f64 {
+        g.fill(0.0);
+        0.0
+    }
     /// The kinematics as one that carries a contact law ([`cracking`]), or `None` if it cannot:
     /// a damage law asked of it is then a typed error, never a silent elastic answer.
     fn cracking(&self) -> Option<&dyn Cracking> {

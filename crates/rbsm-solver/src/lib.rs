@@ -23,12 +23,14 @@
 //! sparse Cholesky gains within the noise, and a sequential one gives the same bits on any machine
 //! and thread count).
 
+pub mod augmented;
 pub mod incremental;
 mod ordering;
 mod pattern;
 pub mod recovery;
 pub mod vtk;
 
+pub use augmented::AugmentedSolver;
 pub use ordering::{FillOrdering, ND_LEAF};
 pub use pattern::Pattern;
 
@@ -112,6 +114,12 @@ pub enum SolverError {
     /// faer could not allocate or build the matrix.
     #[error("sparse matrix error: {0}")]
     Sparse(String),
+    /// The quasi-definite augmented form ([`augmented`]) does not apply.
+    #[error("the augmented form does not apply: {detail}")]
+    NotQuasiDefinite {
+        /// Why (the block and its coefficient, or the kinematics).
+        detail: String,
+    },
     /// A [`LinearSolver`] was given conditions that prescribe other DOFs than it was built for.
     #[error("the boundary conditions prescribe other DOFs than the solver's pattern was built for")]
     PatternMismatch,
@@ -393,6 +401,25 @@ fn seconds(t: std::time::Instant) -> f64 {
     t.elapsed().as_secs_f64()
 }
 
+/// Checks that `bcs` restrain every rigid mode and leave a DOF free; the prescribed flags.
+pub(crate) fn restrained_prescribed<K: Kinematics + ?Sized>(
+    kin: &K,
+    tess: &Tessellation,
+    bcs: &BoundaryConditions,
+) -> Result<Vec<bool>, SolverError> {
+    let free_modes = free_rigid_modes(kin, tess, &bcs.prescribed);
+    if !free_modes.is_empty() {
+        return Err(SolverError::Unrestrained {
+            rigid_modes: free_modes,
+        });
+    }
+    let prescribed: Vec<bool> = bcs.prescribed.iter().map(Option::is_some).collect();
+    if prescribed.iter().all(|&p| p) {
+        return Err(SolverError::NoFreeDofs);
+    }
+    Ok(prescribed)
+}
+
 impl LinearSolver {
     /// Checks the restraint, builds the pattern and the symbolic factorization.
     ///
@@ -426,16 +453,7 @@ impl LinearSolver {
             n,
             "boundary conditions built for another model"
         );
-        let free_modes = free_rigid_modes(kin, tess, &bcs.prescribed);
-        if !free_modes.is_empty() {
-            return Err(SolverError::Unrestrained {
-                rigid_modes: free_modes,
-            });
-        }
-        let prescribed: Vec<bool> = bcs.prescribed.iter().map(Option::is_some).collect();
-        if prescribed.iter().all(|&p| p) {
-            return Err(SolverError::NoFreeDofs);
-        }
+        let prescribed = restrained_prescribed(kin, tess, bcs)?;
         let t = std::time::Instant::now();
         let pattern = Pattern::with_symmetry(kin, tess, &prescribed, symmetry);
         let t_pattern = seconds(t);
@@ -632,36 +650,50 @@ impl LinearSolver {
                 q[d] = x[f as usize];
             }
         }
-        // Residual from the kinematics' own internal force: checks the solve and, with it, that
-        // the assembled matrix is the operator (a nearly singular matrix can factor without error
-        // and give garbage).
-        let mut f_int = vec![0.0; n];
-        kin.internal_force_into(tess, law, &q, &mut f_int);
-        let (mut r2, mut f2) = (0.0, 0.0);
-        for d in 0..n {
-            f2 += f_int[d] * f_int[d];
-            if !self.prescribed[d] {
-                let r = f_int[d] - bcs.forces[d];
-                r2 += r * r;
-            }
-        }
-        let residual = if f2 > 0.0 {
-            (r2 / f2).sqrt()
-        } else {
-            r2.sqrt()
-        };
-        if !residual.is_finite() || residual > 1e-6 {
-            return Err(SolverError::Inaccurate { residual });
-        }
-        Ok(Solution {
-            q,
-            f_int,
-            f_ext: bcs.forces.clone(),
-            components: kin.dof_components(),
-            timings,
-            residual,
-        })
+        checked_solution(kin, tess, law, bcs, &self.prescribed, q, timings)
     }
+}
+
+/// The [`Solution`] of the DOF vector `q`, with the residual checked against the kinematics' own
+/// internal force: this checks the solve and, with it, that the factorized matrix is the
+/// operator (a nearly singular matrix can factor without error and give garbage; an augmented
+/// form must reproduce the assembled stiffness).
+pub(crate) fn checked_solution<K: Kinematics + ?Sized>(
+    kin: &K,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    bcs: &BoundaryConditions,
+    prescribed: &[bool],
+    q: Vec<f64>,
+    timings: Vec<(&'static str, f64)>,
+) -> Result<Solution, SolverError> {
+    let n = q.len();
+    let mut f_int = vec![0.0; n];
+    kin.internal_force_into(tess, law, &q, &mut f_int);
+    let (mut r2, mut f2) = (0.0, 0.0);
+    for d in 0..n {
+        f2 += f_int[d] * f_int[d];
+        if !prescribed[d] {
+            let r = f_int[d] - bcs.forces[d];
+            r2 += r * r;
+        }
+    }
+    let residual = if f2 > 0.0 {
+        (r2 / f2).sqrt()
+    } else {
+        r2.sqrt()
+    };
+    if !residual.is_finite() || residual > 1e-6 {
+        return Err(SolverError::Inaccurate { residual });
+    }
+    Ok(Solution {
+        q,
+        f_int,
+        f_ext: bcs.forces.clone(),
+        components: kin.dof_components(),
+        timings,
+        residual,
+    })
 }
 
 /// The values of an assembled free-DOF system.
@@ -732,23 +764,51 @@ fn dof_permutation<K: Kinematics + ?Sized>(
     tess: &Tessellation,
     pattern: &Pattern,
 ) -> (Vec<u32>, Vec<u32>) {
-    let nc = kin.dof_components().len();
+    let nc = kin.dof_components().len() as u32;
+    cell_dof_permutation(
+        tess,
+        pattern,
+        |d| d / nc,
+        |c, out| {
+            out.extend((0..nc).map(|m| nc * c + m));
+        },
+    )
+}
+
+/// The nested-dissection order of the cells of a pattern expanded to its free DOFs, for any
+/// numbering: `cell_of(dof)` is a DOF's cell, `dofs_of(cell, out)` appends a cell's DOFs (in the
+/// order they are to be eliminated). `(forward, inverse)`, `forward[new] = old` (free indices).
+pub(crate) fn cell_dof_permutation(
+    tess: &Tessellation,
+    pattern: &Pattern,
+    cell_of: impl Fn(u32) -> u32 + Sync,
+    dofs_of: impl Fn(u32, &mut Vec<u32>),
+) -> (Vec<u32>, Vec<u32>) {
     let (gptr, gadj) = ordering::cell_graph(
         tess.cell_count(),
-        nc,
+        cell_of,
         pattern.block_ptr(),
         pattern.block_dofs(),
     );
     let cells = ordering::nested_dissection_cells(tess, &gptr, &gadj);
+    drop((gptr, gadj));
     let mut fwd = Vec::with_capacity(pattern.n_free);
+    let mut buf = Vec::new();
     for c in cells {
-        for m in 0..nc {
-            let f = pattern.free_index[nc * c as usize + m];
+        buf.clear();
+        dofs_of(c, &mut buf);
+        for &d in &buf {
+            let f = pattern.free_index[d as usize];
             if f != u32::MAX {
                 fwd.push(f);
             }
         }
     }
+    assert_eq!(
+        fwd.len(),
+        pattern.n_free,
+        "every free DOF belongs to one cell"
+    );
     let mut inv = vec![0u32; fwd.len()];
     for (new, &old) in fwd.iter().enumerate() {
         inv[old as usize] = new as u32;
@@ -756,8 +816,166 @@ fn dof_permutation<K: Kinematics + ?Sized>(
     (fwd, inv)
 }
 
+/// Which linear system a static solve factorizes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverForm {
+    /// The assembled stiffness $\mathbf K$ (Cholesky, or LU for a non-symmetric kinematics).
+    Assembled,
+    /// The quasi-definite augmented form of [`augmented`] ($\mathbf L\mathbf D\mathbf L^T$).
+    Augmented,
+}
+
+impl SolverForm {
+    /// `"assembled"` or `"augmented"` (`summary.json`, `phases`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Assembled => "assembled",
+            Self::Augmented => "augmented",
+        }
+    }
+
+    /// The default form for a kinematics and a law: augmented where it applies (a symmetric
+    /// kinematics with outer-product blocks, every coefficient positive: the RBSM with
+    /// $\lambda > 0$), assembled otherwise.
+    pub fn default_for<K: Kinematics + ?Sized>(
+        kin: &K,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+    ) -> Self {
+        let outer = kin.outer_product_blocks(tess);
+        if kin.symmetry() != Symmetry::Symmetric || outer.is_empty() {
+            return Self::Assembled;
+        }
+        let positive = outer.into_par_iter().all(|b| {
+            let mut dofs = Vec::new();
+            kin.block_dofs_into(tess, b, &mut dofs);
+            let mut g = vec![0.0; dofs.len()];
+            let c = kin.outer_product_into(tess, law, b, &mut g);
+            c.is_finite() && c > 0.0
+        });
+        if positive {
+            Self::Augmented
+        } else {
+            Self::Assembled
+        }
+    }
+}
+
+/// A static solver in either form: [`StaticSolver::try_new`] chooses the form
+/// ([`SolverForm::default_for`]), so the kinematics only declares its blocks.
+#[derive(Debug)]
+pub enum StaticSolver {
+    /// The assembled stiffness.
+    Assembled(LinearSolver),
+    /// The quasi-definite augmented form.
+    Augmented(AugmentedSolver),
+}
+
+impl StaticSolver {
+    /// The solver in the default form for `kin` and `law`.
+    ///
+    /// # Errors
+    /// As [`LinearSolver::try_new`].
+    pub fn try_new<K: Kinematics + ?Sized>(
+        kin: &K,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        bcs: &BoundaryConditions,
+        ordering: FillOrdering,
+    ) -> Result<Self, SolverError> {
+        let form = SolverForm::default_for(kin, tess, law);
+        Self::try_new_with_form(kin, tess, bcs, ordering, form)
+    }
+
+    /// The solver in a given form.
+    ///
+    /// # Errors
+    /// As [`LinearSolver::try_new`] and [`AugmentedSolver::try_new`].
+    pub fn try_new_with_form<K: Kinematics + ?Sized>(
+        kin: &K,
+        tess: &Tessellation,
+        bcs: &BoundaryConditions,
+        ordering: FillOrdering,
+        form: SolverForm,
+    ) -> Result<Self, SolverError> {
+        Ok(match form {
+            SolverForm::Assembled => {
+                Self::Assembled(LinearSolver::try_new(kin, tess, bcs, ordering)?)
+            }
+            SolverForm::Augmented => {
+                Self::Augmented(AugmentedSolver::try_new(kin, tess, bcs, ordering)?)
+            }
+        })
+    }
+
+    /// The form.
+    pub fn form(&self) -> SolverForm {
+        match self {
+            Self::Assembled(_) => SolverForm::Assembled,
+            Self::Augmented(_) => SolverForm::Augmented,
+        }
+    }
+
+    /// Number of free DOFs of the kinematics.
+    pub fn free_dofs(&self) -> usize {
+        match self {
+            Self::Assembled(s) => s.pattern().n_free,
+            Self::Augmented(s) => s.free_dofs(),
+        }
+    }
+
+    /// Order of the factorized matrix (free DOFs, plus the multipliers of the augmented form).
+    pub fn order(&self) -> usize {
+        match self {
+            Self::Assembled(s) => s.pattern().n_free,
+            Self::Augmented(s) => s.pattern().n_free,
+        }
+    }
+
+    /// Stored entries of the factorized matrix (lower triangle if symmetric).
+    pub fn matrix_entries(&self) -> usize {
+        match self {
+            Self::Assembled(s) => s.pattern().nnz(),
+            Self::Augmented(s) => s.pattern().nnz(),
+        }
+    }
+
+    /// Stored values of the factor (`None` for LU).
+    pub fn factor_len(&self) -> Option<usize> {
+        match self {
+            Self::Assembled(s) => s.factor_len(),
+            Self::Augmented(s) => Some(s.factor_len()),
+        }
+    }
+
+    /// Seconds spent on `pattern` and `order`.
+    pub fn timings(&self) -> &[(&'static str, f64)] {
+        match self {
+            Self::Assembled(s) => s.timings(),
+            Self::Augmented(s) => s.timings(),
+        }
+    }
+
+    /// Assembles, factorizes and solves one load case (see [`LinearSolver::solve`]).
+    ///
+    /// # Errors
+    /// As [`LinearSolver::solve`] and [`AugmentedSolver::solve`].
+    pub fn solve<K: Kinematics + ?Sized>(
+        &self,
+        kin: &K,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        bcs: &BoundaryConditions,
+    ) -> Result<Solution, SolverError> {
+        match self {
+            Self::Assembled(s) => s.solve(kin, tess, law, bcs),
+            Self::Augmented(s) => s.solve(kin, tess, law, bcs),
+        }
+    }
+}
+
 /// Solves the static problem $\mathbf K\mathbf q = \mathbf F^{\rm ext}$ under `bcs`
-/// ([`LinearSolver`] with the default ordering, built and used once).
+/// ([`StaticSolver`] in the default form with the default ordering, built and used once).
 ///
 /// # Errors
 /// [`SolverError::Unrestrained`] (naming the free rigid modes), [`SolverError::NoFreeDofs`],
@@ -768,7 +986,7 @@ pub fn solve<K: Kinematics + ?Sized>(
     law: &ElasticLaw,
     bcs: &BoundaryConditions,
 ) -> Result<Solution, SolverError> {
-    LinearSolver::try_new(kin, tess, bcs, FillOrdering::default())?.solve(kin, tess, law, bcs)
+    StaticSolver::try_new(kin, tess, law, bcs, FillOrdering::default())?.solve(kin, tess, law, bcs)
 }
 
 /// The CP states of a solution, in the order of [`Kinematics::contact_points`].

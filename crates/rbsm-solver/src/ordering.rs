@@ -29,23 +29,23 @@ pub enum FillOrdering {
     NestedDissection,
 }
 
-/// The cell graph of the matrix: cells that share a block (CSR, sorted neighbours).
+/// The cell graph of the matrix: cells that share a block (CSR, sorted neighbours);
+/// `cell_of(dof)` is the cell a DOF belongs to.
 pub(crate) fn cell_graph(
     n_cells: usize,
-    n_comp: usize,
+    cell_of: impl Fn(u32) -> u32 + Sync,
     block_ptr: &[u32],
     block_dofs: &[u32],
 ) -> (Vec<u32>, Vec<u32>) {
     use rayon::prelude::*;
     let nb = block_ptr.len() - 1;
-    let nc = n_comp as u32;
     // cell -> blocks (counting sort; a block is listed once per cell it touches).
     let cells_of = |b: usize, out: &mut Vec<u32>| {
         out.clear();
         out.extend(
             block_dofs[block_ptr[b] as usize..block_ptr[b + 1] as usize]
                 .iter()
-                .map(|&d| d / nc),
+                .map(|&d| cell_of(d)),
         );
         out.sort_unstable();
         out.dedup();
@@ -87,7 +87,7 @@ pub(crate) fn cell_graph(
                         block_dofs
                             [block_ptr[b as usize] as usize..block_ptr[b as usize + 1] as usize]
                             .iter()
-                            .map(|&d| d / nc)
+                            .map(|&d| cell_of(d))
                             .filter(|&y| y as usize != x),
                     );
                 }

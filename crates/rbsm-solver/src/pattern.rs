@@ -59,7 +59,26 @@ impl Pattern {
         prescribed: &[bool],
         symmetry: rbsm_kinematics::Symmetry,
     ) -> Self {
-        let n_dofs = kin.dof_count(tess);
+        Self::from_blocks(
+            kin.dof_count(tess),
+            prescribed,
+            symmetry == rbsm_kinematics::Symmetry::Symmetric,
+            kin.block_count(tess),
+            |b, buf| kin.block_dofs_into(tess, b, buf),
+        )
+    }
+
+    /// Builds the pattern of `n_dofs` DOFs (those not marked in `prescribed`) from `nb` blocks
+    /// whose DOF sets `block_dofs_into(block, set)` writes (the lower triangle only if
+    /// `lower_only`): the kinematics' blocks, or the blocks of another system over the cells
+    /// (the quasi-definite augmented form of [`crate::augmented`]).
+    pub fn from_blocks(
+        n_dofs: usize,
+        prescribed: &[bool],
+        lower_only: bool,
+        nb: usize,
+        block_dofs_into: impl Fn(usize, &mut Vec<DofId>) + Sync,
+    ) -> Self {
         assert_eq!(prescribed.len(), n_dofs, "one flag per DOF");
         let mut free_index = vec![u32::MAX; n_dofs];
         let mut n_free = 0u32;
@@ -70,14 +89,12 @@ impl Pattern {
             }
         }
         let n_free = n_free as usize;
-        let lower_only = symmetry == rbsm_kinematics::Symmetry::Symmetric;
 
         // Block index sets, in parallel, flattened in block order.
-        let nb = kin.block_count(tess);
         let sets: Vec<Vec<u32>> = (0..nb)
             .into_par_iter()
             .map_init(Vec::new, |buf: &mut Vec<DofId>, b| {
-                kin.block_dofs_into(tess, b, buf);
+                block_dofs_into(b, buf);
                 buf.iter().map(|d| d.0).collect()
             })
             .collect();

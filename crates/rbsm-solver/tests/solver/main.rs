@@ -5,6 +5,7 @@
 
 mod common;
 
+mod augmented;
 mod cracking;
 mod fe_allman;
 mod fe_quad4;
