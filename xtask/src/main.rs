@@ -13,8 +13,10 @@ commands:
   reproduce [--only LIST] [--quick] [--check]
       regenerate the tables and figures of Safarnejad & Shahbeyk (2016) into results/
   phases [--kinematics ID] [--cells N[,N...]] [--ordering nd|amd]
+         [--form auto|assembled|augmented] [--refactorize]
       time the pipeline phase by phase (uniaxial tension, square of side sqrt(N) mm, s = 1 mm),
-      one fresh release process per size; default sizes 1e4, 1e5, 1e6, kinematics fe-rbsm
+      one fresh release process per size; default sizes 1e4, 1e5, 1e6, kinematics fe-rbsm;
+      the form of the linear system as the rbsm command chooses it (augmented for the RBSM)
   help
       print this message
 ";
@@ -131,7 +133,8 @@ fn phases(args: &[String]) -> ExitCode {
                     return ExitCode::from(2);
                 }
             },
-            "--kinematics" | "--ordering" | "--seed" => match it.next() {
+            "--refactorize" => pass.push(a.clone()),
+            "--kinematics" | "--ordering" | "--seed" | "--form" => match it.next() {
                 Some(v) => {
                     pass.push(a.clone());
                     pass.push(v.clone());
@@ -205,9 +208,12 @@ fn phases(args: &[String]) -> ExitCode {
         "solve",
         "post",
         "total",
+        "refactorize",
         "peak_mb",
+        "form",
         "cells",
         "dofs",
+        "order_n",
         "nnz",
         "factor_len",
         "cps",
@@ -225,7 +231,7 @@ fn phases(args: &[String]) -> ExitCode {
     for r in rows {
         let unit = match r {
             "peak_mb" => " MB",
-            "cells" | "dofs" | "nnz" | "factor_len" | "cps" => "",
+            "cells" | "dofs" | "order_n" | "nnz" | "factor_len" | "cps" | "form" => "",
             _ => " s",
         };
         print!("{:<12}", r);

@@ -16,7 +16,7 @@ use std::time::Instant;
 use rbsm_geometry::{CellId, Tessellation};
 use rbsm_io::{CsvTable, Field, UnstructuredGrid};
 use rbsm_kinematics::{Component, ContactPoint, CpState, Kinematics};
-use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver, Solution, SolverError};
+use rbsm_solver::{BoundaryConditions, FillOrdering, Solution, SolverError, StaticSolver};
 use serde::Serialize;
 
 use crate::case::Case;
@@ -179,12 +179,17 @@ pub struct ModelSummary {
     pub dofs: usize,
     /// Free (unknown) DOFs.
     pub free_dofs: usize,
-    /// Stored entries of the free-DOF stiffness.
+    /// Stored entries of the factorized matrix (the free-DOF stiffness, or the augmented matrix
+    /// when `form` is `augmented`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stiffness_entries: Option<usize>,
-    /// Stored values of the Cholesky factor (none for LU).
+    /// Stored values of the Cholesky or LDLᵀ factor (none for LU).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub factor_values: Option<usize>,
+    /// The linear system factorized: `assembled` (the stiffness) or `augmented` (the
+    /// quasi-definite form with the cells' pressures as unknowns, the RBSM with λ > 0).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub form: Option<&'static str>,
     /// Contact points (when computed).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub contact_points: Option<usize>,
@@ -692,7 +697,7 @@ fn run_linear(
         let kin = kin.as_ref();
         let id = kin.id();
         progress.begin(&label("symbolic analysis (pattern, ordering)", Some(id)));
-        let solver = LinearSolver::try_new(kin, tess, bcs, FillOrdering::default())
+        let solver = StaticSolver::try_new(kin, tess, law, bcs, FillOrdering::default())
             .map_err(|e| solve_error(id, e));
         progress.end();
         let solver = solver?;
@@ -708,9 +713,10 @@ fn run_linear(
         let mut summary = ModelSummary {
             id: id.to_owned(),
             dofs: kin.dof_count(tess),
-            free_dofs: solver.pattern().n_free,
-            stiffness_entries: Some(solver.pattern().nnz()),
+            free_dofs: solver.free_dofs(),
+            stiffness_entries: Some(solver.matrix_entries()),
             factor_values: solver.factor_len(),
+            form: Some(solver.form().name()),
             contact_points: None,
             residual: Some(sol.residual),
             incremental: None,
@@ -759,10 +765,11 @@ fn run_linear(
             }
         }
         lines.push(format!(
-            "{id}: {} cells, {} DOFs ({} free), relative residual {:.1e}",
+            "{id}: {} cells, {} DOFs ({} free), {} form, relative residual {:.1e}",
             tess.cell_count(),
             summary.dofs,
             summary.free_dofs,
+            summary.form.unwrap_or("assembled"),
             sol.residual
         ));
         models.push(summary);
@@ -861,6 +868,7 @@ fn run_incremental(
             free_dofs: bcs.prescribed().iter().filter(|v| v.is_none()).count(),
             stiffness_entries: None,
             factor_values: None,
+            form: None,
             contact_points: Some(outcome.last.history.len()),
             residual: None,
             incremental: Some(outcome.summary),

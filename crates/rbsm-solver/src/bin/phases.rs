@@ -5,10 +5,15 @@
 //! d_min = 0.8 s. Prints the seconds of `nuclei`, `tessellate`, `pattern`, `assemble`, `order`
 //! (fill-reducing ordering + symbolic factorization), `factorize` (numeric), `solve`, `post` (every
 //! CP state, reduced on the fly to the statistics of σ/σ0: no per-CP array is kept), `total`, and
-//! the peak resident memory read from the OS. Writes no file.
+//! the peak resident memory read from the OS; the form of the linear system (`assembled`, or
+//! `augmented` for the RBSM with λ > 0: [`rbsm_solver::augmented`]), chosen as by the `rbsm`
+//! command unless `--form` says otherwise. With `--refactorize`, also `refactorize`: a second
+//! assembly and numeric factorization on the kept symbolic analysis (not in `total`). Writes no
+//! file.
 //!
 //! ```text
-//! phases [--kinematics ID] [--cells N] [--ordering nd|amd] [--seed S] [--machine]
+//! phases [--kinematics ID] [--cells N] [--ordering nd|amd] [--form auto|assembled|augmented]
+//!        [--refactorize] [--seed S] [--machine]
 //! ```
 
 use std::process::ExitCode;
@@ -18,12 +23,14 @@ use rayon::prelude::*;
 use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation, generate_nuclei};
 use rbsm_kinematics::Component;
 use rbsm_material::ElasticLaw;
-use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver};
+use rbsm_solver::{BoundaryConditions, FillOrdering, SolverForm, StaticSolver};
 
 struct Args {
     kinematics: String,
     cells: usize,
     ordering: FillOrdering,
+    form: Option<SolverForm>,
+    refactorize: bool,
     seed: u64,
     machine: bool,
 }
@@ -33,6 +40,8 @@ fn parse() -> Result<Args, String> {
         kinematics: "fe-rbsm".into(),
         cells: 10_000,
         ordering: FillOrdering::default(),
+        form: None,
+        refactorize: false,
         seed: 1,
         machine: false,
     };
@@ -60,6 +69,19 @@ fn parse() -> Result<Args, String> {
                     o => return Err(format!("--ordering {o}: use `nd` or `amd`")),
                 }
             }
+            "--form" => {
+                a.form = match value("--form")?.as_str() {
+                    "auto" => None,
+                    "assembled" => Some(SolverForm::Assembled),
+                    "augmented" => Some(SolverForm::Augmented),
+                    o => {
+                        return Err(format!(
+                            "--form {o}: use `auto`, `assembled` or `augmented`"
+                        ));
+                    }
+                }
+            }
+            "--refactorize" => a.refactorize = true,
             "--seed" => {
                 let v = value("--seed")?;
                 a.seed = v
@@ -68,7 +90,7 @@ fn parse() -> Result<Args, String> {
             }
             "--machine" => a.machine = true,
             "--help" | "-h" => {
-                return Err("usage: phases [--kinematics ID] [--cells N] [--ordering nd|amd] [--seed S] [--machine]".into());
+                return Err("usage: phases [--kinematics ID] [--cells N] [--ordering nd|amd] [--form auto|assembled|augmented] [--refactorize] [--seed S] [--machine]".into());
             }
             other => return Err(format!("unknown argument `{other}`")),
         }
@@ -118,8 +140,30 @@ fn run(a: &Args) -> Result<(), String> {
         .expect("bottom cells");
     bcs.fix(&[pin], Component::U, 0.0).map_err(err)?;
 
-    let solver = LinearSolver::try_new(kin.as_ref(), &tess, &bcs, a.ordering).map_err(err)?;
+    let form = a
+        .form
+        .unwrap_or_else(|| SolverForm::default_for(kin.as_ref(), &tess, &law));
+    let solver = StaticSolver::try_new_with_form(kin.as_ref(), &tess, &bcs, a.ordering, form)
+        .map_err(err)?;
     let sol = solver.solve(kin.as_ref(), &tess, &law, &bcs).map_err(err)?;
+    // A second numeric factorization on the kept symbolic analysis (the cracking solver's
+    // iterations), values assembled anew.
+    let refactorize = if a.refactorize {
+        let t = Instant::now();
+        match &solver {
+            StaticSolver::Assembled(s) => {
+                let system = s.assemble(kin.as_ref(), &tess, &law, &bcs).map_err(err)?;
+                drop(s.factorize(&system).map_err(err)?);
+            }
+            StaticSolver::Augmented(s) => {
+                let system = s.assemble(kin.as_ref(), &tess, &law, &bcs).map_err(err)?;
+                drop(s.factorize(&system).map_err(err)?);
+            }
+        }
+        Some(t.elapsed().as_secs_f64())
+    } else {
+        None
+    };
     let time = |name: &str| {
         sol.timings
             .iter()
@@ -166,23 +210,29 @@ fn run(a: &Args) -> Result<(), String> {
             println!("phase {n} {t:.6}");
         }
         println!("phase total {total:.6}");
+        if let Some(r) = refactorize {
+            println!("phase refactorize {r:.6}");
+        }
+        println!("form {}", solver.form().name());
+        println!("order_n {}", solver.order());
         println!("peak_mb {peak:.1}");
         println!("cells {}", tess.cell_count());
         println!("dofs {}", kin.dof_count(&tess));
-        println!("nnz {}", solver.pattern().nnz());
+        println!("nnz {}", solver.matrix_entries());
         println!("factor_len {}", solver.factor_len().unwrap_or(0));
-        println!("colours {}", solver.pattern().colour_count());
         println!("cps {}", cps.len());
         println!("sigma_yy_mean {mean:.12e}");
         println!("sigma_yy_std {std:.3e}");
         println!("residual {:.3e}", sol.residual);
     } else {
         println!(
-            "{} on {} cells ({} DOFs, {} stored entries, factor {} values, ordering {:?}, threads {})",
+            "{} on {} cells ({} DOFs, {} form of order {}, {} stored entries, factor {} values, ordering {:?}, threads {})",
             kin.id(),
             tess.cell_count(),
             kin.dof_count(&tess),
-            solver.pattern().nnz(),
+            solver.form().name(),
+            solver.order(),
+            solver.matrix_entries(),
             solver.factor_len().map_or("-".into(), |v| v.to_string()),
             a.ordering,
             rayon::current_num_threads()
@@ -191,6 +241,9 @@ fn run(a: &Args) -> Result<(), String> {
             println!("{n:>12} {t:>9.3} s");
         }
         println!("{:>12} {total:>9.3} s", "total");
+        if let Some(r) = refactorize {
+            println!("{:>12} {r:>9.3} s", "refactorize");
+        }
         println!("{:>12} {peak:>9.0} MB", "peak RSS");
         println!(
             "sigma_yy/sigma0 over {} CPs: mean {mean:.12}, std {std:.2e}, max |error| {:.2e}; residual {:.1e}",
