@@ -50,7 +50,8 @@ mod tessellation;
 
 pub use domain::{BoundaryPart, Domain, Hole, Outline, PartKind};
 pub use nuclei::{
-    Nuclei, NucleiParams, NucleiRng, generate_nuclei, nuclei_from_points, square_lattice,
+    Nuclei, NucleiParams, NucleiRng, Sampler, generate_nuclei, generate_nuclei_with,
+    nuclei_from_points, square_lattice,
 };
 pub use query::{Line, Sector, select_in_band, select_near_circle};
 pub use tessellation::{

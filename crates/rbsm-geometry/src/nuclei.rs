@@ -13,9 +13,24 @@
 //!   so $s$ is the mean cell size: the mean cell area is $s^2$. The default $d_{\min} = 0.8\,s$
 //!   gives a coverage $N\pi d_{\min}^2/(4|\Omega_h|) \approx 0.50$, close to the RSA jamming limit
 //!   0.547 ($d_{\min} \approx 0.834\,s$); above $0.83\,s$ the request is refused. After
-//!   $\max(10^6, 100 N)$ consecutive rejections RSA gives up with a typed error.
+//!   $\max(10^6, 100 N)$ consecutive rejections (or, with the grid sampler, when no cell is
+//!   left) RSA gives up with a typed error.
 //! * The distance test uses a uniform grid of cell size $d_{\min}$ (a 3 × 3 block of grid cells
 //!   holds every possible conflict), so each candidate costs $O(1)$.
+//! * **Where the candidates come from** ([`Sampler`]). Plain RSA ([`Sampler::Plain`], the
+//!   reference) draws them uniformly over the bounding box; near the end almost all of them fall
+//!   in excluded area (about 60 candidates per nucleus at $10^6$ cells). The default
+//!   [`Sampler::Grid`] (after Ebeida et al. 2011) draws a cell of a background grid uniformly
+//!   from the *active* ones, then a point uniformly in it. All active cells have the same area,
+//!   and a cell is dropped only when it provably holds no valid point: it lies outside
+//!   $\Omega_h$ (no boundary segment crosses it and its centre is outside), or its four corners
+//!   lie in one exclusion disc or one diametral disc (both convex; a nucleus's own cell, of
+//!   diagonal $0.71\,d_{\min}$, is always covered). Cells are tested for coverage when drawn and
+//!   dropped then. So each accepted point is uniform over the valid region, exactly as in plain
+//!   RSA, and the same stopping rule gives the same point process (in law, not point by point:
+//!   the random numbers are used differently). When the draws at a level reach the number of
+//!   active cells, every active cell is split into four and the covered children are dropped
+//!   (5 levels at most, down to $d_{\min}/64$). Sequential, hence deterministic per seed.
 //!
 //! Candidates are drawn from [`NucleiRng`] (ChaCha8, seeded from a `u64`): a fixed sequence of
 //! bits on every platform, turned into `f64` by the top 53 bits, so the nuclei are identical on
@@ -229,12 +244,41 @@ impl Grid {
     }
 }
 
-/// Boundary nuclei plus interior nuclei by random sequential addition (see the module docs).
+/// How the interior nuclei of random sequential addition are drawn. Both give the same point
+/// process: each new nucleus uniform over the part of $\Omega_h$ not yet excluded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Sampler {
+    /// Candidates from a background grid whose covered cells are dropped (the default; see the
+    /// module docs).
+    #[default]
+    Grid,
+    /// Plain RSA: candidates uniform over the bounding box (the reference).
+    Plain,
+}
+
+/// Refinements of the background grid of [`Sampler::Grid`] (level 0 has cells of side
+/// $d_{\min}/2$; level 5 of side $d_{\min}/64$).
+const GRID_LEVELS: u32 = 5;
+
+/// Boundary nuclei plus interior nuclei by random sequential addition (see the module docs),
+/// with the default [`Sampler::Grid`].
 ///
 /// # Errors
 /// Non-finite or non-positive `s` or `d_min`; `s² ≥` the domain's area; $d_{\min} > 0.83\,s$; a
 /// circle with fewer than 3 nuclei; RSA stalled.
 pub fn generate_nuclei(domain: &Domain, params: &NucleiParams) -> Result<Nuclei, GeometryError> {
+    generate_nuclei_with(domain, params, Sampler::default())
+}
+
+/// As [`generate_nuclei`], with the given sampler.
+///
+/// # Errors
+/// As [`generate_nuclei`].
+pub fn generate_nuclei_with(
+    domain: &Domain,
+    params: &NucleiParams,
+    sampler: Sampler,
+) -> Result<Nuclei, GeometryError> {
     let s = params.s;
     check_positive(|| "mean cell size s".into(), s)?;
     let d_min = params.d_min();
@@ -272,39 +316,162 @@ pub fn generate_nuclei(domain: &Domain, params: &NucleiParams) -> Result<Nuclei,
     let mut rng = NucleiRng::seed_from_u64(params.seed);
     let d2 = d_min * d_min;
     let max_rejections = 1_000_000usize.max(100 * target);
-    let mut rejections = 0usize;
     let (w, h) = (hi.x - lo.x, hi.y - lo.y);
     nuclei.points.reserve(target - nuclei.points.len());
-    while nuclei.points.len() < target {
-        let c = Point2::new(
-            lo.x + w * uniform01(&mut rng),
-            lo.y + h * uniform01(&mut rng),
-        );
-        if !region.contains(c) {
-            continue;
-        }
-        let points = &nuclei.points;
-        let too_close = grid.any_near(c, |k| (points[k] - c).norm_squared() < d2);
-        let in_diametral_disc = !too_close
-            && edge_grid.any_near(c, |k| {
-                let (a, b) = edges[k];
-                (a - c).dot(&(b - c)) < 0.0
-            });
-        if too_close || in_diametral_disc {
-            rejections += 1;
-            if rejections > max_rejections {
-                return Err(GeometryError::RsaStalled {
-                    placed: nuclei.points.len(),
-                    target,
-                    rejections,
-                });
+    let in_diametral_disc = |c: Point2| {
+        edge_grid.any_near(c, |k| {
+            let (a, b) = edges[k];
+            (a - c).dot(&(b - c)) < 0.0
+        })
+    };
+    let valid = |c: Point2, points: &[Point2], grid: &Grid| {
+        region.contains(c)
+            && !grid.any_near(c, |k| (points[k] - c).norm_squared() < d2)
+            && !in_diametral_disc(c)
+    };
+    let stalled = |placed: usize, rejections: usize| GeometryError::RsaStalled {
+        placed,
+        target,
+        rejections,
+    };
+    match sampler {
+        Sampler::Plain => {
+            let mut rejections = 0usize;
+            while nuclei.points.len() < target {
+                let c = Point2::new(
+                    lo.x + w * uniform01(&mut rng),
+                    lo.y + h * uniform01(&mut rng),
+                );
+                if !region.contains(c) {
+                    continue;
+                }
+                if !valid(c, &nuclei.points, &grid) {
+                    rejections += 1;
+                    if rejections > max_rejections {
+                        return Err(stalled(nuclei.points.len(), rejections));
+                    }
+                    continue;
+                }
+                rejections = 0;
+                grid.insert(c);
+                nuclei.points.push(c);
+                nuclei.tags.push(Vec::new());
             }
-            continue;
         }
-        rejections = 0;
-        grid.insert(c);
-        nuclei.points.push(c);
-        nuclei.tags.push(Vec::new());
+        Sampler::Grid => {
+            // Background cells of side a = d_min/2 at level 0 (diagonal 0.71 d_min: a nucleus
+            // covers its own cell), halved at each refinement.
+            let a0 = 0.5 * d_min;
+            let nx = ((w / a0).ceil() as usize).max(1);
+            let ny = ((h / a0).ceil() as usize).max(1);
+            // Cells a boundary segment may cross (a superset: the segment's box, one cell wider).
+            let mut boundary = vec![false; nx * ny];
+            for ring in region.rings() {
+                for k in 0..ring.len() {
+                    let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+                    let index = |x: f64, n: usize| ((x / a0).floor().max(0.0) as usize).min(n - 1);
+                    let (i0, i1) = (
+                        index(a.x.min(b.x) - lo.x, nx).saturating_sub(1),
+                        (index(a.x.max(b.x) - lo.x, nx) + 1).min(nx - 1),
+                    );
+                    let (j0, j1) = (
+                        index(a.y.min(b.y) - lo.y, ny).saturating_sub(1),
+                        (index(a.y.max(b.y) - lo.y, ny) + 1).min(ny - 1),
+                    );
+                    for j in j0..=j1 {
+                        for i in i0..=i1 {
+                            boundary[j * nx + i] = true;
+                        }
+                    }
+                }
+            }
+            let corners = |i: u32, j: u32, size: f64| {
+                let (x0, y0) = (lo.x + i as f64 * size, lo.y + j as f64 * size);
+                [
+                    Point2::new(x0, y0),
+                    Point2::new(x0 + size, y0),
+                    Point2::new(x0, y0 + size),
+                    Point2::new(x0 + size, y0 + size),
+                ]
+            };
+            // A cell holds no valid point if one exclusion disc or one diametral disc (both
+            // open, both convex) holds its four corners.
+            let covered = |i: u32, j: u32, size: f64, points: &[Point2], grid: &Grid| {
+                let c = corners(i, j, size);
+                let centre = midpoint(c[0], c[3]);
+                grid.any_near(centre, |k| {
+                    c.iter().all(|q| (points[k] - q).norm_squared() < d2)
+                }) || edge_grid.any_near(c[0], |k| {
+                    let (a, b) = edges[k];
+                    c.iter().all(|q| (a - q).dot(&(b - q)) < 0.0)
+                })
+            };
+            // Level 0: the cells inside Ω_h or crossed by its boundary, not yet covered.
+            let mut active: Vec<(u32, u32)> = Vec::new();
+            for j in 0..ny as u32 {
+                for i in 0..nx as u32 {
+                    let inside = boundary[j as usize * nx + i as usize] || {
+                        let c = corners(i, j, a0);
+                        region.contains(midpoint(c[0], c[3]))
+                    };
+                    if inside && !covered(i, j, a0, &nuclei.points, &grid) {
+                        active.push((i, j));
+                    }
+                }
+            }
+            drop(boundary);
+            let (mut size, mut level, mut throws) = (a0, 0u32, 0usize);
+            let mut rejections = 0usize;
+            while nuclei.points.len() < target {
+                if active.is_empty() {
+                    return Err(stalled(nuclei.points.len(), rejections));
+                }
+                if throws >= active.len() && level < GRID_LEVELS {
+                    // Refine: split every cell not covered into four, keeping those not covered.
+                    let half = 0.5 * size;
+                    let mut next = Vec::with_capacity(2 * active.len());
+                    for &(i, j) in &active {
+                        if covered(i, j, size, &nuclei.points, &grid) {
+                            continue;
+                        }
+                        for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                            let (ci, cj) = (2 * i + di, 2 * j + dj);
+                            if !covered(ci, cj, half, &nuclei.points, &grid) {
+                                next.push((ci, cj));
+                            }
+                        }
+                    }
+                    active = next;
+                    size = half;
+                    level += 1;
+                    throws = 0;
+                    continue;
+                }
+                let k =
+                    ((uniform01(&mut rng) * active.len() as f64) as usize).min(active.len() - 1);
+                let (i, j) = active[k];
+                if covered(i, j, size, &nuclei.points, &grid) {
+                    active.swap_remove(k);
+                    continue;
+                }
+                throws += 1;
+                let c = Point2::new(
+                    lo.x + (i as f64 + uniform01(&mut rng)) * size,
+                    lo.y + (j as f64 + uniform01(&mut rng)) * size,
+                );
+                if !valid(c, &nuclei.points, &grid) {
+                    rejections += 1;
+                    if rejections > max_rejections {
+                        return Err(stalled(nuclei.points.len(), rejections));
+                    }
+                    continue;
+                }
+                rejections = 0;
+                grid.insert(c);
+                nuclei.points.push(c);
+                nuclei.tags.push(Vec::new());
+            }
+        }
     }
     // Number the interior nuclei along a Hilbert curve: neighbouring cells get nearby ids, which
     // keeps every later pass over cells, triangles and matrix columns cache-friendly. (Sorting by

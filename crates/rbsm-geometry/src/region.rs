@@ -111,6 +111,17 @@ impl Region {
         area(&self.outer) - self.holes.iter().map(area).sum::<f64>()
     }
 
+    /// The closed rings of $\partial\Omega_h$ (outer first, then the holes), as vertex lists: the
+    /// segments between consecutive vertices, last to first included.
+    pub fn rings(&self) -> impl Iterator<Item = &[Point2]> {
+        std::iter::once(&self.outer)
+            .chain(&self.holes)
+            .map(|s| match s {
+                RegionShape::Polygon { vertices } => vertices.as_slice(),
+                RegionShape::Inscribed { points, .. } => points.as_slice(),
+            })
+    }
+
     /// Bounding box of $\Omega_h$.
     pub fn bounding_box(&self) -> (Point2, Point2) {
         match &self.outer {

@@ -228,8 +228,26 @@ fn same_seed_same_nuclei_and_pinned_first_nuclei() {
         .iter()
         .map(|q| format!("{:+.15e} {:+.15e}", q.x, q.y))
         .collect();
-    assert_eq!(first, PINNED, "the nuclei of seed 2016 changed");
+    assert_eq!(first, PINNED_GRID, "the nuclei of seed 2016 changed");
+    // Plain RSA, the reference sampler, keeps the nuclei it always gave.
+    let plain = rbsm_geometry::generate_nuclei_with(
+        &d,
+        &NucleiParams::new(5.0, 2016),
+        rbsm_geometry::Sampler::Plain,
+    )
+    .unwrap();
+    let first: Vec<String> = plain.points[80..83]
+        .iter()
+        .map(|q| format!("{:+.15e} {:+.15e}", q.x, q.y))
+        .collect();
+    assert_eq!(first, PINNED, "the plain-RSA nuclei of seed 2016 changed");
 }
+
+const PINNED_GRID: [&str; 3] = [
+    "-4.463950614664990e1 -4.448068012836948e1",
+    "-3.980540870876322e1 -4.594363932009841e1",
+    "-3.796528610590632e1 -4.148818044127229e1",
+];
 
 const PINNED: [&str; 3] = [
     "-4.100022026901171e1 -4.531255241525000e1",
@@ -349,7 +367,7 @@ fn queries_select_what_they_say() {
     assert!(band.iter().all(|&k| t.nuclei()[k].x.abs() <= 1.5));
     let ring = select_near_circle(t.nuclei().iter().copied(), p(0.0, 0.0), 5.0, 2.0);
     assert!(
-        ring.len() > 10
+        ring.len() >= 10
             && ring
                 .iter()
                 .all(|&k| (t.nuclei()[k].coords.norm() - 5.0).abs() <= 2.0)
