@@ -25,11 +25,12 @@
 //!   and a cell is dropped only when it provably holds no valid point: it lies outside
 //!   $\Omega_h$ (no boundary segment crosses it and its centre is outside), or its four corners
 //!   lie in one exclusion disc or one diametral disc (both convex; a nucleus's own cell, of
-//!   diagonal $0.71\,d_{\min}$, is always covered). Cells are tested for coverage when drawn and
-//!   dropped then. So each accepted point is uniform over the valid region, exactly as in plain
+//!   diagonal $0.71\,d_{\min}$, is always covered). A cell is tested for coverage when a
+//!   candidate drawn in it is rejected, and dropped then; at level 0 the cells a new nucleus
+//!   covers by itself are also dropped at once. So each accepted point is uniform over the valid region, exactly as in plain
 //!   RSA, and the same stopping rule gives the same point process (in law, not point by point:
-//!   the random numbers are used differently). When the draws at a level reach the number of
-//!   active cells, every active cell is split into four and the covered children are dropped
+//!   the random numbers are used differently). When the rejections at a level reach the number
+//!   of active cells, every active cell is split into four and the covered children are dropped
 //!   (5 levels at most, down to $d_{\min}/64$). Sequential, hence deterministic per seed.
 //!
 //! Candidates are drawn from [`NucleiRng`] (ChaCha8, seeded from a `u64`): a fixed sequence of
@@ -410,23 +411,35 @@ pub fn generate_nuclei_with(
             let mut active: Vec<(u32, u32)> = Vec::new();
             for j in 0..ny as u32 {
                 for i in 0..nx as u32 {
-                    let inside = boundary[j as usize * nx + i as usize] || {
+                    // Only the boundary nuclei exist yet: a cell no boundary segment crosses is
+                    // at least a0 from every one of them, and covered only if d_min reaches.
+                    let keep = if boundary[j as usize * nx + i as usize] {
+                        !covered(i, j, a0, &nuclei.points, &grid)
+                    } else {
                         let c = corners(i, j, a0);
                         region.contains(midpoint(c[0], c[3]))
+                            && !covered(i, j, a0, &nuclei.points, &grid)
                     };
-                    if inside && !covered(i, j, a0, &nuclei.points, &grid) {
+                    if keep {
                         active.push((i, j));
                     }
                 }
             }
             drop(boundary);
-            let (mut size, mut level, mut throws) = (a0, 0u32, 0usize);
+            // Level 0 only: each cell's position in `active` (u32::MAX once dropped), so that the
+            // cells a new nucleus covers by itself are dropped at once.
+            let mut pos = vec![u32::MAX; nx * ny];
+            for (k, &(i, j)) in active.iter().enumerate() {
+                pos[j as usize * nx + i as usize] = k as u32;
+            }
+            let reach = (d_min / a0).ceil() as i64 + 1;
+            let (mut size, mut level, mut level_rejections) = (a0, 0u32, 0usize);
             let mut rejections = 0usize;
             while nuclei.points.len() < target {
                 if active.is_empty() {
                     return Err(stalled(nuclei.points.len(), rejections));
                 }
-                if throws >= active.len() && level < GRID_LEVELS {
+                if level_rejections >= active.len() && level < GRID_LEVELS {
                     // Refine: split every cell not covered into four, keeping those not covered.
                     let half = 0.5 * size;
                     let mut next = Vec::with_capacity(2 * active.len());
@@ -441,26 +454,33 @@ pub fn generate_nuclei_with(
                             }
                         }
                     }
+                    if level == 0 {
+                        pos = Vec::new();
+                    }
                     active = next;
                     size = half;
                     level += 1;
-                    throws = 0;
+                    level_rejections = 0;
                     continue;
                 }
                 let k =
                     ((uniform01(&mut rng) * active.len() as f64) as usize).min(active.len() - 1);
                 let (i, j) = active[k];
-                if covered(i, j, size, &nuclei.points, &grid) {
-                    active.swap_remove(k);
-                    continue;
-                }
-                throws += 1;
                 let c = Point2::new(
                     lo.x + (i as f64 + uniform01(&mut rng)) * size,
                     lo.y + (j as f64 + uniform01(&mut rng)) * size,
                 );
                 if !valid(c, &nuclei.points, &grid) {
+                    // A rejection is the moment to test whether the cell is covered.
+                    if covered(i, j, size, &nuclei.points, &grid) {
+                        if level == 0 {
+                            drop_cell(&mut active, &mut pos, nx, k);
+                        } else {
+                            active.swap_remove(k);
+                        }
+                    }
                     rejections += 1;
+                    level_rejections += 1;
                     if rejections > max_rejections {
                         return Err(stalled(nuclei.points.len(), rejections));
                     }
@@ -470,6 +490,25 @@ pub fn generate_nuclei_with(
                 grid.insert(c);
                 nuclei.points.push(c);
                 nuclei.tags.push(Vec::new());
+                if level == 0 {
+                    // Drop the level-0 cells the new nucleus covers by itself.
+                    let (ci, cj) = (
+                        ((c.x - lo.x) / a0).floor() as i64,
+                        ((c.y - lo.y) / a0).floor() as i64,
+                    );
+                    for jj in (cj - reach).max(0)..=(cj + reach).min(ny as i64 - 1) {
+                        for ii in (ci - reach).max(0)..=(ci + reach).min(nx as i64 - 1) {
+                            let at = pos[jj as usize * nx + ii as usize];
+                            if at != u32::MAX
+                                && corners(ii as u32, jj as u32, a0)
+                                    .iter()
+                                    .all(|q| (c - q).norm_squared() < d2)
+                            {
+                                drop_cell(&mut active, &mut pos, nx, at as usize);
+                            }
+                        }
+                    }
+                }
             }
         }
     }
@@ -491,6 +530,16 @@ pub fn generate_nuclei_with(
         nuclei.points[nb + k] = p;
     }
     Ok(nuclei)
+}
+
+/// Removes entry `k` of the level-0 active cells, keeping `pos` (cell → entry) up to date.
+fn drop_cell(active: &mut Vec<(u32, u32)>, pos: &mut [u32], nx: usize, k: usize) {
+    let (i, j) = active[k];
+    pos[j as usize * nx + i as usize] = u32::MAX;
+    active.swap_remove(k);
+    if let Some(&(mi, mj)) = active.get(k) {
+        pos[mj as usize * nx + mi as usize] = k as u32;
+    }
 }
 
 /// Position of grid point `(x, y)` (16-bit coordinates) along the Hilbert curve of order 16.

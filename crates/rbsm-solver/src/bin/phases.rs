@@ -13,14 +13,14 @@
 //!
 //! ```text
 //! phases [--kinematics ID] [--cells N] [--ordering nd|amd] [--form auto|assembled|augmented]
-//!        [--refactorize] [--seed S] [--machine]
+//!        [--refactorize] [--sampler grid|plain] [--nuclei-only] [--seed S] [--machine]
 //! ```
 
 use std::process::ExitCode;
 use std::time::Instant;
 
 use rayon::prelude::*;
-use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation, generate_nuclei};
+use rbsm_geometry::{Domain, NucleiParams, Point2, Sampler, Tessellation, generate_nuclei_with};
 use rbsm_kinematics::Component;
 use rbsm_material::ElasticLaw;
 use rbsm_solver::{BoundaryConditions, FillOrdering, SolverForm, StaticSolver};
@@ -31,6 +31,8 @@ struct Args {
     ordering: FillOrdering,
     form: Option<SolverForm>,
     refactorize: bool,
+    sampler: Sampler,
+    nuclei_only: bool,
     seed: u64,
     machine: bool,
 }
@@ -42,6 +44,8 @@ fn parse() -> Result<Args, String> {
         ordering: FillOrdering::default(),
         form: None,
         refactorize: false,
+        sampler: Sampler::default(),
+        nuclei_only: false,
         seed: 1,
         machine: false,
     };
@@ -82,6 +86,14 @@ fn parse() -> Result<Args, String> {
                 }
             }
             "--refactorize" => a.refactorize = true,
+            "--sampler" => {
+                a.sampler = match value("--sampler")?.as_str() {
+                    "grid" => Sampler::Grid,
+                    "plain" => Sampler::Plain,
+                    o => return Err(format!("--sampler {o}: use `grid` or `plain`")),
+                }
+            }
+            "--nuclei-only" => a.nuclei_only = true,
             "--seed" => {
                 let v = value("--seed")?;
                 a.seed = v
@@ -90,7 +102,7 @@ fn parse() -> Result<Args, String> {
             }
             "--machine" => a.machine = true,
             "--help" | "-h" => {
-                return Err("usage: phases [--kinematics ID] [--cells N] [--ordering nd|amd] [--form auto|assembled|augmented] [--refactorize] [--seed S] [--machine]".into());
+                return Err("usage: phases [--kinematics ID] [--cells N] [--ordering nd|amd] [--form auto|assembled|augmented] [--refactorize] [--sampler grid|plain] [--nuclei-only] [--seed S] [--machine]".into());
             }
             other => return Err(format!("unknown argument `{other}`")),
         }
@@ -116,9 +128,18 @@ fn run(a: &Args) -> Result<(), String> {
     let mut phases: Vec<(&str, f64)> = Vec::new();
 
     let t = Instant::now();
-    let nuclei =
-        generate_nuclei(&domain, &NucleiParams::new(1.0, a.seed)).map_err(|e| e.to_string())?;
+    let nuclei = generate_nuclei_with(&domain, &NucleiParams::new(1.0, a.seed), a.sampler)
+        .map_err(|e| e.to_string())?;
     phases.push(("nuclei", t.elapsed().as_secs_f64()));
+    if a.nuclei_only {
+        println!(
+            "nuclei {} ({:?} sampler): {:.3} s",
+            nuclei.points.len(),
+            a.sampler,
+            phases[0].1
+        );
+        return Ok(());
+    }
     let t = Instant::now();
     let tess = Tessellation::try_from_nuclei(&domain, &nuclei.points, &nuclei.tags)
         .map_err(|e| e.to_string())?;
