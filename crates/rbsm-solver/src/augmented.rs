@@ -223,13 +223,12 @@ impl AugmentedSolver {
             }
         };
         let symbolic = Box::new(
-            factorize_symbolic_cholesky(sym_ref, Side::Lower, ord, {
-                let mut p = CholeskySymbolicParams::default();
-                if std::env::var("RBSM_RELAX").is_ok() {
-                    p.supernodal_params.relax = None;
-                }
-                p
-            })
+            factorize_symbolic_cholesky(
+                sym_ref,
+                Side::Lower,
+                ord,
+                CholeskySymbolicParams::default(),
+            )
             .map_err(|e| SolverError::Sparse(format!("{e:?}")))?,
         );
         let t_order = seconds(t);
