@@ -12,7 +12,8 @@
 //! |---|---|---|---|---|---|
 //! | `rbsm mesh` | | 580 B | | 520 B | 600 B |
 //! | `fe-rbsm` (2 DOFs per cell) | 3.0 kB | 3.0 kB | 3.2 kB | 3.4 kB | 3.6 kB, $\alpha = 0.15$ |
-//! | `rbsm` (3 DOFs per cell, wider stencil) | 12.6 kB | 15.0 kB | 17.5 kB | (21 kB extrapolated) | 21 kB, $\alpha = 0.35$ |
+//! | `rbsm` (3 DOFs per cell, augmented form: the default for $\nu > 0$; `phases` runs) | 7.8 kB | 9.0 kB | 9.4 kB | 10.1 kB | 10.5 kB, $\alpha = 0.2$ |
+//! | `rbsm` with $\nu \le 0$ (assembled form, second-neighbour stencil) | 12.6 kB | 15.0 kB | 17.5 kB | (21 kB extrapolated) | 21 kB, $\alpha = 0.35$ |
 //! | `fe-quad4` (non-symmetric: sparse LU; dev build) | 18.3 kB | 27.5 kB | | (41 kB extrapolated) | 42 kB, $\alpha = 0.5$ |
 //!
 //! A non-symmetric kinematics takes the LU figure; a symmetric one without a measured figure
@@ -45,8 +46,16 @@ pub const FE_RBSM: Footprint = Footprint {
     growth: 0.15,
 };
 
-/// An RBSM run (3 DOFs per cell; the volumetric coupling widens the stencil).
+/// An RBSM run in the augmented form (3 DOFs and a pressure per cell, first-neighbour stencil;
+/// the default for $\nu > 0$).
 pub const RBSM: Footprint = Footprint {
+    bytes_per_cell: 10_500.0,
+    growth: 0.2,
+};
+
+/// An RBSM run in the assembled form ($\nu \le 0$: the volumetric coupling widens the stencil
+/// to second neighbours).
+pub const RBSM_ASSEMBLED: Footprint = Footprint {
     bytes_per_cell: 21_000.0,
     growth: 0.35,
 };
@@ -57,14 +66,16 @@ pub const LU: Footprint = Footprint {
     growth: 0.5,
 };
 
-/// The footprint of a run of `kin` (geometry included).
-pub fn footprint(kin: &dyn Kinematics) -> Footprint {
+/// The footprint of a run of `kin` (geometry included) for a material of Poisson's ratio `nu`
+/// (the solver's form depends on the sign of λ, i.e. of ν).
+pub fn footprint(kin: &dyn Kinematics, nu: f64) -> Footprint {
     if kin.symmetry() == Symmetry::NonSymmetric {
         return LU;
     }
     match (kin.id(), kin.dof_components().len()) {
         ("fe-rbsm", _) | (_, 0..=2) => FE_RBSM,
-        _ => RBSM,
+        _ if nu > 0.0 => RBSM,
+        _ => RBSM_ASSEMBLED,
     }
 }
 
@@ -185,22 +196,24 @@ mod tests {
     fn estimate_grows_faster_than_the_cell_count_above_a_million() {
         let per_cell = |n: f64| estimate_bytes(n, RBSM) / n;
         assert_eq!(per_cell(1e5), RBSM.bytes_per_cell);
-        assert!((per_cell(1e7) / RBSM.bytes_per_cell - 1.35).abs() < 1e-12);
+        assert!((per_cell(1e7) / RBSM.bytes_per_cell - 1.2).abs() < 1e-12);
         let fe = rbsm_kinematics::lookup("fe-rbsm")
             .unwrap()
             .build(&Default::default())
             .unwrap();
-        assert_eq!(footprint(fe.as_ref()), FE_RBSM);
+        assert_eq!(footprint(fe.as_ref(), 0.2), FE_RBSM);
         for e in rbsm_kinematics::registry() {
             let k = e.build(&Default::default()).unwrap();
             if k.symmetry() == Symmetry::NonSymmetric {
-                assert_eq!(footprint(k.as_ref()), LU, "{}", e.id);
+                assert_eq!(footprint(k.as_ref(), 0.2), LU, "{}", e.id);
             }
         }
         let rbsm = rbsm_kinematics::lookup("rbsm")
             .unwrap()
             .build(&Default::default())
             .unwrap();
-        assert_eq!(footprint(rbsm.as_ref()), RBSM);
+        assert_eq!(footprint(rbsm.as_ref(), 0.2), RBSM);
+        assert_eq!(footprint(rbsm.as_ref(), 0.0), RBSM_ASSEMBLED);
+        assert_eq!(footprint(rbsm.as_ref(), -0.3), RBSM_ASSEMBLED);
     }
 }

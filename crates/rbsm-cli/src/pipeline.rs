@@ -274,7 +274,7 @@ fn load(
             _ if !case.analysis.is_linear() => memory::LU,
             _ => models
                 .iter()
-                .map(|m| memory::footprint(m.as_ref()))
+                .map(|m| memory::footprint(m.as_ref(), case.material.nu))
                 .max_by(|a, b| a.bytes_per_cell.total_cmp(&b.bytes_per_cell))
                 .unwrap_or(memory::GEOMETRY),
         };

@@ -1,6 +1,9 @@
 //! Criterion benchmarks of the solver phases on the `phases` problem (uniaxial tension on a
 //! square of side √N mm, s = 1 mm): `pattern`, `assemble`, `order` (ordering + symbolic, for both
-//! orderings), `factorize`, `solve`, `post`, per kinematics.
+//! orderings), `factorize`, `solve`, `post`, per kinematics; for a kinematics with outer-product
+//! blocks (the RBSM) also the augmented form's `aug-order` (pattern, ordering and symbolic),
+//! `aug-assemble` and `aug-factorize` (numeric LDLᵀ on the kept symbolic analysis: the
+//! refactorization of the cracking solver's iterations).
 //!
 //! Sizes 10^3 and 10^4 always; 10^5 and 10^6 only with `RBSM_BENCH_LARGE=1`.
 
@@ -11,7 +14,7 @@ use rayon::prelude::*;
 use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation};
 use rbsm_kinematics::{Component, Kinematics};
 use rbsm_material::ElasticLaw;
-use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver, Pattern};
+use rbsm_solver::{AugmentedSolver, BoundaryConditions, FillOrdering, LinearSolver, Pattern};
 
 fn sizes() -> Vec<usize> {
     let mut v = vec![1_000, 10_000];
@@ -82,6 +85,26 @@ fn bench(c: &mut Criterion) {
                     x
                 })
             });
+            if !kin.outer_product_blocks(&t).is_empty() {
+                g.bench_with_input(BenchmarkId::new("aug-order", n), &n, |b, _| {
+                    b.iter(|| {
+                        AugmentedSolver::try_new(kin, black_box(&t), &bcs, FillOrdering::default())
+                            .expect("solver")
+                    })
+                });
+                let aug = AugmentedSolver::try_new(kin, &t, &bcs, FillOrdering::default())
+                    .expect("solver");
+                g.bench_with_input(BenchmarkId::new("aug-assemble", n), &n, |b, _| {
+                    b.iter(|| {
+                        aug.assemble(kin, black_box(&t), &law, &bcs)
+                            .expect("assembly")
+                    })
+                });
+                let system = aug.assemble(kin, &t, &law, &bcs).expect("assembly");
+                g.bench_with_input(BenchmarkId::new("aug-factorize", n), &n, |b, _| {
+                    b.iter(|| aug.factorize(black_box(&system)).expect("factor"))
+                });
+            }
             let sol = solver.solve(kin, &t, &law, &bcs).expect("solution");
             g.bench_with_input(BenchmarkId::new("post", n), &n, |b, _| {
                 b.iter(|| {

@@ -36,6 +36,19 @@
 //! $\mathbf K_s$ (block by block) and of $\mathbf g_b, c_b$ (e.g. the secant of a damaged RBSM,
 //! [`rbsm_kinematics::beam_particle::BeamParticle::volumetric_vector_with`] with the facets'
 //! $1-\omega_f$), and [`AugmentedSolver::factorize`] refactorizes numerically.
+//!
+//! **Wiring into the cracking solver** ([`crate::incremental`], not wired yet). For a symmetric
+//! secant (`Cracking::secant_symmetry` is `Symmetric`) and
+//! [`crate::SolverForm::default_for`] `== Augmented`: build one `AugmentedSolver::try_new(kin,
+//! tess, bcs, ordering)` instead of the [`crate::LinearSolver`]; per iteration call
+//! `assemble_with(|b, k| cracking.secant_block_values_into(tess, law, &damage, b, k), |b, g|
+//! rbsm.volumetric_vector_with(tess, law, &|f| damage.keep_of_facet(f), CellId((b - nf) as u32), g),
+//! bcs)` (`nf` the facet count; the facet blocks are the plain ones), then
+//! [`AugmentedSolver::factorize`], [`AugmentedFactor::solve_in_place`] on the system's `rhs`, and
+//! [`AugmentedSolver::dofs_from`]. $\boldsymbol\Lambda$ does not change with damage; $\mathbf K_s$
+//! loses the springs of broken facets, and a cell cut free makes it singular: the factorization
+//! or the residual check then fails, and the assembled form is the fallback. Newton's consistent
+//! tangent is non-symmetric and stays on the assembled pattern (LU).
 
 use std::ops::Range;
 
