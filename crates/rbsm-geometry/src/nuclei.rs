@@ -14,6 +14,14 @@
 //!   gives a coverage $N\pi d_{\min}^2/(4|\Omega_h|) \approx 0.50$, close to the RSA jamming limit
 //!   0.547 ($d_{\min} \approx 0.834\,s$); above $0.83\,s$ the request is refused. After
 //!   $\max(10^6, 100 N)$ consecutive rejections RSA gives up with a typed error.
+//! * **Boundary margin** (optional, off by default): with
+//!   [`NucleiParams::boundary_margin`] $= m > 0$ a candidate is also rejected if it lies closer
+//!   than $m$ to the boundary line itself (the segments between consecutive boundary nuclei),
+//!   not only closer than $d_{\min}$ to the boundary nuclei. Between boundary nuclei $s$ apart
+//!   those nuclei's exclusion discs and the edges' diametral discs already keep interior nuclei
+//!   at least $\sqrt{d_{\min}^2 - s^2/4}$ from the line ($0.62\,s$ at $d_{\min} = 0.8\,s$), so
+//!   only a larger margin binds. The test only rejects more candidates, so with $m = 0$ the
+//!   draws and the nuclei are exactly those without it.
 //! * The distance test uses a uniform grid of cell size $d_{\min}$ (a 3 × 3 block of grid cells
 //!   holds every possible conflict), so each candidate costs $O(1)$.
 //!
@@ -39,6 +47,9 @@ pub struct NucleiParams {
     pub d_min: Option<f64>,
     /// The seed of [`NucleiRng`].
     pub seed: u64,
+    /// Least distance of an interior nucleus from the boundary line (mm); 0 (the default):
+    /// no such condition (see the module docs).
+    pub boundary_margin: f64,
 }
 
 impl NucleiParams {
@@ -48,6 +59,7 @@ impl NucleiParams {
             s,
             d_min: None,
             seed,
+            boundary_margin: 0.0,
         }
     }
 
@@ -250,6 +262,15 @@ pub fn generate_nuclei(domain: &Domain, params: &NucleiParams) -> Result<Nuclei,
             limit: 0.83 * s,
         });
     }
+    let margin = params.boundary_margin;
+    if !(margin.is_finite() && (0.0..s).contains(&margin)) {
+        return Err(GeometryError::NonPositive {
+            what: format!(
+                "s - boundary_margin (boundary_margin = {margin} mm must be >= 0 and < s = {s} mm)"
+            ),
+            value: s - margin,
+        });
+    }
     let (mut nuclei, region) = boundary_nuclei(domain, s)?;
     let target = (region.area() / (s * s)).round() as usize;
     if nuclei.points.len() >= target {
@@ -265,7 +286,9 @@ pub fn generate_nuclei(domain: &Domain, params: &NucleiParams) -> Result<Nuclei,
         .iter()
         .map(|(a, b)| 0.5 * (b - a).norm())
         .fold(0.0, f64::max);
-    let mut edge_grid = Grid::new(lo, hi, max_half.max(d_min));
+    // A grid cell at least as large as half an edge plus the margin: the 3 × 3 block around a
+    // candidate then holds the midpoint of every edge within the margin of it.
+    let mut edge_grid = Grid::new(lo, hi, (max_half + margin).max(d_min));
     for (a, b) in &edges {
         edge_grid.insert(midpoint(*a, *b));
     }
@@ -290,7 +313,14 @@ pub fn generate_nuclei(domain: &Domain, params: &NucleiParams) -> Result<Nuclei,
                 let (a, b) = edges[k];
                 (a - c).dot(&(b - c)) < 0.0
             });
-        if too_close || in_diametral_disc {
+        let near_line = margin > 0.0
+            && !too_close
+            && !in_diametral_disc
+            && edge_grid.any_near(c, |k| {
+                let (a, b) = edges[k];
+                segment_distance_squared(c, a, b) < margin * margin
+            });
+        if too_close || in_diametral_disc || near_line {
             rejections += 1;
             if rejections > max_rejections {
                 return Err(GeometryError::RsaStalled {
@@ -324,6 +354,13 @@ pub fn generate_nuclei(domain: &Domain, params: &NucleiParams) -> Result<Nuclei,
         nuclei.points[nb + k] = p;
     }
     Ok(nuclei)
+}
+
+/// The squared distance from `p` to the segment `ab`.
+fn segment_distance_squared(p: Point2, a: Point2, b: Point2) -> f64 {
+    let ab = b - a;
+    let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+    (a + t * ab - p).norm_squared()
 }
 
 /// Position of grid point `(x, y)` (16-bit coordinates) along the Hilbert curve of order 16.

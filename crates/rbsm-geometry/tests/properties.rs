@@ -621,3 +621,45 @@ proptest! {
         check_min_distance(name, &t, dmin * s);
     }
 }
+
+/// The distance of the nearest interior nucleus to the square's edges (the boundary line of a
+/// polygon is its edges: the boundary nuclei lie on them).
+fn nearest_interior_to_edges(n: &Nuclei, half: f64) -> f64 {
+    n.points
+        .iter()
+        .zip(&n.tags)
+        .filter(|(_, t)| t.is_empty())
+        .map(|(p, _)| (half - p.x.abs()).min(half - p.y.abs()))
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn boundary_margin_keeps_interior_nuclei_off_the_boundary_line_and_is_off_by_default() {
+    let d = square(100.0);
+    let with = |margin: f64, seed: u64| NucleiParams {
+        boundary_margin: margin,
+        ..NucleiParams::new(5.0, seed)
+    };
+    for seed in [1, 2, 3] {
+        let plain = generate_nuclei(&d, &NucleiParams::new(5.0, seed)).unwrap();
+        // Off by default: an explicit zero margin gives the same nuclei, bit for bit.
+        assert_eq!(generate_nuclei(&d, &with(0.0, seed)).unwrap(), plain);
+        // A margin of d_min / 2 = 2 mm does not bind: between boundary nuclei 5 mm apart the
+        // exclusion discs (4 mm) and the edges' diametral discs already keep interior nuclei
+        // sqrt(4² − 2.5²) = 3.12 mm or more from the line.
+        let near = nearest_interior_to_edges(&plain, 50.0);
+        assert!((3.12..4.0).contains(&near), "seed {seed}: {near}");
+        assert_eq!(generate_nuclei(&d, &with(2.0, seed)).unwrap(), plain);
+        // A margin of d_min = 4 mm does.
+        let m = generate_nuclei(&d, &with(4.0, seed)).unwrap();
+        assert_eq!(m.points.len(), plain.points.len(), "same N");
+        assert!(nearest_interior_to_edges(&m, 50.0) >= 4.0, "seed {seed}");
+        check_min_distance(
+            "margin",
+            &Tessellation::try_random(&d, &with(4.0, seed)).unwrap(),
+            4.0,
+        );
+    }
+    let e = generate_nuclei(&d, &with(-1.0, 1)).unwrap_err().to_string();
+    assert!(e.contains("boundary_margin = -1"), "{e}");
+}

@@ -488,9 +488,26 @@ pub(crate) fn build_tessellation_sized(
     seed: u64,
     s: f64,
 ) -> Result<Tessellation, PaperError> {
+    let params = NucleiParams {
+        d_min: Some(D_MIN_FACTOR * s),
+        ..NucleiParams::new(s, seed)
+    };
+    build_tessellation_with(scale, sample, &params)
+}
+
+/// The random tessellation of a sample's body with any nuclei parameters (the geometry
+/// sensitivity study varies $d_{\min}$ and the boundary margin).
+///
+/// # Errors
+/// [`PaperError::Geometry`] with the sample and seed.
+pub fn build_tessellation_with(
+    scale: Scale,
+    sample: Sample,
+    params: &NucleiParams,
+) -> Result<Tessellation, PaperError> {
     let wrap = |source| PaperError::Geometry {
         sample: sample.number(),
-        seed,
+        seed: params.seed,
         source,
     };
     let domain = match sample {
@@ -499,10 +516,5 @@ pub(crate) fn build_tessellation_sized(
         Sample::Disc => disc::domain(scale),
     }
     .map_err(wrap)?;
-    let params = NucleiParams {
-        s,
-        d_min: Some(D_MIN_FACTOR * s),
-        seed,
-    };
-    Tessellation::try_random(&domain, &params).map_err(wrap)
+    Tessellation::try_random(&domain, params).map_err(wrap)
 }

@@ -82,6 +82,7 @@ fn meshes() -> Vec<Tessellation> {
                 s,
                 d_min: Some(0.5 * s),
                 seed,
+                boundary_margin: 0.0,
             };
             v.push(Tessellation::try_random(d, &p).unwrap());
         }

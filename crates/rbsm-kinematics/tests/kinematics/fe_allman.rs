@@ -21,6 +21,7 @@ fn mesh() -> Tessellation {
         s: 4.0,
         d_min: Some(0.5 * 4.0),
         seed: 3,
+        boundary_margin: 0.0,
     };
     Tessellation::try_random(&d, &p).unwrap()
 }
