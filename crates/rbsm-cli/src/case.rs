@@ -58,6 +58,70 @@ pub struct Case {
     /// recorded in `summary.json` when linear.
     #[serde(default, skip_serializing_if = "AnalysisSpec::is_linear")]
     pub analysis: AnalysisSpec,
+    /// `[ensemble]`: what `rbsm ensemble` records per seed besides the CP statistics (probe
+    /// points, an analytic reference); ignored by the other commands.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ensemble: Option<EnsembleSpec>,
+}
+
+/// `[ensemble]`: the extra columns of `rbsm ensemble`'s `runs.csv`.
+///
+/// ```toml
+/// [ensemble]
+/// probes = [[50.0, 100.0], [0.0, 50.0]]   # displacements u, v of the nucleus nearest each point
+/// boundary_distance = 2.0                 # the "interior" CPs: farther than this × s from the
+///                                         #   boundary; default 2
+/// reference = { kind = "uniform", sigma = [0.0, 3.0, 0.0] }   # MPa: σxx, σyy, σxy
+/// # or { kind = "kirsch", centre = [0, 0], radius = 5.0, remote = 3.0, load = "uniaxial-x" }
+/// #   (load "uniaxial-x", "uniaxial-y" or "equal-biaxial", the last being Lamé's solution)
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnsembleSpec {
+    /// Probe points (mm): the nearest nucleus' displacements.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub probes: Vec<Xy>,
+    /// Interior CPs are farther than `boundary_distance × s` from the boundary; default 2.
+    #[serde(default = "two")]
+    pub boundary_distance: f64,
+    /// The analytic stress field to compare the CP stresses with.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<ReferenceSpec>,
+}
+
+/// An analytic reference stress field (`rbsm-analytic`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ReferenceSpec {
+    /// A uniform stress $(\sigma_{xx}, \sigma_{yy}, \sigma_{xy})$ (MPa).
+    Uniform {
+        /// The stress (MPa).
+        sigma: [f64; 3],
+    },
+    /// Kirsch's infinite plate with a circular hole under a remote stress; CPs inside the hole
+    /// (next to its chords) are moved radially onto it.
+    Kirsch {
+        /// The hole's centre (mm).
+        centre: Xy,
+        /// Its radius (mm).
+        radius: f64,
+        /// The remote stress $S$ (MPa).
+        remote: f64,
+        /// `uniaxial-x`, `uniaxial-y` or `equal-biaxial` (Lamé's solution).
+        load: KirschLoadSpec,
+    },
+}
+
+/// The remote load of [`ReferenceSpec::Kirsch`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum KirschLoadSpec {
+    /// $\sigma_{xx} = S$.
+    UniaxialX,
+    /// $\sigma_{yy} = S$.
+    UniaxialY,
+    /// $\sigma_{xx} = \sigma_{yy} = S$.
+    EqualBiaxial,
 }
 
 /// `[material]`: an isotropic linear elastic law.
@@ -404,9 +468,13 @@ pub enum TessellationSpec {
         /// Minimum distance between nuclei (mm); default $0.8\,s$, at most $0.83\,s$.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         d_min: Option<f64>,
-        /// Seed of the random generator (ChaCha8); default 1.
+        /// Seed of the random generator (ChaCha8); default 1. `rbsm ensemble` replaces it.
         #[serde(default = "one_u64")]
         seed: u64,
+        /// Least distance of an interior nucleus from the boundary line (mm), in $[0, s)$;
+        /// default none (0): interior nuclei keep $d_{\min}$ from the boundary nuclei only.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        boundary_margin: Option<f64>,
     },
     /// The square lattice of spacing about $s$ (a rectangle without holes only).
     Lattice {
@@ -868,12 +936,11 @@ impl Case {
                 format!("the mean cell size s = {s} mm must be finite and > 0"),
             ));
         }
-        if let TessellationSpec::Random { s, d_min, seed } = &mut case.tessellation {
+        if let TessellationSpec::Random { s, d_min, seed, .. } = &mut case.tessellation {
             *d_min = Some(
                 NucleiParams {
-                    s: *s,
                     d_min: *d_min,
-                    seed: *seed,
+                    ..NucleiParams::new(*s, *seed)
                 }
                 .d_min(),
             );
@@ -1210,7 +1277,8 @@ s = 2.0
             TessellationSpec::Random {
                 s: 2.0,
                 d_min: Some(1.6),
-                seed: 1
+                seed: 1,
+                boundary_margin: None,
             }
         );
         assert_eq!(r.kinematics.params["rbsm"]["kth_factor"], 1.0);

@@ -203,6 +203,33 @@ pub enum CliError {
     /// A VTU write failed.
     #[error(transparent)]
     Vtu(#[from] VtuError),
+    /// Some seeds of an ensemble failed; the others were written (with the failures listed in
+    /// `failures.csv` and `summary.json`).
+    #[error(
+        "{} of {total} seeds failed (seed {first_seed}: {first_error}); the other seeds were written to `{}`, the failures to its failures.csv",
+        failed.len(),
+        folder.display()
+    )]
+    SeedsFailed {
+        /// Each failed seed with its error message.
+        failed: Vec<(u64, String)>,
+        /// Seeds run.
+        total: usize,
+        /// The first failed seed.
+        first_seed: u64,
+        /// Its error.
+        first_error: String,
+        /// The output folder.
+        folder: PathBuf,
+    },
+    /// `rbsm merge`: a shard that does not belong with the others, or a shard missing.
+    #[error("cannot merge `{}`: {why}", shard.display())]
+    Merge {
+        /// The shard folder concerned.
+        shard: PathBuf,
+        /// What differs or is missing.
+        why: String,
+    },
 }
 
 impl CliError {

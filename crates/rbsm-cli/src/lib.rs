@@ -6,6 +6,7 @@
 //! * [`problem`]: the law, domain, kinematics, tessellation, parts and boundary conditions,
 //!   with the consistent nodal forces of tractions and pressures;
 //! * [`pipeline`]: the commands `run`, `mesh`, `check` and `list`;
+//! * [`ensemble`]: the commands `ensemble` (one case over many seeds, sharded) and `merge`;
 //! * [`incremental`]: the incremental (cracking) analysis of `rbsm run` and its outputs;
 //! * [`output`]: the atomically written output folder and streamed CSV;
 //! * [`interrupt`]: SIGINT and SIGTERM remove the run's temporary folder;
@@ -16,6 +17,7 @@
 //! here, so that tests can call it directly.
 
 pub mod case;
+pub mod ensemble;
 pub mod error;
 pub mod incremental;
 pub mod interrupt;
@@ -26,6 +28,7 @@ pub mod problem;
 pub mod progress;
 
 pub use case::Case;
+pub use ensemble::{EnsembleOptions, SeedRange, Shard, ensemble, merge};
 pub use error::CliError;
 pub use output::WriteFault;
 pub use pipeline::{Options, Report, check, list_text, mesh, run};

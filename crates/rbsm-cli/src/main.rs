@@ -52,6 +52,43 @@ enum Command {
         #[arg(long, value_name = "IDS", value_delimiter = ',')]
         kinematics: Option<Vec<String>>,
     },
+    /// Solve the case once per seed (replacing `[tessellation] seed`), every kinematics on the
+    /// same tessellation per seed, seeds in parallel; write runs.csv (one row per seed and
+    /// kinematics), ensemble.csv (mean, std, 95 % CI of the mean, min, max, 5 % and 95 %
+    /// quantiles of every column over the seeds), failures.csv and summary.json.
+    Ensemble {
+        /// The case file (TOML).
+        #[arg(value_name = "CASE.toml")]
+        case: PathBuf,
+        /// Seeds A..B, both included (e.g. 1..100).
+        #[arg(long, value_name = "A..B")]
+        seeds: String,
+        /// Kinematics to run, comma-separated (overrides the case's `ids`).
+        #[arg(long, value_name = "IDS", value_delimiter = ',')]
+        kinematics: Option<Vec<String>>,
+        /// Seeds solved at once (threads; default one per core). Results do not depend on it.
+        #[arg(long, value_name = "N")]
+        jobs: Option<usize>,
+        /// Run only shard K of M (0 <= K < M): the seeds whose position in the list is K mod M.
+        #[arg(long, value_name = "K/M")]
+        shard: Option<String>,
+        /// Output folder, written atomically.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Print no progress on stderr.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Merge the shard folders of one ensemble (`rbsm ensemble --shard K/M`) into the folder
+    /// one process over all seeds writes (ensemble.csv identical, bit for bit).
+    Merge {
+        /// The shard folders.
+        #[arg(value_name = "SHARD", required = true)]
+        shards: Vec<PathBuf>,
+        /// Output folder, written atomically.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
     /// List the registered kinematics with their parameters, the domain kinds, boundary tags,
     /// part selectors and condition kinds a case file can use.
     List,
@@ -115,6 +152,31 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
         Command::Check { common, kinematics } => {
             let report = rbsm_cli::check(&common.case, &common.options(kinematics))
                 .with_context(|| format!("rbsm check {}", common.case.display()))?;
+            print(&report);
+        }
+        Command::Ensemble {
+            case,
+            seeds,
+            kinematics,
+            jobs,
+            shard,
+            out,
+            quiet,
+        } => {
+            let opts = rbsm_cli::EnsembleOptions {
+                seeds: rbsm_cli::SeedRange::parse(&seeds)?,
+                kinematics,
+                jobs,
+                shard: shard.as_deref().map(rbsm_cli::Shard::parse).transpose()?,
+                quiet,
+                fail_seeds: Vec::new(),
+            };
+            let report = rbsm_cli::ensemble(&case, &out, &opts)
+                .with_context(|| format!("rbsm ensemble {}", case.display()))?;
+            print(&report);
+        }
+        Command::Merge { shards, out } => {
+            let report = rbsm_cli::merge(&shards, &out).context("rbsm merge")?;
             print(&report);
         }
         Command::List => print!("{}", rbsm_cli::list_text()),

@@ -117,13 +117,13 @@ pub struct PhaseRecord {
     pub seconds: f64,
 }
 
-struct Phases<'p> {
+pub(crate) struct Phases<'p> {
     records: Vec<PhaseRecord>,
     progress: &'p Progress,
 }
 
 impl<'p> Phases<'p> {
-    fn new(progress: &'p Progress) -> Self {
+    pub(crate) fn new(progress: &'p Progress) -> Self {
         Self {
             records: Vec::new(),
             progress,
@@ -342,7 +342,7 @@ struct Prepared {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
-enum Stage {
+pub(crate) enum Stage {
     Check,
     Mesh,
     Run,
@@ -360,6 +360,26 @@ fn prepare(
     let folder = out
         .map(|o| OutputFolder::create_with_fault(o, opts.write_fault.clone()))
         .transpose()?;
+    let (tess, applied, bcs, loadings) = build(&problem, stage, phases)?;
+    Ok(Prepared {
+        problem,
+        tess,
+        applied,
+        bcs,
+        loadings,
+        memory,
+        folder,
+    })
+}
+
+/// The nuclei, the tessellation, the conditions on it and the boundary conditions of every
+/// kinematics (checked against rigid motion), and for an incremental analysis its set-up: what
+/// `check`, `mesh`, `run` and each seed of `ensemble` share after the case is read.
+pub(crate) fn build(
+    problem: &Problem,
+    stage: Stage,
+    phases: &mut Phases<'_>,
+) -> Result<Built, CliError> {
     let nuclei = phases.time("nuclei", None, || problem.nuclei())?;
     let tess = phases.time("tessellate", None, || problem.tessellate(&nuclei))?;
     drop(nuclei);
@@ -384,23 +404,24 @@ fn prepare(
                     .models
                     .iter()
                     .zip(&bcs)
-                    .map(|(kin, bcs)| incremental::set_up(&problem, spec, kin.as_ref(), &tess, bcs))
+                    .map(|(kin, bcs)| incremental::set_up(problem, spec, kin.as_ref(), &tess, bcs))
                     .collect::<Result<Vec<_>, CliError>>()
             })?),
             None => None,
         };
         (applied, bcs, loadings)
     };
-    Ok(Prepared {
-        problem,
-        tess,
-        applied,
-        bcs,
-        loadings,
-        memory,
-        folder,
-    })
+    Ok((tess, applied, bcs, loadings))
 }
+
+/// What [`build`] makes: the tessellation, the applied conditions, the boundary conditions of
+/// each kinematics and, for an incremental analysis, the loading of each.
+pub(crate) type Built = (
+    Tessellation,
+    Vec<AppliedCondition>,
+    Vec<BoundaryConditions>,
+    Option<Vec<Loading>>,
+);
 
 pub(crate) fn tags_text(tess: &Tessellation, c: CellId) -> String {
     tess.cell_tags(c)
@@ -665,6 +686,41 @@ pub fn run(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliEr
     })
 }
 
+/// One linear solve of `kin` (pattern and ordering, assembly, factorization, solve) with its
+/// summary (no contact points yet): what `run` and each seed of `ensemble` do per kinematics.
+pub(crate) fn solve_linear(
+    kin: &dyn Kinematics,
+    tess: &Tessellation,
+    law: &rbsm_material::ElasticLaw,
+    bcs: &BoundaryConditions,
+    progress: &Progress,
+) -> Result<(Solution, ModelSummary), CliError> {
+    let id = kin.id();
+    progress.begin(&label("symbolic analysis (pattern, ordering)", Some(id)));
+    let solver = LinearSolver::try_new(kin, tess, bcs, FillOrdering::default())
+        .map_err(|e| solve_error(id, e));
+    progress.end();
+    let solver = solver?;
+    progress.begin(&label("assemble, factorize, solve", Some(id)));
+    let sol = solver
+        .solve(kin, tess, law, bcs)
+        .map_err(|e| solve_error(id, e));
+    progress.end();
+    let sol = sol?;
+    let summary = ModelSummary {
+        id: id.to_owned(),
+        dofs: kin.dof_count(tess),
+        free_dofs: solver.pattern().n_free,
+        stiffness_entries: Some(solver.pattern().nnz()),
+        factor_values: solver.factor_len(),
+        contact_points: None,
+        residual: Some(sol.residual),
+        incremental: None,
+    };
+    drop(solver);
+    Ok((sol, summary))
+}
+
 /// One linear solve per kinematics, with `cells.csv`, `contact_points.csv`, `reactions.csv`
 /// and the VTU files.
 fn run_linear(
@@ -691,31 +747,10 @@ fn run_linear(
     for (kin, bcs) in p.problem.models.iter().zip(&p.bcs) {
         let kin = kin.as_ref();
         let id = kin.id();
-        progress.begin(&label("symbolic analysis (pattern, ordering)", Some(id)));
-        let solver = LinearSolver::try_new(kin, tess, bcs, FillOrdering::default())
-            .map_err(|e| solve_error(id, e));
-        progress.end();
-        let solver = solver?;
-        progress.begin(&label("assemble, factorize, solve", Some(id)));
-        let sol = solver
-            .solve(kin, tess, law, bcs)
-            .map_err(|e| solve_error(id, e));
-        progress.end();
-        let sol = sol?;
+        let (sol, mut summary) = solve_linear(kin, tess, law, bcs, progress)?;
         for (name, secs) in &sol.timings {
             phases.record(name, Some(id), *secs);
         }
-        let mut summary = ModelSummary {
-            id: id.to_owned(),
-            dofs: kin.dof_count(tess),
-            free_dofs: solver.pattern().n_free,
-            stiffness_entries: Some(solver.pattern().nnz()),
-            factor_values: solver.factor_len(),
-            contact_points: None,
-            residual: Some(sol.residual),
-            incremental: None,
-        };
-        drop(solver);
 
         phases.time("reactions", Some(id), || {
             reaction_rows(

@@ -387,12 +387,18 @@ impl Problem {
     /// random sequential addition stalled, the lattice on a domain other than a rectangle).
     pub fn nuclei(&self) -> Result<Nuclei, CliError> {
         match &self.case.tessellation {
-            TessellationSpec::Random { s, d_min, seed } => generate_nuclei(
+            TessellationSpec::Random {
+                s,
+                d_min,
+                seed,
+                boundary_margin,
+            } => generate_nuclei(
                 &self.domain,
                 &NucleiParams {
                     s: *s,
                     d_min: *d_min,
                     seed: *seed,
+                    boundary_margin: boundary_margin.unwrap_or(0.0),
                 },
             ),
             TessellationSpec::Lattice { s } => square_lattice(&self.domain, *s),
