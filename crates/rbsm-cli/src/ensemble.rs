@@ -878,17 +878,17 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<crate::Report, CliError> 
                 b.version, a.version
             )));
         }
-        if b.case_hash != a.case_hash {
-            return Err(bad(format!(
-                "another case: resolved-case hash {} against {} of `{against}`",
-                b.case_hash, a.case_hash
-            )));
-        }
         if b.kinematics != a.kinematics {
             return Err(bad(format!(
                 "other kinematics: {} against {} of `{against}`",
                 b.kinematics.join(","),
                 a.kinematics.join(",")
+            )));
+        }
+        if b.case_hash != a.case_hash {
+            return Err(bad(format!(
+                "another case: resolved-case hash {} against {} of `{against}`",
+                b.case_hash, a.case_hash
             )));
         }
         if b.seeds != a.seeds {

@@ -13,6 +13,8 @@ fn every_command_has_help() {
         vec!["mesh", "--help"],
         vec!["check", "--help"],
         vec!["list", "--help"],
+        vec!["ensemble", "--help"],
+        vec!["merge", "--help"],
     ] {
         let o = rbsm(&args);
         let (out, err) = texts(&o);

@@ -3,6 +3,7 @@
 
 mod bad_input;
 mod commands;
+mod ensemble;
 mod examples;
 mod faults;
 mod fuzz;
