@@ -1055,7 +1055,7 @@ pub fn list_text() -> String {
          \x20 ellipse    centre, semi_axes = [a, b], angle_deg = 0, vertices = round(perimeter/s)\n\
          \x20                                             also hole<k>.edge0, ...\n\
          \nTessellations ([tessellation] kind = ...):\n\
-         \x20 random     s, d_min = 0.8 s, seed = 1\n\
+         \x20 random     s, d_min = 0.8 s, seed = 1, boundary_margin = 0 (mm from the boundary line)\n\
          \x20 lattice    s (a rectangle without holes)\n\
          \nParts ([parts.<name>] kind = ...), beside the domain's tags:\n\
          \x20 line       point, direction, tol = 1e-9 s   boundary nuclei near the line\n\
@@ -1071,6 +1071,11 @@ pub fn list_text() -> String {
          \x20 traction      on, t = [tx, ty] (MPa)\n\
          \x20 pressure      on, p (MPa, positive pushes into the body)\n\
          \nOutputs ([output]): cells, contact_points, triangles, reactions (default true), vtu (default false)\n\
+         \nEnsembles ([ensemble], read by `rbsm ensemble --seeds A..B`):\n\
+         \x20 probes = [[x, y], ...]      u, v of the nearest nucleus per seed\n\
+         \x20 boundary_distance = 2       interior CPs: farther than this × s from the boundary\n\
+         \x20 reference = { kind = \"uniform\", sigma = [sxx, syy, sxy] }\n\
+         \x20           | { kind = \"kirsch\", centre, radius, remote, load = \"uniaxial-x\" | \"uniaxial-y\" | \"equal-biaxial\" }\n\
          \nAnalyses ([analysis] kind = ...):\n\
          \x20 linear       one elastic solve (the default)\n\
          \x20 incremental  load steps, the conditions scaled by the load factor λ (λ = 1: the case's values):\n\

@@ -56,23 +56,33 @@ impl CheckReport {
 }
 
 fn csv_files(dir: &Path) -> Result<Vec<String>, PaperError> {
+    let mut names = Vec::new();
+    list_csv(dir, "", &mut names)?;
+    names.sort();
+    Ok(names)
+}
+
+/// The CSV files of `dir` and of its subfolders one level down (`ensemble/…`), named relative
+/// to the top folder.
+fn list_csv(dir: &Path, prefix: &str, names: &mut Vec<String>) -> Result<(), PaperError> {
     let entries = fs::read_dir(dir).map_err(|source| PaperError::Read {
         path: dir.to_path_buf(),
         source,
     })?;
-    let mut names = Vec::new();
     for e in entries {
         let e = e.map_err(|source| PaperError::Read {
             path: dir.to_path_buf(),
             source,
         })?;
         let name = e.file_name().to_string_lossy().into_owned();
-        if name.ends_with(".csv") && e.path().is_file() {
-            names.push(name);
+        let path = e.path();
+        if name.ends_with(".csv") && path.is_file() {
+            names.push(format!("{prefix}{name}"));
+        } else if prefix.is_empty() && path.is_dir() && !name.starts_with('.') {
+            list_csv(&path, &format!("{name}/"), names)?;
         }
     }
-    names.sort();
-    Ok(names)
+    Ok(())
 }
 
 fn read(dir: &Path, name: &str) -> Result<Vec<Vec<String>>, PaperError> {

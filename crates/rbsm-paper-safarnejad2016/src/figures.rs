@@ -703,3 +703,200 @@ pub fn mesh_figures(
         ),
     ])
 }
+
+/// The figure of Tables 1–2 over the meshes (not in the paper).
+pub const ENSEMBLE_TABLES_FIGURE: &str = "ensemble_tables.svg";
+/// The figure of the RBSM's geometry sensitivity (not in the paper).
+pub const ENSEMBLE_SENSITIVITY_FIGURE: &str = "rbsm_geometry_sensitivity.svg";
+
+/// Box-and-whisker glyphs as one polyline series (pen lifted between glyphs): for each
+/// `(x, q05, q95, min, max)` a box from the 5 % to the 95 % quantile, half-width `w`, and
+/// whiskers to the extremes.
+fn boxes(name: &str, colour: &str, w: f64, items: &[(f64, f64, f64, f64, f64)]) -> Series {
+    let lift = (f64::NAN, f64::NAN);
+    let mut pts = Vec::new();
+    for &(x, q05, q95, min, max) in items {
+        pts.extend([
+            (x - w, q05),
+            (x + w, q05),
+            (x + w, q95),
+            (x - w, q95),
+            (x - w, q05),
+            lift,
+            (x, q95),
+            (x, max),
+            lift,
+            (x, q05),
+            (x, min),
+            lift,
+        ]);
+    }
+    Series::line(name, colour, pts)
+}
+
+/// The two figures of the ensemble artefact, drawn from its CSV files in `dir`
+/// (`ensemble/table{1,2}_ensemble.csv`, `ensemble/rbsm_geometry_sensitivity.csv`):
+///
+/// * [`ENSEMBLE_TABLES_FIGURE`]: one panel per table and statistic (mean, std, max, min); per
+///   variable and model, our distribution over the meshes minus the paper's value (box: 5–95 %
+///   quantiles, whiskers: extremes, marker: the mean), so the paper's value is the line 0;
+/// * [`ENSEMBLE_SENSITIVITY_FIGURE`]: the RBSM's mean CP standard deviation of $\sigma_{yy}$,
+///   $\sigma_{xy}$ and $\nu/\nu_0$ against $d_{\min}/s$, over all CPs and over the interior, for
+///   each boundary margin, with the 5–95 % quantiles over the seeds and the paper's value.
+///
+/// # Errors
+/// [`PaperError::Read`] or [`PaperError::Csv`] for a missing or malformed file.
+pub fn ensemble_figures(dir: &Path) -> Result<Vec<(String, String)>, PaperError> {
+    use crate::artefacts::ensemble::{SENSITIVITY_FILE, TABLE1_FILE, TABLE2_FILE};
+    let mut panels = Vec::new();
+    let mut n_meshes = 0.0f64;
+    for (file, title) in [
+        (TABLE1_FILE, "Table 1 (uniaxial)"),
+        (TABLE2_FILE, "Table 2 (pure shear)"),
+    ] {
+        let t = Table::read_all(dir, file)?;
+        let col = |n: &str| t.col(n);
+        let (cv, cm, cs) = (col("variable")?, col("model")?, col("statistic")?);
+        let (cmean, cq05, cq95, cmin, cmax, cpaper, cn) = (
+            col("mean")?,
+            col("q05")?,
+            col("q95")?,
+            col("min")?,
+            col("max")?,
+            col("paper")?,
+            col("n_meshes")?,
+        );
+        let mut variables: Vec<String> = Vec::new();
+        for r in &t.rows {
+            if !variables.contains(&r[cv]) {
+                variables.push(r[cv].clone());
+            }
+        }
+        let names: Vec<String> = variables
+            .iter()
+            .enumerate()
+            .map(|(k, v)| {
+                let short = v
+                    .trim_end_matches("_over_sigma0")
+                    .trim_end_matches("_over_nu0");
+                format!("{} {}", k + 1, short)
+            })
+            .collect();
+        for statistic in ["mean", "std", "max", "min"] {
+            let mut c = Chart::new(
+                &format!("{title}: {statistic}"),
+                &format!("variable ({})", names.join(", ")),
+                "ours − paper's",
+            );
+            for (k, model) in crate::PAPER_MODELS.iter().enumerate() {
+                let (colour, marker) = style(model);
+                let dx = if k == 0 { -0.15 } else { 0.15 };
+                let mut items = Vec::new();
+                let mut means = Vec::new();
+                for (j, v) in variables.iter().enumerate() {
+                    let Some(r) = t
+                        .rows
+                        .iter()
+                        .find(|r| r[cv] == *v && r[cm] == *model && r[cs] == statistic)
+                    else {
+                        continue;
+                    };
+                    let p = num(&r[cpaper]);
+                    if !p.is_finite() {
+                        continue;
+                    }
+                    n_meshes = n_meshes.max(num(&r[cn]));
+                    let x = (j + 1) as f64 + dx;
+                    let d = |c: usize| num(&r[c]) - p;
+                    items.push((x, d(cq05), d(cq95), d(cmin), d(cmax)));
+                    means.push((x, d(cmean)));
+                }
+                c.push(boxes(model, colour, 0.1, &items));
+                c.push(Series::markers(
+                    &format!("{model} mean"),
+                    colour,
+                    marker,
+                    means,
+                ));
+            }
+            let n = variables.len() as f64;
+            c.push(Series::line(
+                "paper",
+                "#000000",
+                vec![(0.5, 0.0), (n + 0.5, 0.0)],
+            ));
+            c.x_range = Some((0.5, n + 0.5));
+            panels.push(c);
+        }
+    }
+    let mut tables = Figure {
+        panels,
+        columns: 4,
+        caption: String::new(),
+    };
+    tables.caption = format!(
+        "Sample 1 over {n_meshes} random meshes: each statistic of Tables 1–2 (over the CPs of one mesh) minus the paper's value; boxes 5–95 % quantiles over the meshes, whiskers min–max, markers the mean; 0 is the paper's single mesh"
+    );
+
+    let t = Table::read_all(dir, SENSITIVITY_FILE)?;
+    let col = |n: &str| t.col(n);
+    let (cd, cmg, crg, cv, cmean, cq05, cq95, cp) = (
+        col("d_min_over_s")?,
+        col("boundary_margin")?,
+        col("region")?,
+        col("variable")?,
+        col("std_mean")?,
+        col("std_q05")?,
+        col("std_q95")?,
+        col("paper_std")?,
+    );
+    let mut panels = Vec::new();
+    for (variable, label) in [
+        ("sigma_yy_over_sigma0", "σyy/σ0"),
+        ("sigma_xy_over_sigma0", "σxy/σ0"),
+        ("nu_over_nu0", "ν/ν0"),
+    ] {
+        let mut c = Chart::new(
+            &format!("RBSM, uniaxial: std of {label}"),
+            "d_min / s",
+            &format!("CP standard deviation of {label}"),
+        );
+        let rows: Vec<&Vec<String>> = t.rows.iter().filter(|r| r[cv] == variable).collect();
+        let styles = [
+            ("none", "all", "no margin, all CPs", "#d62728"),
+            ("none", "interior", "no margin, interior (> 2 s)", "#1f77b4"),
+            ("d_min", "all", "margin d_min, all CPs", "#2ca02c"),
+        ];
+        for (margin, region, name, colour) in styles {
+            let mine: Vec<&&Vec<String>> = rows
+                .iter()
+                .filter(|r| r[cmg] == margin && r[crg] == region)
+                .collect();
+            let pts: Vec<(f64, f64)> = mine.iter().map(|r| (num(&r[cd]), num(&r[cmean]))).collect();
+            let mut bars = Vec::new();
+            for r in &mine {
+                let x = num(&r[cd]);
+                bars.extend([(x, num(&r[cq05])), (x, num(&r[cq95])), (f64::NAN, f64::NAN)]);
+            }
+            c.push(Series::line(name, colour, pts.clone()));
+            c.push(Series::markers(
+                &format!("{name} (mean)"),
+                colour,
+                Marker::Circle,
+                pts,
+            ));
+            c.push(Series::line(&format!("{name} (5–95 %)"), colour, bars));
+        }
+        if let Some(p) = rows.first().map(|r| num(&r[cp])).filter(|p| p.is_finite()) {
+            c.push(Series::line("paper", "#000000", vec![(0.45, p), (0.85, p)]));
+        }
+        c.x_range = Some((0.45, 0.85));
+        panels.push(c);
+    }
+    let mut sens = Figure::row(panels);
+    sens.caption = "Sample 1, RBSM, uniaxial tension: the CP standard deviation over seeds, mean and 5–95 % quantiles, against the minimum distance; margin: interior nuclei at least d_min from the boundary line (d_min/2 gives the same meshes as none); interior: CPs farther than 2 s from the boundary".into();
+    Ok(vec![
+        (ENSEMBLE_TABLES_FIGURE.to_owned(), tables.to_svg()),
+        (ENSEMBLE_SENSITIVITY_FIGURE.to_owned(), sens.to_svg()),
+    ])
+}

@@ -99,7 +99,7 @@ pub struct ManifestRow {
 /// One CSV file of an artefact.
 #[derive(Debug, Clone)]
 pub struct OutputFile {
-    /// File name (no folder).
+    /// File name, relative to the results folder (at most one folder: `ensemble/…`).
     pub name: String,
     /// Its content.
     pub table: CsvTable,
@@ -290,11 +290,19 @@ pub fn write_folder(dir: &Path, files: &[OutputFile]) -> Result<(), PaperError> 
             fs::remove_dir_all(&staging).map_err(|e| write_error(&staging, e))?;
         }
         fs::create_dir(&staging).map_err(|e| write_error(&staging, e))?;
+        // A name may hold one folder (`ensemble/table1_ensemble.csv`): made in both places.
         for f in files {
-            f.table.write(&staging.join(&f.name))?;
+            let path = staging.join(&f.name);
+            if let Some(parent) = path.parent() {
+                fs::create_dir_all(parent).map_err(|e| write_error(parent, e))?;
+            }
+            f.table.write(&path)?;
         }
         for f in files {
             let target = dir.join(&f.name);
+            if let Some(parent) = target.parent() {
+                fs::create_dir_all(parent).map_err(|e| write_error(parent, e))?;
+            }
             fs::rename(staging.join(&f.name), &target).map_err(|e| write_error(&target, e))?;
         }
         Ok(())

@@ -14,9 +14,11 @@
 //! | `fig12` | `fig12_uniaxial_near_hole.csv` | sample 2, uniaxial, CPs within 2 mm of the hole |
 //! | `fig13` | `fig13_brazilian_y0.csv` | sample 3, point and arc load, section $y = 0$ |
 //! | `fig14` | `fig14_brazilian_y75.csv` | sample 3, point and arc load, section $y = D/4$ (75 mm) |
+//! | `ensemble` | `ensemble/table1_ensemble.csv`, `ensemble/table2_ensemble.csv`, `ensemble/tables_per_mesh.csv`, `ensemble/rbsm_geometry_sensitivity.csv` | not in the paper: Tables 1–2 over seeds 1–100 of sample 1 with the paper's value's percentile; the RBSM's CP scatter against $d_{\min}/s$ and a boundary margin |
 //! | `hole_convergence` | `hole_convergence.csv`, `hole_convergence_mean.csv` | not in the paper: sample 2, uniaxial, error near the hole (and at $r > 4 r_0$) against Kirsch for $s = 6, 3, 1.5$ mm on three seeds, every model |
 
 mod cp_table;
+pub mod ensemble;
 pub mod fig07;
 pub mod fig08;
 pub mod fig09;
@@ -72,6 +74,7 @@ pub const ALL: &[Artefact] = &[
     fig13::ARTEFACT,
     fig14::ARTEFACT,
     hole_convergence::ARTEFACT,
+    ensemble::ARTEFACT,
 ];
 
 /// The artefact with this id.

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use rbsm_paper_safarnejad2016::artefacts::{self, Artefact, hole_convergence};
+use rbsm_paper_safarnejad2016::artefacts::{self, Artefact, ensemble, hole_convergence};
 use rbsm_paper_safarnejad2016::output::{self, OutputFile};
 use rbsm_paper_safarnejad2016::{Scale, Study, StudyConfig, build_tessellation, check, figures};
 
@@ -18,10 +18,12 @@ Regenerates the tables and figures of Safarnejad & Shahbeyk (2016) as CSV files.
 options:
   --only LIST            comma-separated artefacts to regenerate (default: all):
                          table1, table2, fig07, fig08, fig09, fig10, fig11, fig12, fig13, fig14,
-                         hole_convergence; summary.csv and MANIFEST.csv keep the other
+                         hole_convergence, ensemble (Tables 1-2 over seeds 1-100 and the
+                         RBSM's geometry study, into ensemble/); summary.csv and MANIFEST.csv keep the other
                          artefacts' rows; figures whose CSV files are missing are skipped
   --quick                the same cell sizes on smaller bodies (plate with a hole 100 mm,
-                         disc 100 mm; hole_convergence: s = 6, 3 mm, one seed), written to
+                         disc 100 mm; hole_convergence: s = 6, 3 mm, one seed; ensemble:
+                         10 seeds, 4 per geometry), written to
                          target/reproduce-quick/, never to results/
   --check                regenerate everything into a temporary folder and compare with
                          results/ (same files, headers and row counts, numbers within
@@ -211,6 +213,16 @@ fn draw_figures(config: &StudyConfig, csv_dir: &Path) -> Result<Vec<(String, Str
             "[reproduce] {} not drawn: {} missing in {}",
             figures::HOLE_CONVERGENCE_FIGURE,
             hole_convergence::MEAN_FILE,
+            csv_dir.display()
+        );
+    }
+    if missing(&ensemble::FILES_FOR_FIGURES).is_empty() {
+        figs.extend(figures::ensemble_figures(csv_dir).with_context(context)?);
+    } else {
+        eprintln!(
+            "[reproduce] {}, {} not drawn: the ensemble's CSV files are missing in {}",
+            figures::ENSEMBLE_TABLES_FIGURE,
+            figures::ENSEMBLE_SENSITIVITY_FIGURE,
             csv_dir.display()
         );
     }

@@ -86,7 +86,12 @@ fn compute(scale: Scale, seed: u64, ids: &[&str]) -> SeedData {
 fn quick() -> &'static [SeedData] {
     static DATA: OnceLock<Vec<SeedData>> = OnceLock::new();
     DATA.get_or_init(|| {
-        let ids: Vec<&str> = artefacts::ALL.iter().map(|a| a.id).collect();
+        // The ensemble has its own test (`ensemble.rs`): it solves its own meshes.
+        let ids: Vec<&str> = artefacts::ALL
+            .iter()
+            .map(|a| a.id)
+            .filter(|id| *id != "ensemble")
+            .collect();
         SEEDS
             .iter()
             .map(|&s| compute(Scale::Quick, s, &ids))

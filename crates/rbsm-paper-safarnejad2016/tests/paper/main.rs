@@ -3,6 +3,7 @@
 //! --test paper <module>::` runs one module.
 
 mod claims;
+mod ensemble;
 mod figures;
 mod hole_convergence;
 mod vtk;
