@@ -2,9 +2,8 @@
 //!
 //! For every seed of `--seeds A..B` (both ends included) the case's `[tessellation] seed` is
 //! replaced, the nuclei and the tessellation are built once and every kinematics is solved on
-//! them through the same steps as `rbsm run` ([`crate::pipeline::build`],
-//! [`crate::pipeline::solve_linear`]). Each (seed, kinematics) pair gives one row of
-//! `runs.csv`: the cell and DOF counts, the reaction of each prescribed component of each
+//! them through the same steps as `rbsm run` (the pipeline's `build` and `solve_linear`). Each
+//! (seed, kinematics) pair gives one row of `runs.csv`: the cell and DOF counts, the reaction of each prescribed component of each
 //! displacement condition, the mean, (population) standard deviation, minimum and maximum of
 //! $\sigma_{xx}$, $\sigma_{yy}$, $\sigma_{xy}$ over all CPs and over the CPs farther than
 //! `boundary_distance` × s from the boundary (the "interior"), the displacements of the

@@ -6,7 +6,7 @@
 //! * [`problem`]: the law, domain, kinematics, tessellation, parts and boundary conditions,
 //!   with the consistent nodal forces of tractions and pressures;
 //! * [`pipeline`]: the commands `run`, `mesh`, `check` and `list`;
-//! * [`ensemble`]: the commands `ensemble` (one case over many seeds, sharded) and `merge`;
+//! * [`mod@ensemble`]: the commands `ensemble` (one case over many seeds, sharded) and `merge`;
 //! * [`incremental`]: the incremental (cracking) analysis of `rbsm run` and its outputs;
 //! * [`output`]: the atomically written output folder and streamed CSV;
 //! * [`interrupt`]: SIGINT and SIGTERM remove the run's temporary folder;
