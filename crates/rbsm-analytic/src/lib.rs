@@ -8,6 +8,7 @@
 //!   paper's "pure shear" $\sigma_{xx} = -\sigma_{yy}$) for the square sample;
 //! * [`Kirsch`] — an infinite plate with a traction-free circular hole under remote uniaxial
 //!   or equal biaxial tension (Kirsch, 1898);
+//! * [`Lame`] — a thick-walled ring under inner and outer pressures (Lamé);
 //! * [`BrazilianPointLoad`] — a disc compressed by two equal and opposite point forces on a
 //!   diameter (the Hertz / Flamant construction, as given by Timoshenko & Goodier, *Theory of
 //!   Elasticity*);
@@ -75,6 +76,7 @@ mod brazilian;
 mod error;
 mod hondros;
 mod kirsch;
+mod lame;
 mod quadrature;
 mod stress;
 mod uniform;
@@ -83,6 +85,7 @@ pub use brazilian::BrazilianPointLoad;
 pub use error::AnalyticError;
 pub use hondros::Hondros;
 pub use kirsch::{Kirsch, KirschLoad};
+pub use lame::Lame;
 pub use quadrature::gauss_legendre;
 pub use stress::Stress;
 pub use uniform::Uniform;

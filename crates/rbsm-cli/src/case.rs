@@ -74,6 +74,7 @@ pub struct Case {
 /// reference = { kind = "uniform", sigma = [0.0, 3.0, 0.0] }   # MPa: σxx, σyy, σxy
 /// # or { kind = "kirsch", centre = [0, 0], radius = 5.0, remote = 3.0, load = "uniaxial-x" }
 /// #   (load "uniaxial-x", "uniaxial-y" or "equal-biaxial", the last being Lamé's solution)
+/// # or { kind = "lame", centre = [0, 0], inner_radius = 40.0, outer_radius = 100.0, p_inner = 10.0 }
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -109,6 +110,21 @@ pub enum ReferenceSpec {
         remote: f64,
         /// `uniaxial-x`, `uniaxial-y` or `equal-biaxial` (Lamé's solution).
         load: KirschLoadSpec,
+    },
+    /// Lamé's ring $a \le r \le b$ under the pressures $p_i$ on $r = a$ and $p_o$ on $r = b$
+    /// (MPa, positive pushing into the material).
+    Lame {
+        /// The centre (mm).
+        centre: Xy,
+        /// $a$ (mm).
+        inner_radius: f64,
+        /// $b$ (mm).
+        outer_radius: f64,
+        /// $p_i$ (MPa).
+        p_inner: f64,
+        /// $p_o$ (MPa); default 0.
+        #[serde(default)]
+        p_outer: f64,
     },
 }
 

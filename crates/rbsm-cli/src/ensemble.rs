@@ -34,7 +34,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use rayon::prelude::*;
-use rbsm_analytic::{Kirsch, KirschLoad};
+use rbsm_analytic::{Kirsch, KirschLoad, Lame, StressField};
 use rbsm_geometry::{CellId, Point2};
 use rbsm_io::{CsvTable, Field};
 use rbsm_kinematics::Component;
@@ -250,6 +250,7 @@ struct Layout {
 enum Reference {
     Uniform([f64; 3]),
     Kirsch { centre: Point2, field: Kirsch },
+    Lame { centre: Point2, field: Lame },
 }
 
 impl Reference {
@@ -258,6 +259,10 @@ impl Reference {
             Reference::Uniform(s) => *s,
             Reference::Kirsch { centre, field } => {
                 let s = field.stress_clamped(x.x - centre.x, x.y - centre.y);
+                [s.xx, s.yy, s.xy]
+            }
+            Reference::Lame { centre, field } => {
+                let s = field.stress(x.x - centre.x, x.y - centre.y);
                 [s.xx, s.yy, s.xy]
             }
         }
@@ -374,6 +379,26 @@ impl Layout {
                     ));
                 }
                 Some(Reference::Kirsch {
+                    centre: Point2::new(centre[0], centre[1]),
+                    field,
+                })
+            }
+            Some(ReferenceSpec::Lame {
+                centre,
+                inner_radius,
+                outer_radius,
+                p_inner,
+                p_outer,
+            }) => {
+                let field = Lame::try_new(inner_radius, outer_radius, p_inner, p_outer)
+                    .map_err(|e| CliError::invalid("[ensemble] reference (lame)", e.to_string()))?;
+                if !(centre[0].is_finite() && centre[1].is_finite()) {
+                    return Err(CliError::invalid(
+                        "[ensemble] reference (lame)",
+                        format!("centre = {centre:?} must be finite (mm)"),
+                    ));
+                }
+                Some(Reference::Lame {
                     centre: Point2::new(centre[0], centre[1]),
                     field,
                 })

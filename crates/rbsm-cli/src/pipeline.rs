@@ -1076,6 +1076,7 @@ pub fn list_text() -> String {
          \x20 boundary_distance = 2       interior CPs: farther than this × s from the boundary\n\
          \x20 reference = { kind = \"uniform\", sigma = [sxx, syy, sxy] }\n\
          \x20           | { kind = \"kirsch\", centre, radius, remote, load = \"uniaxial-x\" | \"uniaxial-y\" | \"equal-biaxial\" }\n\
+         \x20           | { kind = \"lame\", centre, inner_radius, outer_radius, p_inner, p_outer = 0 }\n\
          \nAnalyses ([analysis] kind = ...):\n\
          \x20 linear       one elastic solve (the default)\n\
          \x20 incremental  load steps, the conditions scaled by the load factor λ (λ = 1: the case's values):\n\

@@ -190,3 +190,42 @@ fn a_failed_seed_is_reported_and_the_others_are_written() {
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("seed 3 made to fail"), "{summary}");
 }
+
+#[test]
+fn the_lame_reference_measures_the_annulus() {
+    // The annulus example under 10 MPa inside: the FE-RBSM's interior CP stresses follow Lamé's
+    // ring within 0.26 MPa rms (seed 1), against 3.5 MPa from a wrong (unloaded) reference.
+    let s = Scratch::new("ensemble-lame");
+    let text = std::fs::read_to_string(crate::example("annulus.toml")).unwrap();
+    let with = |p: f64| {
+        format!(
+            "{text}\n[ensemble]\nreference = {{ kind = \"lame\", centre = [0.0, 0.0], inner_radius = 40.0, outer_radius = 100.0, p_inner = {p} }}\n"
+        )
+    };
+    let mut rms = Vec::new();
+    for (name, p) in [("right", 10.0), ("wrong", 0.0)] {
+        let c = s.case(&format!("{name}.toml"), &with(p));
+        let out = s.arg(name);
+        let (ok, err) = run(&[
+            "ensemble",
+            &c,
+            "--seeds",
+            "1..2",
+            "--kinematics",
+            "fe-rbsm",
+            "--out",
+            &out,
+            "-q",
+        ]);
+        assert!(ok, "{err}");
+        let runs = Csv::read(&PathBuf::from(&out).join("runs.csv"));
+        rms.push(Csv::f(&runs.rows[0], "interior_rms_error_sigma_xx_mpa"));
+    }
+    assert!(rms[0] < 0.5 && rms[1] > 2.0, "{rms:?}");
+    let bad = s.case(
+        "bad.toml",
+        &format!("{text}\n[ensemble]\nreference = {{ kind = \"lame\", centre = [0.0, 0.0], inner_radius = 100.0, outer_radius = 40.0, p_inner = 1.0 }}\n"),
+    );
+    let (ok, err) = run(&["ensemble", &bad, "--seeds", "1", "--out", &s.arg("bad")]);
+    assert!(!ok && err.contains("reference (lame)"), "{err}");
+}
