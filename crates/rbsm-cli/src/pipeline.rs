@@ -117,13 +117,13 @@ pub struct PhaseRecord {
     pub seconds: f64,
 }
 
-struct Phases<'p> {
+pub(crate) struct Phases<'p> {
     records: Vec<PhaseRecord>,
     progress: &'p Progress,
 }
 
 impl<'p> Phases<'p> {
-    fn new(progress: &'p Progress) -> Self {
+    pub(crate) fn new(progress: &'p Progress) -> Self {
         Self {
             records: Vec::new(),
             progress,
@@ -347,7 +347,7 @@ struct Prepared {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
-enum Stage {
+pub(crate) enum Stage {
     Check,
     Mesh,
     Run,
@@ -365,6 +365,26 @@ fn prepare(
     let folder = out
         .map(|o| OutputFolder::create_with_fault(o, opts.write_fault.clone()))
         .transpose()?;
+    let (tess, applied, bcs, loadings) = build(&problem, stage, phases)?;
+    Ok(Prepared {
+        problem,
+        tess,
+        applied,
+        bcs,
+        loadings,
+        memory,
+        folder,
+    })
+}
+
+/// The nuclei, the tessellation, the conditions on it and the boundary conditions of every
+/// kinematics (checked against rigid motion), and for an incremental analysis its set-up: what
+/// `check`, `mesh`, `run` and each seed of `ensemble` share after the case is read.
+pub(crate) fn build(
+    problem: &Problem,
+    stage: Stage,
+    phases: &mut Phases<'_>,
+) -> Result<Built, CliError> {
     let nuclei = phases.time("nuclei", None, || problem.nuclei())?;
     let tess = phases.time("tessellate", None, || problem.tessellate(&nuclei))?;
     drop(nuclei);
@@ -389,23 +409,24 @@ fn prepare(
                     .models
                     .iter()
                     .zip(&bcs)
-                    .map(|(kin, bcs)| incremental::set_up(&problem, spec, kin.as_ref(), &tess, bcs))
+                    .map(|(kin, bcs)| incremental::set_up(problem, spec, kin.as_ref(), &tess, bcs))
                     .collect::<Result<Vec<_>, CliError>>()
             })?),
             None => None,
         };
         (applied, bcs, loadings)
     };
-    Ok(Prepared {
-        problem,
-        tess,
-        applied,
-        bcs,
-        loadings,
-        memory,
-        folder,
-    })
+    Ok((tess, applied, bcs, loadings))
 }
+
+/// What [`build`] makes: the tessellation, the applied conditions, the boundary conditions of
+/// each kinematics and, for an incremental analysis, the loading of each.
+pub(crate) type Built = (
+    Tessellation,
+    Vec<AppliedCondition>,
+    Vec<BoundaryConditions>,
+    Option<Vec<Loading>>,
+);
 
 pub(crate) fn tags_text(tess: &Tessellation, c: CellId) -> String {
     tess.cell_tags(c)
@@ -670,6 +691,42 @@ pub fn run(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliEr
     })
 }
 
+/// One linear solve of `kin` (pattern and ordering, assembly, factorization, solve) with its
+/// summary (no contact points yet): what `run` and each seed of `ensemble` do per kinematics.
+pub(crate) fn solve_linear(
+    kin: &dyn Kinematics,
+    tess: &Tessellation,
+    law: &rbsm_material::ElasticLaw,
+    bcs: &BoundaryConditions,
+    progress: &Progress,
+) -> Result<(Solution, ModelSummary), CliError> {
+    let id = kin.id();
+    progress.begin(&label("symbolic analysis (pattern, ordering)", Some(id)));
+    let solver = StaticSolver::try_new(kin, tess, law, bcs, FillOrdering::default())
+        .map_err(|e| solve_error(id, e));
+    progress.end();
+    let solver = solver?;
+    progress.begin(&label("assemble, factorize, solve", Some(id)));
+    let sol = solver
+        .solve(kin, tess, law, bcs)
+        .map_err(|e| solve_error(id, e));
+    progress.end();
+    let sol = sol?;
+    let summary = ModelSummary {
+        id: id.to_owned(),
+        dofs: kin.dof_count(tess),
+        free_dofs: solver.free_dofs(),
+        stiffness_entries: Some(solver.matrix_entries()),
+        factor_values: solver.factor_len(),
+        form: Some(solver.form().name()),
+        contact_points: None,
+        residual: Some(sol.residual),
+        incremental: None,
+    };
+    drop(solver);
+    Ok((sol, summary))
+}
+
 /// One linear solve per kinematics, with `cells.csv`, `contact_points.csv`, `reactions.csv`
 /// and the VTU files.
 fn run_linear(
@@ -696,32 +753,10 @@ fn run_linear(
     for (kin, bcs) in p.problem.models.iter().zip(&p.bcs) {
         let kin = kin.as_ref();
         let id = kin.id();
-        progress.begin(&label("symbolic analysis (pattern, ordering)", Some(id)));
-        let solver = StaticSolver::try_new(kin, tess, law, bcs, FillOrdering::default())
-            .map_err(|e| solve_error(id, e));
-        progress.end();
-        let solver = solver?;
-        progress.begin(&label("assemble, factorize, solve", Some(id)));
-        let sol = solver
-            .solve(kin, tess, law, bcs)
-            .map_err(|e| solve_error(id, e));
-        progress.end();
-        let sol = sol?;
+        let (sol, mut summary) = solve_linear(kin, tess, law, bcs, progress)?;
         for (name, secs) in &sol.timings {
             phases.record(name, Some(id), *secs);
         }
-        let mut summary = ModelSummary {
-            id: id.to_owned(),
-            dofs: kin.dof_count(tess),
-            free_dofs: solver.free_dofs(),
-            stiffness_entries: Some(solver.matrix_entries()),
-            factor_values: solver.factor_len(),
-            form: Some(solver.form().name()),
-            contact_points: None,
-            residual: Some(sol.residual),
-            incremental: None,
-        };
-        drop(solver);
 
         phases.time("reactions", Some(id), || {
             reaction_rows(
@@ -1028,7 +1063,7 @@ pub fn list_text() -> String {
          \x20 ellipse    centre, semi_axes = [a, b], angle_deg = 0, vertices = round(perimeter/s)\n\
          \x20                                             also hole<k>.edge0, ...\n\
          \nTessellations ([tessellation] kind = ...):\n\
-         \x20 random     s, d_min = 0.8 s, seed = 1\n\
+         \x20 random     s, d_min = 0.8 s, seed = 1, boundary_margin = 0 (mm from the boundary line)\n\
          \x20 lattice    s (a rectangle without holes)\n\
          \nParts ([parts.<name>] kind = ...), beside the domain's tags:\n\
          \x20 line       point, direction, tol = 1e-9 s   boundary nuclei near the line\n\
@@ -1044,6 +1079,12 @@ pub fn list_text() -> String {
          \x20 traction      on, t = [tx, ty] (MPa)\n\
          \x20 pressure      on, p (MPa, positive pushes into the body)\n\
          \nOutputs ([output]): cells, contact_points, triangles, reactions (default true), vtu (default false)\n\
+         \nEnsembles ([ensemble], read by `rbsm ensemble --seeds A..B`):\n\
+         \x20 probes = [[x, y], ...]      u, v of the nearest nucleus per seed\n\
+         \x20 boundary_distance = 2       interior CPs: farther than this × s from the boundary\n\
+         \x20 reference = { kind = \"uniform\", sigma = [sxx, syy, sxy] }\n\
+         \x20           | { kind = \"kirsch\", centre, radius, remote, load = \"uniaxial-x\" | \"uniaxial-y\" | \"equal-biaxial\" }\n\
+         \x20           | { kind = \"lame\", centre, inner_radius, outer_radius, p_inner, p_outer = 0 }\n\
          \nAnalyses ([analysis] kind = ...):\n\
          \x20 linear       one elastic solve (the default)\n\
          \x20 incremental  load steps, the conditions scaled by the load factor λ (λ = 1: the case's values):\n\

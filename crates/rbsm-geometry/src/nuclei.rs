@@ -15,6 +15,15 @@
 //!   0.547 ($d_{\min} \approx 0.834\,s$); above $0.83\,s$ the request is refused. After
 //!   $\max(10^6, 100 N)$ consecutive rejections (or, with the grid sampler, when no cell is
 //!   left) RSA gives up with a typed error.
+//! * **Boundary margin** (optional, off by default): with
+//!   [`NucleiParams::boundary_margin`] $= m > 0$ a candidate is also rejected if it lies closer
+//!   than $m$ to the boundary line itself (the segments between consecutive boundary nuclei),
+//!   not only closer than $d_{\min}$ to the boundary nuclei. Between boundary nuclei $s$ apart
+//!   those nuclei's exclusion discs and the edges' diametral discs already keep interior nuclei
+//!   at least $\sqrt{d_{\min}^2 - s^2/4}$ from the line ($0.62\,s$ at $d_{\min} = 0.8\,s$), so
+//!   only a larger margin binds. The test only rejects more candidates, so with $m = 0$ the
+//!   draws and the nuclei are exactly those without it. The grid sampler drops a background
+//!   cell whose four corners lie within $m$ of one segment (that band is convex too).
 //! * The distance test uses a uniform grid of cell size $d_{\min}$ (a 3 × 3 block of grid cells
 //!   holds every possible conflict), so each candidate costs $O(1)$.
 //! * **Where the candidates come from** ([`Sampler`]). Plain RSA ([`Sampler::Plain`], the
@@ -55,6 +64,9 @@ pub struct NucleiParams {
     pub d_min: Option<f64>,
     /// The seed of [`NucleiRng`].
     pub seed: u64,
+    /// Least distance of an interior nucleus from the boundary line (mm); 0 (the default):
+    /// no such condition (see the module docs).
+    pub boundary_margin: f64,
 }
 
 impl NucleiParams {
@@ -64,6 +76,7 @@ impl NucleiParams {
             s,
             d_min: None,
             seed,
+            boundary_margin: 0.0,
         }
     }
 
@@ -295,6 +308,15 @@ pub fn generate_nuclei_with(
             limit: 0.83 * s,
         });
     }
+    let margin = params.boundary_margin;
+    if !(margin.is_finite() && (0.0..s).contains(&margin)) {
+        return Err(GeometryError::NonPositive {
+            what: format!(
+                "s - boundary_margin (boundary_margin = {margin} mm must be >= 0 and < s = {s} mm)"
+            ),
+            value: s - margin,
+        });
+    }
     let (mut nuclei, region) = boundary_nuclei(domain, s)?;
     let target = (region.area() / (s * s)).round() as usize;
     if nuclei.points.len() >= target {
@@ -310,7 +332,9 @@ pub fn generate_nuclei_with(
         .iter()
         .map(|(a, b)| 0.5 * (b - a).norm())
         .fold(0.0, f64::max);
-    let mut edge_grid = Grid::new(lo, hi, max_half.max(d_min));
+    // A grid cell at least as large as half an edge plus the margin: the 3 × 3 block around a
+    // candidate then holds the midpoint of every edge within the margin of it.
+    let mut edge_grid = Grid::new(lo, hi, (max_half + margin).max(d_min));
     for (a, b) in &edges {
         edge_grid.insert(midpoint(*a, *b));
     }
@@ -325,10 +349,18 @@ pub fn generate_nuclei_with(
             (a - c).dot(&(b - c)) < 0.0
         })
     };
+    let near_line = |c: Point2| {
+        margin > 0.0
+            && edge_grid.any_near(c, |k| {
+                let (a, b) = edges[k];
+                segment_distance_squared(c, a, b) < margin * margin
+            })
+    };
     let valid = |c: Point2, points: &[Point2], grid: &Grid| {
         region.contains(c)
             && !grid.any_near(c, |k| (points[k] - c).norm_squared() < d2)
             && !in_diametral_disc(c)
+            && !near_line(c)
     };
     let stalled = |placed: usize, rejections: usize| GeometryError::RsaStalled {
         placed,
@@ -405,7 +437,12 @@ pub fn generate_nuclei_with(
                 }) || edge_grid.any_near(c[0], |k| {
                     let (a, b) = edges[k];
                     c.iter().all(|q| (a - q).dot(&(b - q)) < 0.0)
-                })
+                }) || (margin > 0.0
+                    && edge_grid.any_near(centre, |k| {
+                        let (a, b) = edges[k];
+                        c.iter()
+                            .all(|&q| segment_distance_squared(q, a, b) < margin * margin)
+                    }))
             };
             // Level 0: the cells inside Ω_h or crossed by its boundary, not yet covered.
             let mut active: Vec<(u32, u32)> = Vec::new();
@@ -701,6 +738,13 @@ pub fn square_lattice(domain: &Domain, s: f64) -> Result<Nuclei, GeometryError> 
     }
     let tags = domain.tag_points(&points, 1e-9 * s);
     Ok(Nuclei { points, tags })
+}
+
+/// The squared distance from `p` to the segment `ab`.
+fn segment_distance_squared(p: Point2, a: Point2, b: Point2) -> f64 {
+    let ab = b - a;
+    let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+    (a + t * ab - p).norm_squared()
 }
 
 #[cfg(test)]
