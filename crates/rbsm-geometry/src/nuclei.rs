@@ -22,8 +22,9 @@
 //!   those nuclei's exclusion discs and the edges' diametral discs already keep interior nuclei
 //!   at least $\sqrt{d_{\min}^2 - s^2/4}$ from the line ($0.62\,s$ at $d_{\min} = 0.8\,s$), so
 //!   only a larger margin binds. The test only rejects more candidates, so with $m = 0$ the
-//!   draws and the nuclei are exactly those without it. The grid sampler drops a background
-//!   cell whose four corners lie within $m$ of one segment (that band is convex too).
+//!   draws and the nuclei are exactly those without it (the grid sampler only rejects the
+//!   candidates in the band; it drops no cell for it, so a margin that never binds leaves its
+//!   draws unchanged too).
 //! * The distance test uses a uniform grid of cell size $d_{\min}$ (a 3 × 3 block of grid cells
 //!   holds every possible conflict), so each candidate costs $O(1)$.
 //! * **Where the candidates come from** ([`Sampler`]). Plain RSA ([`Sampler::Plain`], the
@@ -437,12 +438,7 @@ pub fn generate_nuclei_with(
                 }) || edge_grid.any_near(c[0], |k| {
                     let (a, b) = edges[k];
                     c.iter().all(|q| (a - q).dot(&(b - q)) < 0.0)
-                }) || (margin > 0.0
-                    && edge_grid.any_near(centre, |k| {
-                        let (a, b) = edges[k];
-                        c.iter()
-                            .all(|&q| segment_distance_squared(q, a, b) < margin * margin)
-                    }))
+                })
             };
             // Level 0: the cells inside Ω_h or crossed by its boundary, not yet covered.
             let mut active: Vec<(u32, u32)> = Vec::new();
