@@ -54,11 +54,11 @@ use std::ops::Range;
 
 use faer::Side;
 use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::SymbolicSparseColMatRef;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymmetricOrdering,
     factorize_symbolic_cholesky,
 };
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Mat, Par};
 use rayon::prelude::*;
 use rbsm_geometry::Tessellation;
@@ -401,32 +401,7 @@ impl AugmentedSolver {
     /// # Errors
     /// [`SolverError::Singular`].
     pub fn factorize(&self, system: &AssembledSystem) -> Result<AugmentedFactor<'_>, SolverError> {
-        let nf = self.pattern.n_free;
-        let sym_ref = SymbolicSparseColMatRef::new_checked(
-            nf,
-            nf,
-            &self.pattern.col_ptr,
-            None,
-            &self.pattern.row_idx,
-        );
-        let a = SparseColMatRef::new(sym_ref, &system.values);
-        let par = Par::Seq;
-        let sym = &self.symbolic;
-        let mut l_values = vec![0.0f64; sym.len_val()];
-        let mut mem =
-            MemBuffer::new(sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
-        sym.factorize_numeric_ldlt::<f64>(
-            &mut l_values,
-            a,
-            Side::Lower,
-            Default::default(),
-            par,
-            MemStack::new(&mut mem),
-            Default::default(),
-        )
-        .map_err(|e| SolverError::Singular {
-            detail: format!("{e:?}"),
-        })?;
+        let l_values = crate::cholesky_values(&self.symbolic, &self.pattern, &system.values, true)?;
         Ok(AugmentedFactor {
             solver: self,
             l_values,

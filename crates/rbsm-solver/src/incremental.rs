@@ -24,8 +24,18 @@
 //! (\partial\omega_{cp}/\partial\mathbf q)^T$ of the loading CPs (non-symmetric, LU) and the
 //! constraint as a bordering equation: two solves per iteration, $\delta\mathbf q_R = -\mathbf K_t^{-1}\mathbf R$
 //! and $\delta\mathbf q_F = \mathbf K_t^{-1}(\hat{\mathbf F}_f - \mathbf K_{t,fp}\hat{\mathbf q}_p)$, then
-//! $\delta\lambda$ from the linearised constraint. The damage is always the law's at the current
-//! strains (the trial history $\kappa = \max(\kappa_{n-1}, \varepsilon_{eq})$). Where Newton fails
+//! $\delta\lambda$ from the linearised constraint. Where the secant matrix is symmetric
+//! (`spring-network`, `rbsm`) the two solves are GMRES on the assembled tangent, preconditioned
+//! by an $\mathbf L\mathbf D\mathbf L^T$ factorization of its symmetric part on the secant
+//! matrix's Cholesky structure ([`TangentSolve::SymmetricPart`], the default; [`TangentSolve::Lu`]
+//! factorizes the tangent by LU instead, the fallback of any iteration whose LDLᵀ or GMRES fails).
+//! On the notched strip a sparse LU of the tangent took 23 ms against 8 ms for the LDLᵀ at
+//! s = 4 mm (623 cells) and about 0.9 s against 0.11 s at s = 1 mm (9 960 cells): the LU's
+//! fill grows faster; GMRES needed 10 and 7 iterations per solve. The damage is always the law's at the current
+//! strains (the trial history $\kappa = \max(\kappa_{n-1}, \varepsilon_{eq})$). A CP whose loading
+//! state flips three times within a step enters the tangent with its secant stiffness only (the
+//! cycling stops, the convergence becomes linear); once its state has held for three
+//! iterations it gets its tangent back, once per step. Where Newton fails
 //! (typically a few CPs cycling between loading and unloading; an attempt is given up early
 //! when its error grows a hundredfold), the step is retried with
 //! [`Iteration::Secant`] iterations (solve with $\mathbf K_s(\omega)$, update the damage, repeat;
@@ -162,6 +172,30 @@ pub enum Iteration {
     Secant,
 }
 
+/// How Newton's tangent systems are solved where the secant matrix is symmetric.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TangentSolve {
+    /// A sparse LU factorization of the assembled tangent.
+    Lu,
+    /// GMRES on the assembled tangent, right-preconditioned by an $\mathbf L\mathbf D\mathbf L^T$
+    /// factorization (no pivoting, on the Cholesky structure and ordering of the secant matrix)
+    /// of the tangent's symmetric part $\tfrac12(\mathbf K_t + \mathbf K_t^T)$. The tangent is
+    /// the symmetric secant matrix plus one rank-one term per loading CP, nearly symmetric in
+    /// opening (mode I): GMRES then converges in a few iterations, and the factorization costs
+    /// about what a Cholesky factorization costs, a fraction of a sparse LU. Where the
+    /// factorization meets a zero pivot or GMRES does not reach [`GMRES_TOL`], that iteration
+    /// falls back to the LU.
+    #[default]
+    SymmetricPart,
+}
+
+/// Relative residual $\|\mathbf b - \mathbf K_t\mathbf x\|/\|\mathbf b\|$ at which a GMRES
+/// tangent solve stops ([`TangentSolve::SymmetricPart`]).
+pub const GMRES_TOL: f64 = 1e-10;
+/// GMRES restart length and iteration budget of one tangent solve.
+const GMRES_RESTART: usize = 40;
+const GMRES_MAX: usize = 80;
+
 /// The options of an incremental run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IncrementalOptions {
@@ -208,6 +242,8 @@ pub struct IncrementalOptions {
     pub displacement: Vec<(DofId, f64)>,
     /// The fill-reducing ordering of the symmetric factorizations.
     pub ordering: FillOrdering,
+    /// How Newton's tangent systems are solved (default [`TangentSolve::SymmetricPart`]).
+    pub tangent_solve: TangentSolve,
 }
 
 impl IncrementalOptions {
@@ -233,6 +269,7 @@ impl IncrementalOptions {
             load: Vec::new(),
             displacement: Vec::new(),
             ordering: FillOrdering::default(),
+            tangent_solve: TangentSolve::default(),
         }
     }
 
@@ -379,6 +416,20 @@ pub struct IncrementalResult {
     pub negative_release_cps: usize,
     /// Numeric factorizations in all (secant and tangent matrices, failed attempts included).
     pub factorizations: usize,
+    /// What the GMRES tangent solves did ([`TangentSolve::SymmetricPart`]; zeros otherwise).
+    pub gmres: GmresCounts,
+}
+
+/// The GMRES tangent solves of a run ([`TangentSolve::SymmetricPart`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct GmresCounts {
+    /// Solves (two per Newton iteration with a loading CP).
+    pub solves: usize,
+    /// Iterations (matrix–vector products) in all.
+    pub iterations: usize,
+    /// Newton iterations that fell back to the LU (a zero pivot, or GMRES short of its
+    /// tolerance).
+    pub fallbacks: usize,
 }
 
 impl IncrementalResult {
@@ -496,7 +547,14 @@ struct SecantSolver<'a> {
     tangent: Option<LinearSolver>,
     /// The damage of the kept secant factor, the factor and $\hat{\mathbf q}$.
     cache: Option<(Vec<f64>, crate::Numeric, Vec<f64>)>,
+    /// For [`TangentSolve::SymmetricPart`]: each lower-triangle entry of the secant pattern,
+    /// its positions $(i, j)$ and $(j, i)$ in the tangent's full pattern (empty otherwise).
+    symmetric_part: Vec<(u32, u32)>,
     factorizations: usize,
+    /// GMRES tangent solves, their iterations, and the iterations that fell back to the LU.
+    gmres_solves: usize,
+    gmres_iterations: usize,
+    gmres_fallbacks: usize,
     t_assemble: f64,
     t_factorize: f64,
     t_solve: f64,
@@ -648,6 +706,57 @@ impl SecantSolver<'_> {
         total
     }
 
+    /// The two tangent solves ($-\mathbf R$ and the load's right-hand side) by GMRES on the
+    /// assembled tangent `system` (full pattern), preconditioned by the LDLᵀ of its symmetric
+    /// part; `None` where the factorization or GMRES fails (the caller falls back to the LU).
+    fn symmetric_part_solutions(
+        &mut self,
+        system: &AssembledSystem,
+        minus_residual: &[f64],
+    ) -> Option<[Vec<f64>; 2]> {
+        let t = std::time::Instant::now();
+        let values: Vec<f64> = self
+            .symmetric_part
+            .iter()
+            .map(|&(a, b)| 0.5 * (system.values[a as usize] + system.values[b as usize]))
+            .collect();
+        let factor = self.linear.factorize_ldlt(&values);
+        self.t_factorize += t.elapsed().as_secs_f64();
+        self.factorizations += 1;
+        let factor = factor.ok()?;
+        let t = std::time::Instant::now();
+        let lu = self.tangent.as_ref().expect("the tangent's pattern");
+        let a = crate::krylov::Csc {
+            col_ptr: &lu.pattern.col_ptr,
+            row_idx: &lu.pattern.row_idx,
+            values: &system.values,
+        };
+        let mut out: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        let mut ok = true;
+        for (slot, b) in out.iter_mut().zip([minus_residual, &system.rhs]) {
+            let mut x = b.to_vec();
+            factor.solve_in_place(&mut x);
+            let outcome = crate::krylov::gmres(
+                |v, o| a.apply(v, o),
+                |z| factor.solve_in_place(z),
+                b,
+                &mut x,
+                GMRES_RESTART,
+                GMRES_MAX,
+                GMRES_TOL,
+            );
+            self.gmres_solves += 1;
+            self.gmres_iterations += outcome.iterations;
+            if !(outcome.converged && x.iter().all(|v| v.is_finite())) {
+                ok = false;
+                break;
+            }
+            *slot = x;
+        }
+        self.t_solve += t.elapsed().as_secs_f64();
+        ok.then_some(out)
+    }
+
     /// One Newton correction at `u`: $\delta\mathbf q_R = -\mathbf K_t^{-1}\mathbf R$ and
     /// $\delta\mathbf q_F = \mathbf K_t^{-1}(\hat{\mathbf F}_f - \mathbf K_{t,fp}\hat{\mathbf q}_p)$ over all
     /// DOFs (0 and $\hat{\mathbf q}_p$ at the prescribed ones). Without a loading CP the tangent is
@@ -679,6 +788,17 @@ impl SecantSolver<'_> {
             let out = (dq_r, q_hat.clone());
             self.cache = Some((key, numeric, q_hat));
             return Ok(out);
+        }
+        if !self.symmetric_part.is_empty() {
+            let system = self.assemble(omega, Some((rates, u)))?;
+            if let Some(solutions) = self.symmetric_part_solutions(&system, minus_residual) {
+                let mut dq_r = vec![0.0; u.len()];
+                self.scatter(&mut dq_r, &solutions[0]);
+                let mut dq_f = system.q_prescribed;
+                self.scatter(&mut dq_f, &solutions[1]);
+                return Ok((dq_r, dq_f));
+            }
+            self.gmres_fallbacks += 1;
         }
         let (numeric, system) = self.factor(omega, Some((rates, u)))?;
         let t = std::time::Instant::now();
@@ -770,6 +890,8 @@ fn newton_iterations(
     let mut last_reason = String::new();
     let mut was_loading = vec![false; ncp];
     let mut flips = vec![0u8; ncp];
+    let mut steady = vec![0u8; ncp];
+    let mut thawed = vec![false; ncp];
     let mut errors = Vec::new();
     for it in 1..=options.max_iterations {
         eq.crack
@@ -782,13 +904,24 @@ fn newton_iterations(
         // unloading elastically, then loading again) makes Newton cycle: after its third flip
         // it enters the tangent with its secant stiffness only. The accepted state still
         // satisfies the law exactly; only the way to it changes.
+        // A frozen CP whose state then stays the same for three iterations in a row gets its
+        // tangent back, once per step (its flip count restarts): with the loading set settled,
+        // Newton is quadratic again instead of linear (on the s = 1 mm strip a step with 10
+        // frozen CPs took 74 iterations at a ratio of 0.78, and 12 with the thaw).
         let mut rates = rates;
         for (k, r) in rates.iter_mut().enumerate() {
             let loading = r[0] != 0.0 || r[1] != 0.0;
             if it > 1 && loading != was_loading[k] {
                 flips[k] = flips[k].saturating_add(1);
+                steady[k] = 0;
+            } else {
+                steady[k] = steady[k].saturating_add(1);
             }
             was_loading[k] = loading;
+            if flips[k] >= 3 && steady[k] >= 3 && !thawed[k] {
+                flips[k] = 0;
+                thawed[k] = true;
+            }
             if flips[k] >= 3 {
                 *r = [0.0, 0.0];
             }
@@ -1227,6 +1360,29 @@ pub fn run<K: Kinematics + ?Sized>(
         prescribed: prescribed.clone(),
         residual_tol: options.residual_tol,
     };
+    let symmetric_part = match (&tangent, options.tangent_solve) {
+        (Some(full), TangentSolve::SymmetricPart) => {
+            let (lower, full) = (&linear.pattern, &full.pattern);
+            let at = |i: u32, j: u32| {
+                let (a, b) = (
+                    full.col_ptr[j as usize] as usize,
+                    full.col_ptr[j as usize + 1] as usize,
+                );
+                let k = full.row_idx[a..b]
+                    .binary_search(&i)
+                    .expect("the full pattern holds the lower pattern's entries");
+                (a + k) as u32
+            };
+            let mut map = Vec::with_capacity(lower.row_idx.len());
+            for j in 0..lower.n_free {
+                for &i in &lower.row_idx[lower.col_ptr[j] as usize..lower.col_ptr[j + 1] as usize] {
+                    map.push((at(i, j as u32), at(j as u32, i)));
+                }
+            }
+            map
+        }
+        _ => Vec::new(),
+    };
     let mut solver = SecantSolver {
         crack,
         tess,
@@ -1236,7 +1392,11 @@ pub fn run<K: Kinematics + ?Sized>(
         linear,
         tangent,
         cache: None,
+        symmetric_part,
         factorizations: 0,
+        gmres_solves: 0,
+        gmres_iterations: 0,
+        gmres_fallbacks: 0,
 
         t_assemble: 0.0,
         t_factorize: 0.0,
@@ -1600,6 +1760,11 @@ pub fn run<K: Kinematics + ?Sized>(
         }
     }
     let factorizations = solver.factorizations;
+    let gmres = GmresCounts {
+        solves: solver.gmres_solves,
+        iterations: solver.gmres_iterations,
+        fallbacks: solver.gmres_fallbacks,
+    };
     let timings = vec![
         ("setup", setup),
         ("assemble", solver.t_assemble),
@@ -1619,6 +1784,7 @@ pub fn run<K: Kinematics + ?Sized>(
         timings,
         negative_release_cps: negative_release.iter().filter(|&&b| b).count(),
         factorizations,
+        gmres,
     })
 }
 

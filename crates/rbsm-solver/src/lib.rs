@@ -25,6 +25,7 @@
 
 pub mod augmented;
 pub mod incremental;
+mod krylov;
 mod ordering;
 mod pattern;
 pub mod recovery;
@@ -580,22 +581,7 @@ impl LinearSolver {
         let par = factor_parallelism();
         let numeric = match &self.symbolic {
             SymbolicFactor::Cholesky(sym) => {
-                let mut l_values = vec![0.0f64; sym.len_val()];
-                let mut mem = MemBuffer::new(
-                    sym.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
-                );
-                sym.factorize_numeric_llt::<f64>(
-                    &mut l_values,
-                    a,
-                    Side::Lower,
-                    Default::default(),
-                    par,
-                    MemStack::new(&mut mem),
-                    Default::default(),
-                )
-                .map_err(|e| SolverError::Singular {
-                    detail: format!("{e:?}"),
-                })?;
+                let l_values = cholesky_values(sym, &self.pattern, &system.values, false)?;
                 Numeric::Cholesky(l_values)
             }
             SymbolicFactor::Lu(sym) => {
@@ -612,6 +598,30 @@ impl LinearSolver {
         Ok(NumericFactor {
             solver: self,
             numeric,
+        })
+    }
+
+    /// Factorizes symmetric values in this solver's (lower-triangle) pattern as
+    /// $\mathbf L\mathbf D\mathbf L^T$ without pivoting: for a symmetric indefinite matrix (the
+    /// symmetric part of a softening tangent), on the Cholesky symbolic structure.
+    ///
+    /// # Errors
+    /// [`SolverError::Singular`] on a zero pivot, or if this solver's symbolic factor is an LU.
+    pub fn factorize_ldlt(&self, values: &[f64]) -> Result<NumericFactor<'_>, SolverError> {
+        let SymbolicFactor::Cholesky(sym) = &self.symbolic else {
+            return Err(SolverError::Singular {
+                detail: "an LDLᵀ needs a symmetric pattern".into(),
+            });
+        };
+        let l_values = cholesky_values(sym, &self.pattern, values, true)?;
+        if l_values.iter().any(|v| !v.is_finite()) {
+            return Err(SolverError::Singular {
+                detail: "the LDLᵀ factor is not finite".into(),
+            });
+        }
+        Ok(NumericFactor {
+            solver: self,
+            numeric: Numeric::Ldlt(l_values),
         })
     }
 
@@ -696,6 +706,54 @@ pub(crate) fn checked_solution<K: Kinematics + ?Sized>(
     })
 }
 
+/// The Cholesky ($\mathbf L\mathbf L^T$, `ldlt = false`) or $\mathbf L\mathbf D\mathbf L^T$
+/// (no pivoting, `ldlt = true`) factor values, sequential, of symmetric `values` in the
+/// lower-triangle `pattern`, on the symbolic analysis `sym`.
+pub(crate) fn cholesky_values(
+    sym: &SymbolicCholesky<u32>,
+    pattern: &Pattern,
+    values: &[f64],
+    ldlt: bool,
+) -> Result<Vec<f64>, SolverError> {
+    let nf = pattern.n_free;
+    let sym_ref =
+        SymbolicSparseColMatRef::new_checked(nf, nf, &pattern.col_ptr, None, &pattern.row_idx);
+    let a = SparseColMatRef::new(sym_ref, values);
+    let par = factor_parallelism();
+    let mut l_values = vec![0.0f64; sym.len_val()];
+    let singular = |e: &dyn std::fmt::Debug| SolverError::Singular {
+        detail: format!("{e:?}"),
+    };
+    if ldlt {
+        let mut mem =
+            MemBuffer::new(sym.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()));
+        sym.factorize_numeric_ldlt::<f64>(
+            &mut l_values,
+            a,
+            Side::Lower,
+            Default::default(),
+            par,
+            MemStack::new(&mut mem),
+            Default::default(),
+        )
+        .map_err(|e| singular(&e))?;
+    } else {
+        let mut mem =
+            MemBuffer::new(sym.factorize_numeric_llt_scratch::<f64>(par, Default::default()));
+        sym.factorize_numeric_llt::<f64>(
+            &mut l_values,
+            a,
+            Side::Lower,
+            Default::default(),
+            par,
+            MemStack::new(&mut mem),
+            Default::default(),
+        )
+        .map_err(|e| singular(&e))?;
+    }
+    Ok(l_values)
+}
+
 /// The values of an assembled free-DOF system.
 #[derive(Debug, Clone)]
 pub struct AssembledSystem {
@@ -710,6 +768,9 @@ pub struct AssembledSystem {
 #[derive(Debug)]
 pub(crate) enum Numeric {
     Cholesky(Vec<f64>),
+    /// $\mathbf L\mathbf D\mathbf L^T$ on the Cholesky symbolic structure (no pivoting): a
+    /// symmetric indefinite matrix.
+    Ldlt(Vec<f64>),
     Lu(Box<Lu<u32, f64>>),
 }
 
@@ -742,6 +803,16 @@ impl<'a> NumericFactor<'a> {
                 let llt = LltRef::new(sym, l);
                 let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, par));
                 llt.solve_in_place_with_conj(
+                    faer::Conj::No,
+                    x.as_mut(),
+                    par,
+                    MemStack::new(&mut mem),
+                );
+            }
+            (Numeric::Ldlt(l), SymbolicFactor::Cholesky(sym)) => {
+                let ldlt = faer::sparse::linalg::cholesky::LdltRef::new(sym, l);
+                let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, par));
+                ldlt.solve_in_place_with_conj(
                     faer::Conj::No,
                     x.as_mut(),
                     par,

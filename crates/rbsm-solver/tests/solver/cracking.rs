@@ -163,40 +163,53 @@ fn two_columns_in_tension_follow_the_law_and_dissipate_g_f() {
 
 /// The same run gives the same curve bit for bit on one and on two threads (every parallel loop
 /// collects in order, every sum runs in a fixed order, the factorizations are sequential).
-#[test]
-fn incremental_runs_are_deterministic_across_thread_counts() {
+/// A 40 × 40 mm square (s = 4 mm, seed 3) pulled at its top under dissipation control for
+/// `steps` steps, with the options tuned by `tune`.
+fn pulled_square(
+    id: &str,
+    steps: usize,
+    tune: impl Fn(&mut IncrementalOptions),
+) -> impl Fn() -> incremental::IncrementalResult {
     use rbsm_geometry::{NucleiParams, Point2};
     let d = Domain::try_rectangle(0.0, 0.0, 40.0, 40.0).unwrap();
     let tess = Tessellation::try_random(&d, &NucleiParams::new(4.0, 3)).unwrap();
     let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap();
     let damage = DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).unwrap();
+    let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
+    let mut bcs = BoundaryConditions::new(kin.as_ref(), &tess);
+    let (bottom, top) = (part(&tess, "bottom"), part(&tess, "top"));
+    bcs.fix(&bottom, Component::V, 0.0).unwrap();
+    bcs.fix(&top, Component::V, 1.0).unwrap();
+    let c = tess
+        .nearest_cell(Point2::new(20.0, 0.0), Some(&bottom))
+        .unwrap();
+    bcs.fix(&[c], Component::U, 0.0).unwrap();
+    let mut opts = IncrementalOptions::new(Control::Dissipation, 0.01);
+    opts.max_steps = steps;
+    opts.load = top
+        .iter()
+        .map(|&c| (bcs.dof_id(c, Component::V).unwrap(), 1.0))
+        .collect();
+    tune(&mut opts);
+    let id = id.to_owned();
+    move || {
+        incremental::run(kin.as_ref(), &tess, &law, &damage, &bcs, &opts, |_, _| {
+            Ok(())
+        })
+        .unwrap_or_else(|e| panic!("{id}: {e}"))
+    }
+}
+
+#[test]
+fn incremental_runs_are_deterministic_across_thread_counts() {
     for id in CRACKING {
-        let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
-        let mut bcs = BoundaryConditions::new(kin.as_ref(), &tess);
-        let (bottom, top) = (part(&tess, "bottom"), part(&tess, "top"));
-        bcs.fix(&bottom, Component::V, 0.0).unwrap();
-        bcs.fix(&top, Component::V, 1.0).unwrap();
-        let c = tess
-            .nearest_cell(Point2::new(20.0, 0.0), Some(&bottom))
-            .unwrap();
-        bcs.fix(&[c], Component::U, 0.0).unwrap();
-        let mut opts = IncrementalOptions::new(Control::Dissipation, 0.01);
-        opts.max_steps = 8;
-        opts.load = top
-            .iter()
-            .map(|&c| (bcs.dof_id(c, Component::V).unwrap(), 1.0))
-            .collect();
+        let run = pulled_square(id, 8, |_| {});
         let run_on = |threads: usize| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
                 .unwrap()
-                .install(|| {
-                    incremental::run(kin.as_ref(), &tess, &law, &damage, &bcs, &opts, |_, _| {
-                        Ok(())
-                    })
-                    .unwrap_or_else(|e| panic!("{id}: {e}"))
-                })
+                .install(&run)
         };
         let (a, b) = (run_on(1), run_on(2));
         assert!(
@@ -223,9 +236,32 @@ fn incremental_runs_are_deterministic_across_thread_counts() {
     }
 }
 
-/// Dissipation control on the two columns: from the elastic limit, the energy released grows by
-/// the step; the law's dissipation (integrated from the release rates) follows it, and the
-/// run stops at the requested dissipation.
+/// The GMRES tangent solves (preconditioned by the LDLᵀ of the tangent's symmetric part) trace
+/// the curve of the LU tangent solves: same steps, loads and dissipation to 1e-6, for the
+/// kinematics whose secant matrix is symmetric; GMRES did the solves.
+#[test]
+fn gmres_tangent_solves_trace_the_lu_curve() {
+    for id in ["spring-network", "rbsm"] {
+        let lu = pulled_square(id, 12, |o| o.tangent_solve = incremental::TangentSolve::Lu)();
+        let gm = pulled_square(id, 12, |o| {
+            o.tangent_solve = incremental::TangentSolve::SymmetricPart
+        })();
+        assert_eq!(lu.gmres.solves, 0, "{id}");
+        assert!(gm.gmres.solves > 0, "{id}: GMRES did the tangent solves");
+        assert!(gm.steps.last().unwrap().n_damaged > 0, "{id}: it cracked");
+        assert_eq!(lu.steps.len(), gm.steps.len(), "{id}");
+        for (x, y) in lu.steps.iter().zip(&gm.steps) {
+            for (p, q) in [(x.load, y.load), (x.dissipated, y.dissipated)] {
+                assert!(
+                    (p - q).abs() <= 1e-6 * p.abs().max(1e-12),
+                    "{id}: step {}: {p} vs {q}",
+                    x.step
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn dissipation_control_follows_the_released_energy() {
     let tess = two_columns();

@@ -66,6 +66,9 @@ fn run_with(
     {
         opts.max_steps = m;
     }
+    if std::env::var("RBSM_STRIP_LU").is_ok() {
+        opts.tangent_solve = incremental::TangentSolve::Lu;
+    }
     tune(&mut opts);
     opts.load = top
         .iter()
@@ -124,8 +127,8 @@ fn report(id: &str, tess: &Tessellation, r: &Run) -> (f64, f64) {
         r.seconds,
     );
     println!(
-        "  {id}: {} factorizations in all (failed attempts included); seconds per phase {:?}",
-        r.result.factorizations, r.result.timings
+        "  {id}: {} factorizations in all (failed attempts included); {:?}; seconds per phase {:?}",
+        r.result.factorizations, r.result.gmres, r.result.timings
     );
     (r.result.peak_load(), g)
 }
