@@ -1,8 +1,12 @@
 //! Criterion benchmarks of one iteration of the incremental solver, per kinematics that carries
 //! a law: `newton-iteration` (assemble the tangent blocks, LU factorization on the kept symbolic
-//! analysis, two solves) and `secant-iteration` (assemble the secant blocks, factorize with the
-//! secant matrix's symmetry, one solve), on a square of side √N mm with s = 1 mm whose CPs in a
-//! band |y| < 2 mm are half damaged and loading.
+//! analysis, two solves), `newton-ldlt` where the secant matrix is symmetric (assemble the
+//! tangent's symmetric part in the secant pattern, its LDLᵀ on the Cholesky analysis, two
+//! solves: the preconditioner of the default GMRES tangent solves, whose 7–10 iterations per
+//! solve, each one such solve and one product with the tangent, come on top) and
+//! `secant-iteration` (assemble the secant blocks, factorize with the secant matrix's symmetry,
+//! one solve), on a square of side √N mm with s = 1 mm whose CPs in a band |y| < 2 mm are half
+//! damaged and loading.
 //!
 //! Sizes 10^3 and 10^4 always; 10^5 only with `RBSM_BENCH_LARGE=1`.
 
@@ -95,6 +99,35 @@ fn bench(c: &mut Criterion) {
                 crack.secant_symmetry(),
             )
             .expect("restrained");
+            if crack.secant_symmetry() == Symmetry::Symmetric {
+                g.bench_with_input(BenchmarkId::new("newton-ldlt", n), &n, |b, _| {
+                    b.iter(|| {
+                        let sys = secant
+                            .assemble_with(
+                                |blk, k| {
+                                    crack.tangent_block_values_into(
+                                        &t, &law, &damage, &rates, &u, blk, k,
+                                    );
+                                    let m = (k.len() as f64).sqrt() as usize;
+                                    for r in 0..m {
+                                        for c in 0..r {
+                                            let v = 0.5 * (k[r * m + c] + k[c * m + r]);
+                                            k[r * m + c] = v;
+                                            k[c * m + r] = v;
+                                        }
+                                    }
+                                },
+                                &bcs,
+                            )
+                            .expect("assembled");
+                        let f = secant.factorize_ldlt(&sys.values).expect("factorized");
+                        let mut x = sys.rhs.clone();
+                        f.solve_in_place(&mut x);
+                        f.solve_in_place(&mut x);
+                        black_box(x)
+                    })
+                });
+            }
             g.bench_with_input(BenchmarkId::new("secant-iteration", n), &n, |b, _| {
                 b.iter(|| {
                     let sys = secant
