@@ -34,8 +34,8 @@
 //! fill grows faster; GMRES needed 10 and 7 iterations per solve. The damage is always the law's at the current
 //! strains (the trial history $\kappa = \max(\kappa_{n-1}, \varepsilon_{eq})$). A CP whose loading
 //! state flips three times within a step enters the tangent with its secant stiffness only (the
-//! cycling stops, the convergence becomes linear); once its state has held for three
-//! iterations it gets its tangent back, once per step. Where Newton fails
+//! cycling stops, the convergence becomes linear); with `thaw` it gets its tangent back once
+//! its state has held for three iterations, once per step. Where Newton fails
 //! (typically a few CPs cycling between loading and unloading; an attempt is given up early
 //! when its error grows a hundredfold), the step is retried with
 //! [`Iteration::Secant`] iterations (solve with $\mathbf K_s(\omega)$, update the damage, repeat;
@@ -244,6 +244,11 @@ pub struct IncrementalOptions {
     pub ordering: FillOrdering,
     /// How Newton's tangent systems are solved (default [`TangentSolve::SymmetricPart`]).
     pub tangent_solve: TangentSolve,
+    /// Whether a CP frozen out of the tangent (three flips between loading and unloading) gets
+    /// its tangent back once its state has held for three iterations, once per step (default
+    /// `false`). On the notched strip at s = 1 mm it cut a step from 74 iterations to 12; over
+    /// the whole s = 2 mm curve it cost 5 358 factorizations against 3 848 without.
+    pub thaw: bool,
 }
 
 impl IncrementalOptions {
@@ -270,6 +275,7 @@ impl IncrementalOptions {
             displacement: Vec::new(),
             ordering: FillOrdering::default(),
             tangent_solve: TangentSolve::default(),
+            thaw: false,
         }
     }
 
@@ -904,10 +910,10 @@ fn newton_iterations(
         // unloading elastically, then loading again) makes Newton cycle: after its third flip
         // it enters the tangent with its secant stiffness only. The accepted state still
         // satisfies the law exactly; only the way to it changes.
-        // A frozen CP whose state then stays the same for three iterations in a row gets its
-        // tangent back, once per step (its flip count restarts): with the loading set settled,
-        // Newton is quadratic again instead of linear (on the s = 1 mm strip a step with 10
-        // frozen CPs took 74 iterations at a ratio of 0.78, and 12 with the thaw).
+        // With `thaw`, a frozen CP whose state then stays the same for three iterations in a
+        // row gets its tangent back, once per step (its flip count restarts): with the loading
+        // set settled, Newton is quadratic again instead of linear (on the s = 1 mm strip a
+        // step with 10 frozen CPs took 74 iterations at a ratio of 0.78, and 12 with the thaw).
         let mut rates = rates;
         for (k, r) in rates.iter_mut().enumerate() {
             let loading = r[0] != 0.0 || r[1] != 0.0;
@@ -918,7 +924,7 @@ fn newton_iterations(
                 steady[k] = steady[k].saturating_add(1);
             }
             was_loading[k] = loading;
-            if flips[k] >= 3 && steady[k] >= 3 && !thawed[k] {
+            if options.thaw && flips[k] >= 3 && steady[k] >= 3 && !thawed[k] {
                 flips[k] = 0;
                 thawed[k] = true;
             }

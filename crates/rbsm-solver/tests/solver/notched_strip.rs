@@ -66,6 +66,9 @@ fn run_with(
     {
         opts.max_steps = m;
     }
+    if std::env::var("RBSM_STRIP_THAW").is_ok() {
+        opts.thaw = true;
+    }
     if std::env::var("RBSM_STRIP_LU").is_ok() {
         opts.tangent_solve = incremental::TangentSolve::Lu;
     }
