@@ -412,12 +412,7 @@ impl AugmentedSolver {
     /// prescribed values.
     pub fn dofs_from(&self, x: &[f64], q_prescribed: Vec<f64>) -> Vec<f64> {
         let mut q = q_prescribed;
-        for (d, qd) in q.iter_mut().enumerate() {
-            let f = self.pattern.free_index[d];
-            if f != u32::MAX {
-                *qd = x[f as usize];
-            }
-        }
+        crate::scatter(&self.pattern.free_index, &mut q, x);
         q
     }
 
@@ -434,21 +429,12 @@ impl AugmentedSolver {
         law: &ElasticLaw,
         bcs: &BoundaryConditions,
     ) -> Result<Solution, SolverError> {
-        let mut timings = self.timings.clone();
-        let t = std::time::Instant::now();
-        let system = self.assemble(kin, tess, law, bcs)?;
-        timings.push(("assemble", seconds(t)));
-        let t = std::time::Instant::now();
-        let factor = self.factorize(&system)?;
-        timings.push(("factorize", seconds(t)));
-        let t = std::time::Instant::now();
-        let AssembledSystem {
-            rhs, q_prescribed, ..
-        } = system;
-        let mut x = rhs;
-        factor.solve_in_place(&mut x);
-        drop(factor);
-        timings.push(("solve", seconds(t)));
+        let (x, q_prescribed, timings) = crate::timed_solve(
+            self.timings.clone(),
+            || self.assemble(kin, tess, law, bcs),
+            |system| self.factorize(system),
+            |factor, x| factor.solve_in_place(x),
+        )?;
         let q = self.dofs_from(&x, q_prescribed);
         checked_solution(kin, tess, law, bcs, &self.prescribed, q, timings)
     }

@@ -74,7 +74,9 @@ use rbsm_kinematics::{ContactPoint, CpState, Cracking, Damage, DofId, Kinematics
 use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, MaterialError};
 use thiserror::Error;
 
-use crate::{AssembledSystem, BoundaryConditions, FillOrdering, LinearSolver, SolverError};
+use crate::{
+    AssembledSystem, BoundaryConditions, FillOrdering, LinearSolver, SolverError, scatter,
+};
 
 /// Errors of the incremental solver.
 #[non_exhaustive]
@@ -528,15 +530,6 @@ impl LawSite<'_> {
     }
 }
 
-/// Writes the free-DOF values `x` into `q` (all DOFs; prescribed ones untouched).
-fn scatter(free: &[u32], q: &mut [f64], x: &[f64]) {
-    for (d, qd) in q.iter_mut().enumerate() {
-        if free[d] != u32::MAX {
-            *qd = x[free[d] as usize];
-        }
-    }
-}
-
 /// The linear algebra of the iterations: one pattern and symbolic factorization, and the numeric
 /// factor of the last secant matrix $\mathbf K_s(\omega)$ with its unit-load solution
 /// $\hat{\mathbf q}$, reused while no CP's damage changes.
@@ -579,15 +572,25 @@ impl SecantSolver<'_> {
         tangent: Option<(&[[f64; 2]], &[f64])>,
     ) -> Result<(crate::Numeric, AssembledSystem), SolverError> {
         let system = self.assemble(omega, tangent)?;
+        let numeric = self.factorize(&system, tangent.is_some())?;
+        Ok((numeric, system))
+    }
+
+    /// Factorizes an assembled secant matrix, or tangent (`tangent`) in the tangent's pattern.
+    fn factorize(
+        &mut self,
+        system: &AssembledSystem,
+        tangent: bool,
+    ) -> Result<crate::Numeric, SolverError> {
         let t = std::time::Instant::now();
         let solver = match (&self.tangent, tangent) {
-            (Some(lu), Some(_)) => lu,
+            (Some(lu), true) => lu,
             _ => &self.linear,
         };
-        let numeric = solver.factorize(&system)?.into_numeric();
+        let numeric = solver.factorize(system)?.into_numeric();
         self.t_factorize += t.elapsed().as_secs_f64();
         self.factorizations += 1;
-        Ok((numeric, system))
+        Ok(numeric)
     }
 
     /// Assembles the secant matrix (`tangent = None`) in the secant solver's pattern, or the
@@ -795,8 +798,8 @@ impl SecantSolver<'_> {
             self.cache = Some((key, numeric, q_hat));
             return Ok(out);
         }
+        let system = self.assemble(omega, Some((rates, u)))?;
         if !self.symmetric_part.is_empty() {
-            let system = self.assemble(omega, Some((rates, u)))?;
             if let Some(solutions) = self.symmetric_part_solutions(&system, minus_residual) {
                 let mut dq_r = vec![0.0; u.len()];
                 self.scatter(&mut dq_r, &solutions[0]);
@@ -804,9 +807,10 @@ impl SecantSolver<'_> {
                 self.scatter(&mut dq_f, &solutions[1]);
                 return Ok((dq_r, dq_f));
             }
+            // The same assembled tangent, by LU.
             self.gmres_fallbacks += 1;
         }
-        let (numeric, system) = self.factor(omega, Some((rates, u)))?;
+        let numeric = self.factorize(&system, true)?;
         let t = std::time::Instant::now();
         let lu = self.tangent.as_ref().unwrap_or(&self.linear);
         let (dq_r, numeric) = solve(lu, numeric, minus_residual, vec![0.0; u.len()]);

@@ -637,31 +637,54 @@ impl LinearSolver {
         law: &ElasticLaw,
         bcs: &BoundaryConditions,
     ) -> Result<Solution, SolverError> {
-        let mut timings = self.timings.clone();
-        let t = std::time::Instant::now();
-        let system = self.assemble(kin, tess, law, bcs)?;
-        timings.push(("assemble", seconds(t)));
-        let t = std::time::Instant::now();
-        let factor = self.factorize(&system)?;
-        timings.push(("factorize", seconds(t)));
-        let t = std::time::Instant::now();
-        let AssembledSystem {
-            rhs, q_prescribed, ..
-        } = system;
-        let mut x = rhs;
-        factor.solve_in_place(&mut x);
-        drop(factor);
-        timings.push(("solve", seconds(t)));
-        let n = q_prescribed.len();
+        let (x, q_prescribed, timings) = timed_solve(
+            self.timings.clone(),
+            || self.assemble(kin, tess, law, bcs),
+            |system| self.factorize(system),
+            |factor, x| factor.solve_in_place(x),
+        )?;
         let mut q = q_prescribed;
-        for d in 0..n {
-            let f = self.pattern.free_index[d];
-            if f != u32::MAX {
-                q[d] = x[f as usize];
-            }
-        }
+        scatter(&self.pattern.free_index, &mut q, &x);
         checked_solution(kin, tess, law, bcs, &self.prescribed, q, timings)
     }
+}
+
+/// Writes the free-DOF values `x` into `q` (all DOFs; prescribed ones untouched), `free` the
+/// free index of each DOF (`u32::MAX` if prescribed).
+pub(crate) fn scatter(free: &[u32], q: &mut [f64], x: &[f64]) {
+    for (d, qd) in q.iter_mut().enumerate() {
+        if free[d] != u32::MAX {
+            *qd = x[free[d] as usize];
+        }
+    }
+}
+
+/// Seconds per named phase.
+type Timings = Vec<(&'static str, f64)>;
+
+/// Assembles, factorizes and solves one load case with the given steps, timing each after
+/// `timings`: the free-DOF solution, the prescribed values (all DOFs) and the timings.
+pub(crate) fn timed_solve<F>(
+    mut timings: Timings,
+    assemble: impl FnOnce() -> Result<AssembledSystem, SolverError>,
+    factorize: impl FnOnce(&AssembledSystem) -> Result<F, SolverError>,
+    solve: impl FnOnce(&F, &mut [f64]),
+) -> Result<(Vec<f64>, Vec<f64>, Timings), SolverError> {
+    let t = std::time::Instant::now();
+    let system = assemble()?;
+    timings.push(("assemble", seconds(t)));
+    let t = std::time::Instant::now();
+    let factor = factorize(&system)?;
+    timings.push(("factorize", seconds(t)));
+    let t = std::time::Instant::now();
+    let AssembledSystem {
+        rhs, q_prescribed, ..
+    } = system;
+    let mut x = rhs;
+    solve(&factor, &mut x);
+    drop(factor);
+    timings.push(("solve", seconds(t)));
+    Ok((x, q_prescribed, timings))
 }
 
 /// The [`Solution`] of the DOF vector `q`, with the residual checked against the kinematics' own
