@@ -5,7 +5,9 @@
 //! solves: the preconditioner of the default GMRES tangent solves, whose 7–10 iterations per
 //! solve, each one such solve and one product with the tangent, come on top) and
 //! `secant-iteration` (assemble the secant blocks, factorize with the secant matrix's symmetry,
-//! one solve), on a square of side √N mm with s = 1 mm whose CPs in a band |y| < 2 mm are half
+//! one solve), `assemble-tangent` and `assemble-tangent-cached` (the tangent's assembly alone,
+//! searching each entry's position in its column, and with the positions cached as the
+//! incremental solver does), on a square of side √N mm with s = 1 mm whose CPs in a band |y| < 2 mm are half
 //! damaged and loading.
 //!
 //! Sizes 10^3 and 10^4 always; 10^5 only with `RBSM_BENCH_LARGE=1`.
@@ -64,7 +66,7 @@ fn bench(c: &mut Criterion) {
                 .collect();
             let damage = Damage::new(&cps, &omega);
             let u = vec![1e-3; kin.dof_count(&t)];
-            let newton = LinearSolver::try_new_with_symmetry(
+            let mut newton = LinearSolver::try_new_with_symmetry(
                 kin,
                 &t,
                 &bcs,
@@ -72,6 +74,25 @@ fn bench(c: &mut Criterion) {
                 Symmetry::NonSymmetric,
             )
             .expect("restrained");
+            let assemble_tangent = |solver: &LinearSolver| {
+                solver
+                    .assemble_with(
+                        |blk, k| {
+                            crack.tangent_block_values_into(&t, &law, &damage, &rates, &u, blk, k)
+                        },
+                        &bcs,
+                    )
+                    .expect("assembled")
+            };
+            g.bench_with_input(BenchmarkId::new("assemble-tangent", n), &n, |b, _| {
+                b.iter(|| black_box(assemble_tangent(&newton)))
+            });
+            newton.cache_positions();
+            g.bench_with_input(
+                BenchmarkId::new("assemble-tangent-cached", n),
+                &n,
+                |b, _| b.iter(|| black_box(assemble_tangent(&newton))),
+            );
             g.bench_with_input(BenchmarkId::new("newton-iteration", n), &n, |b, _| {
                 b.iter(|| {
                     let sys = newton

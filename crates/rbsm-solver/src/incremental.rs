@@ -31,16 +31,32 @@
 //! factorizes the tangent by LU instead, the fallback of any iteration whose LDLᵀ or GMRES fails).
 //! On the notched strip a sparse LU of the tangent took 23 ms against 8 ms for the LDLᵀ at
 //! s = 4 mm (623 cells) and about 0.9 s against 0.11 s at s = 1 mm (9 960 cells): the LU's
-//! fill grows faster; GMRES needed 10 and 7 iterations per solve. The damage is always the law's at the current
-//! strains (the trial history $\kappa = \max(\kappa_{n-1}, \varepsilon_{eq})$). A CP whose loading
-//! state flips three times within a step enters the tangent with its secant stiffness only (the
-//! cycling stops, the convergence becomes linear); with `thaw` it gets its tangent back once
-//! its state has held for three iterations, once per step. Where Newton fails
-//! (typically a few CPs cycling between loading and unloading; an attempt is given up early
-//! when its error grows a hundredfold), the step is retried with
-//! [`Iteration::Secant`] iterations (solve with $\mathbf K_s(\omega)$, update the damage, repeat;
-//! Anderson-accelerated), and only then halved. Convergence: the largest damage change is at
-//! most `damage_tol` ($10^{-6}$) and
+//! fill grows faster; GMRES needed 10 and 7 iterations per solve. The damage is always the
+//! law's at the current strains (the trial history $\kappa = \max(\kappa_{n-1}, \varepsilon_{eq})$).
+//! A CP whose loading state flips three times within a step is *frozen*: the law's state in the
+//! residual, its secant stiffness in the tangent (the cycling stops, the convergence becomes
+//! linear). Where Newton fails (typically a few CPs cycling between loading and unloading; an
+//! attempt is given up early when its error grows a hundredfold), the step is retried with
+//! [`Iteration::Secant`] iterations (solve with $\mathbf K_s(\omega)$, update the damage,
+//! repeat; Anderson-accelerated), and only then halved.
+//!
+//! An experiment, off by default ([`IncrementalOptions::hold`], with
+//! [`IncrementalOptions::predictor`]): each step first starts from the last step's increment
+//! scaled to the new step, and a CP that flips three times is *held* in its state at the third
+//! flip, in the residual and the tangent alike — unloading (the committed history) or loading
+//! (the law's loading branch continued below $\kappa_{n-1}$ by its tangent), so that Newton
+//! solves a smooth problem and converges quadratically. Once it has, each held CP is checked
+//! against the law; a contradicted one is held in the other state (frozen after four
+//! contradictions) and the iterations go on; when all agree, they are released and the law
+//! decides convergence at that state. Such an attempt gets at most 100 iterations, then the
+//! step is retried as above; a diverging attempt halves the step at once while it is above an
+//! eighth of the nominal one, and the secant fallback gets 60 iterations. On the notched strip
+//! at s = 4 mm this took the `spring-network` curve from 1 008 factorizations (failed attempts
+//! included) to 645 and the `rbsm` curve from 3 579 to 2 087, but the `spring-network` curve at
+//! s = 2 mm stalled at step 147 (steps halved to the floor), which the default completes.
+//! Hence off. With either, the accepted states are the law's, to the same tolerances.
+//!
+//! Convergence: the largest damage change is at most `damage_tol` ($10^{-6}$) and
 //! $\|\mathbf F^{\rm int}_f - \lambda\hat{\mathbf F}_f\| \le$ `residual_tol`$\,\|\mathbf F^{\rm ext}\|$
 //! ($10^{-6}$; $\mathbf F^{\rm ext}$ with the reactions at the prescribed DOFs; near full
 //! separation, where the load vanishes, $\|\mathbf F^{\rm ext}\|$ is floored at a tenth of its
@@ -246,11 +262,17 @@ pub struct IncrementalOptions {
     pub ordering: FillOrdering,
     /// How Newton's tangent systems are solved (default [`TangentSolve::SymmetricPart`]).
     pub tangent_solve: TangentSolve,
-    /// Whether a CP frozen out of the tangent (three flips between loading and unloading) gets
-    /// its tangent back once its state has held for three iterations, once per step (default
-    /// `false`). On the notched strip at s = 1 mm it cut a step from 74 iterations to 12; over
-    /// the whole s = 2 mm curve it cost 5 358 factorizations against 3 848 without.
-    pub thaw: bool,
+    /// Whether Newton starts a step from the last step's increment, scaled to the new step
+    /// (a secant predictor), instead of from the last converged state (default `false`; see
+    /// `hold`).
+    pub predictor: bool,
+    /// Whether a CP that flips between loading and unloading three times within a step is held
+    /// in its state, in the residual and the tangent alike, until Newton has converged and the
+    /// law is checked; otherwise it only enters the tangent with its secant stiffness (default
+    /// `false`: an experiment, see the module docs, with the predictor it took a third to a
+    /// half of the factorizations off the s = 4 mm notched-strip curves and stalled on the
+    /// s = 2 mm one).
+    pub hold: bool,
 }
 
 impl IncrementalOptions {
@@ -277,7 +299,8 @@ impl IncrementalOptions {
             displacement: Vec::new(),
             ordering: FillOrdering::default(),
             tangent_solve: TangentSolve::default(),
-            thaw: false,
+            predictor: false,
+            hold: false,
         }
     }
 
@@ -511,6 +534,27 @@ impl LawSite<'_> {
         }
         self.law
             .trial_with_rate(self.e_n, self.lengths[k], committed, e[0], e[1])
+    }
+
+    /// A CP held loading (see [`Mode::Load`]): the law's loading branch, continued below the
+    /// committed $\kappa_{n-1}$ by its tangent, $\omega = \omega_{n-1} + \omega'(\kappa_{n-1})
+    /// (\varepsilon_{eq} - \kappa_{n-1})$ (negative below $e_0$ on a CP that has not yet damaged), so that the held state is smooth
+    /// across $\kappa_{n-1}$.
+    fn held_loading(&self, k: usize, committed: CpHistory, e: [f64; 2]) -> (CpHistory, [f64; 2]) {
+        if !self.active[k] {
+            return (committed, [0.0, 0.0]);
+        }
+        let law = self.law;
+        let (e_n, l) = (self.e_n, self.lengths[k]);
+        let eq = law.equivalent_strain(e_n, e[0], e[1]);
+        let kc = committed.kappa.max(law.e0(e_n));
+        if eq >= kc {
+            return law.trial_with_rate(e_n, l, committed, e[0], e[1]);
+        }
+        let rate = law.damage_rate(e_n, l, kc);
+        let omega = committed.omega + rate * (eq - kc);
+        let g = law.equivalent_strain_gradient(e_n, e[0], e[1]);
+        (CpHistory { omega, ..committed }, [rate * g[0], rate * g[1]])
     }
 
     fn trial(&self, k: usize, committed: CpHistory, e: [f64; 2]) -> CpHistory {
@@ -883,9 +927,11 @@ fn newton_iterations(
     options: &IncrementalOptions,
     last: &Converged,
     control: StepControl<'_>,
+    predicted: Option<(&[f64], f64)>,
+    hold: bool,
     f_ext_peak: f64,
     step: usize,
-) -> Result<Result<(Converged, usize), String>, IncrementalError> {
+) -> Result<Result<(Converged, usize), NewtonFailure>, IncrementalError> {
     let n = last.q.len();
     // The weights of the dissipation constraint's reaction term: q_{n−1} at the prescribed DOFs.
     let q_prescribed: Vec<f64> = (0..n)
@@ -894,47 +940,67 @@ fn newton_iterations(
     let ncp = eq.cps.len();
     let mut q = last.q.clone();
     let mut lambda = last.lambda;
+    if let Some((dq, dl)) = predicted {
+        for (v, d) in q.iter_mut().zip(dq) {
+            *v += d;
+        }
+        lambda += dl;
+    }
     let mut prev: Vec<f64> = last.history.iter().map(|h| h.omega).collect();
     let mut strains = vec![[0.0; 2]; ncp];
     let mut f_int = vec![0.0; n];
     let mut last_reason = String::new();
     let mut was_loading = vec![false; ncp];
     let mut flips = vec![0u8; ncp];
-    let mut steady = vec![0u8; ncp];
-    let mut thawed = vec![false; ncp];
+    let mut mode = vec![Mode::Free; ncp];
+    let mut switches = vec![0u8; ncp];
     let mut errors = Vec::new();
-    for it in 1..=options.max_iterations {
+    // An attempt with held CPs converges quadratically or not at all: it is given up early
+    // for one without them.
+    let max_iterations = if hold {
+        options.max_iterations.min(HELD_ITERATIONS)
+    } else {
+        options.max_iterations
+    };
+    for it in 1..=max_iterations {
         eq.crack
             .law_strains_into(eq.tess, eq.law, eq.cps, &q, &mut strains);
-        let (trial, rates): (Vec<CpHistory>, Vec<[f64; 2]>) = (0..ncp)
-            .into_par_iter()
-            .map(|k| site.trial_with_rate(k, last.history[k], strains[k]))
-            .unzip();
         // A CP whose loading state flips back and forth between iterations (loading, then
         // unloading elastically, then loading again) makes Newton cycle: after its third flip
-        // it enters the tangent with its secant stiffness only. The accepted state still
-        // satisfies the law exactly; only the way to it changes.
-        // With `thaw`, a frozen CP whose state then stays the same for three iterations in a
-        // row gets its tangent back, once per step (its flip count restarts): with the loading
-        // set settled, Newton is quadratic again instead of linear (on the s = 1 mm strip a
-        // step with 10 frozen CPs took 74 iterations at a ratio of 0.78, and 12 with the thaw).
+        // its state is held (`Mode`) in the residual and the tangent alike, so that the
+        // iterations solve a smooth problem and converge quadratically. Where they have
+        // converged, each held CP is checked against the law; one the law contradicts by more
+        // than `damage_tol` is held in the other state, and a CP contradicted in both is given
+        // up (the attempt fails). The accepted state is always evaluated with the law itself.
+        let (trial, rates): (Vec<CpHistory>, Vec<[f64; 2]>) = (0..ncp)
+            .into_par_iter()
+            .map(|k| match mode[k] {
+                Mode::Free => site.trial_with_rate(k, last.history[k], strains[k]),
+                Mode::Unload => (last.history[k], [0.0, 0.0]),
+                Mode::Load => site.held_loading(k, last.history[k], strains[k]),
+                Mode::Frozen => (site.trial(k, last.history[k], strains[k]), [0.0, 0.0]),
+            })
+            .unzip();
         let mut rates = rates;
         for (k, r) in rates.iter_mut().enumerate() {
             let loading = r[0] != 0.0 || r[1] != 0.0;
-            if it > 1 && loading != was_loading[k] {
-                flips[k] = flips[k].saturating_add(1);
-                steady[k] = 0;
-            } else {
-                steady[k] = steady[k].saturating_add(1);
+            if mode[k] == Mode::Free {
+                if it > 1 && loading != was_loading[k] {
+                    flips[k] = flips[k].saturating_add(1);
+                }
+                if flips[k] >= 3 {
+                    mode[k] = match (hold, loading) {
+                        (false, _) => Mode::Frozen,
+                        (true, true) => Mode::Load,
+                        (true, false) => Mode::Unload,
+                    };
+                    if mode[k] == Mode::Frozen {
+                        // Out of the tangent from this iteration on.
+                        *r = [0.0, 0.0];
+                    }
+                }
             }
             was_loading[k] = loading;
-            if options.thaw && flips[k] >= 3 && steady[k] >= 3 && !thawed[k] {
-                flips[k] = 0;
-                thawed[k] = true;
-            }
-            if flips[k] >= 3 {
-                *r = [0.0, 0.0];
-            }
         }
         let omega: Vec<f64> = trial.iter().map(|h| h.omega).collect();
         let change = omega
@@ -954,13 +1020,42 @@ fn newton_iterations(
             }
         };
         if !residual.is_finite() {
-            return Ok(Err(format!("non-finite residual after {it} iterations")));
+            return Ok(Err(NewtonFailure::Diverged(format!(
+                "non-finite residual after {it} iterations"
+            ))));
         }
-        if it > 1
+        let converged = it > 1
             && residual <= eq.residual_tol
             && change <= options.damage_tol
-            && control_error <= 1e-9
-        {
+            && control_error <= 1e-9;
+        if converged && mode.iter().any(|m| matches!(m, Mode::Load | Mode::Unload)) {
+            // Check the held CPs against the law.
+            let mut consistent = true;
+            for k in 0..ncp {
+                if matches!(mode[k], Mode::Free | Mode::Frozen) {
+                    continue;
+                }
+                let law = site.trial(k, last.history[k], strains[k]);
+                if (law.omega - trial[k].omega).abs() > options.damage_tol {
+                    consistent = false;
+                    switches[k] += 1;
+                    mode[k] = match mode[k] {
+                        _ if switches[k] > 3 => Mode::Frozen,
+                        Mode::Load => Mode::Unload,
+                        _ => Mode::Load,
+                    };
+                }
+            }
+            if consistent {
+                // Release them: the next evaluation is the law's, at the same state.
+                mode.fill(Mode::Free);
+                flips.fill(0);
+            }
+            // A new problem: the divergence watch starts again.
+            errors.clear();
+            prev = omega;
+            continue;
+        } else if converged {
             return Ok(Ok((
                 Converged {
                     q,
@@ -979,7 +1074,9 @@ fn newton_iterations(
         // The first iterate is the last converged state (residual ~0): the watch starts at
         // the second.
         if it > 1 && diverged(&mut errors, residual.max(change)) {
-            return Ok(Err(format!("Newton diverged: {last_reason}")));
+            return Ok(Err(NewtonFailure::Diverged(format!(
+                "Newton diverged: {last_reason}"
+            ))));
         }
         prev = omega;
         let minus_r: Vec<f64> = (0..n)
@@ -988,7 +1085,11 @@ fn newton_iterations(
             .collect();
         let (dq_r, dq_f) = match solver.newton_solutions(&prev, &rates, &q, &minus_r) {
             Ok(v) => v,
-            Err(e) => return Ok(Err(format!("{e} after {it} iterations"))),
+            Err(e) => {
+                return Ok(Err(NewtonFailure::Unconverged(format!(
+                    "{e} after {it} iterations"
+                ))));
+            }
         };
         let d_lambda = match control {
             StepControl::Lambda(t) => t - lambda,
@@ -1021,12 +1122,65 @@ fn newton_iterations(
                 -(g + a(&dq_r)) / denom
             }
         };
+        // With held CPs, a Newton map that has fallen into a cycle (its error no better than
+        // two iterations ago, typically a 2-cycle across a held CP's change of branch) takes
+        // half a step.
+        let e = &errors;
+        let relax = if hold && e.len() >= 3 && e[e.len() - 1] >= 0.9 * e[e.len() - 3] {
+            0.5
+        } else {
+            1.0
+        };
         for d in 0..n {
-            q[d] += dq_r[d] + d_lambda * dq_f[d];
+            q[d] += relax * (dq_r[d] + d_lambda * dq_f[d]);
         }
-        lambda += d_lambda;
+        lambda += relax * d_lambda;
     }
-    Ok(Err(last_reason))
+    Ok(Err(NewtonFailure::Unconverged(last_reason)))
+}
+
+/// The iterations of a Newton attempt with held CPs (on the notched strip at s = 4 mm those
+/// that converged took at most 60, most of them under 10).
+const HELD_ITERATIONS: usize = 100;
+
+/// The iterations of the secant fallback of a step Newton failed, with `hold` (on the notched
+/// strip it rescued a step in well under a hundred iterations or not at all); without it, 200.
+const SECANT_FALLBACK_ITERATIONS: usize = 60;
+
+/// Why Newton gave a step up.
+#[derive(Debug)]
+enum NewtonFailure {
+    /// It left the basin of convergence ([`diverged`]): with `hold`, the step is halved at
+    /// once while it is above an eighth of the nominal step (on the notched strip at s = 4 mm
+    /// such attempts came near the peak, from a predictor that overshoots, and the secant
+    /// fallback never rescued them; without `hold` the same rule took the curve from 1 008
+    /// factorizations to 4 551).
+    Diverged(String),
+    /// It ran out of iterations, or a tangent solve failed: the secant fallback follows.
+    Unconverged(String),
+}
+
+impl NewtonFailure {
+    fn reason(self) -> String {
+        match self {
+            NewtonFailure::Diverged(r) | NewtonFailure::Unconverged(r) => r,
+        }
+    }
+}
+
+/// The state a CP is held in during Newton iterations (see [`newton_iterations`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    /// The law's own: loading where the equivalent strain exceeds $\kappa_{n-1}$.
+    Free,
+    /// Unloading: the committed history, the secant stiffness.
+    Unload,
+    /// Loading, even below $\kappa_{n-1}$ ([`LawSite::held_loading`]).
+    Load,
+    /// Contradicted by the law in both held states: the law's own state in the residual, the
+    /// secant stiffness in the tangent (the iterations converge linearly to where the CP sits
+    /// on the boundary between its branches, if they do).
+    Frozen,
 }
 
 /// Whether Newton has left the basin of convergence, from the errors (the larger of the
@@ -1070,8 +1224,9 @@ impl Anderson {
         }
     }
 
-    /// The next iterate from $x_k$ and $G(x_k)$.
-    fn next(&mut self, x: &[f64], g: &[f64], committed: &[CpHistory]) -> Vec<f64> {
+    /// The next iterate from $x_k$ and $G(x_k)$, clamped (damage iterates) to
+    /// $[\omega_{n-1}, \omega_{\max}]$ if `committed` is given.
+    fn next(&mut self, x: &[f64], g: &[f64], committed: Option<&[CpHistory]>) -> Vec<f64> {
         if self.depth == 0 {
             return g.to_vec();
         }
@@ -1113,16 +1268,15 @@ impl Anderson {
             return g.to_vec();
         };
         let mut out = g.to_vec();
-        for (pos, &i) in idx.iter().enumerate() {
-            let _ = pos;
+        for &i in &idx {
             let mut v = g[i];
             for j in 0..m {
                 v -= gamma[j] * (self.gs[j + 1][i] - self.gs[j][i]);
             }
-            out[i] = v.clamp(
-                committed[i].omega,
-                rbsm_material::damage::OMEGA_MAX_EXPONENTIAL,
-            );
+            out[i] = match committed {
+                Some(c) => v.clamp(c[i].omega, rbsm_material::damage::OMEGA_MAX_EXPONENTIAL),
+                None => v,
+            };
         }
         out
     }
@@ -1345,9 +1499,10 @@ pub fn run<K: Kinematics + ?Sized>(
     // symmetric the tangent gets its own LU solver, so that the secant solves (the unit-load
     // solutions, the secant fallback) keep the Cholesky factorization, about ten times cheaper.
     let secant_symmetry = crack.secant_symmetry();
-    let linear =
+    let mut linear =
         LinearSolver::try_new_with_symmetry(kin, tess, bcs, options.ordering, secant_symmetry)?;
-    let tangent = match (options.iteration, secant_symmetry) {
+    linear.cache_positions();
+    let mut tangent = match (options.iteration, secant_symmetry) {
         (Iteration::Newton, rbsm_kinematics::Symmetry::Symmetric) => {
             Some(LinearSolver::try_new_with_symmetry(
                 kin,
@@ -1359,6 +1514,9 @@ pub fn run<K: Kinematics + ?Sized>(
         }
         _ => None,
     };
+    if let Some(t) = tangent.as_mut() {
+        t.cache_positions();
+    }
     let n = kin.dof_count(tess);
     let prescribed: Vec<bool> = bcs.prescribed().iter().map(Option::is_some).collect();
     let eq = Equilibrium {
@@ -1433,6 +1591,7 @@ pub fn run<K: Kinematics + ?Sized>(
     let mut f_ext_peak = 0.0f64;
     let mut size = options.step;
     let mut good_in_a_row = 0usize;
+    let mut increment: Option<(Vec<f64>, f64, f64)> = None;
     let stop_reason;
 
     // Scratch.
@@ -1467,31 +1626,76 @@ pub fn run<K: Kinematics + ?Sized>(
             }
             Control::Dissipation => StepControl::Dissipation(target - last.control),
         };
-        // Newton first (if chosen); where it fails — typically cycling between the loading and
-        // unloading of a few CPs — the step is retried with secant iterations before it is halved.
-        let newton = match options.iteration {
-            Iteration::Newton => Some(newton_iterations(
+        // The secant predictor: the last step's increment, scaled to this step's size.
+        let predicted: Option<(Vec<f64>, f64)> = match (&increment, control) {
+            (Some((dq, dl, dc)), StepControl::Dissipation(t) | StepControl::Combination(_, t))
+                if options.predictor && *dc > 0.0 =>
+            {
+                let t = match control {
+                    StepControl::Combination(..) => t - last.control,
+                    _ => t,
+                };
+                let r = t / dc;
+                Some((dq.iter().map(|v| r * v).collect(), r * dl))
+            }
+            _ => None,
+        };
+        // Newton first (if chosen): with the predictor and held CPs (if chosen), then, where
+        // that fails, from the last converged state without them. Where both fail — typically
+        // cycling between the loading and unloading of a few CPs — the step is retried with
+        // secant iterations before it is halved.
+        let attempt = |solver: &mut SecantSolver<'_>, fast: bool| {
+            newton_iterations(
                 &eq,
-                &mut solver,
+                solver,
                 &site,
                 options,
                 &last,
                 control,
+                predicted
+                    .as_ref()
+                    .filter(|_| fast)
+                    .map(|(dq, dl)| (dq.as_slice(), *dl)),
+                fast && options.hold,
                 f_ext_peak,
                 step,
-            )?),
+            )
+        };
+        let newton = match options.iteration {
+            Iteration::Newton => {
+                let fast = if options.hold || predicted.is_some() {
+                    Some(attempt(&mut solver, true)?)
+                } else {
+                    None
+                };
+                match fast {
+                    Some(Ok(done)) => Some(Ok(done)),
+                    _ => Some(attempt(&mut solver, false)?),
+                }
+            }
             Iteration::Secant => None,
         };
         let outcome = match newton {
             Some(Ok(done)) => Ok(done),
+            Some(Err(NewtonFailure::Diverged(reason)))
+                if options.hold && size > options.step / 8.0 =>
+            {
+                Err(format!("Newton: {reason}"))
+            }
             other => {
-                let newton_reason = other.map(|r| r.err().unwrap_or_default());
+                let newton_reason =
+                    other.map(|r| r.err().map(NewtonFailure::reason).unwrap_or_default());
                 let secant: Result<(Converged, usize), String> = {
                     // Secant iterations from the last converged damage.
                     let mut omega: Vec<f64> = last.history.iter().map(|h| h.omega).collect();
                     let mut anderson = Anderson::new(options.acceleration);
                     let mut outcome: Result<(Converged, usize), String> = Err(String::new());
-                    for it in 1..=options.max_iterations.max(200) {
+                    let secant_iterations = if options.hold {
+                        options.max_iterations.min(SECANT_FALLBACK_ITERATIONS)
+                    } else {
+                        options.max_iterations.max(200)
+                    };
+                    for it in 1..=secant_iterations {
                         let q_hat = solver.unit_solution(&omega)?;
                         let lambda = match control {
                             StepControl::Lambda(t) => t,
@@ -1569,7 +1773,7 @@ pub fn run<K: Kinematics + ?Sized>(
                                 "largest damage change {change:e} after {it} iterations"
                             ));
                             let g: Vec<f64> = trial.iter().map(|h| h.omega).collect();
-                            omega = anderson.next(&omega, &g, &last.history);
+                            omega = anderson.next(&omega, &g, Some(&last.history));
                         }
                     }
                     outcome
@@ -1714,6 +1918,16 @@ pub fn run<K: Kinematics + ?Sized>(
                     )
                     .map_err(IncrementalError::Observer)?;
                     steps.push(record);
+                    // The increment for the next step's predictor (none from the step to the
+                    // elastic limit: it is not on the dissipative path).
+                    increment = match control {
+                        StepControl::Lambda(_) => None,
+                        _ => Some((
+                            (0..n).map(|d| state.q[d] - last.q[d]).collect(),
+                            state.lambda - last.lambda,
+                            state.control - last.control,
+                        )),
+                    };
                     last = state;
                     std::mem::swap(&mut strains_last, &mut strains);
                     // Grow after two easy steps in a row: back towards the nominal step after a

@@ -601,6 +601,12 @@ impl LinearSolver {
         })
     }
 
+    /// Caches where every block entry goes in the matrix values, for repeated assemblies
+    /// ([`Pattern::cache_positions`]; the incremental solver does this).
+    pub fn cache_positions(&mut self) {
+        self.pattern.cache_positions();
+    }
+
     /// Factorizes symmetric values in this solver's (lower-triangle) pattern as
     /// $\mathbf L\mathbf D\mathbf L^T$ without pivoting: for a symmetric indefinite matrix (the
     /// symmetric part of a softening tangent), on the Cholesky symbolic structure.

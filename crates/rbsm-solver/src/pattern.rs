@@ -41,6 +41,9 @@ pub struct Pattern {
     block_dofs: Vec<u32>,
     /// Blocks of each colour, in increasing block order.
     colours: Vec<Vec<u32>>,
+    /// Where each block's stored entries go in the values, block after block in row-major
+    /// block order (`u32::MAX` for an entry not stored), if cached ([`Pattern::cache_positions`]).
+    positions: Option<(Vec<usize>, Vec<u32>)>,
 }
 
 impl Pattern {
@@ -197,7 +200,47 @@ impl Pattern {
             block_ptr,
             block_dofs,
             colours,
+            positions: None,
         }
+    }
+
+    /// Caches where every block entry goes, so that an assembly scatters without searching the
+    /// columns: for the repeated assemblies of an incremental run (on the `rbsm` notched strip
+    /// the search was most of the assembly time). Costs 4 bytes per block entry (about 5 MB for
+    /// 10⁴ `rbsm` cells); a one-off linear solve does not need it.
+    pub fn cache_positions(&mut self) {
+        if self.positions.is_some() {
+            return;
+        }
+        let nb = self.block_ptr.len() - 1;
+        let mut offsets = Vec::with_capacity(nb + 1);
+        offsets.push(0usize);
+        for b in 0..nb {
+            let m = (self.block_ptr[b + 1] - self.block_ptr[b]) as usize;
+            offsets.push(offsets[b] + m * m);
+        }
+        let mut positions = vec![u32::MAX; offsets[nb]];
+        let mut chunks: Vec<&mut [u32]> = Vec::with_capacity(nb);
+        let mut rest = positions.as_mut_slice();
+        for b in 0..nb {
+            let (head, tail) = rest.split_at_mut(offsets[b + 1] - offsets[b]);
+            chunks.push(head);
+            rest = tail;
+        }
+        chunks.into_par_iter().enumerate().for_each(|(b, out)| {
+            let dofs = &self.block_dofs[self.block_ptr[b] as usize..self.block_ptr[b + 1] as usize];
+            let m = dofs.len();
+            for (r, &dr) in dofs.iter().enumerate() {
+                let fr = self.free_index[dr as usize];
+                for (c, &dc) in dofs.iter().enumerate() {
+                    let fc = self.free_index[dc as usize];
+                    if fr != u32::MAX && fc != u32::MAX && (!self.lower_only || fr >= fc) {
+                        out[r * m + c] = self.position(fr, fc) as u32;
+                    }
+                }
+            }
+        });
+        self.positions = Some((offsets, positions));
     }
 
     /// Block → DOF pointers (CSR).
@@ -278,6 +321,10 @@ impl Pattern {
             scratch.clear();
             scratch.resize(m * m, 0.0);
             fill(b as usize, scratch);
+            let cached = self
+                .positions
+                .as_ref()
+                .map(|(offsets, p)| &p[offsets[b as usize]..offsets[b as usize + 1]]);
             for (r, &dr) in dofs.iter().enumerate() {
                 let fr = self.free_index[dr as usize];
                 if fr == u32::MAX {
@@ -288,6 +335,11 @@ impl Pattern {
                     let v = scratch[r * m + c];
                     if fc == u32::MAX {
                         add(&rhs[dr as usize], -v * q[dc as usize]);
+                    } else if let Some(p) = cached {
+                        let at = p[r * m + c];
+                        if at != u32::MAX {
+                            add(&values[at as usize], v);
+                        }
                     } else if !self.lower_only || fr >= fc {
                         add(&values[self.position(fr, fc)], v);
                     }

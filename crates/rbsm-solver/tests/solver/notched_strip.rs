@@ -66,8 +66,9 @@ fn run_with(
     {
         opts.max_steps = m;
     }
-    if std::env::var("RBSM_STRIP_THAW").is_ok() {
-        opts.thaw = true;
+    if std::env::var("RBSM_STRIP_HOLD").is_ok() {
+        opts.hold = true;
+        opts.predictor = true;
     }
     if std::env::var("RBSM_STRIP_LU").is_ok() {
         opts.tangent_solve = incremental::TangentSolve::Lu;
@@ -175,8 +176,8 @@ fn notched_strip_balances_energy_and_dissipates_monotonically() {
 
 /// The study of the README: the full curves to 1 % of the peak at the cell sizes in
 /// `RBSM_STRIP_S` (default "2,1,0.5") for the kinematics in `RBSM_STRIP_KINEMATICS`, printing
-/// the table (`RBSM_STRIP_LU=1`: the LU tangent instead of GMRES; `RBSM_STRIP_THAW=1`: the thaw
-/// of frozen CPs; `RBSM_TRACE=1`: a line per step); with s = 1 and 0.5 among them it
+/// the table (`RBSM_STRIP_LU=1`: the LU tangent instead of GMRES; `RBSM_STRIP_HOLD=1`:
+/// the predictor and held CPs; `RBSM_TRACE=1`: a line per step); with s = 1 and 0.5 among them it
 /// asserts the mesh objectivity of the dissipated energy per ligament area (< 15 %) for
 /// `spring-network` and `rbsm`. Too long for CI: `cargo test --release -p rbsm-solver --test
 /// notched_strip -- --ignored --nocapture`.
