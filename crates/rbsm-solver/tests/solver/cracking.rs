@@ -262,6 +262,57 @@ fn gmres_tangent_solves_trace_the_lu_curve() {
     }
 }
 
+/// Newton with the predictor and held CPs (`IncrementalOptions::hold`) traces the curve the
+/// default Newton traces: the held states are checked against the law before a step is
+/// accepted. Its steps grow sooner (fewer iterations per step), so the two runs' loads are
+/// compared at equal dissipation, the default's curve interpolated linearly between its steps
+/// (to 2e-3 of the load; the first steps, of equal size, agree to 1e-9).
+#[test]
+fn held_cps_trace_the_curve_of_the_law() {
+    for id in ["spring-network", "rbsm"] {
+        let plain = pulled_square(id, 16, |_| {})();
+        let held = pulled_square(id, 12, |o| {
+            o.hold = true;
+            o.predictor = true;
+        })();
+        assert!(held.steps.last().unwrap().n_damaged > 0, "{id}: it cracked");
+        let (x0, y0) = (&plain.steps[..4], &held.steps[..4]);
+        for (x, y) in x0.iter().zip(y0) {
+            assert!(
+                (x.load - y.load).abs() <= 1e-9 * x.load,
+                "{id}: step {}",
+                x.step
+            );
+        }
+        let mut compared = 0;
+        for y in &held.steps {
+            let Some(w) = plain
+                .steps
+                .windows(2)
+                .find(|w| w[0].dissipated <= y.dissipated && y.dissipated <= w[1].dissipated)
+            else {
+                continue;
+            };
+            let (a, b) = (w[0], w[1]);
+            let t = if b.dissipated > a.dissipated {
+                (y.dissipated - a.dissipated) / (b.dissipated - a.dissipated)
+            } else {
+                0.0
+            };
+            let p = a.load + t * (b.load - a.load);
+            assert!(
+                (p - y.load).abs() <= 2e-3 * p,
+                "{id}: step {} (D = {}): {p} vs {}",
+                y.step,
+                y.dissipated,
+                y.load
+            );
+            compared += 1;
+        }
+        assert!(compared >= 10, "{id}: {compared} steps compared");
+    }
+}
+
 #[test]
 fn dissipation_control_follows_the_released_energy() {
     let tess = two_columns();
