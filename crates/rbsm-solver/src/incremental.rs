@@ -52,9 +52,9 @@
 //! step is retried as above; a diverging attempt halves the step at once while it is above an
 //! eighth of the nominal one, and the secant fallback gets 60 iterations. On the notched strip
 //! at s = 4 mm this took the `spring-network` curve from 1 008 factorizations (failed attempts
-//! included) to 645 and the `rbsm` curve from 3 579 to 2 087, but the `spring-network` curve at
-//! s = 2 mm stalled at step 147 (steps halved to the floor), which the default completes.
-//! Hence off. With either, the accepted states are the law's, to the same tolerances.
+//! included) to 528 and the `rbsm` curve from 3 579 to 2 203, but the `spring-network` curve at
+//! s = 2 mm took as many (3 854 against 3 861), and at s = 1 mm many of its pre-peak attempts
+//! failed (a step of 160 iterations where the default took 5). Hence off. With either, the accepted states are the law's, to the same tolerances.
 //!
 //! Convergence: the largest damage change is at most `damage_tol` ($10^{-6}$) and
 //! $\|\mathbf F^{\rm int}_f - \lambda\hat{\mathbf F}_f\| \le$ `residual_tol`$\,\|\mathbf F^{\rm ext}\|$
@@ -269,9 +269,8 @@ pub struct IncrementalOptions {
     /// Whether a CP that flips between loading and unloading three times within a step is held
     /// in its state, in the residual and the tangent alike, until Newton has converged and the
     /// law is checked; otherwise it only enters the tangent with its secant stiffness (default
-    /// `false`: an experiment, see the module docs, with the predictor it took a third to a
-    /// half of the factorizations off the s = 4 mm notched-strip curves and stalled on the
-    /// s = 2 mm one).
+    /// `false`: an experiment, see the module docs; with the predictor it took 38–48 % of the
+    /// factorizations off the s = 4 mm notched-strip curves and none off the s = 2 mm one).
     pub hold: bool,
 }
 
