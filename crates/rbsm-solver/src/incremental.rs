@@ -1223,9 +1223,8 @@ impl Anderson {
         }
     }
 
-    /// The next iterate from $x_k$ and $G(x_k)$, clamped (damage iterates) to
-    /// $[\omega_{n-1}, \omega_{\max}]$ if `committed` is given.
-    fn next(&mut self, x: &[f64], g: &[f64], committed: Option<&[CpHistory]>) -> Vec<f64> {
+    /// The next iterate from $x_k$ and $G(x_k)$.
+    fn next(&mut self, x: &[f64], g: &[f64], committed: &[CpHistory]) -> Vec<f64> {
         if self.depth == 0 {
             return g.to_vec();
         }
@@ -1272,10 +1271,10 @@ impl Anderson {
             for j in 0..m {
                 v -= gamma[j] * (self.gs[j + 1][i] - self.gs[j][i]);
             }
-            out[i] = match committed {
-                Some(c) => v.clamp(c[i].omega, rbsm_material::damage::OMEGA_MAX_EXPONENTIAL),
-                None => v,
-            };
+            out[i] = v.clamp(
+                committed[i].omega,
+                rbsm_material::damage::OMEGA_MAX_EXPONENTIAL,
+            );
         }
         out
     }
@@ -1772,7 +1771,7 @@ pub fn run<K: Kinematics + ?Sized>(
                                 "largest damage change {change:e} after {it} iterations"
                             ));
                             let g: Vec<f64> = trial.iter().map(|h| h.omega).collect();
-                            omega = anderson.next(&omega, &g, Some(&last.history));
+                            omega = anderson.next(&omega, &g, &last.history);
                         }
                     }
                     outcome
