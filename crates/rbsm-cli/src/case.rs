@@ -248,7 +248,9 @@ impl DamageSpec {
 /// ```toml
 /// [analysis]
 /// kind = "incremental"
-/// control = "opening"          # or "load-factor", "dissipation"
+/// control = "opening"          # or "load-factor", "dissipation", "sequential" (no steps:
+///                              #   sequentially linear; keys teeth_damage = 20,
+///                              #   teeth_stress = 20, max_drop = 1.5)
 /// a = [50.0, 40.0]             # opening only: the nuclei nearest a and b;
 /// b = [50.0, 60.0]             #   the controlled quantity is value(b) - value(a)
 /// component = "v"              # opening only: "u" or "v"
@@ -269,7 +271,7 @@ pub enum AnalysisSpec {
     /// One linear elastic solve.
     Linear {},
     /// Load steps (see [`IncrementalSpec`]).
-    Incremental(IncrementalSpec),
+    Incremental(Box<IncrementalSpec>),
 }
 
 impl Default for AnalysisSpec {
@@ -309,8 +311,18 @@ pub struct IncrementalSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub component: Option<UvComponent>,
     /// The step of the controlled quantity ($\Delta\lambda$; mm for an opening; N·mm for
-    /// dissipation), > 0.
-    pub step: f64,
+    /// dissipation), > 0; required except for `control = "sequential"`, which has no steps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step: Option<f64>,
+    /// `sequential`: damage levels of the saw-tooth near the peak (≥ 1); default 20.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub teeth_damage: Option<usize>,
+    /// `sequential`: stress levels of the saw-tooth along the softening branch (≥ 1); default 20.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub teeth_stress: Option<usize>,
+    /// `sequential`: the largest stiffness ratio between two teeth (> 1); default 1.5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_drop: Option<f64>,
     /// The largest step (the step grows by 1.5 after two easy steps); default `step`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_step: Option<f64>,
@@ -349,6 +361,12 @@ pub enum ControlSpec {
     /// elastic limit on (the first step goes there); needs no choice of points and passes every
     /// snap-back (Gutiérrez 2004).
     Dissipation,
+    /// No control: sequentially linear analysis (Rots), every CP on a saw-tooth of the law,
+    /// one CP damaged per event and one linear solve per event; the load factor of each event
+    /// is the one at which the next CP reaches its tooth's strength, so snap-backs are traced
+    /// without iterations. `step` and `max_step` do not apply; `final` is a load factor,
+    /// `max_steps` counts events.
+    Sequential,
 }
 
 impl ControlSpec {
@@ -358,6 +376,7 @@ impl ControlSpec {
             ControlSpec::LoadFactor => "load-factor",
             ControlSpec::Opening => "opening",
             ControlSpec::Dissipation => "dissipation",
+            ControlSpec::Sequential => "sequential",
         }
     }
 }
@@ -1053,23 +1072,87 @@ fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
         }
     };
     let unit = match a.control {
-        ControlSpec::LoadFactor => "",
+        ControlSpec::LoadFactor | ControlSpec::Sequential => "",
         ControlSpec::Opening => " mm",
         ControlSpec::Dissipation => " N·mm",
     };
-    positive("step", a.step, unit)?;
-    let max_step = a.max_step.unwrap_or(a.step);
-    positive("max_step", max_step, unit)?;
-    if max_step < a.step {
-        return Err(CliError::invalid(
-            "[analysis] max_step",
-            format!(
-                "max_step = {max_step}{unit} is below step = {}{unit}; it must be at least the step",
-                a.step
-            ),
-        ));
+    if a.control == ControlSpec::Sequential {
+        for (key, given) in [
+            ("step", a.step.is_some()),
+            ("max_step", a.max_step.is_some()),
+        ] {
+            if given {
+                return Err(CliError::invalid(
+                    format!("[analysis] {key}"),
+                    format!(
+                        "control = \"sequential\" has no steps (every event is one CP's next tooth); remove `{key}`"
+                    ),
+                ));
+            }
+        }
+        for (key, value) in [
+            ("teeth_damage", a.teeth_damage),
+            ("teeth_stress", a.teeth_stress),
+        ] {
+            if value == Some(0) {
+                return Err(CliError::invalid(
+                    format!("[analysis] {key}"),
+                    format!("{key} = 0: it must be at least 1"),
+                ));
+            }
+        }
+        if let Some(m) = a.max_drop
+            && !(m.is_finite() && m > 1.0)
+        {
+            return Err(CliError::invalid(
+                "[analysis] max_drop",
+                format!("max_drop = {m} must be finite and > 1"),
+            ));
+        }
+        if !damage {
+            return Err(CliError::invalid(
+                "[analysis] control",
+                "control = \"sequential\" needs a `[material.damage]` law: without one nothing ever damages (use \"load-factor\")",
+            ));
+        }
+    } else {
+        for (key, given) in [
+            ("teeth_damage", a.teeth_damage.is_some()),
+            ("teeth_stress", a.teeth_stress.is_some()),
+            ("max_drop", a.max_drop.is_some()),
+        ] {
+            if given {
+                return Err(CliError::invalid(
+                    format!("[analysis] {key}"),
+                    format!(
+                        "`{key}` belongs to control = \"sequential\"; control = \"{}\" follows the law itself",
+                        a.control.name()
+                    ),
+                ));
+            }
+        }
+        let Some(step) = a.step else {
+            return Err(CliError::invalid(
+                "[analysis] step",
+                format!(
+                    "control = \"{}\" needs `step`, the step of the controlled quantity",
+                    a.control.name()
+                ),
+            ));
+        };
+        positive("step", step, unit)?;
+        let max_step = a.max_step.unwrap_or(step);
+        positive("max_step", max_step, unit)?;
+        if max_step < step {
+            return Err(CliError::invalid(
+                "[analysis] max_step",
+                format!(
+                    "max_step = {max_step}{unit} is below step = {step}{unit}; it must be at least the step"
+                ),
+            ));
+        }
+        a.max_step = Some(max_step);
     }
-    a.max_step = Some(max_step);
     if let Some(f) = a.final_value {
         positive("final", f, unit)?;
     }
@@ -1124,7 +1207,7 @@ fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
                 }
             }
         }
-        ControlSpec::LoadFactor | ControlSpec::Dissipation => {
+        ControlSpec::LoadFactor | ControlSpec::Dissipation | ControlSpec::Sequential => {
             for (key, given) in [
                 ("a", a.a.is_some()),
                 ("b", a.b.is_some()),

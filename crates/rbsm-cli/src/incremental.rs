@@ -42,6 +42,7 @@ use rbsm_solver::BoundaryConditions;
 use rbsm_solver::incremental::{
     self, Control, IncrementalError, IncrementalOptions, StepRecord, StepState,
 };
+use rbsm_solver::sequential::{self, SequentialOptions};
 use serde::Serialize;
 
 use crate::case::{ControlSpec, IncrementalSpec, UvComponent};
@@ -52,7 +53,7 @@ use crate::problem::Problem;
 use crate::progress::Progress;
 
 /// Column names of `<id>.steps.csv`.
-pub const STEPS_HEADER: [&str; 13] = [
+pub const STEPS_HEADER: [&str; 14] = [
     "step",
     "load_factor",
     "control",
@@ -66,6 +67,7 @@ pub const STEPS_HEADER: [&str; 13] = [
     "iterations",
     "nonconservative_nmm",
     "balance_error",
+    "snap_nmm",
 ];
 
 /// The columns `<id>.cps.<step>.csv` adds to those of `contact_points.csv`.
@@ -114,6 +116,9 @@ fn point(p: [f64; 2]) -> Point2 {
 pub struct Loading {
     /// The solver's options (control, steps, stop criteria, load and displacement DOFs).
     pub options: IncrementalOptions,
+    /// With `control = "sequential"`: the sequentially linear solver's options (these, not
+    /// `options`, drive the run).
+    pub sequential: Option<SequentialOptions>,
     /// The nuclei of the load part.
     pub load_cells: Vec<CellId>,
     /// The two nuclei of an `opening` control, `[a, b]`.
@@ -158,7 +163,7 @@ pub fn set_up(
     }
     let n = load.len() as f64;
     let (control, opening) = match spec.control {
-        ControlSpec::LoadFactor => (Control::LoadFactor, None),
+        ControlSpec::LoadFactor | ControlSpec::Sequential => (Control::LoadFactor, None),
         ControlSpec::Dissipation => (Control::Dissipation, None),
         ControlSpec::Opening => {
             // `Case::resolved` made sure that a, b and the component are there.
@@ -188,13 +193,29 @@ pub fn set_up(
             )
         }
     };
-    let mut options = IncrementalOptions::new(control, spec.step);
-    options.max_step = spec.max_step.unwrap_or(spec.step);
+    // `Case::resolved` made sure that a step is there unless the control is sequential.
+    let step = spec.step.unwrap_or(1.0);
+    let mut options = IncrementalOptions::new(control, step);
+    options.max_step = spec.max_step.unwrap_or(step);
     options.final_value = spec.final_value;
     options.stop_load_fraction = spec.stop_load_fraction;
     options.max_steps = spec.max_steps;
     options.displacement = load.iter().map(|&d| (d, 1.0 / n)).collect();
     options.load = load.into_iter().map(|d| (d, 1.0)).collect();
+    let sequential = (spec.control == ControlSpec::Sequential).then(|| {
+        let defaults = SequentialOptions::default();
+        SequentialOptions {
+            teeth_damage: spec.teeth_damage.unwrap_or(defaults.teeth_damage),
+            teeth_stress: spec.teeth_stress.unwrap_or(defaults.teeth_stress),
+            max_drop: spec.max_drop.unwrap_or(defaults.max_drop),
+            final_value: spec.final_value,
+            stop_load_fraction: spec.stop_load_fraction,
+            max_events: spec.max_steps,
+            load: options.load.clone(),
+            displacement: options.displacement.clone(),
+            ..defaults
+        }
+    });
 
     // The solver's own check, before any step: every CP that carries the law (an FE-RBSM
     // half-facet of negative length stays elastic) must not snap back.
@@ -220,6 +241,7 @@ pub fn set_up(
     }
     Ok(Loading {
         options,
+        sequential,
         load_cells,
         opening,
         longest_cp,
@@ -247,10 +269,16 @@ pub fn describe(kin: &dyn Kinematics, spec: &IncrementalSpec, l: &Loading) -> St
             l.longest_cp
         ),
     };
+    let steps = match &l.sequential {
+        Some(o) => format!(
+            "saw-tooth of {} damage and {} stress levels, largest stiffness drop {}",
+            o.teeth_damage, o.teeth_stress, o.max_drop
+        ),
+        None => format!("step {:e}", spec.step.unwrap_or(f64::NAN)),
+    };
     format!(
-        "  {}: incremental, control {control}, step {:e}; load = reaction of `{}` ({} nuclei) in {}; {lengths}",
+        "  {}: incremental, control {control}, {steps}; load = reaction of `{}` ({} nuclei) in {}; {lengths}",
         kin.id(),
-        spec.step,
         spec.load,
         l.load_cells.len(),
         component(spec.load_component).name(),
@@ -471,6 +499,7 @@ fn step_row(r: &StepRecord) -> Vec<Field> {
         r.iterations.into(),
         r.nonconservative.into(),
         r.balance_error.into(),
+        r.snap_loss.into(),
     ]
 }
 
@@ -575,13 +604,17 @@ pub fn run_model(
         peak_step: 0,
         failure: None,
     };
-    let result = incremental::run(kin, tess, law, &damage, bcs, &loading.options, |r, st| {
+    let observe = |r: &StepRecord, st: &StepState<'_>| {
         rec.step(r, st).map_err(|e| {
             let m = e.to_string();
             rec.failure = Some(e);
             m
         })
-    });
+    };
+    let result = match &loading.sequential {
+        Some(options) => sequential::run(kin, tess, law, &damage, bcs, options, observe),
+        None => incremental::run(kin, tess, law, &damage, bcs, &loading.options, observe),
+    };
     let (error, timings, negative, reason) = match result {
         Ok(res) => (
             None,

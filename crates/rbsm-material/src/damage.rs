@@ -346,6 +346,192 @@ impl DamageLaw {
     }
 }
 
+/// The opening (mm) beyond which the saw-tooth of the exponential law ends at
+/// [`OMEGA_MAX_EXPONENTIAL`], in units of $w_f$ (its tail $e^{-30}$ is negligible).
+pub const SAW_TOOTH_END_OPENING: f64 = 30.0;
+
+/// One tooth of a saw-tooth approximation of the law ([`DamageLaw::saw_tooth`]): a CP with
+/// damage `omega` behaves linearly (secant) until its equivalent strain reaches `strength`,
+/// then takes the next tooth's damage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tooth {
+    /// The tooth's damage $\omega_j$, the law's at `kappa`.
+    pub omega: f64,
+    /// The law's history variable at that damage, $\kappa_j$ ($\omega_j = \omega(\kappa_j)$).
+    pub kappa: f64,
+    /// The equivalent strain at which the tooth fails, $\kappa^*_j$ ($+\infty$ for the last).
+    pub strength: f64,
+}
+
+impl DamageLaw {
+    /// The energy dissipated per unit volume (N·mm/mm³) by a CP of length `l` loaded in pure
+    /// opening to the history $\kappa$: the work $\int\sigma\,d\varepsilon$ less the elastic
+    /// energy a secant unloading returns, $D(\kappa) = (G(w) - \tfrac12\sigma w)/l$ with
+    /// $w = \omega\kappa l$, $\sigma = \sigma(w)$ and $G(w) = \int_0^w\sigma\,dw'$ (so that
+    /// $dD = \tfrac12 E_N\kappa^2\,d\omega$ and $D \to G_F/l$ at full separation).
+    pub fn dissipation_density(&self, e_n: f64, l: f64, kappa: f64) -> f64 {
+        let omega = self.damage(e_n, l, kappa);
+        if omega == 0.0 {
+            return 0.0;
+        }
+        let w = omega * kappa * l;
+        let (f_t, w_f) = (self.f_t, self.w_f());
+        let (sigma, g) = match self.softening {
+            Softening::Linear => {
+                let w = w.min(w_f);
+                (f_t * (1.0 - w / w_f), f_t * w - 0.5 * f_t * w * w / w_f)
+            }
+            Softening::Exponential => {
+                let sigma = f_t * (-w / w_f).exp();
+                (sigma, w_f * (f_t - sigma))
+            }
+        };
+        (g - 0.5 * sigma * w) / l
+    }
+
+    /// A saw-tooth approximation of the law at a CP of length `l` and normal modulus `e_n`,
+    /// for sequentially linear analysis (Rots et al. 2008): the damage levels are the law's at
+    /// the union of two sets of $\kappa$ — $e_0/(1 - j/n_\omega)$ for $j < n_\omega$ (fine
+    /// steps of damage near the peak, where the strength is decided) and the points of the
+    /// softening branch where the stress is $f_t(1 - j/n_\sigma)$, $0 < j < n_\sigma$ (equal
+    /// shares of the fracture energy), then halvings of the stress down to $10^{-4}f_t$; then
+    /// levels geometric in $1-\omega$ inserted wherever one tooth's stiffness is more than
+    /// `max_drop` times the next's (the snap that follows a jump grows with it); and full
+    /// separation ([`OMEGA_MAX`], or [`OMEGA_MAX_EXPONENTIAL`] at $w = 30\,w_f$). The first tooth fails at $e_0$ (the
+    /// law's strength); tooth $j > 0$ fails at the strain $\kappa^*_j \in [\kappa_j,
+    /// \kappa_{j+1}]$ at which its damage jump releases, in pure opening, the law's dissipation
+    /// between the two levels: $\tfrac12 E_N(\omega_{j+1} - \omega_j)\kappa^{*2}_j =
+    /// D(\kappa_{j+1}) - D(\kappa_j)$ ([`DamageLaw::dissipation_density`]; the last level's
+    /// $D$ is $G_F/l$). A CP taken through every tooth in pure opening so dissipates $G_F/l$
+    /// per unit volume, less $D(\kappa_1) - \tfrac12 E_N\omega_1 e_0^2$ (the first jump,
+    /// released at $e_0$; about $10^{-4}\,G_F$ at concrete's constants).
+    ///
+    /// # Errors
+    /// [`MaterialError::DamageParameter`] if `teeth_damage` or `teeth_stress` is 0, or
+    /// `max_drop` is not finite and > 1.
+    pub fn saw_tooth(
+        &self,
+        e_n: f64,
+        l: f64,
+        teeth_damage: usize,
+        teeth_stress: usize,
+        max_drop: f64,
+    ) -> Result<Vec<Tooth>, MaterialError> {
+        for (name, n) in [
+            ("teeth_damage", teeth_damage),
+            ("teeth_stress", teeth_stress),
+        ] {
+            if n == 0 {
+                return Err(MaterialError::DamageParameter {
+                    name,
+                    value: 0.0,
+                    why: "a saw-tooth needs at least one tooth",
+                });
+            }
+        }
+        if !(max_drop.is_finite() && max_drop > 1.0) {
+            return Err(MaterialError::DamageParameter {
+                name: "max_drop",
+                value: max_drop,
+                why: "it must be finite and > 1",
+            });
+        }
+        let e0 = self.e0(e_n);
+        let w_f = self.w_f();
+        let (w_end, omega_end) = match self.softening {
+            Softening::Linear => (w_f, OMEGA_MAX),
+            Softening::Exponential => (SAW_TOOTH_END_OPENING * w_f, OMEGA_MAX_EXPONENTIAL),
+        };
+        let kappa_end = w_end / l;
+        let mut kappas: Vec<f64> = (0..teeth_damage)
+            .map(|j| e0 / (1.0 - j as f64 / teeth_damage as f64))
+            .collect();
+        // The stress levels: equal steps, then halvings down to 10⁻⁴ f_t.
+        let mut stresses: Vec<f64> = (1..teeth_stress)
+            .map(|j| self.f_t * (1.0 - j as f64 / teeth_stress as f64))
+            .collect();
+        let mut sigma = self.f_t / teeth_stress as f64;
+        while sigma >= 1e-4 * self.f_t {
+            stresses.push(sigma);
+            sigma *= 0.5;
+        }
+        for sigma in stresses {
+            // The point of the softening branch at stress σ: w(σ), κ = σ/E + w/l.
+            let w = match self.softening {
+                Softening::Linear => w_f * (1.0 - sigma / self.f_t),
+                Softening::Exponential => -w_f * (sigma / self.f_t).ln(),
+            };
+            kappas.push(sigma / e_n + w / l);
+        }
+        kappas.retain(|&k| k < kappa_end);
+        kappas.sort_by(f64::total_cmp);
+        kappas.dedup_by(|b, a| *b <= *a * (1.0 + 1e-9));
+        // No tooth keeps less than 1/max_drop of the last one's stiffness: levels geometric in
+        // 1 − ω are inserted where two are further apart (κ(ω) by bisection).
+        let mut refined: Vec<f64> = Vec::with_capacity(kappas.len());
+        for pair in kappas.windows(2) {
+            refined.push(pair[0]);
+            let (keep_a, keep_b) = (
+                1.0 - self.damage(e_n, l, pair[0]),
+                1.0 - self.damage(e_n, l, pair[1]),
+            );
+            let extra = ((keep_a / keep_b).ln() / max_drop.ln()).ceil() as usize;
+            for i in 1..extra {
+                let keep = keep_a * (keep_b / keep_a).powf(i as f64 / extra as f64);
+                let (mut lo, mut hi) = (pair[0], pair[1]);
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if 1.0 - self.damage(e_n, l, mid) > keep {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                    if hi - lo <= 1e-14 * hi {
+                        break;
+                    }
+                }
+                refined.push(0.5 * (lo + hi));
+            }
+        }
+        refined.extend(kappas.last());
+        let mut levels: Vec<(f64, f64, f64)> = refined
+            .iter()
+            .map(|&k| {
+                (
+                    self.damage(e_n, l, k),
+                    k,
+                    self.dissipation_density(e_n, l, k),
+                )
+            })
+            .collect();
+        // Levels whose damage does not grow, or within a thousand times the cap's residual
+        // stiffness of full separation (the linear law's last κ), add nothing.
+        levels.dedup_by(|b, a| b.0 <= a.0);
+        levels.retain(|lv| 1.0 - lv.0 > 1e3 * (1.0 - omega_end));
+        levels.push((omega_end, kappa_end, self.g_f / l));
+        let last = levels.len() - 1;
+        Ok(levels
+            .iter()
+            .enumerate()
+            .map(|(j, &(omega, kappa, d))| {
+                let strength = if j == last {
+                    f64::INFINITY
+                } else if j == 0 {
+                    e0
+                } else {
+                    let (omega_next, _, d_next) = levels[j + 1];
+                    (2.0 * (d_next - d) / (e_n * (omega_next - omega))).sqrt()
+                };
+                Tooth {
+                    omega,
+                    kappa,
+                    strength,
+                }
+            })
+            .collect())
+    }
+}
+
 /// The law a contact point follows: elastic (no damage), or the lattice damage law.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub enum ContactLaw {
@@ -440,6 +626,97 @@ mod tests {
                     d.g_f()
                 );
             }
+        }
+    }
+
+    #[test]
+    fn dissipation_density_grows_like_half_e_kappa_squared_d_omega() {
+        for s in [Softening::Linear, Softening::Exponential] {
+            let d = law(s);
+            let l = 1.5;
+            let e0 = d.e0(E);
+            for k in 1..60 {
+                let kappa = e0 * (1.0 + 0.37 * k as f64);
+                let h = 1e-6 * kappa;
+                let (om_m, om_p) = (d.damage(E, l, kappa - h), d.damage(E, l, kappa + h));
+                if om_p >= OMEGA_MAX {
+                    continue;
+                }
+                let dd =
+                    d.dissipation_density(E, l, kappa + h) - d.dissipation_density(E, l, kappa - h);
+                let expect = 0.5 * E * kappa * kappa * (om_p - om_m);
+                assert!(
+                    (dd - expect).abs() <= 1e-6 * expect.abs() + 1e-18,
+                    "{s:?}: κ = {kappa}: dD = {dd}, ½Eκ²dω = {expect}"
+                );
+            }
+            assert_eq!(d.dissipation_density(E, l, e0), 0.0);
+        }
+    }
+
+    #[test]
+    fn saw_tooth_follows_the_law_and_releases_its_fracture_energy() {
+        for s in [Softening::Linear, Softening::Exponential] {
+            let d = law(s);
+            let e0 = d.e0(E);
+            for l in [0.5, 1.0, 4.0] {
+                let teeth = d.saw_tooth(E, l, 20, 20, 1.5).unwrap();
+                assert!(teeth.len() >= 30, "{s:?}: {} teeth", teeth.len());
+                assert_eq!(teeth[0].omega, 0.0);
+                assert_eq!(teeth[0].strength, e0);
+                assert!(teeth.last().unwrap().strength.is_infinite());
+                let mut released = 0.0;
+                for w in teeth.windows(2) {
+                    let (a, b) = (w[0], w[1]);
+                    assert!(b.omega > a.omega && b.kappa > a.kappa, "{s:?}: levels grow");
+                    // The last jump goes to the cap, not to ω = 1: its strength may pass the
+                    // last κ by the cap's share of the jump.
+                    let slack = if b.strength.is_finite() { 1e-12 } else { 1e-3 };
+                    assert!(
+                        a.strength >= a.kappa * (1.0 - 1e-12)
+                            && a.strength <= b.kappa * (1.0 + slack),
+                        "{s:?}, l = {l}: strength {} outside [{}, {}]",
+                        a.strength,
+                        a.kappa,
+                        b.kappa
+                    );
+                    if b.strength.is_finite() {
+                        assert!(b.strength > a.strength);
+                        // Every level but the last is the law's.
+                        assert_eq!(b.omega, d.damage(E, l, b.kappa));
+                    }
+                    released += 0.5 * E * (b.omega - a.omega) * a.strength * a.strength;
+                }
+                for w in teeth.windows(2).filter(|w| w[1].strength.is_finite()) {
+                    assert!((1.0 - w[0].omega) <= 1.5 * (1.0 - w[1].omega) * (1.0 + 1e-9));
+                }
+                // Per unit volume, against G_F / l: short by the first jump's deficit only.
+                let deficit = d.dissipation_density(E, l, teeth[1].kappa)
+                    - 0.5 * E * teeth[1].omega * e0 * e0;
+                let expect = d.g_f() / l - deficit;
+                assert!(
+                    (released - expect).abs() <= 1e-9 * expect,
+                    "{s:?}, l = {l}: released {released}, expected {expect}"
+                );
+                assert!(
+                    deficit >= 0.0 && deficit <= 1e-3 * d.g_f() / l,
+                    "deficit {deficit}"
+                );
+            }
+            assert!(matches!(
+                d.saw_tooth(E, 1.0, 0, 20, 1.5),
+                Err(MaterialError::DamageParameter {
+                    name: "teeth_damage",
+                    ..
+                })
+            ));
+            assert!(matches!(
+                d.saw_tooth(E, 1.0, 20, 20, 1.0),
+                Err(MaterialError::DamageParameter {
+                    name: "max_drop",
+                    ..
+                })
+            ));
         }
     }
 

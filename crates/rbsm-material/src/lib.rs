@@ -27,7 +27,7 @@ use thiserror::Error;
 
 pub mod damage;
 
-pub use damage::{ContactLaw, CpHistory, DamageLaw, Softening};
+pub use damage::{ContactLaw, CpHistory, DamageLaw, Softening, Tooth};
 
 /// Errors of the material crate; each names the bad value and what would be valid.
 #[non_exhaustive]

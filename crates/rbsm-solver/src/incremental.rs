@@ -66,6 +66,9 @@
 //! [`IncrementalError::StepTooSmall`] naming the step. After two easy steps the step grows by
 //! 1.5, up to `max_step`.
 //!
+//! The alternative without iterations, sequentially linear analysis on a saw-tooth of the law,
+//! is [`crate::sequential`]; it shares this module's secant solver and CP data.
+//!
 //! # Energy balance
 //! Every converged step: the external work $W$ (trapezoid rule over the converged states), the
 //! stored energy $U = \tfrac12\mathbf q^T\mathbf F^{\rm int}$, and the dissipation
@@ -144,6 +147,25 @@ pub enum IncrementalError {
         min_step: f64,
         /// Why the last try failed.
         reason: String,
+    },
+    /// A sequentially linear event whose energy balance $W = U + D$ fails: the saw-tooth is too
+    /// coarse for the model (more teeth, [`crate::sequential::SequentialOptions`]).
+    #[error(
+        "event {step}: energy balance error {error:.3e} of W above {tol:e} (W = {work:e}, U = {stored:e}, D = {dissipated:e}): the saw-tooth is too coarse; raise teeth_damage or teeth_stress"
+    )]
+    EnergyBalance {
+        /// The event.
+        step: usize,
+        /// $(W - U - D)/W$.
+        error: f64,
+        /// The tolerance.
+        tol: f64,
+        /// $W$ (N·mm).
+        work: f64,
+        /// $U$ (N·mm).
+        stored: f64,
+        /// $D$ (N·mm).
+        dissipated: f64,
     },
     /// The observer asked to stop (e.g. an output file could not be written).
     #[error("stopped by the observer: {0}")]
@@ -304,17 +326,6 @@ impl IncrementalOptions {
     }
 
     fn validate(&self) -> Result<(), IncrementalError> {
-        let positive = |name: &'static str, value: f64| {
-            if value.is_finite() && value > 0.0 {
-                Ok(())
-            } else {
-                Err(IncrementalError::Option {
-                    name,
-                    value,
-                    why: "it must be finite and > 0",
-                })
-            }
-        };
         positive("step", self.step)?;
         positive("min_step", self.min_step)?;
         positive("max_step", self.max_step)?;
@@ -393,6 +404,9 @@ pub struct StepRecord {
     pub dissipated: f64,
     /// Work of the non-symmetric part of the secant stiffness $N$ (N·mm; 0 if symmetric).
     pub nonconservative: f64,
+    /// Of $D$, the energy released by the relaxations that follow sequentially linear events
+    /// ([`crate::sequential`]; 0 for the incremental solver) (N·mm).
+    pub snap_loss: f64,
     /// $(W - U - D - N)/W$ (0 while $W = 0$).
     pub balance_error: f64,
     /// CPs with $\omega > 0$.
@@ -498,6 +512,29 @@ pub fn final_cp_states<K: Kinematics + ?Sized>(
     out
 }
 
+/// The kinematics' contact-law interface, or [`IncrementalError::CannotCrack`].
+pub(crate) fn cracking_of<K: Kinematics + ?Sized>(
+    kin: &K,
+) -> Result<&dyn Cracking, IncrementalError> {
+    kin.cracking().ok_or_else(|| IncrementalError::CannotCrack {
+        kinematics: kin.id(),
+        known: cracking_kinematics(),
+    })
+}
+
+/// `Ok` if `value` is finite and > 0, else [`IncrementalError::Option`] naming it.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), IncrementalError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(IncrementalError::Option {
+            name,
+            value,
+            why: "it must be finite and > 0",
+        })
+    }
+}
+
 /// The ids of the registered kinematics that carry laws, comma-separated.
 pub fn cracking_kinematics() -> String {
     rbsm_kinematics::registry()
@@ -512,15 +549,38 @@ pub fn cracking_kinematics() -> String {
 }
 
 /// The CP data the law needs: lengths and the normal modulus.
-struct LawSite<'a> {
-    law: &'a DamageLaw,
-    e_n: f64,
-    lengths: Vec<f64>,
+pub(crate) struct LawSite<'a> {
+    pub(crate) law: &'a DamageLaw,
+    pub(crate) e_n: f64,
+    pub(crate) lengths: Vec<f64>,
     /// Whether each CP carries the law ([`Cracking::carries_damage`]).
-    active: Vec<bool>,
+    pub(crate) active: Vec<bool>,
 }
 
-impl LawSite<'_> {
+impl<'a> LawSite<'a> {
+    /// The lengths, the normal modulus and the CPs that carry the law; every such CP checked
+    /// for snap-back.
+    pub(crate) fn new(
+        crack: &dyn Cracking,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage_law: &'a DamageLaw,
+        cps: &[ContactPoint],
+    ) -> Result<Self, IncrementalError> {
+        let site = LawSite {
+            law: damage_law,
+            e_n: crack.normal_modulus(law),
+            lengths: rbsm_kinematics::cracking::law_lengths(tess, cps),
+            active: cps.iter().map(|cp| crack.carries_damage(cp)).collect(),
+        };
+        for (k, &l) in site.lengths.iter().enumerate() {
+            if site.active[k] {
+                damage_law.check_length(k, l, site.e_n)?;
+            }
+        }
+        Ok(site)
+    }
+
     /// The law's trial history at a CP, and its damage rate (elastic CPs: unchanged, 0).
     fn trial_with_rate(
         &self,
@@ -576,7 +636,7 @@ impl LawSite<'_> {
 /// The linear algebra of the iterations: one pattern and symbolic factorization, and the numeric
 /// factor of the last secant matrix $\mathbf K_s(\omega)$ with its unit-load solution
 /// $\hat{\mathbf q}$, reused while no CP's damage changes.
-struct SecantSolver<'a> {
+pub(crate) struct SecantSolver<'a> {
     crack: &'a dyn Cracking,
     tess: &'a Tessellation,
     law: &'a ElasticLaw,
@@ -592,7 +652,7 @@ struct SecantSolver<'a> {
     /// For [`TangentSolve::SymmetricPart`]: each lower-triangle entry of the secant pattern,
     /// its positions $(i, j)$ and $(j, i)$ in the tangent's full pattern (empty otherwise).
     symmetric_part: Vec<(u32, u32)>,
-    factorizations: usize,
+    pub(crate) factorizations: usize,
     /// GMRES tangent solves, their iterations, and the iterations that fell back to the LU.
     gmres_solves: usize,
     gmres_iterations: usize,
@@ -602,7 +662,48 @@ struct SecantSolver<'a> {
     t_solve: f64,
 }
 
-impl SecantSolver<'_> {
+impl<'a> SecantSolver<'a> {
+    /// Seconds per phase of a run, with the phases this solver does not time.
+    pub(crate) fn timings(&self, setup: f64, law: f64, energy: f64) -> Vec<(&'static str, f64)> {
+        vec![
+            ("setup", setup),
+            ("assemble", self.t_assemble),
+            ("factorize", self.t_factorize),
+            ("solve", self.t_solve),
+            ("law", law),
+            ("energy", energy),
+        ]
+    }
+
+    /// The secant matrix's solver `linear` alone (no tangent), nothing factorized yet.
+    pub(crate) fn new(
+        crack: &'a dyn Cracking,
+        tess: &'a Tessellation,
+        law: &'a ElasticLaw,
+        bcs: &'a BoundaryConditions,
+        cps: &'a [ContactPoint],
+        linear: LinearSolver,
+    ) -> Self {
+        SecantSolver {
+            crack,
+            tess,
+            law,
+            bcs,
+            cps,
+            linear,
+            tangent: None,
+            cache: None,
+            symmetric_part: Vec::new(),
+            factorizations: 0,
+            gmres_solves: 0,
+            gmres_iterations: 0,
+            gmres_fallbacks: 0,
+            t_assemble: 0.0,
+            t_factorize: 0.0,
+            t_solve: 0.0,
+        }
+    }
+
     fn scatter(&self, q: &mut [f64], x: &[f64]) {
         scatter(&self.linear.pattern.free_index, q, x);
     }
@@ -664,7 +765,7 @@ impl SecantSolver<'_> {
     }
 
     /// $\hat{\mathbf q}$ for the damage `omega`, refactorizing only if it changed.
-    fn unit_solution(&mut self, omega: &[f64]) -> Result<&[f64], SolverError> {
+    pub(crate) fn unit_solution(&mut self, omega: &[f64]) -> Result<&[f64], SolverError> {
         if self.cache.as_ref().is_some_and(|c| c.0 == omega) {
             return Ok(&self.cache.as_ref().expect("checked").2);
         }
@@ -1304,22 +1405,29 @@ fn released(last: &Converged, q: &[f64], f_ext: &[f64]) -> f64 {
 /// $\lambda^2(\varepsilon_N^2/A^2 + \varepsilon_T^2/B^2) + 2\lambda\varepsilon_N C/A^2 + C^2/A^2 - 1 = 0$.
 fn elastic_limit(site: &LawSite<'_>, strains: &[[f64; 2]]) -> Option<f64> {
     let e0 = site.law.e0(site.e_n);
+    strains
+        .iter()
+        .filter_map(|e| ray_crossing(site, *e, e0))
+        .min_by(f64::total_cmp)
+}
+
+/// The factor $\lambda > 0$ at which the equivalent strain of the strains $\lambda\,e$ reaches
+/// `target` $= t > 0$: with the ellipse's $A, B, C$, the positive root of
+/// $\lambda^2(\varepsilon_N^2/A^2 + \varepsilon_T^2/B^2) + 2\lambda\varepsilon_N C/A^2 + (C^2 - (t + C)^2)/A^2 = 0$
+/// (`None` for zero strains).
+pub(crate) fn ray_crossing(site: &LawSite<'_>, e: [f64; 2], target: f64) -> Option<f64> {
+    let e0 = site.law.e0(site.e_n);
     let a = 0.5 * e0 * (1.0 + site.law.ec());
     let c = 0.5 * e0 * (site.law.ec() - 1.0);
     let b = site.law.coh() * e0 / (1.0 - (c / a) * (c / a)).sqrt();
-    strains
-        .iter()
-        .filter_map(|e| {
-            let qa = e[0] * e[0] / (a * a) + e[1] * e[1] / (b * b);
-            let qb = 2.0 * e[0] * c / (a * a);
-            let qc = c * c / (a * a) - 1.0;
-            if qa <= 0.0 {
-                return None;
-            }
-            let root = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
-            (root.is_finite() && root > 0.0).then_some(root)
-        })
-        .min_by(f64::total_cmp)
+    let qa = e[0] * e[0] / (a * a) + e[1] * e[1] / (b * b);
+    let qb = 2.0 * e[0] * c / (a * a);
+    let qc = (c * c - (target + c) * (target + c)) / (a * a);
+    if qa <= 0.0 {
+        return None;
+    }
+    let root = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
+    (root.is_finite() && root > 0.0).then_some(root)
 }
 
 fn combination(terms: &[(DofId, f64)], q: &[f64]) -> f64 {
@@ -1473,24 +1581,9 @@ pub fn run<K: Kinematics + ?Sized>(
 ) -> Result<IncrementalResult, IncrementalError> {
     let t_setup = std::time::Instant::now();
     options.validate()?;
-    let crack = kin
-        .cracking()
-        .ok_or_else(|| IncrementalError::CannotCrack {
-            kinematics: kin.id(),
-            known: cracking_kinematics(),
-        })?;
+    let crack = cracking_of(kin)?;
     let cps = kin.contact_points(tess);
-    let site = LawSite {
-        law: damage_law,
-        e_n: crack.normal_modulus(law),
-        lengths: rbsm_kinematics::cracking::law_lengths(tess, &cps),
-        active: cps.iter().map(|cp| crack.carries_damage(cp)).collect(),
-    };
-    for (k, &l) in site.lengths.iter().enumerate() {
-        if site.active[k] {
-            damage_law.check_length(k, l, site.e_n)?;
-        }
-    }
+    let site = LawSite::new(crack, tess, law, damage_law, &cps)?;
     let nonsymmetric = crack.secant_symmetry() != rbsm_kinematics::Symmetry::Symmetric;
     // The secant matrix keeps the kinematics' secant symmetry (Cholesky where symmetric).
     // Newton's tangent is non-symmetric for every kinematics: where the secant matrix is
@@ -1549,25 +1642,9 @@ pub fn run<K: Kinematics + ?Sized>(
         }
         _ => Vec::new(),
     };
-    let mut solver = SecantSolver {
-        crack,
-        tess,
-        law,
-        bcs,
-        cps: &cps,
-        linear,
-        tangent,
-        cache: None,
-        symmetric_part,
-        factorizations: 0,
-        gmres_solves: 0,
-        gmres_iterations: 0,
-        gmres_fallbacks: 0,
-
-        t_assemble: 0.0,
-        t_factorize: 0.0,
-        t_solve: 0.0,
-    };
+    let mut solver = SecantSolver::new(crack, tess, law, bcs, &cps, linear);
+    solver.tangent = tangent;
+    solver.symmetric_part = symmetric_part;
     let setup = t_setup.elapsed().as_secs_f64();
     let (mut t_law, mut t_energy) = (0.0, 0.0);
 
@@ -1897,6 +1974,7 @@ pub fn run<K: Kinematics + ?Sized>(
                         elastic_energy: u_new,
                         dissipated,
                         nonconservative,
+                        snap_loss: 0.0,
                         balance_error: balance,
                         n_damaged: state.history.iter().filter(|h| h.omega > 0.0).count(),
                         n_cracked: state.history.iter().filter(|h| h.omega > 0.5).count(),
@@ -1987,14 +2065,7 @@ pub fn run<K: Kinematics + ?Sized>(
         iterations: solver.gmres_iterations,
         fallbacks: solver.gmres_fallbacks,
     };
-    let timings = vec![
-        ("setup", setup),
-        ("assemble", solver.t_assemble),
-        ("factorize", solver.t_factorize),
-        ("solve", solver.t_solve),
-        ("law", t_law),
-        ("energy", t_energy),
-    ];
+    let timings = solver.timings(setup, t_law, t_energy);
     Ok(IncrementalResult {
         steps,
         q: last.q,

@@ -17,6 +17,8 @@
 //! 4. [`incremental`]: the incremental solver of cracking models (load steps under load-factor,
 //!    indirect or dissipation control, Newton iterations with the consistent tangent, the energy
 //!    balance checked at every step), for a kinematics that carries a contact law.
+//! 5. [`sequential`]: sequentially linear analysis of the same models (a saw-tooth of the law,
+//!    one CP damaged per event, one linear solve per event; no iterations).
 //!
 //! **Determinism.** Blocks are computed in parallel but collected in block order; every sum runs
 //! in a fixed order; the factorization runs sequentially (`Par::Seq`: on two cores faer's parallel
@@ -29,6 +31,7 @@ mod krylov;
 mod ordering;
 mod pattern;
 pub mod recovery;
+pub mod sequential;
 pub mod vtk;
 
 pub use augmented::AugmentedSolver;

@@ -310,7 +310,42 @@ fn bad_incremental_analysis_keys_are_named() {
             "load-factor",
             "opening",
             "dissipation",
+            "sequential",
         ],
+    );
+    refused(
+        "inc-sequential-step",
+        &with("control = \"load-factor\"", "control = \"sequential\""),
+        &["[analysis] step", "control = \"sequential\" has no steps"],
+    );
+    refused(
+        "inc-sequential-teeth",
+        &with("step = 0.0005\n", "").replace(
+            "control = \"load-factor\"",
+            "control = \"sequential\"\nteeth_stress = 0",
+        ),
+        &["[analysis] teeth_stress", "teeth_stress = 0"],
+    );
+    refused(
+        "inc-sequential-drop",
+        &with("step = 0.0005\n", "").replace(
+            "control = \"load-factor\"",
+            "control = \"sequential\"\nmax_drop = 1.0",
+        ),
+        &["[analysis] max_drop", "max_drop = 1 must be finite and > 1"],
+    );
+    refused(
+        "inc-teeth-without-sequential",
+        &with("step = 0.0005", "step = 0.0005\nteeth_damage = 5"),
+        &[
+            "[analysis] teeth_damage",
+            "belongs to control = \"sequential\"",
+        ],
+    );
+    refused(
+        "inc-no-step",
+        &with("step = 0.0005\n", ""),
+        &["[analysis] step", "needs `step`"],
     );
     refused(
         "inc-kind",

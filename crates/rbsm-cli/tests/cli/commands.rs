@@ -376,7 +376,7 @@ fn an_incremental_run_writes_its_steps_cracks_and_collections() {
     let steps = Csv::read(&dir.path("out/spring-network.steps.csv"));
     assert_eq!(
         steps.header.join(","),
-        "step,load_factor,control,reaction_n,displacement_mm,work_nmm,elastic_energy_nmm,dissipated_nmm,n_damaged,n_cracked,iterations,nonconservative_nmm,balance_error"
+        "step,load_factor,control,reaction_n,displacement_mm,work_nmm,elastic_energy_nmm,dissipated_nmm,n_damaged,n_cracked,iterations,nonconservative_nmm,balance_error,snap_nmm"
     );
     assert_eq!(steps.rows.len(), n_steps);
     assert!(n_steps >= 8, "{n_steps} steps");
@@ -575,6 +575,54 @@ fn an_incremental_run_under_dissipation_control_reaches_its_final_energy() {
     assert_eq!(inc["control"], "dissipation");
     assert_eq!(inc["stop_reason"], "final_value");
     assert!(!dir.path("out/spring-network.pvd").exists(), "no VTU asked");
+}
+
+#[test]
+fn a_sequentially_linear_run_traces_the_whole_curve_and_balances() {
+    let dir = Scratch::new("incremental-sequential");
+    let case = CRACKING
+        .replace(
+            "control = \"load-factor\"",
+            "control = \"sequential\"\nteeth_damage = 10\nteeth_stress = 10",
+        )
+        .replace("step = 0.0005\n", "")
+        .replace("final = 0.004\n", "")
+        .replace("save_every = 4", "save_every = 200")
+        .replace("vtu = true", "vtu = false");
+    let path = dir.case("case.toml", &case);
+    let o = rbsm(&["check", &path]);
+    let (out, err) = texts(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("control sequential, saw-tooth of 10 damage and 10 stress levels"),
+        "{out}"
+    );
+    let o = rbsm(&["run", &path, "--out", &dir.arg("out"), "-q"]);
+    assert!(o.status.success(), "{}", texts(&o).1);
+    let steps = Csv::read(&dir.path("out/spring-network.steps.csv"));
+    // One event per row, one solve each; the load falls to 1 % of its peak at the end.
+    let peak = steps
+        .rows
+        .iter()
+        .map(|r| Csv::f(r, "reaction_n"))
+        .fold(0.0, f64::max);
+    let end = steps.rows.last().unwrap();
+    assert!(Csv::f(end, "reaction_n") < 0.01 * peak);
+    for w in steps.rows.windows(2) {
+        assert_eq!(w[1]["iterations"], "1");
+        assert!(Csv::f(&w[1], "dissipated_nmm") >= Csv::f(&w[0], "dissipated_nmm"));
+        assert!(Csv::f(&w[1], "snap_nmm") >= Csv::f(&w[0], "snap_nmm"));
+        assert!(Csv::f(&w[1], "balance_error").abs() < 1e-9);
+    }
+    // A crack across the 20 mm ligament dissipates about G_F × 20 mm² = 2 N·mm.
+    let d = Csv::f(end, "dissipated_nmm");
+    assert!(d > 1.0 && d < 4.0, "D = {d}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path("out/summary.json")).unwrap())
+            .unwrap();
+    let inc = &summary["models"][0]["incremental"];
+    assert_eq!(inc["control"], "sequential");
+    assert_eq!(inc["stop_reason"], "load_fraction");
 }
 
 #[test]

@@ -26,6 +26,29 @@ fn two_columns() -> Tessellation {
 /// The total length of the facets between the two columns (mm).
 const H: f64 = 2.0;
 
+/// Every v and θ held, the left column fixed; the right column's u free, pulled by forces
+/// proportional to the facet lengths (one per unit of facet): the conditions, and the two
+/// columns.
+fn pulled_columns(
+    kin: &dyn rbsm_kinematics::Kinematics,
+    tess: &Tessellation,
+) -> (BoundaryConditions, Vec<CellId>, Vec<CellId>) {
+    let mut bcs = BoundaryConditions::new(kin, tess);
+    let (left, right) = (part(tess, "left"), part(tess, "right"));
+    let all: Vec<CellId> = (0..tess.cell_count() as u32).map(CellId).collect();
+    bcs.fix(&left, Component::U, 0.0).unwrap();
+    bcs.fix(&all, Component::V, 0.0).unwrap();
+    if kin.dof_components().contains(&Component::Theta) {
+        bcs.fix(&all, Component::Theta, 0.0).unwrap();
+    }
+    for &c in &right {
+        let y = tess.nucleus(c).y;
+        let b = if y > 0.5 && y < 1.5 { 1.0 } else { 0.5 };
+        bcs.add_force(c, Component::U, b).unwrap();
+    }
+    (bcs, left, right)
+}
+
 #[test]
 fn two_columns_in_tension_follow_the_law_and_dissipate_g_f() {
     let tess = two_columns();
@@ -44,19 +67,7 @@ fn two_columns_in_tension_follow_the_law_and_dissipate_g_f() {
             // Every v and θ held, the left column fixed; the right column's u free, pulled by
             // forces proportional to the facet lengths, the run controlled by the mean u of
             // the right column: every x-normal facet then sees the same pure opening.
-            let mut bcs = BoundaryConditions::new(kin.as_ref(), &tess);
-            let (left, right) = (part(&tess, "left"), part(&tess, "right"));
-            let all: Vec<CellId> = (0..tess.cell_count() as u32).map(CellId).collect();
-            bcs.fix(&left, Component::U, 0.0).unwrap();
-            bcs.fix(&all, Component::V, 0.0).unwrap();
-            if kin.dof_components().contains(&Component::Theta) {
-                bcs.fix(&all, Component::Theta, 0.0).unwrap();
-            }
-            for &c in &right {
-                let y = tess.nucleus(c).y;
-                let b = if y > 0.5 && y < 1.5 { 1.0 } else { 0.5 };
-                bcs.add_force(c, Component::U, b).unwrap();
-            }
+            let (bcs, left, right) = pulled_columns(kin.as_ref(), &tess);
             let u_right: Vec<_> = right
                 .iter()
                 .map(|&c| {
@@ -161,6 +172,46 @@ fn two_columns_in_tension_follow_the_law_and_dissipate_g_f() {
     }
 }
 
+/// A 40 × 40 mm square (s = 4 mm, seed 3), bottom v = 0 (u = 0 at its middle nucleus), top
+/// v = 1 at λ = 1, the load the top's reaction.
+struct Square {
+    tess: Tessellation,
+    law: ElasticLaw,
+    damage: DamageLaw,
+    kin: Box<dyn rbsm_kinematics::Kinematics>,
+    bcs: BoundaryConditions,
+    load: Vec<(rbsm_kinematics::DofId, f64)>,
+}
+
+impl Square {
+    fn new(id: &str) -> Self {
+        use rbsm_geometry::{NucleiParams, Point2};
+        let d = Domain::try_rectangle(0.0, 0.0, 40.0, 40.0).unwrap();
+        let tess = Tessellation::try_random(&d, &NucleiParams::new(4.0, 3)).unwrap();
+        let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
+        let mut bcs = BoundaryConditions::new(kin.as_ref(), &tess);
+        let (bottom, top) = (part(&tess, "bottom"), part(&tess, "top"));
+        bcs.fix(&bottom, Component::V, 0.0).unwrap();
+        bcs.fix(&top, Component::V, 1.0).unwrap();
+        let c = tess
+            .nearest_cell(Point2::new(20.0, 0.0), Some(&bottom))
+            .unwrap();
+        bcs.fix(&[c], Component::U, 0.0).unwrap();
+        let load = top
+            .iter()
+            .map(|&c| (bcs.dof_id(c, Component::V).unwrap(), 1.0))
+            .collect();
+        Square {
+            tess,
+            law: ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap(),
+            damage: DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).unwrap(),
+            kin,
+            bcs,
+            load,
+        }
+    }
+}
+
 /// The same run gives the same curve bit for bit on one and on two threads (every parallel loop
 /// collects in order, every sum runs in a fixed order, the factorizations are sequential).
 /// A 40 × 40 mm square (s = 4 mm, seed 3) pulled at its top under dissipation control for
@@ -170,26 +221,17 @@ fn pulled_square(
     steps: usize,
     tune: impl Fn(&mut IncrementalOptions),
 ) -> impl Fn() -> incremental::IncrementalResult {
-    use rbsm_geometry::{NucleiParams, Point2};
-    let d = Domain::try_rectangle(0.0, 0.0, 40.0, 40.0).unwrap();
-    let tess = Tessellation::try_random(&d, &NucleiParams::new(4.0, 3)).unwrap();
-    let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap();
-    let damage = DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).unwrap();
-    let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
-    let mut bcs = BoundaryConditions::new(kin.as_ref(), &tess);
-    let (bottom, top) = (part(&tess, "bottom"), part(&tess, "top"));
-    bcs.fix(&bottom, Component::V, 0.0).unwrap();
-    bcs.fix(&top, Component::V, 1.0).unwrap();
-    let c = tess
-        .nearest_cell(Point2::new(20.0, 0.0), Some(&bottom))
-        .unwrap();
-    bcs.fix(&[c], Component::U, 0.0).unwrap();
+    let Square {
+        tess,
+        law,
+        damage,
+        kin,
+        bcs,
+        load,
+    } = Square::new(id);
     let mut opts = IncrementalOptions::new(Control::Dissipation, 0.01);
     opts.max_steps = steps;
-    opts.load = top
-        .iter()
-        .map(|&c| (bcs.dof_id(c, Component::V).unwrap(), 1.0))
-        .collect();
+    opts.load = load;
     tune(&mut opts);
     let id = id.to_owned();
     move || {
@@ -216,24 +258,34 @@ fn incremental_runs_are_deterministic_across_thread_counts() {
             a.steps.len() > 2 && a.steps.last().unwrap().n_damaged > 0,
             "{id}: it cracked"
         );
-        assert_eq!(a.steps.len(), b.steps.len());
-        for (x, y) in a.steps.iter().zip(&b.steps) {
-            for (p, q) in [
-                (x.load_factor, y.load_factor),
-                (x.load, y.load),
-                (x.work, y.work),
-                (x.dissipated, y.dissipated),
-                (x.elastic_energy, y.elastic_energy),
-            ] {
-                assert_eq!(p.to_bits(), q.to_bits(), "{id}: step {}", x.step);
-            }
-        }
-        assert!(
-            a.q.iter()
-                .zip(&b.q)
-                .all(|(p, q)| p.to_bits() == q.to_bits())
-        );
+        assert_same_bits(id, &a, &b);
     }
+}
+
+/// Two runs with the same steps, loads, energies and final state to the bit.
+fn assert_same_bits(
+    id: &str,
+    a: &incremental::IncrementalResult,
+    b: &incremental::IncrementalResult,
+) {
+    assert_eq!(a.steps.len(), b.steps.len());
+    for (x, y) in a.steps.iter().zip(&b.steps) {
+        for (p, q) in [
+            (x.load_factor, y.load_factor),
+            (x.load, y.load),
+            (x.work, y.work),
+            (x.dissipated, y.dissipated),
+            (x.elastic_energy, y.elastic_energy),
+            (x.snap_loss, y.snap_loss),
+        ] {
+            assert_eq!(p.to_bits(), q.to_bits(), "{id}: step {}", x.step);
+        }
+    }
+    assert!(
+        a.q.iter()
+            .zip(&b.q)
+            .all(|(p, q)| p.to_bits() == q.to_bits())
+    );
 }
 
 /// The GMRES tangent solves (preconditioned by the LDLᵀ of the tangent's symmetric part) trace
@@ -368,5 +420,107 @@ fn dissipation_control_follows_the_released_energy() {
         for w in r.steps.windows(2) {
             assert!(w[1].dissipated > w[0].dissipated);
         }
+    }
+}
+
+/// Sequentially linear analysis of the two columns (every kinematics that carries a law, both
+/// softenings), pulled by forces until every x-normal CP is on its last tooth: each CP's jumps
+/// at fixed displacements release its saw-tooth's energy, the law's $G_F$ per unit area less
+/// the first jump's deficit (below 10⁻³); the relaxations that follow (the forces pull the
+/// column on while the other CPs hold) come on top and are non-negative; $W = U + D$ to
+/// round-off at every event.
+#[test]
+fn sequential_two_columns_release_the_fracture_energy_of_the_saw_tooth() {
+    use rbsm_solver::sequential::{self, SequentialOptions};
+    let tess = two_columns();
+    let law = ElasticLaw::try_plane_stress(30_000.0, 0.0).unwrap();
+    for softening in [Softening::Linear, Softening::Exponential] {
+        let damage = DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, softening).unwrap();
+        for id in CRACKING {
+            let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
+            let (bcs, left, _) = pulled_columns(kin.as_ref(), &tess);
+            let opts = SequentialOptions {
+                stop_load_fraction: None,
+                load: left
+                    .iter()
+                    .map(|&c| (bcs.dof_id(c, Component::U).unwrap(), -1.0))
+                    .collect(),
+                ..Default::default()
+            };
+            let r = sequential::run(kin.as_ref(), &tess, &law, &damage, &bcs, &opts, |_, _| {
+                Ok(())
+            })
+            .unwrap_or_else(|e| panic!("{id} {softening:?}: {e}"));
+            assert_eq!(r.stop_reason, "exhausted", "{id}");
+            let last = r.steps.last().unwrap();
+            let g = damage.g_f() * H * law.thickness();
+            let by_law = last.dissipated - last.snap_loss;
+            println!(
+                "{id} {softening:?}: {} events, peak {:.6} N, D = {:.6} (of which snaps {:.3e}), by the CPs' jumps {by_law:.9} against G_F A = {g}",
+                r.steps.len(),
+                r.peak_load(),
+                last.dissipated,
+                last.snap_loss
+            );
+            assert!(
+                by_law <= g * (1.0 + 1e-12) && by_law >= g * (1.0 - 1e-3),
+                "{id} {softening:?}: {by_law} against {g}"
+            );
+            assert!(
+                last.snap_loss >= -1e-12 * g,
+                "{id}: snaps {}",
+                last.snap_loss
+            );
+            // A tooth fails above the law's envelope by at most the stiffness ratio of two
+            // teeth (its strain is short of the next level's, where the envelope is at most
+            // f_t): the peak is at most max_drop · f_t A.
+            assert!(
+                r.peak_load() <= opts.max_drop * 3.0 * H * (1.0 + 1e-9),
+                "{id}: peak {}",
+                r.peak_load()
+            );
+            for s in &r.steps {
+                assert!(s.balance_error.abs() <= 1e-9, "{id}: {}", s.balance_error);
+            }
+            for w in r.steps.windows(2) {
+                assert!(w[1].dissipated >= w[0].dissipated);
+            }
+        }
+    }
+}
+
+/// A sequentially linear run gives the same events bit for bit on one and on two threads.
+#[test]
+fn sequential_runs_are_deterministic_across_thread_counts() {
+    use rbsm_solver::sequential::{self, SequentialOptions};
+    for id in CRACKING {
+        let Square {
+            tess,
+            law,
+            damage,
+            kin,
+            bcs,
+            load,
+        } = Square::new(id);
+        let opts = SequentialOptions {
+            max_events: 60,
+            load,
+            ..Default::default()
+        };
+        let run_on = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    sequential::run(kin.as_ref(), &tess, &law, &damage, &bcs, &opts, |_, _| {
+                        Ok(())
+                    })
+                    .unwrap()
+                })
+        };
+        let (a, b) = (run_on(1), run_on(2));
+        assert_eq!(a.steps.len(), 60, "{id}");
+        assert_same_bits(id, &a, &b);
     }
 }

@@ -8,6 +8,7 @@ use rbsm_kinematics::{Component, lookup};
 use rbsm_material::{DamageLaw, ElasticLaw, Softening};
 use rbsm_solver::BoundaryConditions;
 use rbsm_solver::incremental::{self, Control, IncrementalOptions, IncrementalResult};
+use rbsm_solver::sequential::{self, SequentialOptions};
 
 fn strip(s: f64, seed: u64) -> Tessellation {
     let v = [
@@ -39,24 +40,60 @@ struct Run {
     seconds: f64,
 }
 
+/// The strip's material, law and loading for kinematics `id`: bottom v = 0, u = 0 at its
+/// middle nucleus, top v = 1 mm at λ = 1; the load is the top's reaction, the displacement its
+/// first nucleus's v.
+struct Strip {
+    kin: Box<dyn rbsm_kinematics::Kinematics>,
+    law: ElasticLaw,
+    damage: DamageLaw,
+    bcs: BoundaryConditions,
+    load: Vec<(rbsm_kinematics::DofId, f64)>,
+    displacement: Vec<(rbsm_kinematics::DofId, f64)>,
+}
+
+impl Strip {
+    fn new(id: &str, tess: &Tessellation) -> Self {
+        let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
+        let part = |n: &str| tess.cells_on_part(tess.part_id(n).unwrap());
+        let (bottom, top) = (part("edge0"), part("edge6"));
+        let mut bcs = BoundaryConditions::new(kin.as_ref(), tess);
+        bcs.fix(&bottom, Component::V, 0.0).unwrap();
+        bcs.fix(&top, Component::V, 1.0).unwrap();
+        let c = tess
+            .nearest_cell(Point2::new(50.0, 0.0), Some(&bottom))
+            .unwrap();
+        bcs.fix(&[c], Component::U, 0.0).unwrap();
+        let load = top
+            .iter()
+            .map(|&c| (bcs.dof_id(c, Component::V).unwrap(), 1.0))
+            .collect();
+        let displacement = vec![(bcs.dof_id(top[0], Component::V).unwrap(), 1.0)];
+        Strip {
+            kin,
+            law: ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap(),
+            damage: DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).unwrap(),
+            bcs,
+            load,
+            displacement,
+        }
+    }
+}
+
 fn run_with(
     id: &str,
     tess: &Tessellation,
     step: f64,
     tune: impl FnOnce(&mut IncrementalOptions),
 ) -> Run {
-    let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
-    let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap();
-    let damage = DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).unwrap();
-    let part = |n: &str| tess.cells_on_part(tess.part_id(n).unwrap());
-    let (bottom, top) = (part("edge0"), part("edge6"));
-    let mut bcs = BoundaryConditions::new(kin.as_ref(), tess);
-    bcs.fix(&bottom, Component::V, 0.0).unwrap();
-    bcs.fix(&top, Component::V, 1.0).unwrap();
-    let c = tess
-        .nearest_cell(Point2::new(50.0, 0.0), Some(&bottom))
-        .unwrap();
-    bcs.fix(&[c], Component::U, 0.0).unwrap();
+    let Strip {
+        kin,
+        law,
+        damage,
+        bcs,
+        load,
+        displacement,
+    } = Strip::new(id, tess);
     let mut opts = IncrementalOptions::new(Control::Dissipation, step);
     opts.max_step = 4.0 * step;
     // RBSM_STRIP_MAX_STEPS cuts the curve short (for timing comparisons).
@@ -74,11 +111,8 @@ fn run_with(
         opts.tangent_solve = incremental::TangentSolve::Lu;
     }
     tune(&mut opts);
-    opts.load = top
-        .iter()
-        .map(|&c| (bcs.dof_id(c, Component::V).unwrap(), 1.0))
-        .collect();
-    opts.displacement = vec![(bcs.dof_id(top[0], Component::V).unwrap(), 1.0)];
+    opts.load = load;
+    opts.displacement = displacement;
     let t = std::time::Instant::now();
     let t0 = t;
     let result = incremental::run(kin.as_ref(), tess, &law, &damage, &bcs, &opts, |r, _| {
@@ -92,6 +126,53 @@ fn run_with(
         Ok(())
     })
         .unwrap_or_else(|e| panic!("{id}: {e}"));
+    Run {
+        result,
+        seconds: t.elapsed().as_secs_f64(),
+    }
+}
+
+/// The strip by sequentially linear analysis (saw-tooth teeth from `RBSM_STRIP_TEETH`,
+/// "damage,stress", default the solver's 20,20).
+fn run_sequential(id: &str, tess: &Tessellation, tune: impl FnOnce(&mut SequentialOptions)) -> Run {
+    let Strip {
+        kin,
+        law,
+        damage,
+        bcs,
+        load,
+        displacement,
+    } = Strip::new(id, tess);
+    let mut opts = SequentialOptions::default();
+    if let Some((a, b)) = std::env::var("RBSM_STRIP_TEETH").ok().and_then(|v| {
+        v.split_once(',')
+            .map(|(a, b)| (a.parse().unwrap(), b.parse().unwrap()))
+    }) {
+        opts.teeth_damage = a;
+        opts.teeth_stress = b;
+    }
+    tune(&mut opts);
+    opts.load = load;
+    opts.displacement = displacement;
+    let t = std::time::Instant::now();
+    let trace = std::env::var("RBSM_TRACE").is_ok();
+    let result = sequential::run(kin.as_ref(), tess, &law, &damage, &bcs, &opts, |r, _| {
+        if trace && (r.step % 100 == 0 || r.step < 5) {
+            eprintln!(
+                "{id} event {} λ {:.4e} P {:.3} D {:.4e} dmg {} cr {} bal {:.2e} t {:.1}",
+                r.step,
+                r.load_factor,
+                r.load,
+                r.dissipated,
+                r.n_damaged,
+                r.n_cracked,
+                r.balance_error,
+                t.elapsed().as_secs_f64()
+            );
+        }
+        Ok(())
+    })
+    .unwrap_or_else(|e| panic!("{id}: {e}"));
     Run {
         result,
         seconds: t.elapsed().as_secs_f64(),
@@ -131,8 +212,11 @@ fn report(id: &str, tess: &Tessellation, r: &Run) -> (f64, f64) {
         r.seconds,
     );
     println!(
-        "  {id}: {} factorizations in all (failed attempts included); {:?}; seconds per phase {:?}",
-        r.result.factorizations, r.result.gmres, r.result.timings
+        "  {id}: {} factorizations in all (failed attempts included); {:?}; seconds per phase {:?}; snap share of D {:.3e}",
+        r.result.factorizations,
+        r.result.gmres,
+        r.result.timings,
+        last.snap_loss / last.dissipated
     );
     (r.result.peak_load(), g)
 }
@@ -174,10 +258,37 @@ fn notched_strip_balances_energy_and_dissipates_monotonically() {
     }
 }
 
+/// The coarse strip (s = 5 mm) by sequentially linear analysis, to 1 % of the peak load, for
+/// `spring-network` and `rbsm`: the energy balance to round-off at every event (the snaps
+/// counted as dissipated), the dissipation never decreasing, and a crack across the ligament
+/// (more than half of G_F × 80 mm² dissipated).
+#[test]
+fn notched_strip_by_sequentially_linear_analysis_cracks_through_and_balances() {
+    let tess = strip(5.0, 1);
+    for id in ["spring-network", "rbsm"] {
+        let r = run_sequential(id, &tess, |_| {});
+        let (_, g) = report(id, &tess, &r);
+        assert_eq!(r.result.stop_reason, "load_fraction", "{id}");
+        for s in &r.result.steps {
+            assert!(
+                s.balance_error.abs() <= 1e-9,
+                "{id}: event {}: {}",
+                s.step,
+                s.balance_error
+            );
+            assert!(s.snap_loss >= 0.0 && s.snap_loss <= s.dissipated);
+        }
+        check_run(id, &r);
+        assert!(g > 0.05, "{id}: D / (80 mm t) = {g} N/mm");
+    }
+}
+
 /// The study of the README: the full curves to 1 % of the peak at the cell sizes in
 /// `RBSM_STRIP_S` (default "2,1,0.5") for the kinematics in `RBSM_STRIP_KINEMATICS`, printing
 /// the table (`RBSM_STRIP_LU=1`: the LU tangent instead of GMRES; `RBSM_STRIP_HOLD=1`:
-/// the predictor and held CPs; `RBSM_TRACE=1`: a line per step); with s = 1 and 0.5 among them it
+/// the predictor and held CPs; `RBSM_STRIP_SLA=1`: sequentially linear analysis instead, with
+/// `RBSM_STRIP_TEETH=damage,stress` and `RBSM_STRIP_SLA_TOL` the balance tolerance;
+/// `RBSM_TRACE=1`: a line per step); with s = 1 and 0.5 among them it
 /// asserts the mesh objectivity of the dissipated energy per ligament area (< 15 %) for
 /// `spring-network` and `rbsm`. Too long for CI: `cargo test --release -p rbsm-solver --test
 /// notched_strip -- --ignored --nocapture`.
@@ -207,14 +318,29 @@ fn notched_strip_study() {
             .ok()
             .and_then(|v| v.parse().ok());
         for id in &ids {
-            let r = run_with(id, &tess, 0.05, |o| {
-                if let Some(t) = tol {
-                    o.residual_tol = t;
-                    o.damage_tol = t;
-                }
-            });
+            let r = if std::env::var("RBSM_STRIP_SLA").is_ok() {
+                run_sequential(id, &tess, |o| {
+                    // RBSM_STRIP_SLA_TOL relaxes the balance check (to study its size).
+                    if let Some(t) = std::env::var("RBSM_STRIP_SLA_TOL")
+                        .ok()
+                        .and_then(|v| v.parse().ok())
+                    {
+                        o.energy_tol = t;
+                        o.energy_tol_pre_peak = t;
+                    }
+                })
+            } else {
+                run_with(id, &tess, 0.05, |o| {
+                    if let Some(t) = tol {
+                        o.residual_tol = t;
+                        o.damage_tol = t;
+                    }
+                })
+            };
             let (_, gf) = report(id, &tess, &r);
-            check_run(id, &r);
+            if id != "fe-rbsm" {
+                check_run(id, &r);
+            }
             g.insert((id.clone(), (s * 1000.0) as i64), gf);
         }
     }

@@ -1,0 +1,402 @@
+//! Sequentially linear analysis (SLA, Rots and Invernizzi 2004; Rots et al. 2008): the
+//! alternative to the incremental solver's iterations that the cracking specification admits,
+//! one CP damaged per *event*, each event a linear solve.
+//!
+//! # The saw-tooth
+//! Every CP that carries the law follows a saw-tooth approximation of it
+//! ([`rbsm_material::DamageLaw::saw_tooth`]): tooth $j$ has the law's damage $\omega_j$ at a level
+//! $\kappa_j$ and holds until the CP's equivalent strain reaches its strength $\kappa^*_j$
+//! ($e_0$ for the intact tooth; for the others the strain at which the jump to $\omega_{j+1}$
+//! releases, in pure opening, the law's own dissipation between the two levels). The levels
+//! are fine in damage near the peak (`teeth_damage`) and in stress along the softening branch
+//! (`teeth_stress`, equal shares of $G_F$).
+//!
+//! # An event
+//! With every CP on its tooth the model is linear: the unit-load solution
+//! $\hat{\mathbf q} = \mathbf K_s(\omega)^{-1}\hat{\mathbf F}$ (one factorization, the symbolic one
+//! kept from the first event) gives each CP the factor $\lambda_{cp}$ at which its equivalent
+//! strain $\varepsilon_{eq}(\lambda\hat{\boldsymbol\varepsilon}_{cp})$ reaches its tooth's strength
+//! (the ray's crossing of the ellipse, a quadratic). The smallest, $\lambda^*$ (ties to the lowest
+//! CP index), is the event: the state $\lambda^*\hat{\mathbf q}$ is recorded (a [`StepRecord`] with
+//! one iteration and one factorization), and that CP moves to its next tooth. The load factor is
+//! free to fall from one event to the next: snap-back is traced without any control.
+//!
+//! # Energy balance
+//! Between events the model is linear, so the work along the path — the trapezoid rule over
+//! the states before and after every event, exact here — equals the change of the stored
+//! energy $U = \tfrac12\mathbf q^T\mathbf F^{\rm int}$. At an event the CP's damage jumps at the
+//! fixed state $\mathbf q_b$: that releases $\Delta D = \tfrac12\mathbf q_b^T(\mathbf F^{\rm int}(\omega_{\rm old},
+//! \mathbf q_b) - \mathbf F^{\rm int}(\omega_{\rm new}, \mathbf q_b))$, counted as dissipated. The model
+//! then relaxes into equilibrium with the new damage at the same load factor, and releases a
+//! second amount that no law accounts for: the energy a quasi-static path would have spent in
+//! further damage, lost in a snap. It is of second order in the jump (the first-order change of
+//! the equilibrium energy with a stiffness is the fixed-state one), so $W - U - D$ measures how
+//! fine the saw-tooth is; it is checked at every event against the incremental solver's
+//! tolerances (0.1 % of $W$ up to the peak, 1 % after), an event that fails being
+//! [`IncrementalError::EnergyBalance`]. With a non-symmetric secant stiffness (`fe-rbsm`) the
+//! same holds: along a proportional path $\int\mathbf F\cdot d\mathbf q = \tfrac12\mathbf q^T\mathbf K\mathbf q$
+//! whatever $\mathbf K$'s symmetry, so the non-conservative work $N$ is 0.
+//!
+//! # Determinism
+//! The factorizations are sequential, the per-CP loops collect in CP order and the smallest
+//! factor is found sequentially: the same bits on any thread count.
+
+use rbsm_geometry::Tessellation;
+use rbsm_kinematics::{Damage, DofId, Kinematics};
+use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, Tooth};
+
+use crate::incremental::{
+    IncrementalError, IncrementalResult, LawSite, SecantSolver, StepRecord, StepState, cracking_of,
+    positive, ray_crossing,
+};
+use crate::{BoundaryConditions, FillOrdering, LinearSolver};
+
+/// The options of a sequentially linear run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SequentialOptions {
+    /// Damage levels near the peak, $\kappa = e_0/(1 - j/n_\omega)$ (default 20).
+    pub teeth_damage: usize,
+    /// Stress levels along the softening branch, $f_t(1 - j/n_\sigma)$ (default 20).
+    pub teeth_stress: usize,
+    /// The largest stiffness ratio between two teeth, $(1-\omega_j)/(1-\omega_{j+1})$ (default
+    /// 1.5; the last jump, to full separation, excepted).
+    pub max_drop: f64,
+    /// Stop at the first event whose load factor exceeds this.
+    pub final_value: Option<f64>,
+    /// Stop after the peak once the load falls below this fraction of its peak (default 0.01).
+    pub stop_load_fraction: Option<f64>,
+    /// At most this many events (default 1 000 000).
+    pub max_events: usize,
+    /// Energy balance tolerance after the peak, relative to $W$ (default $10^{-2}$).
+    pub energy_tol: f64,
+    /// Energy balance tolerance up to the peak (default $10^{-3}$).
+    pub energy_tol_pre_peak: f64,
+    /// The load reported per event: $P = \sum_k w_k F^{\rm int}_{d_k}$.
+    pub load: Vec<(DofId, f64)>,
+    /// The displacement reported per event: $\delta = \sum_k w_k q_{d_k}$.
+    pub displacement: Vec<(DofId, f64)>,
+    /// The fill-reducing ordering of the factorizations.
+    pub ordering: FillOrdering,
+}
+
+impl Default for SequentialOptions {
+    fn default() -> Self {
+        Self {
+            teeth_damage: 20,
+            teeth_stress: 20,
+            max_drop: 1.5,
+            final_value: None,
+            stop_load_fraction: Some(0.01),
+            max_events: 1_000_000,
+            energy_tol: 1e-2,
+            energy_tol_pre_peak: 1e-3,
+            load: Vec::new(),
+            displacement: Vec::new(),
+            ordering: FillOrdering::default(),
+        }
+    }
+}
+
+impl SequentialOptions {
+    fn validate(&self) -> Result<(), IncrementalError> {
+        positive("energy_tol", self.energy_tol)?;
+        if !(self.max_drop.is_finite() && self.max_drop > 1.0) {
+            return Err(IncrementalError::Option {
+                name: "max_drop",
+                value: self.max_drop,
+                why: "it must be finite and > 1",
+            });
+        }
+        positive("energy_tol_pre_peak", self.energy_tol_pre_peak)?;
+        if let Some(v) = self.final_value {
+            positive("final_value", v)?;
+        }
+        if let Some(f) = self.stop_load_fraction
+            && !(f.is_finite() && f > 0.0 && f < 1.0)
+        {
+            return Err(IncrementalError::Option {
+                name: "stop_load_fraction",
+                value: f,
+                why: "it must be in (0, 1)",
+            });
+        }
+        for (name, n) in [
+            ("teeth_damage", self.teeth_damage),
+            ("teeth_stress", self.teeth_stress),
+            ("max_events", self.max_events),
+        ] {
+            if n == 0 {
+                return Err(IncrementalError::Option {
+                    name,
+                    value: 0.0,
+                    why: "it must be at least 1",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Work of the straight path from `(q0, f0)` to `(q1, f1)` by the trapezoid rule.
+fn trapezoid(q0: &[f64], f0: &[f64], q1: &[f64], f1: &[f64]) -> f64 {
+    (0..q0.len())
+        .map(|d| 0.5 * (f0[d] + f1[d]) * (q1[d] - q0[d]))
+        .sum()
+}
+
+/// Runs a sequentially linear analysis of `kin` on `tess` (the module docs), with the elastic
+/// law `law`, the damage law `damage_law` at every CP that carries it and the reference load
+/// `bcs`, calling `observer` after every event (an `Err` from it stops the run).
+///
+/// The result's `stop_reason` is `final_value`, `load_fraction`, `max_steps` (the events) or
+/// `exhausted` (no CP can damage further).
+///
+/// # Errors
+/// [`IncrementalError::CannotCrack`], [`IncrementalError::Material`] (a CP that snaps back),
+/// [`IncrementalError::Option`], [`IncrementalError::Solver`],
+/// [`IncrementalError::EnergyBalance`], [`IncrementalError::Observer`].
+pub fn run<K: Kinematics + ?Sized>(
+    kin: &K,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    damage_law: &DamageLaw,
+    bcs: &BoundaryConditions,
+    options: &SequentialOptions,
+    mut observer: impl FnMut(&StepRecord, &StepState<'_>) -> Result<(), String>,
+) -> Result<IncrementalResult, IncrementalError> {
+    let t_setup = std::time::Instant::now();
+    options.validate()?;
+    let crack = cracking_of(kin)?;
+    let cps = kin.contact_points(tess);
+    let site = LawSite::new(crack, tess, law, damage_law, &cps)?;
+    let mut linear = LinearSolver::try_new_with_symmetry(
+        kin,
+        tess,
+        bcs,
+        options.ordering,
+        crack.secant_symmetry(),
+    )?;
+    linear.cache_positions();
+    let mut solver = SecantSolver::new(crack, tess, law, bcs, &cps, linear);
+    let setup = t_setup.elapsed().as_secs_f64();
+    let (mut t_law, mut t_energy) = (0.0, 0.0);
+
+    let n = kin.dof_count(tess);
+    let ncp = cps.len();
+    let prescribed: Vec<bool> = bcs.prescribed().iter().map(Option::is_some).collect();
+    let forces = bcs.forces();
+    let e0 = damage_law.e0(site.e_n);
+    // Each CP's teeth, built when it first damages; its current tooth.
+    let mut teeth: Vec<Option<Vec<Tooth>>> = vec![None; ncp];
+    let mut tooth = vec![0usize; ncp];
+    let mut omega = vec![0.0; ncp];
+    let mut history = vec![CpHistory::default(); ncp];
+    let mut dissipated_per_cp = vec![0.0; ncp];
+    let mut negative_release = vec![false; ncp];
+    let mut strains = vec![[0.0; 2]; ncp];
+    let mut f_hat = vec![0.0; n];
+    let mut f_new = vec![0.0; n];
+    // The last point of the path (the state after the last event) and the work so far.
+    let (mut q_prev, mut f_ext_prev) = (vec![0.0; n], vec![0.0; n]);
+    let mut lambda_prev = 0.0;
+    let (mut work, mut dissipated, mut snap_loss) = (0.0f64, 0.0f64, 0.0f64);
+    // The stored energy at the last event's state with its new damage, and that event's CP.
+    let mut stored_jumped = 0.0f64;
+    let mut last_event: Option<usize> = None;
+    let mut peak = 0.0f64;
+    let mut steps: Vec<StepRecord> = Vec::new();
+    // The state of the last record: q, F_int and the histories it was recorded with.
+    let mut last = (vec![0.0; n], vec![0.0; n], history.clone());
+    // The external force of a state λ q̂ with internal force λ F̂: applied forces at the free
+    // DOFs, reactions at the prescribed ones.
+    let external = |lambda: f64, f_hat: &[f64]| -> Vec<f64> {
+        (0..n)
+            .map(|d| {
+                if prescribed[d] {
+                    lambda * f_hat[d]
+                } else {
+                    lambda * forces[d]
+                }
+            })
+            .collect()
+    };
+    let stop_reason = loop {
+        let event = steps.len() + 1;
+        if steps.len() >= options.max_events {
+            break "max_steps";
+        }
+        let q_hat = solver.unit_solution(&omega)?.to_vec();
+        let t = std::time::Instant::now();
+        let damage = Damage::new(&cps, &omega);
+        crack.secant_internal_force_into(tess, law, &damage, &q_hat, &mut f_hat);
+        crack.law_strains_into(tess, law, &cps, &q_hat, &mut strains);
+        // The critical CP: the smallest factor at which a CP reaches its tooth's strength.
+        let mut critical: Option<(f64, usize)> = None;
+        for k in 0..ncp {
+            if !site.active[k] {
+                continue;
+            }
+            let strength = match &teeth[k] {
+                None => e0,
+                Some(t) => t[tooth[k]].strength,
+            };
+            if !strength.is_finite() {
+                continue;
+            }
+            if let Some(l) = ray_crossing(&site, strains[k], strength)
+                && critical.is_none_or(|(m, _)| l < m)
+            {
+                critical = Some((l, k));
+            }
+        }
+        t_law += t.elapsed().as_secs_f64();
+        let Some((lambda, k)) = critical else {
+            break "exhausted";
+        };
+        // The path: the relaxation at the last event's load factor, then the linear branch.
+        let t = std::time::Instant::now();
+        let q_after: Vec<f64> = q_hat.iter().map(|v| lambda_prev * v).collect();
+        let f_after = external(lambda_prev, &f_hat);
+        let relaxation_work = trapezoid(&q_prev, &f_ext_prev, &q_after, &f_after);
+        work += relaxation_work;
+        // What the relaxation released: the stored energy at the event's state with the new
+        // damage, less the stored energy after it, plus the work the loads did meanwhile.
+        let stored_after =
+            0.5 * lambda_prev * lambda_prev * (0..n).map(|d| q_hat[d] * f_hat[d]).sum::<f64>();
+        let snap = stored_jumped - stored_after + relaxation_work;
+        dissipated += snap;
+        snap_loss += snap;
+        if let Some(k) = last_event {
+            dissipated_per_cp[k] += snap;
+        }
+        let q: Vec<f64> = q_hat.iter().map(|v| lambda * v).collect();
+        let f_ext = external(lambda, &f_hat);
+        work += trapezoid(&q_after, &f_after, &q, &f_ext);
+        let f_int: Vec<f64> = f_hat.iter().map(|v| lambda * v).collect();
+        let stored = 0.5 * (0..n).map(|d| q[d] * f_int[d]).sum::<f64>();
+        let load: f64 = options
+            .load
+            .iter()
+            .map(|&(d, w)| w * f_int[d.index()])
+            .sum();
+        let post_peak = load < peak;
+        let balance = if work.abs() > 0.0 {
+            (work - stored - dissipated) / work
+        } else {
+            0.0
+        };
+        let tol = if post_peak {
+            options.energy_tol
+        } else {
+            options.energy_tol_pre_peak
+        };
+        t_energy += t.elapsed().as_secs_f64();
+        if balance.abs() > tol {
+            return Err(IncrementalError::EnergyBalance {
+                step: event,
+                error: balance,
+                tol,
+                work,
+                stored,
+                dissipated,
+            });
+        }
+        peak = peak.max(load);
+        let record = StepRecord {
+            step: event,
+            load_factor: lambda,
+            control: lambda,
+            load,
+            displacement: options
+                .displacement
+                .iter()
+                .map(|&(d, w)| w * q[d.index()])
+                .sum(),
+            work,
+            elastic_energy: stored,
+            dissipated,
+            nonconservative: 0.0,
+            snap_loss,
+            balance_error: balance,
+            n_damaged: omega.iter().filter(|&&w| w > 0.0).count(),
+            n_cracked: omega.iter().filter(|&&w| w > 0.5).count(),
+            iterations: 1,
+            factorizations: 1,
+            post_peak,
+        };
+        observer(
+            &record,
+            &StepState {
+                q: &q,
+                f_int: &f_int,
+                history: &history,
+                contact_points: &cps,
+                dissipated_per_cp: &dissipated_per_cp,
+            },
+        )
+        .map_err(IncrementalError::Observer)?;
+        steps.push(record);
+        last.2.clone_from(&history);
+        if let Some(fv) = options.final_value
+            && lambda >= fv
+        {
+            break "final_value";
+        }
+        if let Some(frac) = options.stop_load_fraction
+            && post_peak
+            && load < frac * peak
+        {
+            break "load_fraction";
+        }
+        // The event: CP k takes its next tooth, releasing energy at the fixed state q.
+        let t = std::time::Instant::now();
+        let teeth_k = match &mut teeth[k] {
+            Some(t) => t,
+            slot => slot.insert(damage_law.saw_tooth(
+                site.e_n,
+                site.lengths[k],
+                options.teeth_damage,
+                options.teeth_stress,
+                options.max_drop,
+            )?),
+        };
+        tooth[k] += 1;
+        let next = teeth_k[tooth[k]];
+        omega[k] = next.omega;
+        history[k] = CpHistory {
+            kappa: next.kappa,
+            omega: next.omega,
+        };
+        crack.secant_internal_force_into(tess, law, &Damage::new(&cps, &omega), &q, &mut f_new);
+        stored_jumped = 0.5 * (0..n).map(|d| q[d] * f_new[d]).sum::<f64>();
+        let released = stored - stored_jumped;
+        last_event = Some(k);
+        dissipated += released;
+        dissipated_per_cp[k] += released;
+        if released < 0.0 {
+            negative_release[k] = true;
+        }
+        t_energy += t.elapsed().as_secs_f64();
+        last.0.clone_from(&q);
+        last.1 = f_int;
+        q_prev = q;
+        f_ext_prev = f_ext;
+        lambda_prev = lambda;
+    };
+    let timings = solver.timings(setup, t_law, t_energy);
+    let factorizations = solver.factorizations;
+    drop(solver);
+    Ok(IncrementalResult {
+        steps,
+        q: last.0,
+        f_int: last.1,
+        history: last.2,
+        dissipated_per_cp,
+        contact_points: cps,
+        stop_reason,
+        timings,
+        negative_release_cps: negative_release.iter().filter(|&&b| b).count(),
+        factorizations,
+        gmres: Default::default(),
+    })
+}
