@@ -397,14 +397,19 @@ impl DamageLaw {
     /// shares of the fracture energy), then halvings of the stress down to $10^{-4}f_t$; then
     /// levels geometric in $1-\omega$ inserted wherever one tooth's stiffness is more than
     /// `max_drop` times the next's (the snap that follows a jump grows with it); and full
-    /// separation ([`OMEGA_MAX`], or [`OMEGA_MAX_EXPONENTIAL`] at $w = 30\,w_f$). The first tooth fails at $e_0$ (the
-    /// law's strength); tooth $j > 0$ fails at the strain $\kappa^*_j \in [\kappa_j,
-    /// \kappa_{j+1}]$ at which its damage jump releases, in pure opening, the law's dissipation
-    /// between the two levels: $\tfrac12 E_N(\omega_{j+1} - \omega_j)\kappa^{*2}_j =
-    /// D(\kappa_{j+1}) - D(\kappa_j)$ ([`DamageLaw::dissipation_density`]; the last level's
-    /// $D$ is $G_F/l$). A CP taken through every tooth in pure opening so dissipates $G_F/l$
-    /// per unit volume, less $D(\kappa_1) - \tfrac12 E_N\omega_1 e_0^2$ (the first jump,
-    /// released at $e_0$; about $10^{-4}\,G_F$ at concrete's constants).
+    /// separation ([`OMEGA_MAX`], or [`OMEGA_MAX_EXPONENTIAL`] at $w = 30\,w_f$). Near the peak — while the next
+    /// level's stress is above the first stress level — tooth $j$ fails on the law's envelope,
+    /// at $\kappa_j$ ($e_0$ for the intact tooth): the strength decides the peak load, and no
+    /// tooth there carries more than the law. Beyond, tooth $j$ fails at the strain
+    /// $\kappa^*_j \in [\kappa_j, \kappa_{j+1}]$ at which its damage jump releases, in pure
+    /// opening, the law's dissipation between the two levels:
+    /// $\tfrac12 E_N(\omega_{j+1} - \omega_j)\kappa^{*2}_j = D(\kappa_{j+1}) - D(\kappa_j)$
+    /// ([`DamageLaw::dissipation_density`]; the last level's $D$ is $G_F/l$), so that it may
+    /// carry up to `max_drop` times the envelope's stress. A CP taken through every tooth in
+    /// pure opening so dissipates $G_F/l$ per unit volume less what the near-peak jumps, released
+    /// at the start of their intervals, leave out (a left Riemann sum of
+    /// $\int\tfrac12E_N\kappa^2d\omega$ over the first stress step: 0.3–0.6 % of $G_F$ for the exponential law, 1.0–1.3 % for
+    /// the linear one, at concrete's constants and $l$ = 0.5–4 mm).
     ///
     /// # Errors
     /// [`MaterialError::DamageParameter`] if `teeth_damage` or `teeth_stress` is 0, or
@@ -510,16 +515,20 @@ impl DamageLaw {
         levels.retain(|lv| 1.0 - lv.0 > 1e3 * (1.0 - omega_end));
         levels.push((omega_end, kappa_end, self.g_f / l));
         let last = levels.len() - 1;
+        // The teeth whose next level is still above the first stress level fail on the law's
+        // envelope (the strength decides the peak; the energy there is a few per cent of G_F).
+        let near_peak = self.f_t * (1.0 - 1.0 / teeth_stress as f64) * (1.0 - 1e-12);
         Ok(levels
             .iter()
             .enumerate()
             .map(|(j, &(omega, kappa, d))| {
+                let (omega_next, kappa_next, d_next) = levels[(j + 1).min(last)];
                 let strength = if j == last {
                     f64::INFINITY
-                } else if j == 0 {
-                    e0
+                } else if (1.0 - omega_next) * e_n * kappa_next >= near_peak {
+                    // Near the peak: on the envelope.
+                    kappa.max(e0)
                 } else {
-                    let (omega_next, _, d_next) = levels[j + 1];
                     (2.0 * (d_next - d) / (e_n * (omega_next - omega))).sqrt()
                 };
                 Tooth {
@@ -690,17 +699,36 @@ mod tests {
                 for w in teeth.windows(2).filter(|w| w[1].strength.is_finite()) {
                     assert!((1.0 - w[0].omega) <= 1.5 * (1.0 - w[1].omega) * (1.0 + 1e-9));
                 }
-                // Per unit volume, against G_F / l: short by the first jump's deficit only.
-                let deficit = d.dissipation_density(E, l, teeth[1].kappa)
-                    - 0.5 * E * teeth[1].omega * e0 * e0;
-                let expect = d.g_f() / l - deficit;
+                // Per unit volume, against G_F / l: the energy teeth release the law's
+                // dissipation exactly; the near-peak teeth (on the envelope) a left Riemann sum.
+                let first_energy = teeth
+                    .iter()
+                    .position(|t| t.strength.is_finite() && t.strength > t.kappa.max(e0))
+                    .unwrap();
+                let expect_tail =
+                    d.g_f() / l - d.dissipation_density(E, l, teeth[first_energy].kappa);
+                let tail: f64 = teeth[first_energy..]
+                    .windows(2)
+                    .map(|w| 0.5 * E * (w[1].omega - w[0].omega) * w[0].strength * w[0].strength)
+                    .sum();
                 assert!(
-                    (released - expect).abs() <= 1e-9 * expect,
-                    "{s:?}, l = {l}: released {released}, expected {expect}"
+                    (tail - expect_tail).abs() <= 1e-9 * expect_tail,
+                    "{s:?}, l = {l}: tail {tail}, expected {expect_tail}"
+                );
+                for t in &teeth[..first_energy] {
+                    assert_eq!(t.strength, t.kappa.max(e0), "on the envelope");
+                    assert!((1.0 - t.omega) * E * t.kappa <= d.f_t() * (1.0 + 1e-12));
+                }
+                let deficit = d.g_f() / l - released;
+                println!(
+                    "{s:?}, l = {l}: {} teeth, {first_energy} on the envelope, deficit {:.2e} of G_F/l",
+                    teeth.len(),
+                    deficit / (d.g_f() / l)
                 );
                 assert!(
-                    deficit >= 0.0 && deficit <= 1e-3 * d.g_f() / l,
-                    "deficit {deficit}"
+                    deficit >= 0.0 && deficit <= 2e-2 * d.g_f() / l,
+                    "{s:?}, l = {l}: deficit {deficit} of {}",
+                    d.g_f() / l
                 );
             }
             assert!(matches!(

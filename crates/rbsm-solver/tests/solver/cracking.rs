@@ -426,7 +426,7 @@ fn dissipation_control_follows_the_released_energy() {
 /// Sequentially linear analysis of the two columns (every kinematics that carries a law, both
 /// softenings), pulled by forces until every x-normal CP is on its last tooth: each CP's jumps
 /// at fixed displacements release its saw-tooth's energy, the law's $G_F$ per unit area less
-/// the first jump's deficit (below 10⁻³); the relaxations that follow (the forces pull the
+/// what the near-peak teeth (on the envelope) leave out (below 2 %); the relaxations that follow (the forces pull the
 /// column on while the other CPs hold) come on top and are non-negative; $W = U + D$ to
 /// round-off at every event.
 #[test]
@@ -463,7 +463,7 @@ fn sequential_two_columns_release_the_fracture_energy_of_the_saw_tooth() {
                 last.snap_loss
             );
             assert!(
-                by_law <= g * (1.0 + 1e-12) && by_law >= g * (1.0 - 1e-3),
+                by_law <= g * (1.0 + 1e-12) && by_law >= g * (1.0 - 2e-2),
                 "{id} {softening:?}: {by_law} against {g}"
             );
             assert!(

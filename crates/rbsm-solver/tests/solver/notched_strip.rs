@@ -151,6 +151,12 @@ fn run_sequential(id: &str, tess: &Tessellation, tune: impl FnOnce(&mut Sequenti
         opts.teeth_damage = a;
         opts.teeth_stress = b;
     }
+    if let Some(d) = std::env::var("RBSM_STRIP_DROP")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        opts.max_drop = d;
+    }
     tune(&mut opts);
     opts.load = load;
     opts.displacement = displacement;
@@ -287,7 +293,8 @@ fn notched_strip_by_sequentially_linear_analysis_cracks_through_and_balances() {
 /// `RBSM_STRIP_S` (default "2,1,0.5") for the kinematics in `RBSM_STRIP_KINEMATICS`, printing
 /// the table (`RBSM_STRIP_LU=1`: the LU tangent instead of GMRES; `RBSM_STRIP_HOLD=1`:
 /// the predictor and held CPs; `RBSM_STRIP_SLA=1`: sequentially linear analysis instead, with
-/// `RBSM_STRIP_TEETH=damage,stress` and `RBSM_STRIP_SLA_TOL` the balance tolerance;
+/// `RBSM_STRIP_TEETH=damage,stress`, `RBSM_STRIP_DROP` the saw-tooth's `max_drop` and
+/// `RBSM_STRIP_SLA_TOL` the balance tolerance;
 /// `RBSM_TRACE=1`: a line per step); with s = 1 and 0.5 among them it
 /// asserts the mesh objectivity of the dissipated energy per ligament area (< 15 %) for
 /// `spring-network` and `rbsm`. Too long for CI: `cargo test --release -p rbsm-solver --test
