@@ -343,3 +343,21 @@ fn the_notched_strip_validates() {
     assert!(o.status.success(), "{err}");
     assert!(out.contains("fe-rbsm: incremental, control"), "{out}");
 }
+
+#[test]
+fn the_sequential_notched_strip_validates() {
+    // `check` only (thousands of events per kinematics): the same strip, control sequential, all
+    // three cracking kinematics.
+    let case = example("notched_strip_sequential.toml");
+    let o = rbsm(&["check", &case, "-q"]);
+    let (out, err) = texts(&o);
+    assert!(o.status.success(), "{err}");
+    for id in ["spring-network", "rbsm", "fe-rbsm"] {
+        assert!(
+            out.contains(&format!(
+                "{id}: incremental, control sequential, saw-tooth of 20 damage and 20 stress levels"
+            )),
+            "{out}"
+        );
+    }
+}
