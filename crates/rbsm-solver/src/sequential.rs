@@ -5,11 +5,12 @@
 //! # The saw-tooth
 //! Every CP that carries the law follows a saw-tooth approximation of it
 //! ([`rbsm_material::DamageLaw::saw_tooth`]): tooth $j$ has the law's damage $\omega_j$ at a level
-//! $\kappa_j$ and holds until the CP's equivalent strain reaches its strength $\kappa^*_j$
-//! ($e_0$ for the intact tooth; for the others the strain at which the jump to $\omega_{j+1}$
-//! releases, in pure opening, the law's own dissipation between the two levels). The levels
-//! are fine in damage near the peak (`teeth_damage`) and in stress along the softening branch
-//! (`teeth_stress`, equal shares of $G_F$).
+//! $\kappa_j$ and holds until the CP's equivalent strain reaches its strength: near the peak
+//! $\kappa_j$ itself (on the law's envelope; $e_0$ for the intact tooth), beyond it the strain
+//! $\kappa^*_j$ at which the jump to $\omega_{j+1}$ releases, in pure opening, the law's own
+//! dissipation between the two levels. The levels are fine in damage near the peak
+//! (`teeth_damage`) and in stress along the softening branch (`teeth_stress`, equal shares of
+//! $G_F$), and no tooth keeps less than `1/max_drop` of the last one's stiffness.
 //!
 //! # An event
 //! With every CP on its tooth the model is linear: the unit-load solution
