@@ -197,17 +197,17 @@ pub fn run<K: Kinematics + ?Sized>(
     let mut strains = vec![[0.0; 2]; ncp];
     let mut f_hat = vec![0.0; n];
     let mut f_new = vec![0.0; n];
-    // The last point of the path (the state after the last event) and the work so far.
-    let (mut q_prev, mut f_ext_prev) = (vec![0.0; n], vec![0.0; n]);
+    // The last point of the path (the last record's state, before its event), its internal
+    // force, and the work so far.
+    let (mut q_prev, mut f_ext_prev, mut f_int_prev) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut lambda_prev = 0.0;
     let (mut work, mut dissipated, mut snap_loss) = (0.0f64, 0.0f64, 0.0f64);
-    // The stored energy at the last event's state with its new damage, and that event's CP.
+    // The stored energy at the last event's state with its new damage; that event's CP and its
+    // history before the event (to undo it if no record follows).
     let mut stored_jumped = 0.0f64;
-    let mut last_event: Option<usize> = None;
+    let mut undo: Option<(usize, CpHistory)> = None;
     let mut peak = 0.0f64;
     let mut steps: Vec<StepRecord> = Vec::new();
-    // The state of the last record: q, F_int and the histories it was recorded with.
-    let mut last = (vec![0.0; n], vec![0.0; n], history.clone());
     // The external force of a state λ q̂ with internal force λ F̂: applied forces at the free
     // DOFs, reactions at the prescribed ones.
     let external = |lambda: f64, f_hat: &[f64]| -> Vec<f64> {
@@ -267,7 +267,7 @@ pub fn run<K: Kinematics + ?Sized>(
         let snap = stored_jumped - stored_after + relaxation_work;
         dissipated += snap;
         snap_loss += snap;
-        if let Some(k) = last_event {
+        if let Some((k, _)) = undo {
             dissipated_per_cp[k] += snap;
         }
         let q: Vec<f64> = q_hat.iter().map(|v| lambda * v).collect();
@@ -337,7 +337,11 @@ pub fn run<K: Kinematics + ?Sized>(
         )
         .map_err(IncrementalError::Observer)?;
         steps.push(record);
-        last.2.clone_from(&history);
+        undo = None;
+        q_prev = q;
+        f_ext_prev = f_ext;
+        f_int_prev = f_int;
+        lambda_prev = lambda;
         if let Some(fv) = options.final_value
             && lambda >= fv
         {
@@ -349,7 +353,7 @@ pub fn run<K: Kinematics + ?Sized>(
         {
             break "load_fraction";
         }
-        // The event: CP k takes its next tooth, releasing energy at the fixed state q.
+        // The event: CP k takes its next tooth, releasing energy at the fixed state q_prev.
         let t = std::time::Instant::now();
         let teeth_k = match &mut teeth[k] {
             Some(t) => t,
@@ -363,35 +367,41 @@ pub fn run<K: Kinematics + ?Sized>(
         };
         tooth[k] += 1;
         let next = teeth_k[tooth[k]];
+        undo = Some((k, history[k]));
         omega[k] = next.omega;
         history[k] = CpHistory {
             kappa: next.kappa,
             omega: next.omega,
         };
-        crack.secant_internal_force_into(tess, law, &Damage::new(&cps, &omega), &q, &mut f_new);
-        stored_jumped = 0.5 * (0..n).map(|d| q[d] * f_new[d]).sum::<f64>();
+        crack.secant_internal_force_into(
+            tess,
+            law,
+            &Damage::new(&cps, &omega),
+            &q_prev,
+            &mut f_new,
+        );
+        stored_jumped = 0.5 * (0..n).map(|d| q_prev[d] * f_new[d]).sum::<f64>();
         let released = stored - stored_jumped;
-        last_event = Some(k);
         dissipated += released;
         dissipated_per_cp[k] += released;
         if released < 0.0 {
             negative_release[k] = true;
         }
         t_energy += t.elapsed().as_secs_f64();
-        last.0.clone_from(&q);
-        last.1 = f_int;
-        q_prev = q;
-        f_ext_prev = f_ext;
-        lambda_prev = lambda;
     };
+    // The result is the last record's state: a run that stopped before recording the state
+    // after an event has that event undone.
+    if let Some((k, h)) = undo {
+        history[k] = h;
+    }
     let timings = solver.timings(setup, t_law, t_energy);
     let factorizations = solver.factorizations;
     drop(solver);
     Ok(IncrementalResult {
         steps,
-        q: last.0,
-        f_int: last.1,
-        history: last.2,
+        q: q_prev,
+        f_int: f_int_prev,
+        history,
         dissipated_per_cp,
         contact_points: cps,
         stop_reason,
