@@ -250,7 +250,7 @@ impl DamageSpec {
 /// kind = "incremental"
 /// control = "opening"          # or "load-factor", "dissipation", "sequential" (no steps:
 ///                              #   sequentially linear; keys teeth_damage = 20,
-///                              #   teeth_stress = 20, max_drop = 1.5)
+///                              #   teeth_stress = 20, max_drop = 1.5, max_update = 240)
 /// a = [50.0, 40.0]             # opening only: the nuclei nearest a and b;
 /// b = [50.0, 60.0]             #   the controlled quantity is value(b) - value(a)
 /// component = "v"              # opening only: "u" or "v"
@@ -323,6 +323,10 @@ pub struct IncrementalSpec {
     /// `sequential`: the largest stiffness ratio between two teeth (> 1); default 1.5.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_drop: Option<f64>,
+    /// `sequential`: the most free DOFs the kept factorization is updated on before the
+    /// secant matrix is refactorized (0: at every event); default 240.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_update: Option<usize>,
     /// The largest step (the step grows by 1.5 after two easy steps); default `step`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_step: Option<f64>,
@@ -1120,6 +1124,7 @@ fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
             ("teeth_damage", a.teeth_damage.is_some()),
             ("teeth_stress", a.teeth_stress.is_some()),
             ("max_drop", a.max_drop.is_some()),
+            ("max_update", a.max_update.is_some()),
         ] {
             if given {
                 return Err(CliError::invalid(

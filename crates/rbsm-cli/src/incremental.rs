@@ -208,6 +208,7 @@ pub fn set_up(
             teeth_damage: spec.teeth_damage.unwrap_or(defaults.teeth_damage),
             teeth_stress: spec.teeth_stress.unwrap_or(defaults.teeth_stress),
             max_drop: spec.max_drop.unwrap_or(defaults.max_drop),
+            max_update: spec.max_update.unwrap_or(defaults.max_update),
             final_value: spec.final_value,
             stop_load_fraction: spec.stop_load_fraction,
             max_events: spec.max_steps,
@@ -271,8 +272,8 @@ pub fn describe(kin: &dyn Kinematics, spec: &IncrementalSpec, l: &Loading) -> St
     };
     let steps = match &l.sequential {
         Some(o) => format!(
-            "saw-tooth of {} damage and {} stress levels, largest stiffness drop {}",
-            o.teeth_damage, o.teeth_stress, o.max_drop
+            "saw-tooth of {} damage and {} stress levels, largest stiffness drop {}, factor updated on up to {} DOFs",
+            o.teeth_damage, o.teeth_stress, o.max_drop, o.max_update
         ),
         None => format!("step {:e}", spec.step.unwrap_or(f64::NAN)),
     };

@@ -623,6 +623,21 @@ impl Cracking for BeamParticle {
         facet_law_strains_into(tess, cps, u, out);
     }
 
+    fn damage_blocks_into(
+        &self,
+        tess: &Tessellation,
+        cps: &[ContactPoint],
+        cp: usize,
+        blocks: &mut Vec<usize>,
+    ) {
+        // The facet's springs, and the volumetric strain of its two cells (the elastic part of
+        // the facet's opening enters both).
+        blocks.clear();
+        let nf = tess.facets().len();
+        blocks.push(cps[cp].facet.index());
+        blocks.extend(cps[cp].cells.iter().map(|c| nf + c.index()));
+    }
+
     fn secant_block_values_into(
         &self,
         tess: &Tessellation,

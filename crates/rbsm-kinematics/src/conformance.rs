@@ -734,6 +734,53 @@ pub fn run_cracking<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw) -> Result<R
         .checks
         .push(("release rates", format!("r = −∂U/∂ω to {worst:.1e}")));
 
+    // 4b. The blocks an event changes: perturbing one CP's damage changes no block outside
+    // its declared ones (and, for a CP that carries the law, changes one of them).
+    let nb = k.block_count(&tess);
+    let blocks_at = |om: &[f64]| -> Vec<Vec<f64>> {
+        let mut dofs = Vec::new();
+        let damage = Damage::new(&cps, om);
+        (0..nb)
+            .map(|b| {
+                k.block_dofs_into(&tess, b, &mut dofs);
+                let mut v = vec![0.0; dofs.len() * dofs.len()];
+                crack.secant_block_values_into(&tess, law, &damage, b, &mut v);
+                v
+            })
+            .collect()
+    };
+    let base = blocks_at(&omega);
+    let bmax = max_abs(base.iter().flatten().copied());
+    let mut declared = Vec::new();
+    let mut om = omega.clone();
+    for c in 0..ncp {
+        crack.damage_blocks_into(&tess, &cps, c, &mut declared);
+        om[c] = 0.5 * (omega[c] + 1.0);
+        let moved = blocks_at(&om);
+        om[c] = omega[c];
+        let mut changed_declared = false;
+        for (b, (v0, v1)) in base.iter().zip(&moved).enumerate() {
+            let d = max_abs(v0.iter().zip(v1).map(|(a, b)| a - b)) / bmax;
+            if d > 1e-15 && !declared.contains(&b) {
+                return Err(fail(
+                    "damage blocks",
+                    format!("CP {c}'s damage changes block {b} ({d:.1e}), not in {declared:?}"),
+                ));
+            }
+            changed_declared |= d > 1e-15 && declared.contains(&b);
+        }
+        if crack.carries_damage(&cps[c]) && !changed_declared {
+            return Err(fail(
+                "damage blocks",
+                format!("CP {c}'s damage changes none of its blocks {declared:?}"),
+            ));
+        }
+    }
+    report.checks.push((
+        "damage blocks",
+        format!("{ncp} CPs: each changes only its declared blocks"),
+    ));
+
     // 5. Law strains under an affine field.
     let g = [[2e-4, -1e-4], [3e-4, -0.5e-4]];
     let q = affine_field(k, &tess, [0.1, -0.2], g);

@@ -144,6 +144,18 @@ pub trait Cracking: Sync {
         k: &mut [f64],
     );
 
+    /// The blocks (of [`crate::Kinematics::block_count`]) whose secant values depend on the
+    /// damage of CP `cp` (an index into `cps`), overwriting `blocks`: the blocks an event at
+    /// that CP changes, for a solver that updates a kept factorization by them instead of
+    /// re-assembling every block (the conformance suite checks that no other block changes).
+    fn damage_blocks_into(
+        &self,
+        tess: &Tessellation,
+        cps: &[ContactPoint],
+        cp: usize,
+        blocks: &mut Vec<usize>,
+    );
+
     /// The tangent stiffness block `block` at `u`: the secant block plus, for every CP whose
     /// damage grows with its strains, the rank-one term
     /// $(\partial\mathbf F^{\rm int}/\partial\omega_{cp})\,(\partial\omega_{cp}/\partial\mathbf u)^T$ with

@@ -323,6 +323,18 @@ impl Cracking for FeCst {
         });
     }
 
+    fn damage_blocks_into(
+        &self,
+        _tess: &Tessellation,
+        cps: &[ContactPoint],
+        cp: usize,
+        blocks: &mut Vec<usize>,
+    ) {
+        // A half-facet belongs to one triangle's block (half-facet 3t + e of triangle t).
+        blocks.clear();
+        blocks.push(cps[cp].half_facet.index() / 3);
+    }
+
     fn secant_block_values_into(
         &self,
         tess: &Tessellation,

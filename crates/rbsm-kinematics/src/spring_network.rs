@@ -465,6 +465,18 @@ impl Cracking for SpringNetwork {
         crate::beam_particle::facet_law_strains_into(tess, cps, u, out);
     }
 
+    fn damage_blocks_into(
+        &self,
+        _tess: &Tessellation,
+        cps: &[ContactPoint],
+        cp: usize,
+        blocks: &mut Vec<usize>,
+    ) {
+        // A facet's springs are its block alone.
+        blocks.clear();
+        blocks.push(cps[cp].facet.index());
+    }
+
     fn secant_block_values_into(
         &self,
         tess: &Tessellation,

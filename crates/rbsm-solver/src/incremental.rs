@@ -818,6 +818,46 @@ impl<'a> SecantSolver<'a> {
         Ok(&self.cache.as_ref().expect("just set").2)
     }
 
+    /// Solves `columns` right-hand sides (free DOFs, one after the other) in place with the
+    /// factor of the last [`SecantSolver::unit_solution`].
+    ///
+    /// # Panics
+    /// If no factor is kept.
+    pub(crate) fn solve_kept(&mut self, rhs: &mut [f64], columns: usize) {
+        let t = std::time::Instant::now();
+        let (omega, numeric, q) = self.cache.take().expect("a kept factor");
+        let factor = crate::NumericFactor::from_numeric(&self.linear, numeric);
+        factor.solve_columns_in_place(rhs, columns);
+        self.cache = Some((omega, factor.into_numeric(), q));
+        self.t_solve += t.elapsed().as_secs_f64();
+    }
+
+    /// The free index of every DOF (`u32::MAX` where prescribed).
+    pub(crate) fn free_index(&self) -> &[u32] {
+        &self.linear.pattern.free_index
+    }
+
+    /// Seconds spent so far assembling, factorizing and solving.
+    pub(crate) fn solver_seconds(&self) -> f64 {
+        self.t_assemble + self.t_factorize + self.t_solve
+    }
+
+    /// The free DOFs.
+    pub(crate) fn free_count(&self) -> usize {
+        self.linear.pattern.n_free
+    }
+
+    /// The applied forces of the reference load.
+    pub(crate) fn forces(&self) -> &[f64] {
+        self.bcs.forces()
+    }
+
+    /// $\mathbf F^{\rm int} = \mathbf K_s(\omega)\mathbf q$, overwriting `f`.
+    pub(crate) fn internal_force_into(&self, damage: &Damage<'_>, q: &[f64], f: &mut [f64]) {
+        self.crack
+            .secant_internal_force_into(self.tess, self.law, damage, q, f);
+    }
+
     /// $\sum_d w_d(\mathbf K_t\mathbf v)_d$ over all DOFs (prescribed ones included), block by
     /// block in order; blocks without a weighted DOF are skipped.
     fn weighted_tangent_product(

@@ -32,6 +32,7 @@ mod ordering;
 mod pattern;
 pub mod recovery;
 pub mod sequential;
+pub(crate) mod update;
 pub mod vtk;
 
 pub use augmented::AugmentedSolver;
@@ -826,14 +827,23 @@ impl<'a> NumericFactor<'a> {
 
     /// Overwrites `rhs` (free DOFs) with the solution.
     pub fn solve_in_place(&self, rhs: &mut [f64]) {
+        self.solve_columns_in_place(rhs, 1);
+    }
+
+    /// Overwrites `rhs`, `columns` right-hand sides of one value per free DOF each, stored
+    /// one after the other, with their solutions (one pass of the factor for all).
+    pub fn solve_columns_in_place(&self, rhs: &mut [f64], columns: usize) {
         let nf = self.solver.pattern.n_free;
-        assert_eq!(rhs.len(), nf, "one value per free DOF");
+        assert_eq!(rhs.len(), nf * columns, "one value per free DOF and column");
+        if columns == 0 {
+            return;
+        }
         let par = factor_parallelism();
-        let mut x = Mat::<f64>::from_fn(nf, 1, |i, _| rhs[i]);
+        let mut x = Mat::<f64>::from_fn(nf, columns, |i, j| rhs[j * nf + i]);
         match (&self.numeric, &self.solver.symbolic) {
             (Numeric::Cholesky(l), SymbolicFactor::Cholesky(sym)) => {
                 let llt = LltRef::new(sym, l);
-                let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, par));
+                let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(columns, par));
                 llt.solve_in_place_with_conj(
                     faer::Conj::No,
                     x.as_mut(),
@@ -843,7 +853,7 @@ impl<'a> NumericFactor<'a> {
             }
             (Numeric::Ldlt(l), SymbolicFactor::Cholesky(sym)) => {
                 let ldlt = faer::sparse::linalg::cholesky::LdltRef::new(sym, l);
-                let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, par));
+                let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(columns, par));
                 ldlt.solve_in_place_with_conj(
                     faer::Conj::No,
                     x.as_mut(),
@@ -854,8 +864,10 @@ impl<'a> NumericFactor<'a> {
             (Numeric::Lu(lu), _) => lu.solve_in_place(x.as_mut()),
             _ => unreachable!("the numeric factor matches its symbolic factor"),
         }
-        for (i, r) in rhs.iter_mut().enumerate() {
-            *r = x[(i, 0)];
+        for (j, col) in rhs.chunks_exact_mut(nf).enumerate() {
+            for (i, r) in col.iter_mut().enumerate() {
+                *r = x[(i, j)];
+            }
         }
     }
 }

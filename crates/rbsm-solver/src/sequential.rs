@@ -14,13 +14,27 @@
 //!
 //! # An event
 //! With every CP on its tooth the model is linear: the unit-load solution
-//! $\hat{\mathbf q} = \mathbf K_s(\omega)^{-1}\hat{\mathbf F}$ (one factorization, the symbolic one
-//! kept from the first event) gives each CP the factor $\lambda_{cp}$ at which its equivalent
+//! $\hat{\mathbf q} = \mathbf K_s(\omega)^{-1}\hat{\mathbf F}$ (by an update of a kept factorization,
+//! below, or a numeric refactorization on the symbolic one of the first event) gives each CP the factor $\lambda_{cp}$ at which its equivalent
 //! strain $\varepsilon_{eq}(\lambda\hat{\boldsymbol\varepsilon}_{cp})$ reaches its tooth's strength
 //! (the ray's crossing of the ellipse, a quadratic). The smallest, $\lambda^*$ (ties to the lowest
 //! CP index), is the event: the state $\lambda^*\hat{\mathbf q}$ is recorded (a [`StepRecord`] with
-//! one iteration and one factorization), and that CP moves to its next tooth. The load factor is
+//! one iteration and one linear solve), and that CP moves to its next tooth. The load factor is
 //! free to fall from one event to the next: snap-back is traced without any control.
+//!
+//! # Updating the factorization
+//! An event changes the secant matrix in the few blocks that hold its CP
+//! ([`rbsm_kinematics::cracking::Cracking::damage_blocks_into`]). Rather than refactorizing,
+//! the factorization of an earlier event is kept and updated by the Woodbury identity over
+//! the free DOFs those blocks touch: a new DOF costs one solve with the kept factor (its
+//! column of $\mathbf K_0^{-1}$), an event a dense solve of the order of the touched DOFs and
+//! one pass over their columns. The updated solution's residual is checked with the
+//! kinematics' own internal force and refined (at most twice) like a direct solve's; the
+//! matrix is refactorized when more than `max_update` free DOFs are touched, or when the
+//! residual stays above $10^{-10}$ of the internal force. The energy released at an event is
+//! computed from the same changed blocks, $\Delta D = -\tfrac12\mathbf q_b^T\Delta\mathbf K\mathbf q_b$.
+//! `max_update = 0` refactorizes at every event (the reference the tests compare the
+//! updates with).
 //!
 //! # Energy balance
 //! Between events the model is linear, so the work along the path — the trapezoid rule over
@@ -50,6 +64,7 @@ use crate::incremental::{
     IncrementalError, IncrementalResult, LawSite, SecantSolver, StepRecord, StepState, cracking_of,
     positive, ray_crossing,
 };
+use crate::update::FactorUpdate;
 use crate::{BoundaryConditions, FillOrdering, LinearSolver};
 
 /// The options of a sequentially linear run.
@@ -78,6 +93,10 @@ pub struct SequentialOptions {
     pub displacement: Vec<(DofId, f64)>,
     /// The fill-reducing ordering of the factorizations.
     pub ordering: FillOrdering,
+    /// The most free DOFs the kept factorization is updated on (the blocks the events changed,
+    /// by the Woodbury identity) before the secant matrix is refactorized (default 240; 0
+    /// refactorizes at every event).
+    pub max_update: usize,
 }
 
 impl Default for SequentialOptions {
@@ -94,6 +113,7 @@ impl Default for SequentialOptions {
             load: Vec::new(),
             displacement: Vec::new(),
             ordering: FillOrdering::default(),
+            max_update: 240,
         }
     }
 }
@@ -143,6 +163,64 @@ fn trapezoid(q0: &[f64], f0: &[f64], q1: &[f64], f1: &[f64]) -> f64 {
     (0..q0.len())
         .map(|d| 0.5 * (f0[d] + f1[d]) * (q1[d] - q0[d]))
         .sum()
+}
+
+/// The unit-load solution by the kept factor's update (its new columns solved first), with
+/// up to two corrections of iterative refinement against the kinematics' own internal force
+/// (written to `f_hat`); `None` if the residual stays above $10^{-10}$ of the forces (the
+/// caller refactorizes).
+fn updated_solution(
+    solver: &mut SecantSolver<'_>,
+    update: &mut FactorUpdate,
+    damage: &Damage<'_>,
+    q_unit: &[f64],
+    f_hat: &mut [f64],
+) -> Option<Vec<f64>> {
+    let (mut columns, count) = update.pending_columns();
+    if count > 0 {
+        solver.solve_kept(&mut columns, count);
+        update.push_columns(&columns);
+    }
+    let free = solver.free_index().to_vec();
+    let nf = solver.free_count();
+    let mut x = vec![0.0; nf];
+    update.solve_into(&mut x);
+    let mut q = q_unit.to_vec();
+    let forces = solver.forces().to_vec();
+    let mut r = vec![0.0; nf];
+    let mut last = f64::INFINITY;
+    for pass in 0..3 {
+        crate::scatter(&free, &mut q, &x);
+        solver.internal_force_into(damage, &q, f_hat);
+        let scale = f_hat.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let mut r_norm = 0.0;
+        for (d, &f) in free.iter().enumerate() {
+            if f != u32::MAX {
+                r[f as usize] = forces[d] - f_hat[d];
+                r_norm += r[f as usize] * r[f as usize];
+            }
+        }
+        let r_norm = r_norm.sqrt();
+        if !(r_norm.is_finite() && scale.is_finite()) {
+            return None;
+        }
+        // Converged, or stalled at the round-off of the internal force itself (after the
+        // peak the load, and with it |F_int|, falls to 1 % of the stiffness times the
+        // displacements, whose sums it is): accept what a direct solve would give.
+        if r_norm <= 1e-12 * scale {
+            return Some(q);
+        }
+        if pass == 2 || r_norm > 0.5 * last {
+            return (r_norm <= 1e-10 * scale).then_some(q);
+        }
+        last = r_norm;
+        solver.solve_kept(&mut r, 1);
+        update.correct(&mut r);
+        for (xi, ri) in x.iter_mut().zip(&r) {
+            *xi += ri;
+        }
+    }
+    unreachable!("the loop returns")
 }
 
 /// Runs a sequentially linear analysis of `kin` on `tess` (the module docs), with the elastic
@@ -196,7 +274,11 @@ pub fn run<K: Kinematics + ?Sized>(
     let mut negative_release = vec![false; ncp];
     let mut strains = vec![[0.0; 2]; ncp];
     let mut f_hat = vec![0.0; n];
-    let mut f_new = vec![0.0; n];
+    // The unit load's prescribed values; the kept factorization's update; scratch.
+    let q_unit: Vec<f64> = bcs.prescribed().iter().map(|p| p.unwrap_or(0.0)).collect();
+    let mut update: Option<FactorUpdate> = None;
+    let mut t_update = 0.0;
+    let (mut blocks, mut dofs) = (Vec::new(), Vec::new());
     // The last point of the path (the last record's state, before its event), its internal
     // force, and the work so far.
     let (mut q_prev, mut f_ext_prev, mut f_int_prev) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -226,10 +308,33 @@ pub fn run<K: Kinematics + ?Sized>(
         if steps.len() >= options.max_events {
             break "max_steps";
         }
-        let q_hat = solver.unit_solution(&omega)?.to_vec();
-        let t = std::time::Instant::now();
+        let (t, in_solver) = (std::time::Instant::now(), solver.solver_seconds());
+        let factorized_before = solver.factorizations;
         let damage = Damage::new(&cps, &omega);
-        crack.secant_internal_force_into(tess, law, &damage, &q_hat, &mut f_hat);
+        let q_hat = match update
+            .as_mut()
+            .filter(|u| u.len() <= options.max_update)
+            .and_then(|u| updated_solution(&mut solver, u, &damage, &q_unit, &mut f_hat))
+        {
+            Some(q) => q,
+            None => {
+                let q = solver.unit_solution(&omega)?.to_vec();
+                crack.secant_internal_force_into(tess, law, &damage, &q, &mut f_hat);
+                update = (options.max_update > 0).then(|| {
+                    let free = solver.free_index();
+                    let mut x0 = vec![0.0; solver.free_count()];
+                    for (d, &f) in free.iter().enumerate() {
+                        if f != u32::MAX {
+                            x0[f as usize] = q[d];
+                        }
+                    }
+                    FactorUpdate::new(x0)
+                });
+                q
+            }
+        };
+        t_update += t.elapsed().as_secs_f64() - (solver.solver_seconds() - in_solver);
+        let t = std::time::Instant::now();
         crack.law_strains_into(tess, law, &cps, &q_hat, &mut strains);
         // The critical CP: the smallest factor at which a CP reaches its tooth's strength.
         let mut critical: Option<(f64, usize)> = None;
@@ -322,7 +427,7 @@ pub fn run<K: Kinematics + ?Sized>(
             n_damaged: omega.iter().filter(|&&w| w > 0.0).count(),
             n_cracked: omega.iter().filter(|&&w| w > 0.5).count(),
             iterations: 1,
-            factorizations: 1,
+            factorizations: solver.factorizations - factorized_before,
             post_peak,
         };
         observer(
@@ -368,20 +473,41 @@ pub fn run<K: Kinematics + ?Sized>(
         tooth[k] += 1;
         let next = teeth_k[tooth[k]];
         undo = Some((k, history[k]));
+        // The blocks the event changes: their change updates the kept factor, and releases
+        // ΔD = −½ q_bᵀ ΔK q_b at the fixed state (computed block by block, free of the
+        // cancellation of two stored energies).
+        crack.damage_blocks_into(tess, &cps, k, &mut blocks);
+        let mut before = Vec::with_capacity(blocks.len());
+        for &b in &blocks {
+            kin.block_dofs_into(tess, b, &mut dofs);
+            let mut v = vec![0.0; dofs.len() * dofs.len()];
+            crack.secant_block_values_into(tess, law, &Damage::new(&cps, &omega), b, &mut v);
+            before.push(v);
+        }
         omega[k] = next.omega;
         history[k] = CpHistory {
             kappa: next.kappa,
             omega: next.omega,
         };
-        crack.secant_internal_force_into(
-            tess,
-            law,
-            &Damage::new(&cps, &omega),
-            &q_prev,
-            &mut f_new,
-        );
-        stored_jumped = 0.5 * (0..n).map(|d| q_prev[d] * f_new[d]).sum::<f64>();
-        let released = stored - stored_jumped;
+        let mut released = 0.0;
+        for (&b, old) in blocks.iter().zip(&before) {
+            kin.block_dofs_into(tess, b, &mut dofs);
+            let m = dofs.len();
+            let mut delta = vec![0.0; m * m];
+            crack.secant_block_values_into(tess, law, &Damage::new(&cps, &omega), b, &mut delta);
+            for (dv, ov) in delta.iter_mut().zip(old) {
+                *dv -= ov;
+            }
+            for (a, da) in dofs.iter().enumerate() {
+                for (c, dc) in dofs.iter().enumerate() {
+                    released -= 0.5 * q_prev[da.index()] * delta[a * m + c] * q_prev[dc.index()];
+                }
+            }
+            if let Some(u) = update.as_mut() {
+                u.add_block(solver.free_index(), &dofs, &delta, &q_unit);
+            }
+        }
+        stored_jumped = stored - released;
         dissipated += released;
         dissipated_per_cp[k] += released;
         if released < 0.0 {
@@ -394,7 +520,8 @@ pub fn run<K: Kinematics + ?Sized>(
     if let Some((k, h)) = undo {
         history[k] = h;
     }
-    let timings = solver.timings(setup, t_law, t_energy);
+    let mut timings = solver.timings(setup, t_law, t_energy);
+    timings.push(("update", t_update));
     let factorizations = solver.factorizations;
     drop(solver);
     Ok(IncrementalResult {

@@ -524,3 +524,60 @@ fn sequential_runs_are_deterministic_across_thread_counts() {
         assert_same_bits(id, &a, &b);
     }
 }
+
+/// The kept factorization's updates (Woodbury, `max_update`) follow the path a refactorization
+/// at every event traces: the same events, load factors and energies to round-off, for every
+/// cracking kinematics, through the whole softening curve (with a small bound, so that the
+/// update is discarded and rebuilt many times on the way).
+#[test]
+fn sequential_factor_updates_trace_the_refactorized_path() {
+    use rbsm_solver::sequential::{self, SequentialOptions};
+    for id in CRACKING {
+        let Square {
+            tess,
+            law,
+            damage,
+            kin,
+            bcs,
+            load,
+        } = Square::new(id);
+        let run_with = |max_update: usize| {
+            let opts = SequentialOptions {
+                max_events: 400,
+                max_update,
+                load: load.clone(),
+                ..Default::default()
+            };
+            sequential::run(kin.as_ref(), &tess, &law, &damage, &bcs, &opts, |_, _| {
+                Ok(())
+            })
+            .unwrap()
+        };
+        let (direct, updated) = (run_with(0), run_with(120));
+        assert_eq!(direct.steps.len(), updated.steps.len(), "{id}");
+        assert!(
+            updated.factorizations * 2 < direct.factorizations,
+            "{id}: {} factorizations updated, {} direct",
+            updated.factorizations,
+            direct.factorizations
+        );
+        let scale = direct.peak_load();
+        for (a, b) in direct.steps.iter().zip(&updated.steps) {
+            assert!(
+                (a.load - b.load).abs() <= 1e-9 * scale,
+                "{id}: event {} load {} vs {}",
+                a.step,
+                a.load,
+                b.load
+            );
+            assert!(
+                (a.dissipated - b.dissipated).abs() <= 1e-9 * a.work.abs().max(1e-300),
+                "{id}: event {} dissipated {} vs {}",
+                a.step,
+                a.dissipated,
+                b.dissipated
+            );
+            assert_eq!(a.n_damaged, b.n_damaged, "{id}: event {}", a.step);
+        }
+    }
+}

@@ -157,6 +157,12 @@ fn run_sequential(id: &str, tess: &Tessellation, tune: impl FnOnce(&mut Sequenti
     {
         opts.max_drop = d;
     }
+    if let Some(m) = std::env::var("RBSM_STRIP_UPDATE")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        opts.max_update = m;
+    }
     tune(&mut opts);
     opts.load = load;
     opts.displacement = displacement;
@@ -293,7 +299,8 @@ fn notched_strip_by_sequentially_linear_analysis_cracks_through_and_balances() {
 /// `RBSM_STRIP_S` (default "2,1,0.5") for the kinematics in `RBSM_STRIP_KINEMATICS`, printing
 /// the table (`RBSM_STRIP_LU=1`: the LU tangent instead of GMRES; `RBSM_STRIP_HOLD=1`:
 /// the predictor and held CPs; `RBSM_STRIP_SLA=1`: sequentially linear analysis instead, with
-/// `RBSM_STRIP_TEETH=damage,stress`, `RBSM_STRIP_DROP` the saw-tooth's `max_drop` and
+/// `RBSM_STRIP_TEETH=damage,stress`, `RBSM_STRIP_DROP` the saw-tooth's `max_drop`,
+/// `RBSM_STRIP_UPDATE` the factor update's `max_update` and
 /// `RBSM_STRIP_SLA_TOL` the balance tolerance;
 /// `RBSM_TRACE=1`: a line per step); with s = 1 and 0.5 among them it
 /// asserts the mesh objectivity of the dissipated energy per ligament area (< 15 %) for
