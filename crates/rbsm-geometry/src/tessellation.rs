@@ -118,6 +118,8 @@ pub struct Tessellation {
     cell_tris: Vec<TriId>,
     segment_ptr: Vec<u32>,
     segments: Vec<BoundarySegment>,
+    /// Every facet's [`FacetGeometry`], once [`Tessellation::keep_facet_geometry`] asked.
+    facet_geometry: std::sync::OnceLock<Vec<FacetGeometry>>,
 }
 
 fn orient(a: Point2, b: Point2, c: Point2) -> f64 {
@@ -563,6 +565,7 @@ impl Tessellation {
             cell_tris,
             segment_ptr,
             segments,
+            facet_geometry: std::sync::OnceLock::new(),
         })
     }
 
@@ -697,6 +700,25 @@ impl Tessellation {
 
     /// Normal, tangent, nucleus distance, length, ends and midpoint of a facet.
     pub fn facet_geometry(&self, f: FacetId) -> FacetGeometry {
+        match self.facet_geometry.get() {
+            Some(kept) => kept[f.index()],
+            None => self.compute_facet_geometry(f),
+        }
+    }
+
+    /// Computes every facet's geometry once and keeps it (96 bytes a facet): for solvers that
+    /// evaluate the model thousands of times (the cracking solvers). An elastic solve, which
+    /// visits each facet a few times, does not need it; [`Tessellation::facet_geometry`] is the
+    /// same either way, bit for bit.
+    pub fn keep_facet_geometry(&self) {
+        self.facet_geometry.get_or_init(|| {
+            (0..self.facets.len())
+                .map(|f| self.compute_facet_geometry(FacetId(f as u32)))
+                .collect()
+        });
+    }
+
+    fn compute_facet_geometry(&self, f: FacetId) -> FacetGeometry {
         let fc = &self.facets[f.index()];
         let (xi, xj) = (self.nucleus(fc.cells[0]), self.nucleus(fc.cells[1]));
         let d = xj - xi;

@@ -681,3 +681,17 @@ fn boundary_margin_keeps_interior_nuclei_off_the_boundary_line_and_is_off_by_def
     let e = generate_nuclei(&d, &with(-1.0, 1)).unwrap_err().to_string();
     assert!(e.contains("boundary_margin = -1"), "{e}");
 }
+
+#[test]
+fn kept_facet_geometry_is_the_computed_one_bit_for_bit() {
+    for (name, d, s) in domains() {
+        let t = Tessellation::try_random(&d, &NucleiParams::new(s, 5)).unwrap();
+        let computed: Vec<FacetGeometry> = (0..t.facets().len())
+            .map(|f| t.facet_geometry(FacetId(f as u32)))
+            .collect();
+        t.keep_facet_geometry();
+        for (f, g) in computed.iter().enumerate() {
+            assert_eq!(*g, t.facet_geometry(FacetId(f as u32)), "{name}: facet {f}");
+        }
+    }
+}

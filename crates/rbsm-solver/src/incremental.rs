@@ -1620,6 +1620,7 @@ pub fn run<K: Kinematics + ?Sized>(
     mut observer: impl FnMut(&StepRecord, &StepState<'_>) -> Result<(), String>,
 ) -> Result<IncrementalResult, IncrementalError> {
     let t_setup = std::time::Instant::now();
+    tess.keep_facet_geometry();
     options.validate()?;
     let crack = cracking_of(kin)?;
     let cps = kin.contact_points(tess);
