@@ -638,6 +638,23 @@ impl Cracking for BeamParticle {
         blocks.extend(cps[cp].cells.iter().map(|c| nf + c.index()));
     }
 
+    fn rank_one_block(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        block: usize,
+        g: &mut Vec<f64>,
+    ) -> Option<f64> {
+        // A cell's volumetric block λ V g gᵀ; a facet's block is not of this form.
+        let nf = tess.facets().len();
+        let cell = CellId(block.checked_sub(nf)? as u32);
+        g.clear();
+        g.resize(3 * (1 + tess.cell_facets(cell).len()), 0.0);
+        let keep = |k: usize| damage.keep_of_facet(k);
+        Some(self.volumetric_vector_with(tess, law, &keep, cell, g))
+    }
+
     fn secant_block_values_into(
         &self,
         tess: &Tessellation,

@@ -776,9 +776,38 @@ pub fn run_cracking<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw) -> Result<R
             ));
         }
     }
+    // Rank-one blocks: α g gᵀ is the block's value, α the same at every damage.
+    let mut g = Vec::new();
+    let mut rank_one = 0;
+    for (b, v) in base.iter().enumerate() {
+        let Some(alpha) = crack.rank_one_block(&tess, law, &damage, b, &mut g) else {
+            continue;
+        };
+        rank_one += 1;
+        let m = g.len();
+        if m * m != v.len() {
+            return Err(fail(
+                "damage blocks",
+                format!(
+                    "rank-one block {b}: g has {m} entries for a block of {}",
+                    v.len()
+                ),
+            ));
+        }
+        let err = max_abs((0..m * m).map(|rc| alpha * g[rc / m] * g[rc % m] - v[rc])) / bmax;
+        let alpha0 = crack.rank_one_block(&tess, law, &none, b, &mut g);
+        if err > 1e-14 || alpha0 != Some(alpha) {
+            return Err(fail(
+                "damage blocks",
+                format!(
+                    "rank-one block {b}: |α g gᵀ − K_b| {err:.1e}, α {alpha} vs {alpha0:?} undamaged"
+                ),
+            ));
+        }
+    }
     report.checks.push((
         "damage blocks",
-        format!("{ncp} CPs: each changes only its declared blocks"),
+        format!("{ncp} CPs: each changes only its declared blocks; {rank_one} rank-one blocks"),
     ));
 
     // 5. Law strains under an affine field.

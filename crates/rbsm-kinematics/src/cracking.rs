@@ -156,6 +156,23 @@ pub trait Cracking: Sync {
         blocks: &mut Vec<usize>,
     );
 
+    /// If block `block` has the form $\alpha\,\mathbf g\mathbf g^T$ under every damage field
+    /// (rank one, $\mathbf g$ depending on the damage, $\alpha$ not): $\alpha$, with
+    /// $\mathbf g$ over the block's DOFs written to `g` (resized). Default: no block is. A
+    /// solver updating a factorization then tracks the block by one vector instead of all its
+    /// DOFs (the conformance suite checks the form against the block's values).
+    fn rank_one_block(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        block: usize,
+        g: &mut Vec<f64>,
+    ) -> Option<f64> {
+        let _ = (tess, law, damage, block, g);
+        None
+    }
+
     /// The tangent stiffness block `block` at `u`: the secant block plus, for every CP whose
     /// damage grows with its strains, the rank-one term
     /// $(\partial\mathbf F^{\rm int}/\partial\omega_{cp})\,(\partial\omega_{cp}/\partial\mathbf u)^T$ with

@@ -482,8 +482,13 @@ pub fn run<K: Kinematics + ?Sized>(
         for &b in &blocks {
             kin.block_dofs_into(tess, b, &mut dofs);
             let mut v = vec![0.0; dofs.len() * dofs.len()];
-            crack.secant_block_values_into(tess, law, &Damage::new(&cps, &omega), b, &mut v);
-            before.push(v);
+            let damage = Damage::new(&cps, &omega);
+            crack.secant_block_values_into(tess, law, &damage, b, &mut v);
+            let mut g = Vec::new();
+            let rank_one = crack
+                .rank_one_block(tess, law, &damage, b, &mut g)
+                .map(|alpha| (alpha, g));
+            before.push((v, rank_one));
         }
         omega[k] = next.omega;
         history[k] = CpHistory {
@@ -491,11 +496,12 @@ pub fn run<K: Kinematics + ?Sized>(
             omega: next.omega,
         };
         let mut released = 0.0;
-        for (&b, old) in blocks.iter().zip(&before) {
+        for (&b, (old, old_rank_one)) in blocks.iter().zip(&before) {
             kin.block_dofs_into(tess, b, &mut dofs);
             let m = dofs.len();
             let mut delta = vec![0.0; m * m];
-            crack.secant_block_values_into(tess, law, &Damage::new(&cps, &omega), b, &mut delta);
+            let damage = Damage::new(&cps, &omega);
+            crack.secant_block_values_into(tess, law, &damage, b, &mut delta);
             for (dv, ov) in delta.iter_mut().zip(old) {
                 *dv -= ov;
             }
@@ -505,7 +511,20 @@ pub fn run<K: Kinematics + ?Sized>(
                 }
             }
             if let Some(u) = update.as_mut() {
-                u.add_block(solver.free_index(), &dofs, &delta, &q_unit);
+                // A rank-one block by its vector where it can, else by its DOFs.
+                let mut g = Vec::new();
+                let by_vector = match (
+                    old_rank_one,
+                    crack.rank_one_block(tess, law, &damage, b, &mut g),
+                ) {
+                    (Some((alpha_old, g_old)), Some(alpha)) if *alpha_old == alpha => {
+                        u.add_rank_one(solver.free_index(), b, &dofs, alpha, g_old, &g, &q_unit)
+                    }
+                    _ => false,
+                };
+                if !by_vector {
+                    u.add_block(solver.free_index(), &dofs, &delta, &q_unit);
+                }
             }
         }
         stored_jumped = stored - released;

@@ -15,7 +15,11 @@
 //! \mathbf w = \mathbf x_0 + \mathbf Z\mathbf d,\quad
 //! (\mathbf I + \mathbf C\mathbf Z_T)\,\mathbf y = \mathbf C\,\mathbf E^T\mathbf w,$$
 //! a dense $t\times t$ system and one pass over $\mathbf Z$: $O(n_f t + t^3)$ instead of a
-//! factorization. The form needs no inverse of $\mathbf C$ (a change that removes a block's
+//! factorization. A column of $\mathbf E$ may also be a sparse vector instead of a DOF (a
+//! *vector slot*): a block of the form $\alpha\mathbf g\mathbf g^T$ whose $\mathbf g$ changes
+//! only on DOFs already touched, $\mathbf g = \mathbf g_0 + \boldsymbol\delta$, changes by
+//! $\alpha(\mathbf g_0\boldsymbol\delta^T + \boldsymbol\delta\mathbf g_0^T + \boldsymbol\delta\boldsymbol\delta^T)$:
+//! one slot for $\mathbf g_0$ instead of every DOF it spans. The form needs no inverse of $\mathbf C$ (a change that removes a block's
 //! stiffness entirely is singular). Its accuracy is that of the kept factor applied to the
 //! updated matrix; the caller checks the residual with the kinematics' own internal force,
 //! refines, and refactorizes when the update stops converging or $t$ grows past a bound.
@@ -29,8 +33,12 @@ pub(crate) struct FactorUpdate {
     nf: usize,
     /// Free index → slot in `touched` (`u32::MAX` if untouched).
     slot: Vec<u32>,
-    /// The touched free indices $T$, in the order they entered.
+    /// The slots in the order they entered: a touched free index, or (`u32::MAX`) a vector.
     touched: Vec<u32>,
+    /// A vector slot's free entries `(free index, value)` (empty for a DOF slot).
+    vectors: Vec<Vec<(u32, f64)>>,
+    /// The vector slot of a rank-one block, and its $\mathbf g_0$ over the block's DOFs.
+    rank_one: std::collections::HashMap<usize, (usize, Vec<f64>)>,
     /// $\mathbf Z$, column-major: `z[j * nf + i]`, for the first `z.len() / nf` slots.
     z: Vec<f64>,
     /// $\mathbf Z_T$ row-major ($t\times t$ once every slot has its column).
@@ -53,6 +61,8 @@ impl FactorUpdate {
             nf,
             slot: vec![u32::MAX; nf],
             touched: Vec::new(),
+            vectors: Vec::new(),
+            rank_one: Default::default(),
             z: Vec::new(),
             zt: Vec::new(),
             c: Vec::new(),
@@ -62,7 +72,7 @@ impl FactorUpdate {
         }
     }
 
-    /// $t$, the touched free DOFs.
+    /// $t$, the slots (touched free DOFs and vectors).
     pub(crate) fn len(&self) -> usize {
         self.touched.len()
     }
@@ -74,10 +84,120 @@ impl FactorUpdate {
         }
         let s = self.touched.len();
         self.slot[free as usize] = s as u32;
+        self.push_slot(free, Vec::new());
+        s
+    }
+
+    fn push_slot(&mut self, free: u32, vector: Vec<(u32, f64)>) {
         self.touched.push(free);
+        self.vectors.push(vector);
         self.c.push(Vec::new());
         self.d.push(0.0);
-        s
+    }
+
+    /// $\mathbf u_i^T\mathbf v$ for slot `i` and a free-DOF vector `v`.
+    fn project(&self, i: usize, v: &[f64]) -> f64 {
+        match self.touched[i] {
+            u32::MAX => self.vectors[i]
+                .iter()
+                .map(|&(k, a)| a * v[k as usize])
+                .sum(),
+            f => v[f as usize],
+        }
+    }
+
+    /// Adds `v` to $\mathbf C$ at `(row, col)` (slots).
+    fn add_c(&mut self, row: usize, col: usize, v: f64) {
+        let row = &mut self.c[row];
+        match row.iter_mut().find(|e| e.0 == col as u32) {
+            Some(e) => e.1 += v,
+            None => row.push((col as u32, v)),
+        }
+    }
+
+    /// The change of a rank-one block $\alpha\mathbf g\mathbf g^T$ over `dofs` from `g_old` to
+    /// `g_new`; `false` (nothing added) if $\mathbf g$ moved outside the DOFs already touched
+    /// or the block's first $\mathbf g_0$ (the caller adds the block's full change instead).
+    pub(crate) fn add_rank_one(
+        &mut self,
+        free_index: &[u32],
+        block: usize,
+        dofs: &[DofId],
+        alpha: f64,
+        g_old: &[f64],
+        g_new: &[f64],
+        q_prescribed: &[f64],
+    ) -> bool {
+        let m = dofs.len();
+        let (slot, g0) = match self.rank_one.get(&block) {
+            Some((slot, g0)) => (*slot, g0.clone()),
+            None => {
+                // g_old is the block's vector at the factorization (its first change).
+                let entries = dofs
+                    .iter()
+                    .zip(g_old)
+                    .filter(|&(d, &a)| free_index[d.index()] != u32::MAX && a != 0.0)
+                    .map(|(d, &a)| (free_index[d.index()], a))
+                    .collect();
+                let slot = self.touched.len();
+                self.push_slot(u32::MAX, entries);
+                self.rank_one.insert(block, (slot, g_old.to_vec()));
+                (slot, g_old.to_vec())
+            }
+        };
+        // The prescribed part of g0 against the prescribed values (the slot's share of −K_fp q_p).
+        let g0_p: f64 = dofs
+            .iter()
+            .zip(&g0)
+            .filter(|(d, _)| free_index[d.index()] == u32::MAX)
+            .map(|(d, &a)| a * q_prescribed[d.index()])
+            .sum();
+        let delta_old: Vec<f64> = g_old.iter().zip(&g0).map(|(a, b)| a - b).collect();
+        let delta_new: Vec<f64> = g_new.iter().zip(&g0).map(|(a, b)| a - b).collect();
+        let support: Vec<usize> = (0..m)
+            .filter(|&a| delta_old[a] != 0.0 || delta_new[a] != 0.0)
+            .collect();
+        // Only DOFs already touched (or prescribed) may carry δ: otherwise the slot saves nothing.
+        if support.iter().any(|&a| {
+            let f = free_index[dofs[a].index()];
+            f != u32::MAX && self.slot[f as usize] == u32::MAX
+        }) {
+            return false;
+        }
+        self.lu = None;
+        // α(g0 δᵀ + δ g0ᵀ + δ δᵀ), new less old, in the coordinates (slot of g0, DOFs of δ).
+        for &a in &support {
+            let da = delta_new[a] - delta_old[a];
+            let fa = free_index[dofs[a].index()];
+            let qa = q_prescribed[dofs[a].index()];
+            // Row of g0's slot, column a; and row a, column of g0's slot.
+            if fa == u32::MAX {
+                self.d[slot] -= alpha * da * qa;
+            } else {
+                let sa = self.slot[fa as usize] as usize;
+                self.add_c(slot, sa, alpha * da);
+                self.add_c(sa, slot, alpha * da);
+                self.d[sa] -= alpha * da * g0_p;
+            }
+            if fa == u32::MAX {
+                continue;
+            }
+            let sa = self.slot[fa as usize] as usize;
+            for &b in &support {
+                let v = alpha * (delta_new[a] * delta_new[b] - delta_old[a] * delta_old[b]);
+                if v == 0.0 {
+                    continue;
+                }
+                let fb = free_index[dofs[b].index()];
+                if fb == u32::MAX {
+                    self.d[sa] -= v * q_prescribed[dofs[b].index()];
+                } else {
+                    let sb = self.slot[fb as usize] as usize;
+                    self.add_c(sa, sb, v);
+                }
+            }
+        }
+        true
     }
 
     /// Adds the change `delta` (row-major, $m\times m$) of one block over its DOFs `dofs`;
@@ -109,12 +229,8 @@ impl FactorUpdate {
                     self.d[sa] -= v * q_prescribed[db.index()];
                     continue;
                 }
-                let sb = self.slot_of(fb) as u32;
-                let row = &mut self.c[sa];
-                match row.iter_mut().find(|e| e.0 == sb) {
-                    Some(e) => e.1 += v,
-                    None => row.push((sb, v)),
-                }
+                let sb = self.slot_of(fb);
+                self.add_c(sa, sb, v);
             }
         }
     }
@@ -126,8 +242,16 @@ impl FactorUpdate {
         let done = self.z.len() / self.nf;
         let count = self.touched.len() - done;
         let mut e = vec![0.0; count * self.nf];
-        for (j, &f) in self.touched[done..].iter().enumerate() {
-            e[j * self.nf + f as usize] = 1.0;
+        for j in 0..count {
+            let col = &mut e[j * self.nf..(j + 1) * self.nf];
+            match self.touched[done + j] {
+                u32::MAX => {
+                    for &(k, a) in &self.vectors[done + j] {
+                        col[k as usize] = a;
+                    }
+                }
+                f => col[f as usize] = 1.0,
+            }
         }
         (e, count)
     }
@@ -140,8 +264,8 @@ impl FactorUpdate {
         self.zt = vec![0.0; t * t];
         for j in 0..t {
             let col = &self.z[j * self.nf..(j + 1) * self.nf];
-            for (i, &f) in self.touched.iter().enumerate() {
-                self.zt[i * t + j] = col[f as usize];
+            for i in 0..t {
+                self.zt[i * t + j] = self.project(i, col);
             }
         }
         self.lu = None;
@@ -202,8 +326,7 @@ impl FactorUpdate {
         // w_T = x0_T + Z_T d.
         let w_t: Vec<f64> = (0..t)
             .map(|i| {
-                self.x0[self.touched[i] as usize]
-                    + (0..t).map(|j| self.z_at(i, j) * self.d[j]).sum::<f64>()
+                self.project(i, &self.x0) + (0..t).map(|j| self.z_at(i, j) * self.d[j]).sum::<f64>()
             })
             .collect();
         let y = self.y_of(&w_t);
@@ -224,7 +347,7 @@ impl FactorUpdate {
     /// iterative refinement).
     pub(crate) fn correct(&mut self, w: &mut [f64]) {
         let t = self.touched.len();
-        let w_t: Vec<f64> = (0..t).map(|i| w[self.touched[i] as usize]).collect();
+        let w_t: Vec<f64> = (0..t).map(|i| self.project(i, w)).collect();
         let y = self.y_of(&w_t);
         for j in 0..t {
             let a = y[(j, 0)];
@@ -314,5 +437,79 @@ mod tests {
             .map(|i| (w[i] - direct[(i, 0)]).abs())
             .fold(0.0, f64::max);
         assert!(err < 1e-13, "correction off by {err:.3e}");
+    }
+
+    /// A rank-one block α g gᵀ tracked by its vector: g changes on touched DOFs (and a
+    /// prescribed one) over two events; the updated solve is the direct one.
+    #[test]
+    fn a_rank_one_block_is_tracked_by_one_vector() {
+        let n = 12;
+        let mut k = Mat::<f64>::from_fn(n, n, |i, j| {
+            if i == j {
+                4.0
+            } else if i.abs_diff(j) == 1 {
+                -1.0
+            } else {
+                0.0
+            }
+        });
+        let free_index: Vec<u32> = (0..n as u32)
+            .map(|i| if i == 11 { u32::MAX } else { i })
+            .collect();
+        let nf = n - 1;
+        let qp: Vec<f64> = (0..n).map(|i| if i == 11 { 0.5 } else { 0.0 }).collect();
+        let dofs = [DofId(2), DofId(3), DofId(4), DofId(7), DofId(11)];
+        let alpha = 0.7;
+        let g0 = [0.3, -0.5, 0.2, 0.4, 0.6];
+        let add_outer = |k: &mut Mat<f64>, g: &[f64], sign: f64| {
+            for (a, da) in dofs.iter().enumerate() {
+                for (b, db) in dofs.iter().enumerate() {
+                    k[(da.index(), db.index())] += sign * alpha * g[a] * g[b];
+                }
+            }
+        };
+        add_outer(&mut k, &g0, 1.0);
+        let b_of =
+            |k: &Mat<f64>| Mat::<f64>::from_fn(nf, 1, |i, _| 1.0 + i as f64 - k[(i, 11)] * 0.5);
+        let kff = |k: &Mat<f64>| Mat::<f64>::from_fn(nf, nf, |i, j| k[(i, j)]);
+        let lu0 = kff(&k).partial_piv_lu();
+        let x0 = lu0.solve(b_of(&k));
+        let mut up = FactorUpdate::new((0..nf).map(|i| x0[(i, 0)]).collect());
+        // A DOF block on 3, 4 and the prescribed 11 touches them; then g moves there, twice.
+        let dof_block = [DofId(3), DofId(4)];
+        let delta = [-0.5, 0.2, 0.2, -0.3];
+        up.add_block(&free_index, &dof_block, &delta, &qp);
+        for (a, da) in dof_block.iter().enumerate() {
+            for (b, db) in dof_block.iter().enumerate() {
+                k[(da.index(), db.index())] += delta[2 * a + b];
+            }
+        }
+        let g1 = [0.3, -0.4, 0.1, 0.4, 0.5];
+        let g2 = [0.3, -0.2, 0.15, 0.4, 0.45];
+        for (old, new) in [(&g0, &g1), (&g1, &g2)] {
+            assert!(up.add_rank_one(&free_index, 9, &dofs, alpha, old, new, &qp));
+            add_outer(&mut k, old, -1.0);
+            add_outer(&mut k, new, 1.0);
+        }
+        // g moving onto an untouched DOF (2) is refused.
+        let g3 = [0.31, -0.2, 0.15, 0.4, 0.45];
+        assert!(!up.add_rank_one(&free_index, 9, &dofs, alpha, &g2, &g3, &qp));
+        let (mut e, count) = up.pending_columns();
+        assert_eq!(count, 3, "two DOFs and one vector");
+        let mut cols = Mat::<f64>::from_fn(nf, count, |i, j| e[j * nf + i]);
+        lu0.solve_in_place_with_conj(faer::Conj::No, cols.as_mut());
+        for j in 0..count {
+            for i in 0..nf {
+                e[j * nf + i] = cols[(i, j)];
+            }
+        }
+        up.push_columns(&e);
+        let mut x = vec![0.0; nf];
+        up.solve_into(&mut x);
+        let direct = kff(&k).partial_piv_lu().solve(b_of(&k));
+        let err = (0..nf)
+            .map(|i| (x[i] - direct[(i, 0)]).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-13, "updated solve off by {err:.3e}");
     }
 }
