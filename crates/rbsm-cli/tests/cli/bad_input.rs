@@ -345,7 +345,10 @@ fn bad_incremental_analysis_keys_are_named() {
     refused(
         "inc-update-without-sequential",
         &with("step = 0.0005", "step = 0.0005\nmax_update = 100"),
-        &["[analysis] max_update", "belongs to control = \"sequential\""],
+        &[
+            "[analysis] max_update",
+            "belongs to control = \"sequential\"",
+        ],
     );
     refused(
         "inc-no-step",
