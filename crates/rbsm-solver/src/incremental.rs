@@ -847,11 +847,6 @@ impl<'a> SecantSolver<'a> {
         self.linear.pattern.n_free
     }
 
-    /// The applied forces of the reference load.
-    pub(crate) fn forces(&self) -> &[f64] {
-        self.bcs.forces()
-    }
-
     /// $\mathbf F^{\rm int} = \mathbf K_s(\omega)\mathbf q$, overwriting `f`.
     pub(crate) fn internal_force_into(&self, damage: &Damage<'_>, q: &[f64], f: &mut [f64]) {
         self.crack

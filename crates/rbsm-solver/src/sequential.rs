@@ -173,6 +173,8 @@ fn updated_solution(
     solver: &mut SecantSolver<'_>,
     update: &mut FactorUpdate,
     damage: &Damage<'_>,
+    free: &[u32],
+    forces: &[f64],
     q_unit: &[f64],
     f_hat: &mut [f64],
 ) -> Option<Vec<f64>> {
@@ -181,16 +183,14 @@ fn updated_solution(
         solver.solve_kept(&mut columns, count);
         update.push_columns(&columns);
     }
-    let free = solver.free_index().to_vec();
     let nf = solver.free_count();
     let mut x = vec![0.0; nf];
     update.solve_into(&mut x);
     let mut q = q_unit.to_vec();
-    let forces = solver.forces().to_vec();
     let mut r = vec![0.0; nf];
     let mut last = f64::INFINITY;
     for pass in 0..3 {
-        crate::scatter(&free, &mut q, &x);
+        crate::scatter(free, &mut q, &x);
         solver.internal_force_into(damage, &q, f_hat);
         let scale = f_hat.iter().map(|v| v * v).sum::<f64>().sqrt();
         let mut r_norm = 0.0;
@@ -278,6 +278,7 @@ pub fn run<K: Kinematics + ?Sized>(
     // The unit load's prescribed values; the kept factorization's update; scratch.
     let q_unit: Vec<f64> = bcs.prescribed().iter().map(|p| p.unwrap_or(0.0)).collect();
     let mut update: Option<FactorUpdate> = None;
+    let free_index = solver.free_index().to_vec();
     let mut t_update = 0.0;
     let (mut blocks, mut dofs) = (Vec::new(), Vec::new());
     // The last point of the path (the last record's state, before its event), its internal
@@ -315,8 +316,17 @@ pub fn run<K: Kinematics + ?Sized>(
         let q_hat = match update
             .as_mut()
             .filter(|u| u.len() <= options.max_update)
-            .and_then(|u| updated_solution(&mut solver, u, &damage, &q_unit, &mut f_hat))
-        {
+            .and_then(|u| {
+                updated_solution(
+                    &mut solver,
+                    u,
+                    &damage,
+                    &free_index,
+                    forces,
+                    &q_unit,
+                    &mut f_hat,
+                )
+            }) {
             Some(q) => q,
             None => {
                 let q = solver.unit_solution(&omega)?.to_vec();
@@ -488,7 +498,7 @@ pub fn run<K: Kinematics + ?Sized>(
             let rank_one = crack
                 .rank_one_block(tess, law, &damage, b, &mut g)
                 .map(|alpha| (alpha, g));
-            before.push((v, rank_one));
+            before.push((dofs.clone(), v, rank_one));
         }
         omega[k] = next.omega;
         history[k] = CpHistory {
@@ -496,8 +506,7 @@ pub fn run<K: Kinematics + ?Sized>(
             omega: next.omega,
         };
         let mut released = 0.0;
-        for (&b, (old, old_rank_one)) in blocks.iter().zip(&before) {
-            kin.block_dofs_into(tess, b, &mut dofs);
+        for (&b, (dofs, old, old_rank_one)) in blocks.iter().zip(&before) {
             let m = dofs.len();
             let mut delta = vec![0.0; m * m];
             let damage = Damage::new(&cps, &omega);
@@ -518,12 +527,12 @@ pub fn run<K: Kinematics + ?Sized>(
                     crack.rank_one_block(tess, law, &damage, b, &mut g),
                 ) {
                     (Some((alpha_old, g_old)), Some(alpha)) if *alpha_old == alpha => {
-                        u.add_rank_one(solver.free_index(), b, &dofs, alpha, g_old, &g, &q_unit)
+                        u.add_rank_one(solver.free_index(), b, dofs, alpha, g_old, &g, &q_unit)
                     }
                     _ => false,
                 };
                 if !by_vector {
-                    u.add_block(solver.free_index(), &dofs, &delta, &q_unit);
+                    u.add_block(solver.free_index(), dofs, &delta, &q_unit);
                 }
             }
         }
