@@ -10,8 +10,11 @@ const USAGE: &str = "\
 usage: cargo xtask <command> [args]
 
 commands:
-  reproduce [--only LIST] [--quick] [--check]
-      regenerate the tables and figures of Safarnejad & Shahbeyk (2016) into results/
+  reproduce [--only LIST] [--quick] [--check] [--all]
+      regenerate the tables and figures of Safarnejad & Shahbeyk (2016) into results/;
+      `--only fracture` runs the fracture studies instead (rbsm-fracture-benchmarks: the
+      issue's sizes into results/fracture/, hours; with --quick the small meshes CI checks,
+      into results/fracture-quick/, minutes), `--all` the paper's artefacts and then them
   phases [--kinematics ID] [--cells N[,N...]] [--ordering nd|amd]
          [--form auto|assembled|augmented] [--refactorize]
       time the pipeline phase by phase (uniaxial tension, square of side sqrt(N) mm, s = 1 mm),
@@ -116,7 +119,55 @@ fn reproduce(args: &[String]) -> ExitCode {
         );
         return ExitCode::FAILURE;
     }
-    run_release_bin("rbsm-paper-safarnejad2016", "reproduce", args)
+    // `--only` may name `fracture` (the fracture studies, their own binary) beside the paper's
+    // artefacts; `--all` runs both.
+    let mut paper: Vec<String> = Vec::new();
+    let mut fracture = false;
+    let mut all = false;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let (flag, inline) = match a.split_once('=') {
+            Some((f, v)) if f == "--only" => (f, Some(v.to_owned())),
+            _ => (a.as_str(), None),
+        };
+        match flag {
+            "--all" => all = true,
+            "--only" => {
+                let Some(v) = inline.or_else(|| it.next().cloned()) else {
+                    eprintln!("error: `--only` needs a value");
+                    return ExitCode::from(2);
+                };
+                let rest: Vec<&str> = v
+                    .split(',')
+                    .map(str::trim)
+                    .filter(|s| {
+                        let f = *s == "fracture";
+                        fracture |= f;
+                        !f && !s.is_empty()
+                    })
+                    .collect();
+                if !rest.is_empty() {
+                    paper.push("--only".into());
+                    paper.push(rest.join(","));
+                }
+            }
+            _ => paper.push(a.clone()),
+        }
+    }
+    // The options both binaries take.
+    let shared: Vec<String> = paper
+        .iter()
+        .filter(|a| matches!(a.as_str(), "--quick" | "--check"))
+        .cloned()
+        .collect();
+    let paper_wanted = all || !fracture || paper.iter().any(|a| a == "--only");
+    if paper_wanted {
+        let code = run_release_bin("rbsm-paper-safarnejad2016", "reproduce", &paper);
+        if code != ExitCode::SUCCESS || !(all || fracture) {
+            return code;
+        }
+    }
+    run_release_bin("rbsm-fracture-benchmarks", "fracture", &shared)
 }
 
 /// Runs the `phases` binary once per size in a fresh process and prints one table.

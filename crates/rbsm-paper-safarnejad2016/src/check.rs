@@ -62,7 +62,7 @@ fn csv_files(dir: &Path) -> Result<Vec<String>, PaperError> {
     Ok(names)
 }
 
-/// The CSV files of `dir` and of its subfolders one level down (`ensemble/…`), named relative
+/// The CSV files of `dir` and of its subfolders one level down (`ensemble/…`; not `fracture…`), named relative
 /// to the top folder.
 fn list_csv(dir: &Path, prefix: &str, names: &mut Vec<String>) -> Result<(), PaperError> {
     let entries = fs::read_dir(dir).map_err(|source| PaperError::Read {
@@ -78,7 +78,13 @@ fn list_csv(dir: &Path, prefix: &str, names: &mut Vec<String>) -> Result<(), Pap
         let path = e.path();
         if name.ends_with(".csv") && path.is_file() {
             names.push(format!("{prefix}{name}"));
-        } else if prefix.is_empty() && path.is_dir() && !name.starts_with('.') {
+        } else if prefix.is_empty()
+            && path.is_dir()
+            && !name.starts_with('.')
+            // The fracture studies' folders are checked by their own binary
+            // (`rbsm-fracture-benchmarks`, `cargo xtask reproduce --only fracture --check`).
+            && !name.starts_with("fracture")
+        {
             list_csv(&path, &format!("{name}/"), names)?;
         }
     }

@@ -558,21 +558,34 @@ pub(crate) struct LawSite<'a> {
 }
 
 impl<'a> LawSite<'a> {
-    /// The lengths, the normal modulus and the CPs that carry the law; every such CP checked
-    /// for snap-back.
+    /// The lengths, the normal modulus and the CPs that carry the law (those that can, less
+    /// `elastic`); every such CP checked for snap-back.
     pub(crate) fn new(
         crack: &dyn Cracking,
         tess: &Tessellation,
         law: &ElasticLaw,
         damage_law: &'a DamageLaw,
         cps: &[ContactPoint],
+        elastic: &[usize],
     ) -> Result<Self, IncrementalError> {
-        let site = LawSite {
+        let mut site = LawSite {
             law: damage_law,
             e_n: crack.normal_modulus(law),
             lengths: rbsm_kinematics::cracking::law_lengths(tess, cps),
             active: cps.iter().map(|cp| crack.carries_damage(cp)).collect(),
         };
+        for &k in elastic {
+            match site.active.get_mut(k) {
+                Some(a) => *a = false,
+                None => {
+                    return Err(IncrementalError::Option {
+                        name: "elastic_cps",
+                        value: k as f64,
+                        why: "a CP index beyond the kinematics' contact points",
+                    });
+                }
+            }
+        }
         for (k, &l) in site.lengths.iter().enumerate() {
             if site.active[k] {
                 damage_law.check_length(k, l, site.e_n)?;
@@ -1619,7 +1632,7 @@ pub fn run<K: Kinematics + ?Sized>(
     options.validate()?;
     let crack = cracking_of(kin)?;
     let cps = kin.contact_points(tess);
-    let site = LawSite::new(crack, tess, law, damage_law, &cps)?;
+    let site = LawSite::new(crack, tess, law, damage_law, &cps, &[])?;
     let nonsymmetric = crack.secant_symmetry() != rbsm_kinematics::Symmetry::Symmetric;
     // The secant matrix keeps the kinematics' secant symmetry (Cholesky where symmetric).
     // Newton's tangent is non-symmetric for every kinematics: where the secant matrix is

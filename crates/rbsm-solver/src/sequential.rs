@@ -97,6 +97,10 @@ pub struct SequentialOptions {
     /// by the Woodbury identity) before the secant matrix is refactorized (default 240; 0
     /// refactorizes at every event).
     pub max_update: usize,
+    /// CPs that stay elastic whatever their strain (indices into the kinematics' contact
+    /// points; default none): the bearing zone under a loading platen, where the law's
+    /// compressive and shear limits would otherwise fail the cells a rigid platen presses.
+    pub elastic_cps: Vec<usize>,
 }
 
 impl Default for SequentialOptions {
@@ -114,6 +118,7 @@ impl Default for SequentialOptions {
             displacement: Vec::new(),
             ordering: FillOrdering::default(),
             max_update: 240,
+            elastic_cps: Vec::new(),
         }
     }
 }
@@ -248,7 +253,7 @@ pub fn run<K: Kinematics + ?Sized>(
     options.validate()?;
     let crack = cracking_of(kin)?;
     let cps = kin.contact_points(tess);
-    let site = LawSite::new(crack, tess, law, damage_law, &cps)?;
+    let site = LawSite::new(crack, tess, law, damage_law, &cps, &options.elastic_cps)?;
     let mut linear = LinearSolver::try_new_with_symmetry(
         kin,
         tess,

@@ -1,0 +1,216 @@
+//! `fracture`: run the fracture studies and write their CSV files and figures. Normally run as
+//! `cargo xtask reproduce --only fracture [--quick] [--check]`; see `--help`.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use rbsm_fracture_benchmarks::figures::{FIGURE_DIR, figures_from_csv};
+use rbsm_fracture_benchmarks::studies::{Plan, STUDIES, Scale, run_plan};
+use rbsm_paper_safarnejad2016::check;
+use rbsm_paper_safarnejad2016::output::{OutputFile, write_folder};
+
+const USAGE: &str = "\
+usage: fracture [--quick] [--check] [--only LIST --out DIR]
+
+Runs the fracture studies (Brazilian splitting, notched three-point bending and the size effect,
+notched-strip tension objectivity) with every cracking kinematics and writes their CSV files and
+SVG figures.
+
+options:
+  --quick        small meshes of the same specimens (minutes; CI checks this variant), into
+                 results/fracture-quick/ instead of results/fracture/ (the issue's sizes: hours)
+  --check        run into a temporary folder and compare with the committed folder (same files,
+                 headers and row counts, numbers within 1e-9 + 1e-9 |committed|), and draw the
+                 figures again from the committed CSV files (byte for byte)
+  --only LIST    comma-separated studies (brazilian, beam, tension); needs --out
+  --out DIR      write into DIR
+  -h, --help     print this message
+
+Progress and the wall time of every run go to stderr; the runs share the cores (rayon).
+";
+
+struct Options {
+    quick: bool,
+    check: bool,
+    only: Option<Vec<String>>,
+    out: Option<PathBuf>,
+}
+
+fn parse(args: &[String]) -> Result<Option<Options>> {
+    let mut o = Options {
+        quick: false,
+        check: false,
+        only: None,
+        out: None,
+    };
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "-h" | "--help" => return Ok(None),
+            "--quick" => o.quick = true,
+            "--check" => o.check = true,
+            "--only" => {
+                let v = it.next().context("`--only` needs a value")?;
+                let list: Vec<String> = v
+                    .split(',')
+                    .map(|s| s.trim().to_string())
+                    .filter(|s| !s.is_empty())
+                    .collect();
+                for s in &list {
+                    if !STUDIES.contains(&s.as_str()) {
+                        bail!(
+                            "`--only {v}`: unknown study `{s}` (known: {})",
+                            STUDIES.join(", ")
+                        );
+                    }
+                }
+                o.only = Some(list);
+            }
+            "--out" => o.out = Some(PathBuf::from(it.next().context("`--out` needs a value")?)),
+            other => bail!("unknown argument `{other}`\n\n{USAGE}"),
+        }
+    }
+    if o.check && (o.only.is_some() || o.out.is_some()) {
+        bail!("`--check` regenerates the whole variant; it refuses `--only` and `--out`");
+    }
+    if o.only.is_some() && o.out.is_none() {
+        bail!("`--only` writes a part of the studies; give it a folder of its own with `--out`");
+    }
+    Ok(Some(o))
+}
+
+fn workspace_root() -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    root.canonicalize().unwrap_or(root)
+}
+
+/// Runs the plan, prints the timings, returns the files.
+fn generate(o: &Options, start: Instant) -> Result<Vec<OutputFile>> {
+    let mut plan = if o.quick { Plan::quick() } else { Plan::full() };
+    if let Some(only) = &o.only {
+        let names: Vec<&str> = only.iter().map(String::as_str).collect();
+        plan = plan.only(&names)?;
+    }
+    eprintln!(
+        "[fracture] {} variant, kinematics {}",
+        plan.scale.folder(),
+        plan.kinematics.join(",")
+    );
+    let progress =
+        move |msg: &str| eprintln!("[fracture {:7.1} s] {msg}", start.elapsed().as_secs_f64());
+    let (files, timings) = run_plan(&plan, &progress).context("running the studies")?;
+    let mut per_study: Vec<(String, f64)> = Vec::new();
+    for (study, _, _, _, secs) in &timings {
+        match per_study.iter_mut().find(|(s, _)| s == study) {
+            Some(e) => e.1 += secs,
+            None => per_study.push((study.clone(), *secs)),
+        }
+    }
+    for (study, secs) in &per_study {
+        eprintln!("[fracture] {study}: {secs:.1} s of runs (summed over the runs)");
+    }
+    eprintln!(
+        "[fracture] all runs in {:.1} s wall",
+        start.elapsed().as_secs_f64()
+    );
+    Ok(files
+        .into_iter()
+        .map(|f| OutputFile {
+            name: f.name,
+            table: f.table,
+        })
+        .collect())
+}
+
+fn run(o: &Options) -> Result<ExitCode> {
+    let start = Instant::now();
+    let scale = if o.quick { Scale::Quick } else { Scale::Full };
+    let committed = workspace_root().join("results").join(scale.folder());
+    if o.check {
+        let scratch =
+            std::env::temp_dir().join(format!("rbsm-fracture-check-{}", std::process::id()));
+        let files = generate(o, start)?;
+        write_folder(&scratch, &files)
+            .with_context(|| format!("writing the regenerated files to {}", scratch.display()))?;
+        let report = check::compare_folders(&committed, &scratch);
+        let _ = std::fs::remove_dir_all(&scratch);
+        let report = report.with_context(|| format!("comparing with {}", committed.display()))?;
+        for p in &report.problems {
+            eprintln!("check: {p}");
+        }
+        let figs = figures_from_csv(&committed)?;
+        let mut figure_problems = Vec::new();
+        for (name, svg) in &figs {
+            match std::fs::read(committed.join(FIGURE_DIR).join(name)) {
+                Ok(b) if b == svg.as_bytes() => {}
+                Ok(_) => figure_problems.push(format!("`{FIGURE_DIR}/{name}` differs")),
+                Err(_) => figure_problems.push(format!("`{FIGURE_DIR}/{name}` is not committed")),
+            }
+        }
+        for p in &figure_problems {
+            eprintln!("check: {p}");
+        }
+        if let Some(w) = report.worst.as_ref().filter(|w| w.ratio > 0.0) {
+            eprintln!(
+                "check: largest difference: {} line {}, column `{}`: committed {}, regenerated {} ({:.3e} of the tolerance)",
+                w.file, w.line, w.column, w.committed, w.fresh, w.ratio
+            );
+        }
+        if report.passed() && figure_problems.is_empty() {
+            eprintln!(
+                "check: passed: {} files, {} numbers, {} figures ({:.1} s)",
+                report.files,
+                report.numbers,
+                figs.len(),
+                start.elapsed().as_secs_f64()
+            );
+            return Ok(ExitCode::SUCCESS);
+        }
+        eprintln!(
+            "error: {} differs from a fresh run ({} problems, {} of {} numbers outside the tolerance, {} figures); run `cargo xtask reproduce --only fracture{}` and commit it",
+            committed.display(),
+            report.problems.len(),
+            report.numbers_failed,
+            report.numbers,
+            figure_problems.len(),
+            if o.quick { " --quick" } else { "" }
+        );
+        return Ok(ExitCode::FAILURE);
+    }
+    let out = o.out.clone().unwrap_or(committed);
+    let files = generate(o, start)?;
+    write_folder(&out, &files).with_context(|| format!("writing {}", out.display()))?;
+    let figs = figures_from_csv(&out)?;
+    let dir = out.join(FIGURE_DIR);
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    for (name, svg) in &figs {
+        rbsm_io::write_atomic(&dir.join(name), svg.as_bytes())?;
+    }
+    eprintln!(
+        "[fracture] wrote {} files and {} figures to {} in {:.1} s",
+        files.len(),
+        figs.len(),
+        out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match parse(&args).and_then(|o| match o {
+        None => {
+            print!("{USAGE}");
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(o) => run(&o),
+    }) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

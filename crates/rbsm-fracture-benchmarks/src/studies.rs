@@ -1,0 +1,699 @@
+//! The three studies and their CSV files (`results/fracture/`, and the quick variant that CI
+//! checks, `results/fracture-quick/`).
+//!
+//! | file | rows |
+//! |---|---|
+//! | `brazilian.csv` | one per kinematics and seed: $P_{\max}$, $f_{sp}$, $f_{sp}/f_t$, the first crack, the central share of $D$ |
+//! | `brazilian_steps.csv` | the load–opening curves (at most about 400 events per run, the peak and the last always) |
+//! | `brazilian_cracks.csv` | the CPs with $\omega > 0.5$ at the end, per kinematics and seed |
+//! | `beam.csv` | one per kinematics, depth and seed: $P_{\max}$, $\sigma_N$, the work of fracture |
+//! | `beam_steps.csv`, `beam_cracks.csv` | the load–CMOD curves, the cracked CPs |
+//! | `beam_size_effect.csv` | per kinematics and depth: $\sigma_N$ mean ± std over the seeds, the fitted law and its $B$, $D_0$, residual |
+//! | `tension.csv` | one per kinematics, cell size and seed |
+//! | `tension_objectivity.csv` | per kinematics and cell size: mean ± std over the seeds |
+//! | `tension_steps.csv`, `tension_cracks.csv` | the load–displacement curves, the cracked CPs |
+//! | `summary.csv` | one row per number the README quotes: `study, model, quantity, value` |
+//!
+//! Every file has the `model`, `seed` (or `n_seeds`), `s_mm` and `n_cells` columns of the
+//! elastic artefacts. Wall times are not written (they are not reproducible); the binary prints
+//! them.
+
+use rayon::prelude::*;
+use rbsm_io::{CsvTable, Field, IoError};
+use rbsm_solver::sequential::SequentialOptions;
+
+use crate::beam::{NotchedBeam, fit_size_effect};
+use crate::brazilian::BrazilianDisc;
+use crate::strip::NotchedStrip;
+use crate::{BenchmarkError, CRACKING_KINEMATICS, FractureRun, Material, run};
+
+/// Which variant of the studies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scale {
+    /// The sizes (hours on two cores).
+    Full,
+    /// Small meshes of the same specimens, for CI (minutes).
+    Quick,
+}
+
+impl Scale {
+    /// The folder under `results/`.
+    pub fn folder(self) -> &'static str {
+        match self {
+            Scale::Full => "fracture",
+            Scale::Quick => "fracture-quick",
+        }
+    }
+}
+
+/// The specimens, sizes and seeds of a run of the studies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The variant.
+    pub scale: Scale,
+    /// The disc: diameter, cell size, seeds, arc half-angle (degrees).
+    pub disc: Option<(f64, f64, Vec<u64>, f64)>,
+    /// The beams: depth, cell size, seeds.
+    pub beams: Vec<(f64, f64, Vec<u64>)>,
+    /// The strips: cell size, seeds.
+    pub strips: Vec<(f64, Vec<u64>)>,
+    /// The kinematics.
+    pub kinematics: Vec<String>,
+    /// The sequentially linear analysis (the stopping rule is the studies').
+    pub options: SequentialOptions,
+}
+
+impl Plan {
+    /// The studies: the disc at D = 100 mm, s = 1 mm, seeds 1–3; the beams at s = 2 mm,
+    /// D = 50 and 100 mm (seeds 1–3) and 200 mm (seed 1); the strip at s = 2, 1 and 0.5 mm,
+    /// seeds 1–3.
+    pub fn full() -> Self {
+        Self {
+            scale: Scale::Full,
+            disc: Some((100.0, 1.0, vec![1, 2, 3], 5.0)),
+            beams: vec![
+                (50.0, 2.0, vec![1, 2, 3]),
+                (100.0, 2.0, vec![1, 2, 3]),
+                (200.0, 2.0, vec![1]),
+            ],
+            strips: vec![
+                (2.0, vec![1, 2, 3]),
+                (1.0, vec![1, 2, 3]),
+                (0.5, vec![1, 2, 3]),
+            ],
+            kinematics: CRACKING_KINEMATICS.iter().map(|s| s.to_string()).collect(),
+            options: SequentialOptions::default(),
+        }
+    }
+
+    /// The quick variant: the disc at D = 100 mm, s = 5 mm, seeds 1–3; the beams at s = 5 mm,
+    /// D = 40, 80 and 160 mm, seed 1; the strip at s = 5 and 4 mm, seeds 1–2.
+    pub fn quick() -> Self {
+        Self {
+            scale: Scale::Quick,
+            disc: Some((100.0, 5.0, vec![1, 2, 3], 5.0)),
+            beams: vec![
+                (40.0, 5.0, vec![1]),
+                (80.0, 5.0, vec![1]),
+                (160.0, 5.0, vec![1]),
+            ],
+            strips: vec![(5.0, vec![1, 2]), (4.0, vec![1, 2])],
+            ..Self::full()
+        }
+    }
+
+    /// Keeps only the named studies (`brazilian`, `beam`, `tension`).
+    ///
+    /// # Errors
+    /// [`BenchmarkError::Study`] naming an unknown study.
+    pub fn only(mut self, studies: &[&str]) -> Result<Self, BenchmarkError> {
+        for s in studies {
+            if !STUDIES.contains(s) {
+                return Err(BenchmarkError::Study((*s).to_string()));
+            }
+        }
+        if !studies.contains(&"brazilian") {
+            self.disc = None;
+        }
+        if !studies.contains(&"beam") {
+            self.beams.clear();
+        }
+        if !studies.contains(&"tension") {
+            self.strips.clear();
+        }
+        Ok(self)
+    }
+}
+
+/// The studies, by name.
+pub const STUDIES: [&str; 3] = ["brazilian", "beam", "tension"];
+
+/// One run of the plan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Job {
+    Disc {
+        d: f64,
+        s: f64,
+        seed: u64,
+        alpha: f64,
+    },
+    Beam {
+        d: f64,
+        s: f64,
+        seed: u64,
+    },
+    Strip {
+        s: f64,
+        seed: u64,
+    },
+}
+
+/// The common material per specimen: the disc and the strip 1 mm thick, the beams 50 mm.
+fn material(job: Job) -> Material {
+    match job {
+        Job::Beam { .. } => Material::concrete(50.0),
+        _ => Material::concrete(1.0),
+    }
+}
+
+/// What one run gave, with what its rows need.
+struct Done {
+    job: Job,
+    model: String,
+    run: FractureRun,
+    /// Specimen outcomes as `(column, value)`.
+    outcome: Vec<(&'static str, Field)>,
+}
+
+/// A CSV file of the studies.
+#[derive(Debug, Clone)]
+pub struct StudyFile {
+    /// The name within the results folder.
+    pub name: String,
+    /// The table.
+    pub table: CsvTable,
+}
+
+/// The wall time of each run: `(specimen, model, size, seed, seconds)`.
+pub type Timing = (String, String, f64, u64, f64);
+
+fn run_job(job: Job, model: &str, options: &SequentialOptions) -> Result<Done, BenchmarkError> {
+    let m = material(job);
+    let stop = SequentialOptions {
+        stop_load_fraction: Some(0.05),
+        ..options.clone()
+    };
+    Ok(match job {
+        Job::Disc { d, s, seed, alpha } => {
+            let disc = BrazilianDisc::try_new(d, s, seed, alpha)?;
+            let run = run(model, &disc, &m, &stop)?;
+            let o = disc.splitting(&run, &m);
+            let (fx, fy) = o
+                .first_crack
+                .map_or((None, None), |p| (Some(p.x), Some(p.y)));
+            Done {
+                job,
+                model: model.into(),
+                outcome: vec![
+                    ("p_max_n", o.p_max.into()),
+                    ("f_sp_mpa", o.f_sp.into()),
+                    ("f_sp_over_f_t", o.f_sp_over_f_t.into()),
+                    ("first_crack_x_mm", fx.into()),
+                    ("first_crack_y_mm", fy.into()),
+                    (
+                        "first_crack_abs_y_over_r",
+                        fy.map(|y| y.abs() / (0.5 * d)).into(),
+                    ),
+                    ("central_share", o.central_share.into()),
+                    ("coverage", o.coverage.into()),
+                ],
+                run,
+            }
+        }
+        Job::Beam { d, s, seed } => {
+            let beam = NotchedBeam::try_new(d, s, seed)?;
+            let run = run(model, &beam, &m, &stop)?;
+            let o = beam.bending(&run, &m);
+            let (fx, fy) = run.first_crack.map_or((None, None), |p| {
+                (Some(p.x - 0.5 * beam.length()), Some(p.y))
+            });
+            Done {
+                job,
+                model: model.into(),
+                outcome: vec![
+                    ("p_max_n", o.p_max.into()),
+                    ("sigma_n_mpa", o.sigma_n.into()),
+                    ("work_of_fracture_n_per_mm", o.work_of_fracture.into()),
+                    (
+                        "dissipated_per_ligament_n_per_mm",
+                        o.dissipated_per_ligament.into(),
+                    ),
+                    ("first_crack_x_from_mid_mm", fx.into()),
+                    ("first_crack_y_mm", fy.into()),
+                ],
+                run,
+            }
+        }
+        Job::Strip { s, seed } => {
+            let strip = NotchedStrip::try_new(s, seed)?;
+            let stop = SequentialOptions {
+                stop_load_fraction: Some(0.01),
+                ..options.clone()
+            };
+            let run = run(model, &strip, &m, &stop)?;
+            let o = strip.tension(&run, &m);
+            Done {
+                job,
+                model: model.into(),
+                outcome: vec![
+                    ("p_max_n", o.p_max.into()),
+                    (
+                        "dissipated_per_ligament_n_per_mm",
+                        o.dissipated_per_ligament.into(),
+                    ),
+                    ("band_rms_mm", o.band_rms.into()),
+                ],
+                run,
+            }
+        }
+    })
+}
+
+impl Job {
+    fn study(self) -> &'static str {
+        match self {
+            Job::Disc { .. } => "brazilian",
+            Job::Beam { .. } => "beam",
+            Job::Strip { .. } => "tension",
+        }
+    }
+    fn s(self) -> f64 {
+        match self {
+            Job::Disc { s, .. } | Job::Beam { s, .. } | Job::Strip { s, .. } => s,
+        }
+    }
+    fn seed(self) -> u64 {
+        match self {
+            Job::Disc { seed, .. } | Job::Beam { seed, .. } | Job::Strip { seed, .. } => seed,
+        }
+    }
+    /// The size column before `seed`: the beam's depth, the disc's diameter.
+    fn size(self) -> Option<f64> {
+        match self {
+            Job::Beam { d, .. } | Job::Disc { d, .. } => Some(d),
+            Job::Strip { .. } => None,
+        }
+    }
+}
+
+/// The identifying columns of a run's rows.
+fn key_header(study: &str) -> Vec<&'static str> {
+    match study {
+        "beam" => vec!["model", "depth_mm", "seed", "s_mm", "n_cells"],
+        "brazilian" => vec!["model", "diameter_mm", "seed", "s_mm", "n_cells"],
+        _ => vec!["model", "seed", "s_mm", "n_cells"],
+    }
+}
+
+fn key(d: &Done) -> Vec<Field> {
+    let mut k: Vec<Field> = vec![d.model.clone().into()];
+    if let Some(size) = d.job.size() {
+        k.push(Field::Exact(size));
+    }
+    k.push((d.job.seed() as usize).into());
+    k.push(Field::Exact(d.job.s()));
+    k.push(d.run.cells.into());
+    k
+}
+
+/// The events kept in a `*_steps.csv`: the first, every ⌈n/400⌉-th, the peak and the last.
+fn kept_events(run: &FractureRun) -> Vec<usize> {
+    let n = run.curve.len();
+    let every = n.div_ceil(400).max(1);
+    let peak = run
+        .curve
+        .iter()
+        .enumerate()
+        .fold((0, f64::NEG_INFINITY), |b, (k, p)| {
+            if p.load > b.1 { (k, p.load) } else { b }
+        })
+        .0;
+    (0..n)
+        .filter(|&k| k % every == 0 || k == peak || k + 1 == n)
+        .collect()
+}
+
+fn push(table: &mut CsvTable, name: &str, row: Vec<Field>) -> Result<(), BenchmarkError> {
+    table.push(name, row).map_err(BenchmarkError::from)
+}
+
+/// The three files every study writes for its runs: one row per run, the curves, the cracks.
+fn run_files(
+    study: &str,
+    done: &[&Done],
+    displacement: &str,
+) -> Result<Vec<StudyFile>, BenchmarkError> {
+    let mut files = Vec::new();
+    let Some(first) = done.first() else {
+        return Ok(files);
+    };
+    let keys = key_header(study);
+    // One row per run.
+    let name = format!("{study}.csv");
+    let mut header = keys.clone();
+    header.extend(first.outcome.iter().map(|(c, _)| *c));
+    header.extend([
+        "events",
+        "dissipated_nmm",
+        "worst_balance",
+        "dissipation_monotonic",
+        "factorizations",
+        "stop",
+    ]);
+    let mut t = CsvTable::new(&header);
+    for d in done {
+        let mut row = key(d);
+        row.extend(d.outcome.iter().map(|(_, v)| v.clone()));
+        row.extend([
+            d.run.curve.len().into(),
+            d.run.dissipated().into(),
+            d.run.worst_balance().into(),
+            (d.run.dissipation_is_monotonic() as usize).into(),
+            d.run.factorizations.into(),
+            d.run.stop_reason.into(),
+        ]);
+        push(&mut t, &name, row)?;
+    }
+    files.push(StudyFile { name, table: t });
+    // The curves.
+    let name = format!("{study}_steps.csv");
+    let mut header = keys.clone();
+    header.extend([
+        "event",
+        "load_factor",
+        "load_n",
+        displacement,
+        "work_nmm",
+        "stored_nmm",
+        "dissipated_nmm",
+        "nonconservative_nmm",
+        "balance_error",
+        "n_cracked",
+    ]);
+    let mut t = CsvTable::new(&header);
+    for d in done {
+        for k in kept_events(&d.run) {
+            let p = d.run.curve[k];
+            let mut row = key(d);
+            row.extend([
+                p.event.into(),
+                p.load_factor.into(),
+                p.load.into(),
+                p.displacement.into(),
+                p.work.into(),
+                p.stored.into(),
+                p.dissipated.into(),
+                p.nonconservative.into(),
+                p.balance_error.into(),
+                p.n_cracked.into(),
+            ]);
+            push(&mut t, &name, row)?;
+        }
+    }
+    files.push(StudyFile { name, table: t });
+    // The cracked CPs.
+    let name = format!("{study}_cracks.csv");
+    let mut header = keys;
+    header.extend(["x_mm", "y_mm", "omega", "dissipated_nmm"]);
+    let mut t = CsvTable::new(&header);
+    for d in done {
+        for c in d.run.cps.iter().filter(|c| c.omega > 0.5) {
+            let mut row = key(d);
+            row.extend([
+                c.x.x.into(),
+                c.x.y.into(),
+                c.omega.into(),
+                c.dissipated.into(),
+            ]);
+            push(&mut t, &name, row)?;
+        }
+    }
+    files.push(StudyFile { name, table: t });
+    Ok(files)
+}
+
+/// Mean and sample standard deviation (0 for one value).
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = if v.len() > 1 {
+        v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    (mean, var.sqrt())
+}
+
+fn outcome(d: &Done, column: &str) -> f64 {
+    d.outcome
+        .iter()
+        .find(|(c, _)| *c == column)
+        .and_then(|(_, v)| match v {
+            Field::Float(x) | Field::Exact(x) => Some(*x),
+            _ => None,
+        })
+        .unwrap_or(f64::NAN)
+}
+
+/// Runs the plan (the runs in parallel, each deterministic) and builds its files; `progress`
+/// is called once per finished run with its wall time.
+///
+/// # Errors
+/// The first [`BenchmarkError`] of any run, or of writing a row.
+pub fn run_plan(
+    plan: &Plan,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<(Vec<StudyFile>, Vec<Timing>), BenchmarkError> {
+    let mut jobs = Vec::new();
+    if let Some((d, s, seeds, alpha)) = &plan.disc {
+        jobs.extend(seeds.iter().map(|&seed| Job::Disc {
+            d: *d,
+            s: *s,
+            seed,
+            alpha: *alpha,
+        }));
+    }
+    for (d, s, seeds) in &plan.beams {
+        jobs.extend(seeds.iter().map(|&seed| Job::Beam { d: *d, s: *s, seed }));
+    }
+    for (s, seeds) in &plan.strips {
+        jobs.extend(seeds.iter().map(|&seed| Job::Strip { s: *s, seed }));
+    }
+    let runs: Vec<(Job, &str)> = jobs
+        .iter()
+        .flat_map(|&j| plan.kinematics.iter().map(move |m| (j, m.as_str())))
+        .collect();
+    let done: Vec<Done> = runs
+        .par_iter()
+        .with_max_len(1)
+        .map(|&(job, model)| {
+            let d = run_job(job, model, &plan.options)?;
+            progress(&format!(
+                "{} {model} s = {} seed {}{}: {} cells, {} events, {:.1} s",
+                job.study(),
+                job.s(),
+                job.seed(),
+                job.size()
+                    .map(|d| format!(" D = {d} mm"))
+                    .unwrap_or_default(),
+                d.run.cells,
+                d.run.curve.len(),
+                d.run.seconds
+            ));
+            Ok(d)
+        })
+        .collect::<Result<_, BenchmarkError>>()?;
+    let timings = done
+        .iter()
+        .map(|d| {
+            (
+                d.job.study().to_string(),
+                d.model.clone(),
+                d.job.size().unwrap_or(d.job.s()),
+                d.job.seed(),
+                d.run.seconds,
+            )
+        })
+        .collect();
+    let of =
+        |study: &str| -> Vec<&Done> { done.iter().filter(|d| d.job.study() == study).collect() };
+    let mut files = Vec::new();
+    let mut summary = CsvTable::new(&["study", "model", "quantity", "value"]);
+    let mut quote = |study: &str, model: &str, quantity: String, value: f64| {
+        summary.push(
+            "summary.csv",
+            vec![study.into(), model.into(), quantity.into(), value.into()],
+        )
+    };
+    // Brazilian splitting.
+    let disc = of("brazilian");
+    files.extend(run_files("brazilian", &disc, "opening_mm")?);
+    for m in &plan.kinematics {
+        let runs: Vec<&&Done> = disc.iter().filter(|d| &d.model == m).collect();
+        if runs.is_empty() {
+            continue;
+        }
+        for q in [
+            "p_max_n",
+            "f_sp_over_f_t",
+            "first_crack_abs_y_over_r",
+            "central_share",
+            "coverage",
+        ] {
+            let v: Vec<f64> = runs.iter().map(|d| outcome(d, q)).collect();
+            let (mean, std) = mean_std(&v);
+            quote("brazilian", m, format!("{q}_mean"), mean)?;
+            quote("brazilian", m, format!("{q}_std"), std)?;
+        }
+        let worst = runs
+            .iter()
+            .fold(0.0f64, |w, d| w.max(d.run.worst_balance()));
+        quote("brazilian", m, "worst_balance".into(), worst)?;
+    }
+    // Three-point bending and the size effect.
+    let beams = of("beam");
+    files.extend(run_files("beam", &beams, "cmod_mm")?);
+    if !beams.is_empty() {
+        let name = "beam_size_effect.csv";
+        let mut t = CsvTable::new(&[
+            "model",
+            "depth_mm",
+            "n_seeds",
+            "s_mm",
+            "n_cells_mean",
+            "sigma_n_mean_mpa",
+            "sigma_n_std_mpa",
+            "work_of_fracture_mean_n_per_mm",
+            "sigma_n_fit_mpa",
+            "b",
+            "d0_mm",
+            "fit_rms_residual",
+        ]);
+        for m in &plan.kinematics {
+            let mut rows = Vec::new();
+            for (depth, s, _) in &plan.beams {
+                let runs: Vec<&&Done> = beams
+                    .iter()
+                    .filter(|d| &d.model == m && d.job.size() == Some(*depth))
+                    .collect();
+                if runs.is_empty() {
+                    continue;
+                }
+                let sig: Vec<f64> = runs.iter().map(|d| outcome(d, "sigma_n_mpa")).collect();
+                let wf: Vec<f64> = runs
+                    .iter()
+                    .map(|d| outcome(d, "work_of_fracture_n_per_mm"))
+                    .collect();
+                let cells: Vec<f64> = runs.iter().map(|d| d.run.cells as f64).collect();
+                rows.push((
+                    *depth,
+                    *s,
+                    runs.len(),
+                    mean_std(&cells).0,
+                    mean_std(&sig),
+                    mean_std(&wf).0,
+                ));
+            }
+            let f_t = Material::concrete(50.0).f_t;
+            let fit = fit_size_effect(&rows.iter().map(|r| (r.0, r.4.0)).collect::<Vec<_>>(), f_t);
+            for r in &rows {
+                let fitted: Field = fit.map(|f| f.sigma_n(f_t, r.0)).into();
+                push(
+                    &mut t,
+                    name,
+                    vec![
+                        m.clone().into(),
+                        Field::Exact(r.0),
+                        r.2.into(),
+                        Field::Exact(r.1),
+                        r.3.into(),
+                        r.4.0.into(),
+                        r.4.1.into(),
+                        r.5.into(),
+                        fitted,
+                        fit.map(|f| f.b).into(),
+                        fit.map(|f| f.d0).into(),
+                        fit.map(|f| f.rms_residual).into(),
+                    ],
+                )?;
+                quote("beam", m, format!("sigma_n_mean_mpa_d{}", r.0), r.4.0)?;
+                quote("beam", m, format!("work_of_fracture_mean_d{}", r.0), r.5)?;
+            }
+            if let Some(f) = fit {
+                quote("beam", m, "size_effect_b".into(), f.b)?;
+                quote("beam", m, "size_effect_d0_mm".into(), f.d0)?;
+                quote("beam", m, "size_effect_rms_residual".into(), f.rms_residual)?;
+            }
+        }
+        files.push(StudyFile {
+            name: name.into(),
+            table: t,
+        });
+    }
+    // Direct tension objectivity.
+    let strips = of("tension");
+    files.extend(run_files("tension", &strips, "displacement_mm")?);
+    if !strips.is_empty() {
+        let name = "tension_objectivity.csv";
+        let mut t = CsvTable::new(&[
+            "model",
+            "s_mm",
+            "n_seeds",
+            "n_cells_mean",
+            "dissipated_per_ligament_mean_n_per_mm",
+            "dissipated_per_ligament_std_n_per_mm",
+            "p_max_mean_n",
+            "p_max_std_n",
+            "band_rms_mean_mm",
+            "band_rms_std_mm",
+        ]);
+        for m in &plan.kinematics {
+            for (s, _) in &plan.strips {
+                let runs: Vec<&&Done> = strips
+                    .iter()
+                    .filter(|d| &d.model == m && d.job.s() == *s)
+                    .collect();
+                if runs.is_empty() {
+                    continue;
+                }
+                let col =
+                    |c: &str| mean_std(&runs.iter().map(|d| outcome(d, c)).collect::<Vec<_>>());
+                let cells = mean_std(&runs.iter().map(|d| d.run.cells as f64).collect::<Vec<_>>());
+                let (g, p, b) = (
+                    col("dissipated_per_ligament_n_per_mm"),
+                    col("p_max_n"),
+                    col("band_rms_mm"),
+                );
+                push(
+                    &mut t,
+                    name,
+                    vec![
+                        m.clone().into(),
+                        Field::Exact(*s),
+                        runs.len().into(),
+                        cells.0.into(),
+                        g.0.into(),
+                        g.1.into(),
+                        p.0.into(),
+                        p.1.into(),
+                        b.0.into(),
+                        b.1.into(),
+                    ],
+                )?;
+                quote(
+                    "tension",
+                    m,
+                    format!("dissipated_per_ligament_mean_s{s}"),
+                    g.0,
+                )?;
+                quote("tension", m, format!("p_max_mean_s{s}"), p.0)?;
+                quote("tension", m, format!("band_rms_mean_s{s}"), b.0)?;
+            }
+        }
+        files.push(StudyFile {
+            name: name.into(),
+            table: t,
+        });
+    }
+    files.push(StudyFile {
+        name: "summary.csv".into(),
+        table: summary,
+    });
+    Ok((files, timings))
+}
+
+impl From<IoError> for BenchmarkError {
+    fn from(e: IoError) -> Self {
+        BenchmarkError::Io(e.to_string())
+    }
+}

@@ -1,0 +1,135 @@
+//! What the physics makes certain on small meshes (s = 5 mm), every cracking kinematics on one
+//! tessellation per specimen: the energy balance at every event, where the crack starts and
+//! where the energy is dissipated. The full-size studies are `cargo xtask reproduce --only
+//! fracture`.
+
+use rbsm_analytic::Hondros;
+use rbsm_fracture_benchmarks::beam::NotchedBeam;
+use rbsm_fracture_benchmarks::brazilian::BrazilianDisc;
+use rbsm_fracture_benchmarks::{BenchmarkError, CRACKING_KINEMATICS, Material, run};
+use rbsm_solver::sequential::SequentialOptions;
+
+fn options(stop: f64) -> SequentialOptions {
+    SequentialOptions {
+        stop_load_fraction: Some(stop),
+        ..Default::default()
+    }
+}
+
+/// The disc (D = 100 mm, s = 5 mm, 5° arcs): the splitting crack runs along the loaded diameter.
+/// It starts within |x| < 0.15 D and most of the energy (> 50 %) is dissipated there; every event
+/// balances. It starts at 0.7–0.8 R, not within 0.4 R: the law's tensile limit is on the normal
+/// *strain*, and along the loaded diameter the horizontal strain ε_xx = (σ_xx − ν σ_yy)/E of the
+/// elastic solution grows towards the platens with the vertical compression (checked below on
+/// Hondros' solution) although σ_xx does not.
+#[test]
+fn the_disc_splits_along_its_loaded_diameter_and_balances() {
+    let m = Material::concrete(1.0);
+    let disc = BrazilianDisc::try_new(100.0, 5.0, 1, 5.0).unwrap();
+    let r = 50.0;
+    for id in CRACKING_KINEMATICS {
+        let run = run(id, &disc, &m, &options(0.05)).unwrap();
+        let out = disc.splitting(&run, &m);
+        assert!(run.worst_balance() < 1e-9, "{id}: {}", run.worst_balance());
+        let first = out.first_crack.unwrap_or_else(|| panic!("{id}: no crack"));
+        assert!(first.x.abs() < 15.0, "{id}: first crack at {first:?}");
+        assert!(
+            (0.4 * r..0.85 * r).contains(&first.y.abs()),
+            "{id}: first crack at {first:?}"
+        );
+        assert!(out.central_share > 0.5, "{id}: {}", out.central_share);
+        assert!(
+            out.f_sp_over_f_t > 0.3 && out.f_sp_over_f_t < 1.0,
+            "{id}: {out:?}"
+        );
+    }
+}
+
+/// Hondros' solution for 5° arcs along the loaded diameter: σ_xx is largest at the centre, but
+/// ε_xx = (σ_xx − ν σ_yy)/E (ν = 0.2) is largest near r = 0.8 R, 44 % above its centre value.
+#[test]
+fn the_elastic_horizontal_strain_peaks_towards_the_platens() {
+    let h = Hondros::try_new(100.0, 1.0, 5f64.to_radians(), 1.0).unwrap();
+    let nu = 0.2;
+    let at = |y: f64| {
+        let s = h.stress_on_diameters(0.0, y).unwrap();
+        (s.xx, s.xx - nu * s.yy)
+    };
+    let (sx0, ex0) = at(0.0);
+    let (ys, best) = (0..95).map(|k| k as f64 * 0.5).map(|y| (y, at(y))).fold(
+        (0.0, f64::NEG_INFINITY),
+        |b, (y, (_, e))| {
+            if e > b.1 { (y, e) } else { b }
+        },
+    );
+    assert!((35.0..42.5).contains(&ys), "peak of ε_xx at y = {ys}");
+    assert!(best / ex0 > 1.35, "{} against {}", best, ex0);
+    assert!(at(20.0).0 <= sx0 * (1.0 + 1e-12));
+}
+
+/// The notched beam (D = 50 mm, s = 5 mm): the crack grows from the notch up the middle and
+/// every event balances; for the kinematics whose dissipation is objective on the notched strip
+/// (`spring-network`, `rbsm`) the work of fracture is of the order of G_F.
+#[test]
+fn the_notched_beam_cracks_from_its_notch_and_balances() {
+    let m = Material::concrete(50.0);
+    let beam = NotchedBeam::try_new(50.0, 5.0, 1).unwrap();
+    let mid = 0.5 * beam.length();
+    for id in CRACKING_KINEMATICS {
+        let run = run(id, &beam, &m, &options(0.05)).unwrap();
+        let out = beam.bending(&run, &m);
+        assert!(run.worst_balance() < 1e-9, "{id}: {}", run.worst_balance());
+        let first = run.first_crack.unwrap_or_else(|| panic!("{id}: no crack"));
+        assert!(
+            (first.x - mid).abs() < 10.0 && first.y < 0.5 * 50.0,
+            "{id}: first crack at {first:?}"
+        );
+        let central = run.dissipated_share(|x| (x.x - mid).abs() < 12.5);
+        assert!(central > 0.8, "{id}: {central}");
+        assert!(out.p_max > 0.0, "{id}: {out:?}");
+        // The FE-RBSM's triangles soften without opening a crack that carries G_F (the
+        // notched strip shows the same): its work of fracture is 0.3 % of G_F here.
+        if id != "fe-rbsm" {
+            assert!(out.sigma_n > 1.0, "{id}: {out:?}");
+            assert!(run.dissipation_is_monotonic(), "{id}");
+            assert!(
+                (0.5..1.5).contains(&(out.work_of_fracture / m.g_f)),
+                "{id}: {out:?}"
+            );
+        }
+    }
+}
+
+/// Bad specimen parameters are typed errors naming the parameter.
+#[test]
+fn bad_specimens_are_refused_by_name() {
+    let name = |e: BenchmarkError| match e {
+        BenchmarkError::Parameter { name, .. } => name,
+        other => panic!("{other}"),
+    };
+    assert_eq!(
+        name(BrazilianDisc::try_new(-1.0, 5.0, 1, 5.0).unwrap_err()),
+        "diameter"
+    );
+    assert_eq!(
+        name(BrazilianDisc::try_new(100.0, 5.0, 1, 50.0).unwrap_err()),
+        "half_angle"
+    );
+    assert_eq!(
+        name(
+            BrazilianDisc::try_new(100.0, 5.0, 1, 5.0)
+                .unwrap()
+                .with_bearing(60.0)
+                .unwrap_err()
+        ),
+        "bearing"
+    );
+    assert_eq!(
+        name(NotchedBeam::try_new(20.0, 5.0, 1).unwrap_err()),
+        "depth"
+    );
+    assert_eq!(
+        name(NotchedBeam::try_new(50.0, f64::NAN, 1).unwrap_err()),
+        "s"
+    );
+}
