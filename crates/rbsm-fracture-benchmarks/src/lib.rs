@@ -16,6 +16,11 @@
 //! |---|---|---|---|---|
 //! | [`brazilian`] | disc of diameter $D$ | the rim nuclei within two arcs of half-angle $\alpha$ about the poles moved towards the centre (rigid, frictionless platens) | the top platen's force | the horizontal opening of the two equator nuclei |
 //! | [`beam`] | notched three-point-bending beam | the top nuclei within $\pm s$ of mid-span moved down | the loaded nuclei's force | the crack-mouth opening (CMOD) |
+//! | [`strip`] | double-edge-notched tension strip | the top nuclei moved up, the bottom held | the top's force | the top's displacement |
+//!
+//! [`studies`] runs them over sizes, seeds and kinematics and writes their CSV files,
+//! [`figures`] draws the figures from those files; the binary `fracture` (`cargo xtask
+//! reproduce --only fracture`) does both.
 //!
 //! This is not the paper crate (`rbsm-paper-safarnejad2016`): that crate holds the paper's
 //! elastic artefacts and the paper's own numbers beside them; these benchmarks are the field's,

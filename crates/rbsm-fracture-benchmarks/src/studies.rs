@@ -53,6 +53,9 @@ pub struct Plan {
     pub scale: Scale,
     /// The disc: diameter, cell size, seeds, arc half-angle (degrees).
     pub disc: Option<(f64, f64, Vec<u64>, f64)>,
+    /// The depth of the disc's bearing zones over its diameter (default 0.1;
+    /// [`BrazilianDisc::with_bearing`]).
+    pub bearing: f64,
     /// The beams: depth, cell size, seeds.
     pub beams: Vec<(f64, f64, Vec<u64>)>,
     /// The strips: cell size, seeds.
@@ -71,6 +74,7 @@ impl Plan {
         Self {
             scale: Scale::Full,
             disc: Some((100.0, 1.0, vec![1, 2, 3], 5.0)),
+            bearing: 0.1,
             beams: vec![
                 (50.0, 2.0, vec![1, 2, 3]),
                 (100.0, 2.0, vec![1, 2, 3]),
@@ -125,6 +129,25 @@ impl Plan {
     }
 }
 
+impl Plan {
+    /// Keeps only the runs of these seeds.
+    pub fn seeds(mut self, seeds: &[u64]) -> Self {
+        let keep = |v: &mut Vec<u64>| v.retain(|s| seeds.contains(s));
+        if let Some(d) = self.disc.as_mut() {
+            keep(&mut d.2);
+        }
+        self.beams.iter_mut().for_each(|b| keep(&mut b.2));
+        self.strips.iter_mut().for_each(|b| keep(&mut b.1));
+        self
+    }
+
+    /// Keeps only the beams of these depths (mm).
+    pub fn depths(mut self, depths: &[f64]) -> Self {
+        self.beams.retain(|b| depths.contains(&b.0));
+        self
+    }
+}
+
 /// The studies, by name.
 pub const STUDIES: [&str; 3] = ["brazilian", "beam", "tension"];
 
@@ -136,6 +159,7 @@ enum Job {
         s: f64,
         seed: u64,
         alpha: f64,
+        bearing: f64,
     },
     Beam {
         d: f64,
@@ -184,8 +208,14 @@ fn run_job(job: Job, model: &str, options: &SequentialOptions) -> Result<Done, B
         ..options.clone()
     };
     Ok(match job {
-        Job::Disc { d, s, seed, alpha } => {
-            let disc = BrazilianDisc::try_new(d, s, seed, alpha)?;
+        Job::Disc {
+            d,
+            s,
+            seed,
+            alpha,
+            bearing,
+        } => {
+            let disc = BrazilianDisc::try_new(d, s, seed, alpha)?.with_bearing(bearing * d)?;
             let run = run(model, &disc, &m, &stop)?;
             let o = disc.splitting(&run, &m);
             let (fx, fy) = o
@@ -461,6 +491,7 @@ pub fn run_plan(
             s: *s,
             seed,
             alpha: *alpha,
+            bearing: plan.bearing,
         }));
     }
     for (d, s, seeds) in &plan.beams {

@@ -25,6 +25,9 @@ options:
                  headers and row counts, numbers within 1e-9 + 1e-9 |committed|), and draw the
                  figures again from the committed CSV files (byte for byte)
   --only LIST    comma-separated studies (brazilian, beam, tension); needs --out
+  --seeds LIST   only these seeds (comma-separated); needs --out
+  --depths LIST  only the beams of these depths (mm, comma-separated); needs --out
+  --bearing F    the disc's bearing zones F D deep (default 0.1; 0 for none); needs --out
   --out DIR      write into DIR
   -h, --help     print this message
 
@@ -35,7 +38,22 @@ struct Options {
     quick: bool,
     check: bool,
     only: Option<Vec<String>>,
+    seeds: Option<Vec<u64>>,
+    depths: Option<Vec<f64>>,
+    bearing: Option<f64>,
     out: Option<PathBuf>,
+}
+
+/// A comma-separated list of numbers for `flag`.
+fn numbers<T: std::str::FromStr>(flag: &str, v: &str) -> Result<Vec<T>> {
+    v.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            s.parse()
+                .map_err(|_| anyhow::anyhow!("`{flag} {v}`: `{s}` is not a number"))
+        })
+        .collect()
 }
 
 fn parse(args: &[String]) -> Result<Option<Options>> {
@@ -43,6 +61,9 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
         quick: false,
         check: false,
         only: None,
+        seeds: None,
+        depths: None,
+        bearing: None,
         out: None,
     };
     let mut it = args.iter();
@@ -68,15 +89,39 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
                 }
                 o.only = Some(list);
             }
+            "--seeds" => {
+                let v = it.next().context("`--seeds` needs a value")?;
+                o.seeds = Some(numbers("--seeds", v)?);
+            }
+            "--depths" => {
+                let v = it.next().context("`--depths` needs a value")?;
+                o.depths = Some(numbers("--depths", v)?);
+            }
+            "--bearing" => {
+                let v = it.next().context("`--bearing` needs a value")?;
+                let f: f64 = v
+                    .parse()
+                    .map_err(|_| anyhow::anyhow!("`--bearing {v}` is not a number"))?;
+                if !(0.0..0.5).contains(&f) {
+                    bail!("`--bearing {v}`: the depth over the diameter must lie in [0, 0.5)");
+                }
+                o.bearing = Some(f);
+            }
             "--out" => o.out = Some(PathBuf::from(it.next().context("`--out` needs a value")?)),
             other => bail!("unknown argument `{other}`\n\n{USAGE}"),
         }
     }
-    if o.check && (o.only.is_some() || o.out.is_some()) {
-        bail!("`--check` regenerates the whole variant; it refuses `--only` and `--out`");
+    let partial =
+        o.only.is_some() || o.seeds.is_some() || o.depths.is_some() || o.bearing.is_some();
+    if o.check && (partial || o.out.is_some()) {
+        bail!(
+            "`--check` regenerates the whole variant; it refuses `--only`, `--seeds`, `--depths` and `--out`"
+        );
     }
-    if o.only.is_some() && o.out.is_none() {
-        bail!("`--only` writes a part of the studies; give it a folder of its own with `--out`");
+    if partial && o.out.is_none() {
+        bail!(
+            "`--only`, `--seeds`, `--depths` and `--bearing` write a part or a variant of the studies; give it a folder of its own with `--out`"
+        );
     }
     Ok(Some(o))
 }
@@ -92,6 +137,15 @@ fn generate(o: &Options, start: Instant) -> Result<Vec<OutputFile>> {
     if let Some(only) = &o.only {
         let names: Vec<&str> = only.iter().map(String::as_str).collect();
         plan = plan.only(&names)?;
+    }
+    if let Some(seeds) = &o.seeds {
+        plan = plan.seeds(seeds);
+    }
+    if let Some(depths) = &o.depths {
+        plan = plan.depths(depths);
+    }
+    if let Some(b) = o.bearing {
+        plan.bearing = b;
     }
     eprintln!(
         "[fracture] {} variant, kinematics {}",
