@@ -21,6 +21,7 @@
 use rayon::prelude::*;
 use rbsm_io::{CsvTable, Field, IoError};
 use rbsm_solver::sequential::SequentialOptions;
+use rbsm_statistics::Summary;
 
 use crate::beam::{NotchedBeam, fit_size_effect};
 use crate::brazilian::BrazilianDisc;
@@ -185,8 +186,8 @@ struct Done {
     job: Job,
     model: String,
     run: FractureRun,
-    /// Specimen outcomes as `(column, value)`.
-    outcome: Vec<(&'static str, Field)>,
+    /// Specimen outcomes as `(column, value)` (`None`: no crack, written empty).
+    outcome: Vec<(&'static str, Option<f64>)>,
 }
 
 /// A CSV file of the studies.
@@ -203,8 +204,13 @@ pub type Timing = (String, String, f64, u64, f64);
 
 fn run_job(job: Job, model: &str, options: &SequentialOptions) -> Result<Done, BenchmarkError> {
     let m = material(job);
+    // The disc and the beams to 5 % of their peak, the strip to 1 %.
     let stop = SequentialOptions {
-        stop_load_fraction: Some(0.05),
+        stop_load_fraction: Some(if matches!(job, Job::Strip { .. }) {
+            0.01
+        } else {
+            0.05
+        }),
         ..options.clone()
     };
     Ok(match job {
@@ -225,17 +231,14 @@ fn run_job(job: Job, model: &str, options: &SequentialOptions) -> Result<Done, B
                 job,
                 model: model.into(),
                 outcome: vec![
-                    ("p_max_n", o.p_max.into()),
-                    ("f_sp_mpa", o.f_sp.into()),
-                    ("f_sp_over_f_t", o.f_sp_over_f_t.into()),
-                    ("first_crack_x_mm", fx.into()),
-                    ("first_crack_y_mm", fy.into()),
-                    (
-                        "first_crack_abs_y_over_r",
-                        fy.map(|y| y.abs() / (0.5 * d)).into(),
-                    ),
-                    ("central_share", o.central_share.into()),
-                    ("coverage", o.coverage.into()),
+                    ("p_max_n", Some(o.p_max)),
+                    ("f_sp_mpa", Some(o.f_sp)),
+                    ("f_sp_over_f_t", Some(o.f_sp_over_f_t)),
+                    ("first_crack_x_mm", fx),
+                    ("first_crack_y_mm", fy),
+                    ("first_crack_abs_y_over_r", fy.map(|y| y.abs() / (0.5 * d))),
+                    ("central_share", Some(o.central_share)),
+                    ("coverage", Some(o.coverage)),
                 ],
                 run,
             }
@@ -251,37 +254,33 @@ fn run_job(job: Job, model: &str, options: &SequentialOptions) -> Result<Done, B
                 job,
                 model: model.into(),
                 outcome: vec![
-                    ("p_max_n", o.p_max.into()),
-                    ("sigma_n_mpa", o.sigma_n.into()),
-                    ("work_of_fracture_n_per_mm", o.work_of_fracture.into()),
+                    ("p_max_n", Some(o.p_max)),
+                    ("sigma_n_mpa", Some(o.sigma_n)),
+                    ("work_of_fracture_n_per_mm", Some(o.work_of_fracture)),
                     (
                         "dissipated_per_ligament_n_per_mm",
-                        o.dissipated_per_ligament.into(),
+                        Some(o.dissipated_per_ligament),
                     ),
-                    ("first_crack_x_from_mid_mm", fx.into()),
-                    ("first_crack_y_mm", fy.into()),
+                    ("first_crack_x_from_mid_mm", fx),
+                    ("first_crack_y_mm", fy),
                 ],
                 run,
             }
         }
         Job::Strip { s, seed } => {
             let strip = NotchedStrip::try_new(s, seed)?;
-            let stop = SequentialOptions {
-                stop_load_fraction: Some(0.01),
-                ..options.clone()
-            };
             let run = run(model, &strip, &m, &stop)?;
             let o = strip.tension(&run, &m);
             Done {
                 job,
                 model: model.into(),
                 outcome: vec![
-                    ("p_max_n", o.p_max.into()),
+                    ("p_max_n", Some(o.p_max)),
                     (
                         "dissipated_per_ligament_n_per_mm",
-                        o.dissipated_per_ligament.into(),
+                        Some(o.dissipated_per_ligament),
                     ),
-                    ("band_rms_mm", o.band_rms.into()),
+                    ("band_rms_mm", Some(o.band_rms)),
                 ],
                 run,
             }
@@ -383,7 +382,7 @@ fn run_files(
     let mut t = CsvTable::new(&header);
     for d in done {
         let mut row = key(d);
-        row.extend(d.outcome.iter().map(|(_, v)| v.clone()));
+        row.extend(d.outcome.iter().map(|&(_, v)| Field::from(v)));
         row.extend([
             d.run.curve.len().into(),
             d.run.dissipated().into(),
@@ -452,26 +451,18 @@ fn run_files(
     Ok(files)
 }
 
-/// Mean and sample standard deviation (0 for one value).
+/// Mean and sample standard deviation ([`Summary`]; the deviation 0 for one value, NaN for
+/// none or a value that is not finite, which the CSV table then refuses by name).
 fn mean_std(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    let var = if v.len() > 1 {
-        v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
-    } else {
-        0.0
-    };
-    (mean, var.sqrt())
+    Summary::of(v).map_or((f64::NAN, f64::NAN), |s| (s.mean, s.std.unwrap_or(0.0)))
 }
 
+/// A run's outcome `column` (NaN where it has none: a run without a crack).
 fn outcome(d: &Done, column: &str) -> f64 {
     d.outcome
         .iter()
         .find(|(c, _)| *c == column)
-        .and_then(|(_, v)| match v {
-            Field::Float(x) | Field::Exact(x) => Some(*x),
-            _ => None,
-        })
+        .and_then(|&(_, v)| v)
         .unwrap_or(f64::NAN)
 }
 

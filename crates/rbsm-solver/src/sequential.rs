@@ -532,12 +532,12 @@ pub fn run<K: Kinematics + ?Sized>(
                     crack.rank_one_block(tess, law, &damage, b, &mut g),
                 ) {
                     (Some((alpha_old, g_old)), Some(alpha)) if *alpha_old == alpha => {
-                        u.add_rank_one(solver.free_index(), b, dofs, alpha, g_old, &g, &q_unit)
+                        u.add_rank_one(&free_index, b, dofs, alpha, g_old, &g, &q_unit)
                     }
                     _ => false,
                 };
                 if !by_vector {
-                    u.add_block(solver.free_index(), dofs, &delta, &q_unit);
+                    u.add_block(&free_index, dofs, &delta, &q_unit);
                 }
             }
         }
