@@ -837,12 +837,46 @@ impl<'a> SecantSolver<'a> {
     /// # Panics
     /// If no factor is kept.
     pub(crate) fn solve_kept(&mut self, rhs: &mut [f64], columns: usize) {
+        self.with_kept(|f| f.solve_columns_in_place(rhs, columns));
+    }
+
+    /// Runs `f` on the factor of the last [`SecantSolver::unit_solution`], the time counted
+    /// as solving.
+    ///
+    /// # Panics
+    /// If no factor is kept.
+    fn with_kept<R>(&mut self, f: impl FnOnce(&crate::NumericFactor<'_>) -> R) -> R {
         let t = std::time::Instant::now();
         let (omega, numeric, q) = self.cache.take().expect("a kept factor");
         let factor = crate::NumericFactor::from_numeric(&self.linear, numeric);
-        factor.solve_columns_in_place(rhs, columns);
+        let r = f(&factor);
         self.cache = Some((omega, factor.into_numeric(), q));
         self.t_solve += t.elapsed().as_secs_f64();
+        r
+    }
+
+    /// The sparse forward solves of the kept factor, if it offers them (a supernodal
+    /// $\mathbf L\mathbf L^T$; [`crate::selected`]).
+    pub(crate) fn sparse_forward_kept(&mut self) -> Option<crate::selected::SparseForward> {
+        self.with_kept(crate::selected::SparseForward::new)
+    }
+
+    /// The forward half $\mathbf L^{-1}\mathbf P\mathbf b$ of a sparse `b` with the kept factor.
+    pub(crate) fn forward_kept(
+        &mut self,
+        tree: &mut crate::selected::SparseForward,
+        b: &[(u32, f64)],
+    ) -> crate::selected::Forward {
+        self.with_kept(|f| tree.forward(f, b))
+    }
+
+    /// The backward half $\mathbf P^T\mathbf L^{-T}\mathbf y$ with the kept factor.
+    pub(crate) fn backward_kept(
+        &mut self,
+        tree: &crate::selected::SparseForward,
+        y: &[f64],
+    ) -> Vec<f64> {
+        self.with_kept(|f| tree.backward(f, y))
     }
 
     /// The free index of every DOF (`u32::MAX` where prescribed).

@@ -31,6 +31,7 @@ mod krylov;
 mod ordering;
 mod pattern;
 pub mod recovery;
+mod selected;
 pub mod sequential;
 pub(crate) mod update;
 pub mod vtk;

@@ -28,10 +28,16 @@
 //! the factorization of an earlier event is kept and updated by the Woodbury identity over
 //! the free DOFs those blocks touch: a new DOF costs one solve with the kept factor (its
 //! column of $\mathbf K_0^{-1}$), an event a dense solve of the order of the touched DOFs and
-//! one pass over their columns. The updated solution's residual is checked with the
+//! one pass over their columns. With a Cholesky factor the columns are never formed: a DOF
+//! entering costs a sparse forward solve, the capacitance matrix is the dot products of those
+//! forward halves and an event one backward half-solve (module `selected`;
+//! `full_columns = true` keeps the full columns). The updated solution's residual is checked with the
 //! kinematics' own internal force and refined (at most twice) like a direct solve's; the
 //! matrix is refactorized when more than `max_update` free DOFs are touched, or when the
-//! residual stays above $10^{-10}$ of the internal force. The energy released at an event is
+//! residual stays above $10^{-10}$ of the internal force and above ten times the residual
+//! the last refactorization's own solution had (the round-off of the internal force does not
+//! fall with the post-peak load, so a purely relative test would refactorize at nearly every
+//! event late in a softening branch). The energy released at an event is
 //! computed from the same changed blocks, $\Delta D = -\tfrac12\mathbf q_b^T\Delta\mathbf K\mathbf q_b$.
 //! `max_update = 0` refactorizes at every event (the reference the tests compare the
 //! updates with).
@@ -64,6 +70,7 @@ use crate::incremental::{
     IncrementalError, IncrementalResult, LawSite, SecantSolver, StepRecord, StepState, cracking_of,
     positive, ray_crossing,
 };
+use crate::selected::SparseForward;
 use crate::update::FactorUpdate;
 use crate::{BoundaryConditions, FillOrdering, LinearSolver};
 
@@ -101,6 +108,11 @@ pub struct SequentialOptions {
     /// points; default none): the bearing zone under a loading platen, where the law's
     /// compressive and shear limits would otherwise fail the cells a rigid platen presses.
     pub elastic_cps: Vec<usize>,
+    /// Update by full columns of $\mathbf K_0^{-1}$ even where the factor offers sparse
+    /// forward solves (a supernodal $\mathbf L\mathbf L^T$; default `false`: the forward
+    /// halves, the same solutions to round-off at a fraction of the cost; `true` is the
+    /// reference the tests compare them with).
+    pub full_columns: bool,
 }
 
 impl Default for SequentialOptions {
@@ -119,6 +131,7 @@ impl Default for SequentialOptions {
             ordering: FillOrdering::default(),
             max_update: 240,
             elastic_cps: Vec::new(),
+            full_columns: false,
         }
     }
 }
@@ -170,27 +183,64 @@ fn trapezoid(q0: &[f64], f0: &[f64], q1: &[f64], f1: &[f64]) -> f64 {
         .sum()
 }
 
+/// The residual norm $\|\mathbf F - \mathbf F^{\rm int}(\mathbf q)\|$ over the free DOFs.
+fn free_residual(free: &[u32], forces: &[f64], f_int: &[f64]) -> f64 {
+    free.iter()
+        .zip(forces.iter().zip(f_int))
+        .filter(|(f, _)| **f != u32::MAX)
+        .map(|(_, (a, b))| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt()
+}
+
 /// The unit-load solution by the kept factor's update (its new columns solved first), with
 /// up to two corrections of iterative refinement against the kinematics' own internal force
-/// (written to `f_hat`); `None` if the residual stays above $10^{-10}$ of the forces (the
-/// caller refactorizes).
+/// (written to `f_hat`); `None` if the residual stays above both $10^{-10}$ of the forces and
+/// `floor` (the caller refactorizes).
+///
+/// `floor` is what a direct solve attains: ten times the residual of the last refactorization's
+/// (refined) solution. After the peak the unit-load forces fall with the load while the
+/// round-off of the internal force does not (it is that of the springs' forces, differences of
+/// displacements of order one times the intact stiffness), so a purely relative test would
+/// refactorize at nearly every event of a late post-peak branch for no gain in accuracy.
+#[allow(clippy::too_many_arguments)]
 fn updated_solution(
     solver: &mut SecantSolver<'_>,
     update: &mut FactorUpdate,
+    tree: Option<&mut SparseForward>,
     damage: &Damage<'_>,
     free: &[u32],
     forces: &[f64],
     q_unit: &[f64],
     f_hat: &mut [f64],
+    floor: f64,
 ) -> Option<Vec<f64>> {
-    let (mut columns, count) = update.pending_columns();
-    if count > 0 {
-        solver.solve_kept(&mut columns, count);
-        update.push_columns(&columns);
-    }
     let nf = solver.free_count();
     let mut x = vec![0.0; nf];
-    update.solve_into(&mut x);
+    let mut tree = tree.filter(|_| update.is_forward());
+    match tree.as_deref_mut() {
+        None => {
+            let (mut columns, count) = update.pending_columns();
+            if count > 0 {
+                solver.solve_kept(&mut columns, count);
+                update.push_columns(&columns);
+            }
+            update.solve_into(&mut x);
+        }
+        Some(tree) => {
+            let halves = update
+                .pending_rhs()
+                .iter()
+                .map(|b| solver.forward_kept(tree, b))
+                .collect();
+            update.push_forward(halves);
+            let y = update.solve_forward();
+            let dx = solver.backward_kept(tree, &y);
+            for ((xi, x0), d) in x.iter_mut().zip(update.x0()).zip(&dx) {
+                *xi = x0 + d;
+            }
+        }
+    }
     let mut q = q_unit.to_vec();
     let mut r = vec![0.0; nf];
     let mut last = f64::INFINITY;
@@ -212,15 +262,24 @@ fn updated_solution(
         // Converged, or stalled at the round-off of the internal force itself (after the
         // peak the load, and with it |F_int|, falls to 1 % of the stiffness times the
         // displacements, whose sums it is): accept what a direct solve would give.
-        if r_norm <= 1e-12 * scale {
+        if r_norm <= (1e-12 * scale).max(floor) {
             return Some(q);
         }
         if pass == 2 || r_norm > 0.5 * last {
-            return (r_norm <= 1e-10 * scale).then_some(q);
+            return (r_norm <= (1e-10 * scale).max(floor)).then_some(q);
         }
         last = r_norm;
         solver.solve_kept(&mut r, 1);
-        update.correct(&mut r);
+        match tree.as_deref_mut() {
+            Some(t) => {
+                let y = update.correct_forward(&r);
+                let dr = solver.backward_kept(t, &y);
+                for (ri, d) in r.iter_mut().zip(&dr) {
+                    *ri -= d;
+                }
+            }
+            None => update.correct(&mut r),
+        }
         for (xi, ri) in x.iter_mut().zip(&r) {
             *xi += ri;
         }
@@ -283,6 +342,8 @@ pub fn run<K: Kinematics + ?Sized>(
     // The unit load's prescribed values; the kept factorization's update; scratch.
     let q_unit: Vec<f64> = bcs.prescribed().iter().map(|p| p.unwrap_or(0.0)).collect();
     let mut update: Option<FactorUpdate> = None;
+    let mut residual_floor = 0.0;
+    let mut tree: Option<SparseForward> = None;
     let free_index = solver.free_index().to_vec();
     let mut t_update = 0.0;
     let (mut blocks, mut dofs) = (Vec::new(), Vec::new());
@@ -325,17 +386,23 @@ pub fn run<K: Kinematics + ?Sized>(
                 updated_solution(
                     &mut solver,
                     u,
+                    tree.as_mut(),
                     &damage,
                     &free_index,
                     forces,
                     &q_unit,
                     &mut f_hat,
+                    residual_floor,
                 )
             }) {
             Some(q) => q,
             None => {
                 let q = solver.unit_solution(&omega)?.to_vec();
                 crack.secant_internal_force_into(tess, law, &damage, &q, &mut f_hat);
+                residual_floor = 10.0 * free_residual(&free_index, forces, &f_hat);
+                if tree.is_none() && options.max_update > 0 && !options.full_columns {
+                    tree = solver.sparse_forward_kept();
+                }
                 update = (options.max_update > 0).then(|| {
                     let free = solver.free_index();
                     let mut x0 = vec![0.0; solver.free_count()];
@@ -344,7 +411,7 @@ pub fn run<K: Kinematics + ?Sized>(
                             x0[f as usize] = q[d];
                         }
                     }
-                    FactorUpdate::new(x0)
+                    FactorUpdate::new(x0, tree.is_some())
                 });
                 q
             }
@@ -556,6 +623,10 @@ pub fn run<K: Kinematics + ?Sized>(
     }
     let mut timings = solver.timings(setup, t_law, t_energy);
     timings.push(("update", t_update));
+    if tree.is_some() {
+        // Marks a run whose updates used forward halves (the time is in "solve" and "update").
+        timings.push(("forward halves", 0.0));
+    }
     let factorizations = solver.factorizations;
     drop(solver);
     Ok(IncrementalResult {

@@ -28,6 +28,8 @@ use faer::Mat;
 use faer::linalg::solvers::{PartialPivLu, SolveCore};
 use rbsm_kinematics::DofId;
 
+use crate::selected::Forward;
+
 /// The accumulated change of a kept factorization and what the updated solve needs.
 pub(crate) struct FactorUpdate {
     nf: usize,
@@ -39,8 +41,14 @@ pub(crate) struct FactorUpdate {
     vectors: Vec<Vec<(u32, f64)>>,
     /// The vector slot of a rank-one block, and its $\mathbf g_0$ over the block's DOFs.
     rank_one: std::collections::HashMap<usize, (usize, Vec<f64>)>,
-    /// $\mathbf Z$, column-major: `z[j * nf + i]`, for the first `z.len() / nf` slots.
+    /// $\mathbf Z$, column-major: `z[j * nf + i]`, for the first `z.len() / nf` slots (full
+    /// columns), or nothing (forward halves).
     z: Vec<f64>,
+    /// The forward halves $\mathbf s_j = \mathbf L^{-1}\mathbf P\mathbf e_j$ of the slots that
+    /// have them, if the kept factor offers sparse forward solves
+    /// ([`crate::selected`]): then $\mathbf Z$ is never formed, $\mathbf Z_T = \mathbf S^T\mathbf S$
+    /// and a solution costs one backward half-solve.
+    forward: Option<Vec<Forward>>,
     /// $\mathbf Z_T$ row-major ($t\times t$ once every slot has its column).
     zt: Vec<f64>,
     /// $\mathbf C$ row by row: `(slot, value)`.
@@ -54,8 +62,10 @@ pub(crate) struct FactorUpdate {
 }
 
 impl FactorUpdate {
-    /// No change yet to the factor whose solution (free DOFs) is `x0`.
-    pub(crate) fn new(x0: Vec<f64>) -> Self {
+    /// No change yet to the factor whose solution (free DOFs) is `x0`; `forward`: the slots
+    /// get forward halves ([`FactorUpdate::pending_rhs`]) instead of full columns
+    /// ([`FactorUpdate::pending_columns`]).
+    pub(crate) fn new(x0: Vec<f64>, forward: bool) -> Self {
         let nf = x0.len();
         Self {
             nf,
@@ -64,6 +74,7 @@ impl FactorUpdate {
             vectors: Vec::new(),
             rank_one: Default::default(),
             z: Vec::new(),
+            forward: forward.then(Vec::new),
             zt: Vec::new(),
             c: Vec::new(),
             d: Vec::new(),
@@ -256,6 +267,107 @@ impl FactorUpdate {
         (e, count)
     }
 
+    /// Whether the slots get forward halves instead of full columns.
+    pub(crate) fn is_forward(&self) -> bool {
+        self.forward.is_some()
+    }
+
+    /// The solution of the kept factor, $\mathbf x_0$.
+    pub(crate) fn x0(&self) -> &[f64] {
+        &self.x0
+    }
+
+    /// The right-hand sides $\mathbf e_j$ (sparse, free DOFs) of the slots without a forward
+    /// half yet; hand their forward halves to [`FactorUpdate::push_forward`].
+    pub(crate) fn pending_rhs(&self) -> Vec<Vec<(u32, f64)>> {
+        let done = self.forward.as_ref().map_or(0, Vec::len);
+        (done..self.touched.len())
+            .map(|j| match self.touched[j] {
+                u32::MAX => self.vectors[j].clone(),
+                f => vec![(f, 1.0)],
+            })
+            .collect()
+    }
+
+    /// Appends the forward halves of [`FactorUpdate::pending_rhs`] and the entries of
+    /// $\mathbf Z_T = \mathbf S^T\mathbf S$ they bring.
+    ///
+    /// # Panics
+    /// If this update keeps full columns.
+    pub(crate) fn push_forward(&mut self, halves: Vec<Forward>) {
+        if halves.is_empty() {
+            return;
+        }
+        let s = self.forward.as_mut().expect("an update by forward halves");
+        let old = s.len();
+        s.extend(halves);
+        let t = s.len();
+        assert_eq!(t, self.touched.len(), "every slot has its forward half");
+        let mut zt = vec![0.0; t * t];
+        for i in 0..old {
+            zt[i * t..i * t + old].copy_from_slice(&self.zt[i * old..(i + 1) * old]);
+        }
+        let mut scatter = vec![0.0; self.nf];
+        for j in old..t {
+            for &(p, v) in &s[j] {
+                scatter[p as usize] = v;
+            }
+            for i in 0..=j {
+                let v = crate::selected::dot_scattered(&s[i], &scatter);
+                zt[i * t + j] = v;
+                zt[j * t + i] = v;
+            }
+            for &(p, _) in &s[j] {
+                scatter[p as usize] = 0.0;
+            }
+        }
+        self.zt = zt;
+        self.lu = None;
+    }
+
+    /// $\sum_j a_j\mathbf s_j$ (dense, the permuted space) for `a` on the slots.
+    fn combine_forward(&self, a: impl Fn(usize) -> f64) -> Vec<f64> {
+        let s = self.forward.as_ref().expect("an update by forward halves");
+        let mut out = vec![0.0; self.nf];
+        for (j, sj) in s.iter().enumerate() {
+            let aj = a(j);
+            if aj != 0.0 {
+                for &(p, v) in sj {
+                    out[p as usize] += aj * v;
+                }
+            }
+        }
+        out
+    }
+
+    /// The forward half of $\mathbf A^{-1}\mathbf b - \mathbf x_0$: the backward half-solve
+    /// of the returned vector added to [`FactorUpdate::x0`] is the updated solution.
+    pub(crate) fn solve_forward(&mut self) -> Vec<f64> {
+        let (y, _) = self.capacitance_solution();
+        self.combine_forward(|j| self.d[j] - y[(j, 0)])
+    }
+
+    /// The forward half of $\mathbf K_0^{-1}\mathbf r - \mathbf A^{-1}\mathbf r$ for
+    /// `w` $=\mathbf K_0^{-1}\mathbf r$: subtract its backward half-solve from `w`.
+    pub(crate) fn correct_forward(&mut self, w: &[f64]) -> Vec<f64> {
+        let t = self.touched.len();
+        let w_t: Vec<f64> = (0..t).map(|i| self.project(i, w)).collect();
+        let y = self.y_of(&w_t);
+        self.combine_forward(|j| y[(j, 0)])
+    }
+
+    /// $\mathbf y$ of the updated solution, and $t$.
+    fn capacitance_solution(&mut self) -> (Mat<f64>, usize) {
+        let t = self.touched.len();
+        // w_T = x0_T + Z_T d.
+        let w_t: Vec<f64> = (0..t)
+            .map(|i| {
+                self.project(i, &self.x0) + (0..t).map(|j| self.z_at(i, j) * self.d[j]).sum::<f64>()
+            })
+            .collect();
+        (self.y_of(&w_t), t)
+    }
+
     /// Appends the solved columns of [`FactorUpdate::pending_columns`].
     pub(crate) fn push_columns(&mut self, columns: &[f64]) {
         self.z.extend_from_slice(columns);
@@ -289,7 +401,7 @@ impl FactorUpdate {
             return;
         }
         let t = self.touched.len();
-        assert_eq!(self.z.len(), t * self.nf, "every slot has its column");
+        assert_eq!(self.zt.len(), t * t, "every slot has its column");
         // Row i of I + C Z_T: e_i + Σ_k c_ik (row k of Z_T), built row-major.
         let mut rows = vec![0.0; t * t];
         for (i, row) in self.c.iter().enumerate() {
@@ -322,14 +434,7 @@ impl FactorUpdate {
 
     /// The updated solution $\mathbf A^{-1}\mathbf b$ (free DOFs), overwriting `x`.
     pub(crate) fn solve_into(&mut self, x: &mut [f64]) {
-        let t = self.touched.len();
-        // w_T = x0_T + Z_T d.
-        let w_t: Vec<f64> = (0..t)
-            .map(|i| {
-                self.project(i, &self.x0) + (0..t).map(|j| self.z_at(i, j) * self.d[j]).sum::<f64>()
-            })
-            .collect();
-        let y = self.y_of(&w_t);
+        let (y, t) = self.capacitance_solution();
         // x = x0 + Z (d − y).
         x.copy_from_slice(&self.x0);
         for j in 0..t {
@@ -389,7 +494,7 @@ mod tests {
             |k: &Mat<f64>| Mat::<f64>::from_fn(nf, 1, |i, _| 1.0 + i as f64 - k[(i, 11)] * 0.5);
         let kff = |k: &Mat<f64>| Mat::<f64>::from_fn(nf, nf, |i, j| k[(i, j)]);
         let x0 = kff(&k0).partial_piv_lu().solve(b_of(&k0));
-        let mut up = FactorUpdate::new((0..nf).map(|i| x0[(i, 0)]).collect());
+        let mut up = FactorUpdate::new((0..nf).map(|i| x0[(i, 0)]).collect(), false);
         // Two block changes: DOFs (3, 4) softened to zero, and (9, 10, 11) non-symmetrically.
         let mut k = k0.clone();
         let blocks: [(Vec<DofId>, Vec<f64>); 2] = [
@@ -474,7 +579,7 @@ mod tests {
         let kff = |k: &Mat<f64>| Mat::<f64>::from_fn(nf, nf, |i, j| k[(i, j)]);
         let lu0 = kff(&k).partial_piv_lu();
         let x0 = lu0.solve(b_of(&k));
-        let mut up = FactorUpdate::new((0..nf).map(|i| x0[(i, 0)]).collect());
+        let mut up = FactorUpdate::new((0..nf).map(|i| x0[(i, 0)]).collect(), false);
         // A DOF block on 3, 4 and the prescribed 11 touches them; then g moves there, twice.
         let dof_block = [DofId(3), DofId(4)];
         let delta = [-0.5, 0.2, 0.2, -0.3];

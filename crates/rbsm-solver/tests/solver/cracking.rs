@@ -554,30 +554,12 @@ fn sequential_factor_updates_trace_the_refactorized_path() {
             .unwrap()
         };
         let (direct, updated) = (run_with(0), run_with(120));
-        assert_eq!(direct.steps.len(), updated.steps.len(), "{id}");
         assert!(
             updated.factorizations * 2 < direct.factorizations,
             "{id}: {} factorizations updated, {} direct",
             updated.factorizations,
             direct.factorizations
         );
-        let scale = direct.peak_load();
-        for (a, b) in direct.steps.iter().zip(&updated.steps) {
-            assert!(
-                (a.load - b.load).abs() <= 1e-9 * scale,
-                "{id}: event {} load {} vs {}",
-                a.step,
-                a.load,
-                b.load
-            );
-            assert!(
-                (a.dissipated - b.dissipated).abs() <= 1e-9 * a.work.abs().max(1e-300),
-                "{id}: event {} dissipated {} vs {}",
-                a.step,
-                a.dissipated,
-                b.dissipated
-            );
-            assert_eq!(a.n_damaged, b.n_damaged, "{id}: event {}", a.step);
-        }
+        crate::common::assert_same_sla_path(id, &direct, &updated);
     }
 }

@@ -168,10 +168,12 @@ fn run_sequential(id: &str, tess: &Tessellation, tune: impl FnOnce(&mut Sequenti
     opts.displacement = displacement;
     let t = std::time::Instant::now();
     let trace = std::env::var("RBSM_TRACE").is_ok();
+    let mut factorizations = 0;
     let result = sequential::run(kin.as_ref(), tess, &law, &damage, &bcs, &opts, |r, _| {
+        factorizations += r.factorizations;
         if trace && (r.step % 100 == 0 || r.step < 5) {
             eprintln!(
-                "{id} event {} λ {:.4e} P {:.3} D {:.4e} dmg {} cr {} bal {:.2e} t {:.1}",
+                "{id} event {} λ {:.4e} P {:.3} D {:.4e} dmg {} cr {} bal {:.2e} fact {factorizations} t {:.1}",
                 r.step,
                 r.load_factor,
                 r.load,
@@ -365,5 +367,30 @@ fn notched_strip_study() {
                 "{id}: D/A {a} at s = 1, {b} at s = 0.5"
             );
         }
+    }
+}
+
+/// The factor updates by sparse forward halves trace the path of the updates by full columns
+/// of $\mathbf K_0^{-1}$: the same events, loads and dissipation to round-off, on the coarse
+/// strip (s = 5 mm) for the symmetric kinematics, over the first 600 events (the peak and the
+/// softening branch).
+#[test]
+fn sequential_forward_halves_trace_the_full_column_path() {
+    let tess = strip(5.0, 1);
+    for id in ["spring-network", "rbsm"] {
+        let run = |full_columns: bool| {
+            run_sequential(id, &tess, |o| {
+                o.full_columns = full_columns;
+                o.max_events = 600;
+            })
+            .result
+        };
+        let (full, halves) = (run(true), run(false));
+        let used = |r: &IncrementalResult| r.timings.iter().any(|(p, _)| *p == "forward halves");
+        assert!(
+            !used(&full) && used(&halves),
+            "{id}: the forward halves were not used"
+        );
+        crate::common::assert_same_sla_path(id, &full, &halves);
     }
 }
