@@ -258,8 +258,8 @@ impl DamageSpec {
 ///                              #   N·mm of dissipated energy for dissipation)
 /// max_step = 0.004             # largest step after easy steps; default step
 /// final = 0.2                  # stop when the controlled quantity reaches it; default none
-/// stop_load_fraction = 0.01    # stop after the peak once P < this × peak; default 0.01
-///                              #   without `final`, none with it
+/// stop_load_fraction = 0.01    # stop after the peak once P < this × peak (sequential: for
+///                              #   50 events in a row); default 0.01 without `final`, none with it
 /// max_steps = 10000            # default 10 000
 /// load = "top"                 # the part whose reaction (in load_component) is the load P
 /// load_component = "v"

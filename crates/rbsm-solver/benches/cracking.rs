@@ -8,7 +8,10 @@
 //! one solve), `assemble-tangent` and `assemble-tangent-cached` (the tangent's assembly alone,
 //! searching each entry's position in its column, and with the positions cached as the
 //! incremental solver does), on a square of side √N mm with s = 1 mm whose CPs in a band |y| < 2 mm are half
-//! damaged and loading.
+//! damaged and loading; and `sla-100-events`, the first 100 events of a sequentially linear run
+//! of the intact square in uniaxial tension (the kept factor updated between refactorizations;
+//! `sla-100-events-full-columns`, for the symmetric kinematics, the same updates by full columns
+//! of the kept factor's inverse instead of its sparse forward halves).
 //!
 //! Sizes 10^3 and 10^4 always; 10^5 only with `RBSM_BENCH_LARGE=1`.
 
@@ -17,7 +20,8 @@ use std::hint::black_box;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation};
 use rbsm_kinematics::{Component, Damage, Kinematics, Symmetry};
-use rbsm_material::ElasticLaw;
+use rbsm_material::{DamageLaw, ElasticLaw, Softening};
+use rbsm_solver::sequential::{self, SequentialOptions};
 use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver};
 
 fn sizes() -> Vec<usize> {
@@ -163,6 +167,37 @@ fn bench(c: &mut Criterion) {
                     black_box(x)
                 })
             });
+        }
+        // The first events of a sequentially linear run of the square in uniaxial tension (a
+        // factor kept and updated; and the same updates by full columns of K0⁻¹ where the
+        // factor is a Cholesky one, the default using its sparse forward halves).
+        for n in sizes() {
+            let (t, bcs) = problem(kin, n);
+            let damage_law =
+                DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).expect("law");
+            let variants: &[(&str, bool)] = if crack.secant_symmetry() == Symmetry::Symmetric {
+                &[
+                    ("sla-100-events", false),
+                    ("sla-100-events-full-columns", true),
+                ]
+            } else {
+                &[("sla-100-events", false)]
+            };
+            for &(name, full_columns) in variants {
+                let opts = SequentialOptions {
+                    max_events: 100,
+                    full_columns,
+                    ..Default::default()
+                };
+                g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
+                    b.iter(|| {
+                        let r =
+                            sequential::run(kin, &t, &law, &damage_law, &bcs, &opts, |_, _| Ok(()))
+                                .expect("sequential run");
+                        black_box(r.steps.len())
+                    })
+                });
+            }
         }
         g.finish();
     }

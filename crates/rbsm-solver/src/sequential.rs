@@ -86,8 +86,16 @@ pub struct SequentialOptions {
     pub max_drop: f64,
     /// Stop at the first event whose load factor exceeds this.
     pub final_value: Option<f64>,
-    /// Stop after the peak once the load falls below this fraction of its peak (default 0.01).
+    /// Stop after the peak once the load has stayed below this fraction of its peak for
+    /// `stop_window` events in a row (default 0.01).
     pub stop_load_fraction: Option<f64>,
+    /// The events in a row below `stop_load_fraction` that stop the run (default 50). An
+    /// event's load is the load at which the next CP reaches its tooth's strength, and right
+    /// after a large jump it may dip far below the curve's envelope for a few events (on the
+    /// 200 mm beam, below 5 % of the peak long before the crack had crossed the ligament;
+    /// the FE-RBSM's, whose secant stiffness is not definite, even below zero); 1 stops at the
+    /// first such event.
+    pub stop_window: usize,
     /// At most this many events (default 1 000 000).
     pub max_events: usize,
     /// Energy balance tolerance after the peak, relative to $W$ (default $10^{-2}$).
@@ -123,6 +131,7 @@ impl Default for SequentialOptions {
             max_drop: 1.5,
             final_value: None,
             stop_load_fraction: Some(0.01),
+            stop_window: 50,
             max_events: 1_000_000,
             energy_tol: 1e-2,
             energy_tol_pre_peak: 1e-3,
@@ -163,6 +172,7 @@ impl SequentialOptions {
             ("teeth_damage", self.teeth_damage),
             ("teeth_stress", self.teeth_stress),
             ("max_events", self.max_events),
+            ("stop_window", self.stop_window),
         ] {
             if n == 0 {
                 return Err(IncrementalError::Option {
@@ -357,6 +367,8 @@ pub fn run<K: Kinematics + ?Sized>(
     let mut stored_jumped = 0.0f64;
     let mut undo: Option<(usize, CpHistory)> = None;
     let mut peak = 0.0f64;
+    // The events in a row whose load was below the stop fraction.
+    let mut below = 0usize;
     let mut steps: Vec<StepRecord> = Vec::new();
     // The external force of a state λ q̂ with internal force λ F̂: applied forces at the free
     // DOFs, reactions at the prescribed ones.
@@ -535,11 +547,15 @@ pub fn run<K: Kinematics + ?Sized>(
         {
             break "final_value";
         }
-        if let Some(frac) = options.stop_load_fraction
-            && post_peak
-            && load < frac * peak
-        {
-            break "load_fraction";
+        if let Some(frac) = options.stop_load_fraction {
+            below = if post_peak && load < frac * peak {
+                below + 1
+            } else {
+                0
+            };
+            if below >= options.stop_window {
+                break "load_fraction";
+            }
         }
         // The event: CP k takes its next tooth, releasing energy at the fixed state q_prev.
         let t = std::time::Instant::now();
