@@ -855,8 +855,8 @@ impl<'a> SecantSolver<'a> {
         r
     }
 
-    /// The sparse forward solves of the kept factor, if it offers them (a supernodal
-    /// $\mathbf L\mathbf L^T$; [`crate::selected`]).
+    /// The sparse forward solves of the kept factor, if it offers them (an
+    /// $\mathbf L\mathbf L^T$, supernodal or simplicial; [`crate::selected`]).
     pub(crate) fn sparse_forward_kept(&mut self) -> Option<crate::selected::SparseForward> {
         self.with_kept(crate::selected::SparseForward::new)
     }

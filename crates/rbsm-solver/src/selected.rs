@@ -179,49 +179,51 @@ impl SparseForward {
     /// As [`SparseForward::forward`].
     pub(crate) fn backward(&self, factor: &NumericFactor<'_>, y: &[f64]) -> Vec<f64> {
         let (layout, values, inv) = parts(factor).expect("an LLᵀ");
-        let mut x = y.to_vec();
-        if let Layout::Supernodal(sup) = layout {
-            // faer's blocked backward solve (a matrix–vector product per supernode).
-            let n = x.len();
-            let mut m = Mat::<f64>::from_fn(n, 1, |i, _| x[i]);
-            let mut mem = MemBuffer::new(sup.solve_in_place_scratch::<f64>(1, Par::Seq));
-            SupernodalLltRef::new(sup, values).l_transpose_solve_with_conj(
-                faer::Conj::No,
-                m.as_mut(),
-                Par::Seq,
-                MemStack::new(&mut mem),
-            );
-            for (i, xi) in x.iter_mut().enumerate() {
-                *xi = m[(i, 0)];
+        // The solution in the permuted space, then P^T.
+        let unpermute = |x: &dyn Fn(usize) -> f64| -> Vec<f64> {
+            match inv {
+                None => (0..y.len()).map(x).collect(),
+                Some(inv) => inv.iter().map(|&p| x(p as usize)).collect(),
             }
-        } else {
-            backward_by_nodes(&layout, values, &mut x);
-        }
-        match inv {
-            None => x,
-            Some(inv) => inv.iter().map(|&p| x[p as usize]).collect(),
+        };
+        match layout {
+            Layout::Supernodal(sup) => {
+                // faer's blocked backward solve (a matrix–vector product per supernode).
+                let mut m = Mat::<f64>::from_fn(y.len(), 1, |i, _| y[i]);
+                let mut mem = MemBuffer::new(sup.solve_in_place_scratch::<f64>(1, Par::Seq));
+                SupernodalLltRef::new(sup, values).l_transpose_solve_with_conj(
+                    faer::Conj::No,
+                    m.as_mut(),
+                    Par::Seq,
+                    MemStack::new(&mut mem),
+                );
+                unpermute(&|i| m[(i, 0)])
+            }
+            Layout::Simplicial(_) => {
+                let mut x = y.to_vec();
+                backward_by_nodes(&layout, values, &mut x);
+                unpermute(&|i| x[i])
+            }
         }
     }
 }
 
 /// $\mathbf L^{-T}\mathbf x$ in place, node by node (the simplicial factor's backward solve).
 fn backward_by_nodes(layout: &Layout<'_>, values: &[f64], x: &mut [f64]) {
-    {
-        for s in (0..layout.n_nodes()).rev() {
-            let (start, size, pattern, at) = layout.node(s);
-            let rows = size + pattern.len();
-            let l = &values[at..at + rows * size];
-            for c in (0..size).rev() {
-                let col = &l[c * rows..(c + 1) * rows];
-                let mut v = x[start + c];
-                for r in c + 1..size {
-                    v -= col[r] * x[start + r];
-                }
-                for (&row, &lv) in pattern.iter().zip(&col[size..]) {
-                    v -= lv * x[row as usize];
-                }
-                x[start + c] = v / col[c];
+    for s in (0..layout.n_nodes()).rev() {
+        let (start, size, pattern, at) = layout.node(s);
+        let rows = size + pattern.len();
+        let l = &values[at..at + rows * size];
+        for c in (0..size).rev() {
+            let col = &l[c * rows..(c + 1) * rows];
+            let mut v = x[start + c];
+            for r in c + 1..size {
+                v -= col[r] * x[start + r];
             }
+            for (&row, &lv) in pattern.iter().zip(&col[size..]) {
+                v -= lv * x[row as usize];
+            }
+            x[start + c] = v / col[c];
         }
     }
 }

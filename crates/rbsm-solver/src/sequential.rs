@@ -217,7 +217,7 @@ fn free_residual(free: &[u32], forces: &[f64], f_int: &[f64]) -> f64 {
 fn updated_solution(
     solver: &mut SecantSolver<'_>,
     update: &mut FactorUpdate,
-    tree: Option<&mut SparseForward>,
+    mut tree: Option<&mut SparseForward>,
     damage: &Damage<'_>,
     free: &[u32],
     forces: &[f64],
@@ -227,7 +227,8 @@ fn updated_solution(
 ) -> Option<Vec<f64>> {
     let nf = solver.free_count();
     let mut x = vec![0.0; nf];
-    let mut tree = tree.filter(|_| update.is_forward());
+    // The update was made by forward halves exactly when the run has the factor's tree.
+    debug_assert_eq!(tree.is_some(), update.is_forward());
     match tree.as_deref_mut() {
         None => {
             let (mut columns, count) = update.pending_columns();

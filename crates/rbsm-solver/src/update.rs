@@ -343,7 +343,7 @@ impl FactorUpdate {
     /// The forward half of $\mathbf A^{-1}\mathbf b - \mathbf x_0$: the backward half-solve
     /// of the returned vector added to [`FactorUpdate::x0`] is the updated solution.
     pub(crate) fn solve_forward(&mut self) -> Vec<f64> {
-        let (y, _) = self.capacitance_solution();
+        let y = self.capacitance_solution();
         self.combine_forward(|j| self.d[j] - y[(j, 0)])
     }
 
@@ -356,8 +356,8 @@ impl FactorUpdate {
         self.combine_forward(|j| y[(j, 0)])
     }
 
-    /// $\mathbf y$ of the updated solution, and $t$.
-    fn capacitance_solution(&mut self) -> (Mat<f64>, usize) {
+    /// $\mathbf y$ of the updated solution.
+    fn capacitance_solution(&mut self) -> Mat<f64> {
         let t = self.touched.len();
         // w_T = x0_T + Z_T d.
         let w_t: Vec<f64> = (0..t)
@@ -365,7 +365,7 @@ impl FactorUpdate {
                 self.project(i, &self.x0) + (0..t).map(|j| self.z_at(i, j) * self.d[j]).sum::<f64>()
             })
             .collect();
-        (self.y_of(&w_t), t)
+        self.y_of(&w_t)
     }
 
     /// Appends the solved columns of [`FactorUpdate::pending_columns`].
@@ -434,7 +434,8 @@ impl FactorUpdate {
 
     /// The updated solution $\mathbf A^{-1}\mathbf b$ (free DOFs), overwriting `x`.
     pub(crate) fn solve_into(&mut self, x: &mut [f64]) {
-        let (y, t) = self.capacitance_solution();
+        let y = self.capacitance_solution();
+        let t = self.touched.len();
         // x = x0 + Z (d − y).
         x.copy_from_slice(&self.x0);
         for j in 0..t {
