@@ -13,8 +13,10 @@ commands:
   reproduce [--only LIST] [--quick] [--check] [--all]
       regenerate the tables and figures of Safarnejad & Shahbeyk (2016) into results/;
       `--only fracture` runs the fracture studies instead (rbsm-fracture-benchmarks: the
-      issue's sizes into results/fracture/, hours; with --quick the small meshes CI checks,
-      into results/fracture-quick/, minutes), `--all` the paper's artefacts and then them
+      issue's sizes into results/fracture/, about 1.5 h on two cores, each finished run kept
+      in target/fracture-runs/ so that an interrupted run resumes; with --quick the small
+      meshes CI checks, into results/fracture-quick/, minutes), `--all` the paper's artefacts
+      and then them
   phases [--kinematics ID] [--cells N[,N...]] [--ordering nd|amd]
          [--form auto|assembled|augmented] [--refactorize]
       time the pipeline phase by phase (uniaxial tension, square of side sqrt(N) mm, s = 1 mm),

@@ -19,8 +19,9 @@
 //! | [`strip`] | double-edge-notched tension strip | the top nuclei moved up, the bottom held | the top's force | the top's displacement |
 //!
 //! [`studies`] runs them over sizes, seeds and kinematics and writes their CSV files,
-//! [`figures`] draws the figures from those files; the binary `fracture` (`cargo xtask
-//! reproduce --only fracture`) does both.
+//! [`figures`] draws the figures from those files, [`cache`] keeps each finished run so that
+//! an interrupted study resumes; the binary `fracture` (`cargo xtask reproduce --only
+//! fracture`) does all three.
 //!
 //! This is not the paper crate (`rbsm-paper-safarnejad2016`): that crate holds the paper's
 //! elastic artefacts and the paper's own numbers beside them; these benchmarks are the field's,
@@ -30,6 +31,7 @@
 
 pub mod beam;
 pub mod brazilian;
+pub mod cache;
 pub mod figures;
 pub mod strip;
 pub mod studies;

@@ -23,8 +23,13 @@ use rbsm_io::{CsvTable, Field, IoError};
 use rbsm_solver::sequential::SequentialOptions;
 use rbsm_statistics::Summary;
 
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use crate::Specimen;
 use crate::beam::{NotchedBeam, fit_size_effect};
 use crate::brazilian::BrazilianDisc;
+use crate::cache::RunCache;
 use crate::strip::NotchedStrip;
 use crate::{BenchmarkError, CRACKING_KINEMATICS, FractureRun, Material, run};
 
@@ -63,14 +68,20 @@ pub struct Plan {
     pub strips: Vec<(f64, Vec<u64>)>,
     /// The kinematics.
     pub kinematics: Vec<String>,
+    /// Runs left out: `(study, model, size)`, the size a beam's depth, a disc's diameter or a
+    /// strip's cell size.
+    pub skip: Vec<(String, String, f64)>,
     /// The sequentially linear analysis (the stopping rule is the studies').
     pub options: SequentialOptions,
 }
 
 impl Plan {
-    /// The studies: the disc at D = 100 mm, s = 1 mm, seeds 1–3; the beams at s = 2 mm,
-    /// D = 50 and 100 mm (seeds 1–3) and 200 mm (seed 1); the strip at s = 2, 1 and 0.5 mm,
-    /// seeds 1–3.
+    /// The studies as far as two cores run them in a session (about two hours): the
+    /// disc at D = 100 mm, s = 1 mm, seeds 1–3; the beams at s = 2 mm, D = 50 and 100 mm
+    /// (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` left out, it had not reached 5 % of its peak
+    /// after 40 minutes); the strip at s = 2 and 1 mm, seeds 1–3. The strips at
+    /// s = 0.5 mm are [`Plan::strip_sizes`]`(&[0.5])` (about an hour per seed for `rbsm`,
+    /// longer for `fe-rbsm`).
     pub fn full() -> Self {
         Self {
             scale: Scale::Full,
@@ -81,12 +92,9 @@ impl Plan {
                 (100.0, 2.0, vec![1, 2, 3]),
                 (200.0, 2.0, vec![1]),
             ],
-            strips: vec![
-                (2.0, vec![1, 2, 3]),
-                (1.0, vec![1, 2, 3]),
-                (0.5, vec![1, 2, 3]),
-            ],
+            strips: vec![(2.0, vec![1, 2, 3]), (1.0, vec![1, 2, 3])],
             kinematics: CRACKING_KINEMATICS.iter().map(|s| s.to_string()).collect(),
+            skip: vec![("beam".into(), "fe-rbsm".into(), 200.0)],
             options: SequentialOptions::default(),
         }
     }
@@ -103,6 +111,7 @@ impl Plan {
                 (160.0, 5.0, vec![1]),
             ],
             strips: vec![(5.0, vec![1, 2]), (4.0, vec![1, 2])],
+            skip: Vec::new(),
             ..Self::full()
         }
     }
@@ -139,6 +148,16 @@ impl Plan {
         }
         self.beams.iter_mut().for_each(|b| keep(&mut b.2));
         self.strips.iter_mut().for_each(|b| keep(&mut b.1));
+        self
+    }
+
+    /// The strips at these cell sizes (mm), with the seeds of the plan's first strip size.
+    pub fn strip_sizes(mut self, sizes: &[f64]) -> Self {
+        let seeds = self
+            .strips
+            .first()
+            .map_or_else(|| vec![1, 2, 3], |s| s.1.clone());
+        self.strips = sizes.iter().map(|&s| (s, seeds.clone())).collect();
         self
     }
 
@@ -186,6 +205,8 @@ struct Done {
     job: Job,
     model: String,
     run: FractureRun,
+    /// Whether the run was read from the cache.
+    cached: bool,
     /// Specimen outcomes as `(column, value)` (`None`: no crack, written empty).
     outcome: Vec<(&'static str, Option<f64>)>,
 }
@@ -202,7 +223,34 @@ pub struct StudyFile {
 /// The wall time of each run: `(specimen, model, size, seed, seconds)`.
 pub type Timing = (String, String, f64, u64, f64);
 
-fn run_job(job: Job, model: &str, options: &SequentialOptions) -> Result<Done, BenchmarkError> {
+/// [`run`], or the cache's copy of it (a run made by this executable with these options).
+fn run_cached(
+    cache: Option<&RunCache>,
+    job: Job,
+    model: &str,
+    specimen: &dyn Specimen,
+    m: &Material,
+    options: &SequentialOptions,
+) -> Result<(FractureRun, bool), BenchmarkError> {
+    let Some(cache) = cache else {
+        return Ok((run(model, specimen, m, options)?, false));
+    };
+    let name = job.file_name(model);
+    let fp = cache.fingerprint(&format!("{job:?} {model} {options:?} {m:?}"));
+    if let Some(r) = cache.get(&name, fp) {
+        return Ok((r, true));
+    }
+    let r = run(model, specimen, m, options)?;
+    cache.put(&name, fp, &r)?;
+    Ok((r, false))
+}
+
+fn run_job(
+    job: Job,
+    model: &str,
+    options: &SequentialOptions,
+    cache: Option<&RunCache>,
+) -> Result<Done, BenchmarkError> {
     let m = material(job);
     // The disc and the beams to 5 % of their peak, the strip to 1 %.
     let stop = SequentialOptions {
@@ -222,7 +270,7 @@ fn run_job(job: Job, model: &str, options: &SequentialOptions) -> Result<Done, B
             bearing,
         } => {
             let disc = BrazilianDisc::try_new(d, s, seed, alpha)?.with_bearing(bearing * d)?;
-            let run = run(model, &disc, &m, &stop)?;
+            let (run, cached) = run_cached(cache, job, model, &disc, &m, &stop)?;
             let o = disc.splitting(&run, &m);
             let (fx, fy) = o
                 .first_crack
@@ -241,11 +289,12 @@ fn run_job(job: Job, model: &str, options: &SequentialOptions) -> Result<Done, B
                     ("coverage", Some(o.coverage)),
                 ],
                 run,
+                cached,
             }
         }
         Job::Beam { d, s, seed } => {
             let beam = NotchedBeam::try_new(d, s, seed)?;
-            let run = run(model, &beam, &m, &stop)?;
+            let (run, cached) = run_cached(cache, job, model, &beam, &m, &stop)?;
             let o = beam.bending(&run, &m);
             let (fx, fy) = run.first_crack.map_or((None, None), |p| {
                 (Some(p.x - 0.5 * beam.length()), Some(p.y))
@@ -265,11 +314,12 @@ fn run_job(job: Job, model: &str, options: &SequentialOptions) -> Result<Done, B
                     ("first_crack_y_mm", fy),
                 ],
                 run,
+                cached,
             }
         }
         Job::Strip { s, seed } => {
             let strip = NotchedStrip::try_new(s, seed)?;
-            let run = run(model, &strip, &m, &stop)?;
+            let (run, cached) = run_cached(cache, job, model, &strip, &m, &stop)?;
             let o = strip.tension(&run, &m);
             Done {
                 job,
@@ -283,6 +333,7 @@ fn run_job(job: Job, model: &str, options: &SequentialOptions) -> Result<Done, B
                     ("band_rms_mm", Some(o.band_rms)),
                 ],
                 run,
+                cached,
             }
         }
     })
@@ -304,6 +355,25 @@ impl Job {
     fn seed(self) -> u64 {
         match self {
             Job::Disc { seed, .. } | Job::Beam { seed, .. } | Job::Strip { seed, .. } => seed,
+        }
+    }
+    /// The cache file of this run with `model`.
+    fn file_name(self, model: &str) -> String {
+        let size = self.size().map(|d| format!("-d{d}")).unwrap_or_default();
+        format!(
+            "{}{size}-s{}-seed{}-{model}",
+            self.study(),
+            self.s(),
+            self.seed()
+        )
+    }
+    /// About how many cells the run has (the order the runs are started in: the largest
+    /// first, so that two threads do not end with one of them alone on the longest run).
+    fn estimated_cells(self) -> f64 {
+        match self {
+            Job::Disc { d, s, .. } => std::f64::consts::FRAC_PI_4 * d * d / (s * s),
+            Job::Beam { d, s, .. } => (4.0 * d + 2.0 * s) * d / (s * s),
+            Job::Strip { s, .. } => 100.0 * 100.0 / (s * s),
         }
     }
     /// The size column before `seed`: the beam's depth, the disc's diameter.
@@ -466,13 +536,16 @@ fn outcome(d: &Done, column: &str) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-/// Runs the plan (the runs in parallel, each deterministic) and builds its files; `progress`
-/// is called once per finished run with its wall time.
+/// Runs the plan (the runs in parallel, the largest first, each deterministic) and builds its
+/// files; `progress` is called once per finished run with its wall time. With a `cache`, a run
+/// found there is read instead of made, and each run made is kept there as soon as it ends
+/// ([`RunCache`]): an interrupted plan resumes, and parts of it run elsewhere are assembled.
 ///
 /// # Errors
 /// The first [`BenchmarkError`] of any run, or of writing a row.
 pub fn run_plan(
     plan: &Plan,
+    cache: Option<&RunCache>,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<(Vec<StudyFile>, Vec<Timing>), BenchmarkError> {
     let mut jobs = Vec::new();
@@ -491,30 +564,72 @@ pub fn run_plan(
     for (s, seeds) in &plan.strips {
         jobs.extend(seeds.iter().map(|&seed| Job::Strip { s: *s, seed }));
     }
+    let skipped = |j: Job, m: &str| {
+        plan.skip.iter().any(|(study, model, size)| {
+            study == j.study() && model == m && *size == j.size().unwrap_or(j.s())
+        })
+    };
     let runs: Vec<(Job, &str)> = jobs
         .iter()
         .flat_map(|&j| plan.kinematics.iter().map(move |m| (j, m.as_str())))
+        .filter(|&(j, m)| !skipped(j, m))
         .collect();
-    let done: Vec<Done> = runs
-        .par_iter()
-        .with_max_len(1)
-        .map(|&(job, model)| {
-            let d = run_job(job, model, &plan.options)?;
-            progress(&format!(
-                "{} {model} s = {} seed {}{}: {} cells, {} events, {:.1} s",
-                job.study(),
-                job.s(),
-                job.seed(),
-                job.size()
-                    .map(|d| format!(" D = {d} mm"))
-                    .unwrap_or_default(),
-                d.run.cells,
-                d.run.curve.len(),
-                d.run.seconds
-            ));
-            Ok(d)
-        })
-        .collect::<Result<_, BenchmarkError>>()?;
+    // The largest runs first, each thread taking the next when it is free; the results in
+    // the plan's order whatever the threads did.
+    let mut order: Vec<usize> = (0..runs.len()).collect();
+    order.sort_by(|&a, &b| {
+        runs[b]
+            .0
+            .estimated_cells()
+            .total_cmp(&runs[a].0.estimated_cells())
+    });
+    let next = AtomicUsize::new(0);
+    let failed = AtomicBool::new(false);
+    let slots: Vec<Mutex<Option<Result<Done, BenchmarkError>>>> =
+        runs.iter().map(|_| Mutex::new(None)).collect();
+    (0..rayon::current_num_threads().min(runs.len()))
+        .into_par_iter()
+        .for_each(|_| {
+            loop {
+                let k = next.fetch_add(1, Ordering::SeqCst);
+                if k >= order.len() || failed.load(Ordering::SeqCst) {
+                    break;
+                }
+                let i = order[k];
+                let (job, model) = runs[i];
+                let r = run_job(job, model, &plan.options, cache);
+                match &r {
+                    Ok(d) => progress(&format!(
+                        "{} {model} s = {} seed {}{}: {} cells, {} events, {:.1} s{}",
+                        job.study(),
+                        job.s(),
+                        job.seed(),
+                        job.size()
+                            .map(|d| format!(" D = {d} mm"))
+                            .unwrap_or_default(),
+                        d.run.cells,
+                        d.run.curve.len(),
+                        d.run.seconds,
+                        if d.cached { " (from the cache)" } else { "" }
+                    )),
+                    Err(_) => failed.store(true, Ordering::SeqCst),
+                }
+                *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+            }
+        });
+    let mut done = Vec::with_capacity(runs.len());
+    // A run not started (`None`) is one another's failure stopped; that error is returned.
+    for r in slots
+        .into_iter()
+        .filter_map(|slot| slot.into_inner().unwrap_or_else(|e| e.into_inner()))
+    {
+        done.push(r?);
+    }
+    if done.len() < runs.len() {
+        return Err(BenchmarkError::Io(
+            "a run failed before the others started (its error above)".into(),
+        ));
+    }
     let timings = done
         .iter()
         .map(|d| {

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
+use rbsm_fracture_benchmarks::cache::RunCache;
 use rbsm_fracture_benchmarks::figures::{FIGURE_DIR, figures_from_csv};
 use rbsm_fracture_benchmarks::studies::{Plan, STUDIES, Scale, run_plan};
 use rbsm_paper_safarnejad2016::check;
@@ -27,11 +28,22 @@ options:
   --only LIST    comma-separated studies (brazilian, beam, tension); needs --out
   --seeds LIST   only these seeds (comma-separated); needs --out
   --depths LIST  only the beams of these depths (mm, comma-separated); needs --out
+  --strip-sizes LIST
+                 the strips at these cell sizes (mm, comma-separated; the full variant runs
+                 2,1, the issue also asks for 0.5: about an hour per seed and kinematics);
+                 needs --out
   --bearing F    the disc's bearing zones F D deep (default 0.1; 0 for none); needs --out
   --out DIR      write into DIR
+  --cache DIR    keep each finished run in DIR and take the runs found there (default
+                 target/fracture-runs/<variant>/; a run is taken only if the same sources
+                 of the solver and specimens made it with the same options): an interrupted
+                 run resumes, and parts run elsewhere (--only, --seeds, --depths with the
+                 same cache) are assembled
+  --no-cache     run everything again (--check never reads a cache)
   -h, --help     print this message
 
-Progress and the wall time of every run go to stderr; the runs share the cores (rayon).
+Progress and the wall time of every run go to stderr; the runs share the cores (rayon), the
+largest first.
 ";
 
 struct Options {
@@ -40,8 +52,11 @@ struct Options {
     only: Option<Vec<String>>,
     seeds: Option<Vec<u64>>,
     depths: Option<Vec<f64>>,
+    strip_sizes: Option<Vec<f64>>,
     bearing: Option<f64>,
     out: Option<PathBuf>,
+    cache: Option<PathBuf>,
+    no_cache: bool,
 }
 
 /// A comma-separated list of numbers for `flag`.
@@ -63,8 +78,11 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
         only: None,
         seeds: None,
         depths: None,
+        strip_sizes: None,
         bearing: None,
         out: None,
+        cache: None,
+        no_cache: false,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -97,6 +115,14 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
                 let v = it.next().context("`--depths` needs a value")?;
                 o.depths = Some(numbers("--depths", v)?);
             }
+            "--strip-sizes" => {
+                let v = it.next().context("`--strip-sizes` needs a value")?;
+                let sizes: Vec<f64> = numbers("--strip-sizes", v)?;
+                if let Some(bad) = sizes.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+                    bail!("`--strip-sizes {v}`: the cell size {bad} must be finite and positive");
+                }
+                o.strip_sizes = Some(sizes);
+            }
             "--bearing" => {
                 let v = it.next().context("`--bearing` needs a value")?;
                 let f: f64 = v
@@ -108,19 +134,32 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
                 o.bearing = Some(f);
             }
             "--out" => o.out = Some(PathBuf::from(it.next().context("`--out` needs a value")?)),
+            "--cache" => {
+                o.cache = Some(PathBuf::from(it.next().context("`--cache` needs a value")?))
+            }
+            "--no-cache" => o.no_cache = true,
             other => bail!("unknown argument `{other}`\n\n{USAGE}"),
         }
     }
-    let partial =
-        o.only.is_some() || o.seeds.is_some() || o.depths.is_some() || o.bearing.is_some();
+    let partial = o.only.is_some()
+        || o.seeds.is_some()
+        || o.depths.is_some()
+        || o.strip_sizes.is_some()
+        || o.bearing.is_some();
     if o.check && (partial || o.out.is_some()) {
         bail!(
-            "`--check` regenerates the whole variant; it refuses `--only`, `--seeds`, `--depths` and `--out`"
+            "`--check` regenerates the whole variant; it refuses `--only`, `--seeds`, `--depths`, `--strip-sizes`, `--bearing` and `--out`"
         );
+    }
+    if o.check && o.cache.is_some() {
+        bail!("`--check` runs everything again; it refuses `--cache`");
+    }
+    if o.no_cache && o.cache.is_some() {
+        bail!("`--cache` and `--no-cache` contradict each other");
     }
     if partial && o.out.is_none() {
         bail!(
-            "`--only`, `--seeds`, `--depths` and `--bearing` write a part or a variant of the studies; give it a folder of its own with `--out`"
+            "`--only`, `--seeds`, `--depths`, `--strip-sizes` and `--bearing` write a part or a variant of the studies; give it a folder of its own with `--out`"
         );
     }
     Ok(Some(o))
@@ -138,6 +177,9 @@ fn generate(o: &Options, start: Instant) -> Result<Vec<OutputFile>> {
         let names: Vec<&str> = only.iter().map(String::as_str).collect();
         plan = plan.only(&names)?;
     }
+    if let Some(sizes) = &o.strip_sizes {
+        plan = plan.strip_sizes(sizes);
+    }
     if let Some(seeds) = &o.seeds {
         plan = plan.seeds(seeds);
     }
@@ -154,7 +196,20 @@ fn generate(o: &Options, start: Instant) -> Result<Vec<OutputFile>> {
     );
     let progress =
         move |msg: &str| eprintln!("[fracture {:7.1} s] {msg}", start.elapsed().as_secs_f64());
-    let (files, timings) = run_plan(&plan, &progress).context("running the studies")?;
+    let cache = if o.check || o.no_cache {
+        None
+    } else {
+        let dir = o.cache.clone().unwrap_or_else(|| {
+            workspace_root()
+                .join("target")
+                .join("fracture-runs")
+                .join(plan.scale.folder())
+        });
+        eprintln!("[fracture] finished runs kept in {}", dir.display());
+        Some(RunCache::open(&dir).context("opening the cache of finished runs")?)
+    };
+    let (files, timings) =
+        run_plan(&plan, cache.as_ref(), &progress).context("running the studies")?;
     let mut per_study: Vec<(String, f64)> = Vec::new();
     for (study, _, _, _, secs) in &timings {
         match per_study.iter_mut().find(|(s, _)| s == study) {
