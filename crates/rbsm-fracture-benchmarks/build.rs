@@ -1,7 +1,9 @@
-//! Hashes the sources a fracture run's numbers depend on (the geometry, material, kinematics
-//! and solver crates, this crate's specimens and `run`, the lock file) into `RBSM_RUN_SOURCES`,
-//! the build part of a cached run's fingerprint (`src/cache.rs`): a change there makes every
-//! cached run miss, a change to how the studies are tabulated or drawn does not.
+//! Hashes the sources a fracture run's numbers depend on into the build part of a cached run's
+//! fingerprint (`src/cache.rs`): `RBSM_RUN_SOURCES` for the geometry, material, kinematics and
+//! solver crates, this crate's `run` (`lib.rs`) and the lock file, and one
+//! `RBSM_RUN_SOURCES_<SPECIMEN>` per specimen file. A change to the solver makes every cached run
+//! miss, a change to the beam only the beams', a change to how the studies are tabulated or
+//! drawn none.
 
 use std::path::{Path, PathBuf};
 
@@ -38,14 +40,23 @@ fn main() {
         files(&dir.join("src"), &mut inputs);
         inputs.push(dir.join("Cargo.toml"));
     }
-    for f in ["lib.rs", "beam.rs", "brazilian.rs", "strip.rs"] {
-        let p = here.join("src").join(f);
-        println!("cargo:rerun-if-changed={}", p.display());
-        inputs.push(p);
+    inputs.push(here.join("src").join("lib.rs"));
+    inputs.push(crates.join("../Cargo.lock"));
+    let profile = std::env::var("PROFILE").unwrap_or_default();
+    let common = hash(&crates, &profile, &mut inputs);
+    println!("cargo:rustc-env=RBSM_RUN_SOURCES={common:016x}");
+    for (var, file) in [
+        ("BEAM", "beam.rs"),
+        ("BRAZILIAN", "brazilian.rs"),
+        ("STRIP", "strip.rs"),
+    ] {
+        let h = hash(&crates, "", &mut [here.join("src").join(file)]);
+        println!("cargo:rustc-env=RBSM_RUN_SOURCES_{var}={h:016x}");
     }
-    let lock = crates.join("../Cargo.lock");
-    println!("cargo:rerun-if-changed={}", lock.display());
-    inputs.push(lock);
+}
+
+/// The FNV-1a hash of `tag` and of each file's path within `root` and bytes, in path order.
+fn hash(root: &Path, tag: &str, inputs: &mut [PathBuf]) -> u64 {
     inputs.sort();
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let mut eat = |bytes: &[u8]| {
@@ -54,12 +65,13 @@ fn main() {
             h = h.wrapping_mul(0x0100_0000_01b3);
         }
     };
-    eat(std::env::var("PROFILE").unwrap_or_default().as_bytes());
-    for p in &inputs {
+    eat(tag.as_bytes());
+    for p in inputs.iter() {
+        println!("cargo:rerun-if-changed={}", p.display());
         // The path within the workspace, not the checkout's place on disk.
-        let rel = p.strip_prefix(&crates).unwrap_or(p);
+        let rel = p.strip_prefix(root).unwrap_or(p);
         eat(rel.to_string_lossy().as_bytes());
         eat(&std::fs::read(p).unwrap_or_default());
     }
-    println!("cargo:rustc-env=RBSM_RUN_SOURCES={h:016x}");
+    h
 }

@@ -9,6 +9,13 @@
 //! $v = -1$ mm; $P$ is their force, the reported displacement the crack-mouth opening (CMOD), the
 //! relative $x$-displacement of the bottom nuclei nearest the two notch corners.
 //!
+//! Bearing zones ([`NotchedBeam::with_bearing`], default none: the point supports): the
+//! CPs within a given distance of a support nucleus stay elastic, as the disc's under its
+//! platens. At D = 200 mm and s = 2 mm the point supports fail first for `spring-network`: a
+//! support's reaction, P/2 through one nucleus, damages the CPs around it before the crack from
+//! the notch has grown. Not at the load: the crack runs from the notch to the loaded face, and
+//! an elastic zone there would keep the halves joined.
+//!
 //! Outcomes ([`Bending`]): $P_{\max}$, the nominal strength
 //! $\sigma_N = 1.5\,P_{\max}\,(4D)/(t D^2)$, the work of fracture $W/(t(D - a_0))$ (the external
 //! work to the end of the curve, 5 % of the peak by default) against $G_F$; over sizes, Bažant's
@@ -28,6 +35,7 @@ pub const NOTCH_WIDTH: f64 = 2.0;
 pub struct NotchedBeam {
     depth: f64,
     s: f64,
+    bearing: f64,
     tess: Tessellation,
 }
 
@@ -66,7 +74,30 @@ impl NotchedBeam {
             vec![],
         )?;
         let tess = Tessellation::try_random(&domain, &NucleiParams::new(s, seed))?;
-        Ok(Self { depth, s, tess })
+        Ok(Self {
+            depth,
+            s,
+            bearing: 0.0,
+            tess,
+        })
+    }
+
+    /// The radius of the bearing zones (mm; default 0, none): the CPs within it of a support
+    /// nucleus stay elastic.
+    ///
+    /// # Errors
+    /// [`BenchmarkError::Parameter`] for a radius that is negative, not finite, or beyond
+    /// $D/3$ (it would reach the notch tip's ligament).
+    pub fn with_bearing(mut self, radius: f64) -> Result<Self, BenchmarkError> {
+        if !(radius >= 0.0 && radius <= self.depth / 3.0) {
+            return Err(BenchmarkError::Parameter {
+                name: "bearing",
+                value: radius,
+                why: "must lie in [0, D/3]",
+            });
+        }
+        self.bearing = radius;
+        Ok(self)
     }
 
     /// $D$ (mm).
@@ -158,7 +189,22 @@ impl Specimen for NotchedBeam {
             weights(&bcs, &[mouth_left], Component::U, -1.0)?,
         ]
         .concat();
-        Ok(Loading::new(bcs, load, displacement))
+        let mut loading = Loading::new(bcs, load, displacement);
+        if self.bearing > 0.0 {
+            let bearers: Vec<Point2> = [left, right]
+                .iter()
+                .map(|&c| self.tess.nucleus(c))
+                .collect();
+            let r2 = self.bearing * self.bearing;
+            loading.elastic_cps = kin
+                .contact_points(&self.tess)
+                .iter()
+                .enumerate()
+                .filter(|(_, cp)| bearers.iter().any(|b| (cp.x - b).norm_squared() <= r2))
+                .map(|(k, _)| k)
+                .collect();
+        }
+        Ok(loading)
     }
 }
 

@@ -11,10 +11,11 @@
 //!
 //! A file is used only if it was written from the same sources for the same run. The sources
 //! are those its numbers depend on, hashed when the crate is built (`build.rs`: the geometry,
-//! material, kinematics and solver crates, this crate's specimens and [`crate::run`], the lock
-//! file; a change there makes every run miss, a change to how the studies are tabulated or
-//! drawn does not); the run is its specimen, size, seed, kinematics, options and material
-//! (their `Debug` text hashed). Numbers are written
+//! material, kinematics and solver crates, [`crate::run`] and the lock file, and its specimen's
+//! file; a change to the solver makes every run miss, a change to the beam the beams' runs, a
+//! change to how the studies are tabulated or drawn none); the run is its specimen, size,
+//! seed, kinematics, options and material (their `Debug` text hashed with the specimen's
+//! source hash, [`SPECIMEN_SOURCES`]). Numbers are written
 //! by `f64`'s `Display`, the shortest text that reads back to the same bits, so a run read
 //! from the cache gives byte-identical CSV files. Anything the reader does not understand is a
 //! miss, not an error: the run is made again and its file replaced.
@@ -25,6 +26,14 @@ use std::path::{Path, PathBuf};
 use rbsm_geometry::Point2;
 
 use crate::{BenchmarkError, CpOutcome, CurvePoint, FractureRun};
+
+/// The build-time hash of each specimen's source file (`beam`, `brazilian`, `strip`), to go into
+/// the text [`RunCache::fingerprint`] hashes.
+pub const SPECIMEN_SOURCES: [(&str, &str); 3] = [
+    ("beam", env!("RBSM_RUN_SOURCES_BEAM")),
+    ("brazilian", env!("RBSM_RUN_SOURCES_BRAZILIAN")),
+    ("strip", env!("RBSM_RUN_SOURCES_STRIP")),
+];
 
 /// The first line of a cache file.
 const MAGIC: &str = "rbsm fracture run v1";

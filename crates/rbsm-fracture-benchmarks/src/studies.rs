@@ -29,7 +29,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use crate::Specimen;
 use crate::beam::{NotchedBeam, fit_size_effect};
 use crate::brazilian::BrazilianDisc;
-use crate::cache::RunCache;
+use crate::cache::{RunCache, SPECIMEN_SOURCES};
 use crate::strip::NotchedStrip;
 use crate::{BenchmarkError, CRACKING_KINEMATICS, FractureRun, Material, run};
 
@@ -64,6 +64,10 @@ pub struct Plan {
     pub bearing: f64,
     /// The beams: depth, cell size, seeds.
     pub beams: Vec<(f64, f64, Vec<u64>)>,
+    /// The radius of the beams' bearing zones at the supports (mm; 4 in both variants, two
+    /// cells at the s = 2 mm; 0 for the bare point supports, which fail first at
+    /// D = 200 mm; [`NotchedBeam::with_bearing`]).
+    pub beam_bearing: f64,
     /// The strips: cell size, seeds.
     pub strips: Vec<(f64, Vec<u64>)>,
     /// The kinematics.
@@ -77,9 +81,10 @@ pub struct Plan {
 
 impl Plan {
     /// The studies as far as two cores run them in a session (about two hours): the
-    /// disc at D = 100 mm, s = 1 mm, seeds 1–3; the beams at s = 2 mm, D = 50 and 100 mm
-    /// (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` left out, it had not reached 5 % of its peak
-    /// after 40 minutes); the strip at s = 2 and 1 mm, seeds 1–3. The strips at
+    /// disc at D = 100 mm, s = 1 mm, seeds 1–3, bearing zones 0.1 D deep; the beams at s = 2 mm,
+    /// D = 50 and 100 mm (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` left out, it had not reached
+    /// 5 % of its peak after 40 minutes), bearing zones of 4 mm at the supports;
+    /// the strip at s = 2 and 1 mm, seeds 1–3. The strips at
     /// s = 0.5 mm are [`Plan::strip_sizes`]`(&[0.5])` (about an hour per seed for `rbsm`,
     /// longer for `fe-rbsm`).
     pub fn full() -> Self {
@@ -87,6 +92,7 @@ impl Plan {
             scale: Scale::Full,
             disc: Some((100.0, 1.0, vec![1, 2, 3], 5.0)),
             bearing: 0.1,
+            beam_bearing: 4.0,
             beams: vec![
                 (50.0, 2.0, vec![1, 2, 3]),
                 (100.0, 2.0, vec![1, 2, 3]),
@@ -100,7 +106,8 @@ impl Plan {
     }
 
     /// The quick variant: the disc at D = 100 mm, s = 5 mm, seeds 1–3; the beams at s = 5 mm,
-    /// D = 40, 80 and 160 mm, seed 1; the strip at s = 5 and 4 mm, seeds 1–2.
+    /// D = 40, 80 and 160 mm, seed 1 (the same 4 mm bearing zones); the strip at s = 5 and
+    /// 4 mm, seeds 1–2.
     pub fn quick() -> Self {
         Self {
             scale: Scale::Quick,
@@ -185,6 +192,7 @@ enum Job {
         d: f64,
         s: f64,
         seed: u64,
+        bearing: f64,
     },
     Strip {
         s: f64,
@@ -236,7 +244,11 @@ fn run_cached(
         return Ok((run(model, specimen, m, options)?, false));
     };
     let name = job.file_name(model);
-    let fp = cache.fingerprint(&format!("{job:?} {model} {options:?} {m:?}"));
+    let sources = SPECIMEN_SOURCES
+        .iter()
+        .find(|(name, _)| *name == job.source_file())
+        .map_or("", |(_, h)| h);
+    let fp = cache.fingerprint(&format!("{sources} {job:?} {model} {options:?} {m:?}"));
     if let Some(r) = cache.get(&name, fp) {
         return Ok((r, true));
     }
@@ -292,8 +304,13 @@ fn run_job(
                 cached,
             }
         }
-        Job::Beam { d, s, seed } => {
-            let beam = NotchedBeam::try_new(d, s, seed)?;
+        Job::Beam {
+            d,
+            s,
+            seed,
+            bearing,
+        } => {
+            let beam = NotchedBeam::try_new(d, s, seed)?.with_bearing(bearing)?;
             let (run, cached) = run_cached(cache, job, model, &beam, &m, &stop)?;
             let o = beam.bending(&run, &m);
             let (fx, fy) = run.first_crack.map_or((None, None), |p| {
@@ -355,6 +372,14 @@ impl Job {
     fn seed(self) -> u64 {
         match self {
             Job::Disc { seed, .. } | Job::Beam { seed, .. } | Job::Strip { seed, .. } => seed,
+        }
+    }
+    /// The specimen's source file (its part of a cached run's fingerprint).
+    fn source_file(self) -> &'static str {
+        match self {
+            Job::Disc { .. } => "brazilian",
+            Job::Beam { .. } => "beam",
+            Job::Strip { .. } => "strip",
         }
     }
     /// The cache file of this run with `model`.
@@ -559,7 +584,12 @@ pub fn run_plan(
         }));
     }
     for (d, s, seeds) in &plan.beams {
-        jobs.extend(seeds.iter().map(|&seed| Job::Beam { d: *d, s: *s, seed }));
+        jobs.extend(seeds.iter().map(|&seed| Job::Beam {
+            d: *d,
+            s: *s,
+            seed,
+            bearing: plan.beam_bearing,
+        }));
     }
     for (s, seeds) in &plan.strips {
         jobs.extend(seeds.iter().map(|&seed| Job::Strip { s: *s, seed }));

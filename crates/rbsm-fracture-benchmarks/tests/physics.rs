@@ -132,4 +132,58 @@ fn bad_specimens_are_refused_by_name() {
         name(NotchedBeam::try_new(50.0, f64::NAN, 1).unwrap_err()),
         "s"
     );
+    for bad in [-1.0, f64::NAN, 20.0] {
+        assert_eq!(
+            name(
+                NotchedBeam::try_new(50.0, 5.0, 1)
+                    .unwrap()
+                    .with_bearing(bad)
+                    .unwrap_err()
+            ),
+            "bearing"
+        );
+    }
+}
+
+/// The beam's bearing zones: none by default (the point supports); with a radius, the
+/// CPs within it of the two supports, and no other, stay elastic (not at the load, where the
+/// crack ends).
+#[test]
+fn the_beam_bearing_zones_surround_the_supports_and_the_load() {
+    use rbsm_fracture_benchmarks::Specimen;
+    let kin = rbsm_kinematics::lookup("spring-network")
+        .unwrap()
+        .build(&Default::default())
+        .unwrap();
+    let beam = NotchedBeam::try_new(50.0, 2.0, 1).unwrap();
+    assert!(beam.loading(kin.as_ref()).unwrap().elastic_cps.is_empty());
+    let r = 6.0;
+    let beam = beam.with_bearing(r).unwrap();
+    let cps = kin.contact_points(beam.tessellation());
+    let elastic = beam.loading(kin.as_ref()).unwrap().elastic_cps;
+    let (l, d) = (beam.length(), beam.depth());
+    // Every elastic CP lies within r (plus the nucleus' offset from the support point, at most
+    // s = 2 mm) of a support; each support has some.
+    let near = |p: rbsm_geometry::Point2, x: f64, y: f64, reach: f64| {
+        (p.x - x).abs() <= reach && (p.y - y).abs() <= reach
+    };
+    for &k in &elastic {
+        let p = cps[k].x;
+        assert!(
+            near(p, 2.0, 0.0, r + 2.0) || near(p, 2.0 + 4.0 * d, 0.0, r + 2.0),
+            "CP {k} at {p:?}"
+        );
+    }
+    for x in [2.0, 2.0 + 4.0 * d] {
+        assert!(
+            elastic.iter().any(|&k| near(cps[k].x, x, 0.0, r + 2.0)),
+            "no elastic CP near ({x}, 0)"
+        );
+    }
+    // Nothing at mid-span (the notch, the ligament, the load).
+    assert!(
+        elastic
+            .iter()
+            .all(|&k| (cps[k].x.x - 0.5 * l).abs() > 0.25 * l)
+    );
 }

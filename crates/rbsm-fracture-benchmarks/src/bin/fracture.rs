@@ -33,6 +33,9 @@ options:
                  2,1, the issue also asks for 0.5: about an hour per seed and kinematics);
                  needs --out
   --bearing F    the disc's bearing zones F D deep (default 0.1; 0 for none); needs --out
+  --beam-bearing MM
+                 the CPs within MM of a beam's support nuclei stay elastic (default
+                 4; 0: the issue's bare point supports); needs --out
   --out DIR      write into DIR
   --cache DIR    keep each finished run in DIR and take the runs found there (default
                  target/fracture-runs/<variant>/; a run is taken only if the same sources
@@ -54,6 +57,7 @@ struct Options {
     depths: Option<Vec<f64>>,
     strip_sizes: Option<Vec<f64>>,
     bearing: Option<f64>,
+    beam_bearing: Option<f64>,
     out: Option<PathBuf>,
     cache: Option<PathBuf>,
     no_cache: bool,
@@ -80,6 +84,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
         depths: None,
         strip_sizes: None,
         bearing: None,
+        beam_bearing: None,
         out: None,
         cache: None,
         no_cache: false,
@@ -133,6 +138,16 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
                 }
                 o.bearing = Some(f);
             }
+            "--beam-bearing" => {
+                let v = it.next().context("`--beam-bearing` needs a value")?;
+                let r: f64 = v
+                    .parse()
+                    .map_err(|_| anyhow::anyhow!("`--beam-bearing {v}` is not a number"))?;
+                if !(r.is_finite() && r >= 0.0) {
+                    bail!("`--beam-bearing {v}`: the radius must be finite and not negative");
+                }
+                o.beam_bearing = Some(r);
+            }
             "--out" => o.out = Some(PathBuf::from(it.next().context("`--out` needs a value")?)),
             "--cache" => {
                 o.cache = Some(PathBuf::from(it.next().context("`--cache` needs a value")?))
@@ -145,10 +160,11 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
         || o.seeds.is_some()
         || o.depths.is_some()
         || o.strip_sizes.is_some()
-        || o.bearing.is_some();
+        || o.bearing.is_some()
+        || o.beam_bearing.is_some();
     if o.check && (partial || o.out.is_some()) {
         bail!(
-            "`--check` regenerates the whole variant; it refuses `--only`, `--seeds`, `--depths`, `--strip-sizes`, `--bearing` and `--out`"
+            "`--check` regenerates the whole variant; it refuses `--only`, `--seeds`, `--depths`, `--strip-sizes`, `--bearing`, `--beam-bearing` and `--out`"
         );
     }
     if o.check && o.cache.is_some() {
@@ -159,7 +175,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
     }
     if partial && o.out.is_none() {
         bail!(
-            "`--only`, `--seeds`, `--depths`, `--strip-sizes` and `--bearing` write a part or a variant of the studies; give it a folder of its own with `--out`"
+            "`--only`, `--seeds`, `--depths`, `--strip-sizes`, `--bearing` and `--beam-bearing` write a part or a variant of the studies; give it a folder of its own with `--out`"
         );
     }
     Ok(Some(o))
@@ -188,6 +204,9 @@ fn generate(o: &Options, start: Instant) -> Result<Vec<OutputFile>> {
     }
     if let Some(b) = o.bearing {
         plan.bearing = b;
+    }
+    if let Some(r) = o.beam_bearing {
+        plan.beam_bearing = r;
     }
     eprintln!(
         "[fracture] {} variant, kinematics {}",
