@@ -58,20 +58,15 @@ fn main() {
 /// The FNV-1a hash of `tag` and of each file's path within `root` and bytes, in path order.
 fn hash(root: &Path, tag: &str, inputs: &mut [PathBuf]) -> u64 {
     inputs.sort();
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |bytes: &[u8]| {
-        for &b in bytes {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-    };
-    eat(tag.as_bytes());
+    let mut h = fnv1a(FNV_OFFSET, tag.as_bytes());
     for p in inputs.iter() {
         println!("cargo:rerun-if-changed={}", p.display());
         // The path within the workspace, not the checkout's place on disk.
         let rel = p.strip_prefix(root).unwrap_or(p);
-        eat(rel.to_string_lossy().as_bytes());
-        eat(&std::fs::read(p).unwrap_or_default());
+        h = fnv1a(h, rel.to_string_lossy().as_bytes());
+        h = fnv1a(h, &std::fs::read(p).unwrap_or_default());
     }
     h
 }
+
+include!("src/fnv.rs");

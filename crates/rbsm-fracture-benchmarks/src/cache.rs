@@ -21,18 +21,18 @@
 //! miss, not an error: the run is made again and its file replaced.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use rbsm_geometry::Point2;
 
 use crate::{BenchmarkError, CpOutcome, CurvePoint, FractureRun};
 
-/// The build-time hash of each specimen's source file (`beam`, `brazilian`, `strip`), to go into
-/// the text [`RunCache::fingerprint`] hashes.
+/// The build-time hash of each study's specimen file (`beam.rs`, `brazilian.rs`, `strip.rs`),
+/// by study name, to go into the text [`RunCache::fingerprint`] hashes.
 pub const SPECIMEN_SOURCES: [(&str, &str); 3] = [
     ("beam", env!("RBSM_RUN_SOURCES_BEAM")),
     ("brazilian", env!("RBSM_RUN_SOURCES_BRAZILIAN")),
-    ("strip", env!("RBSM_RUN_SOURCES_STRIP")),
+    ("tension", env!("RBSM_RUN_SOURCES_STRIP")),
 ];
 
 /// The first line of a cache file.
@@ -48,16 +48,7 @@ pub struct RunCache {
     build: u64,
 }
 
-/// The 64-bit FNV-1a hash of `bytes`, continuing from `h`.
-fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
-}
-
-const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+include!("fnv.rs");
 
 impl RunCache {
     /// A cache in `dir` (created if missing) for runs of these sources.
@@ -78,11 +69,6 @@ impl RunCache {
         std::fs::create_dir_all(&dir)
             .map_err(|e| BenchmarkError::Io(format!("creating {}: {e}", dir.display())))?;
         Ok(Self { dir, build })
-    }
-
-    /// The folder.
-    pub fn dir(&self) -> &Path {
-        &self.dir
     }
 
     /// The fingerprint of a run described by `what` (its job, kinematics, options and

@@ -246,7 +246,7 @@ fn run_cached(
     let name = job.file_name(model);
     let sources = SPECIMEN_SOURCES
         .iter()
-        .find(|(name, _)| *name == job.source_file())
+        .find(|(study, _)| *study == job.study())
         .map_or("", |(_, h)| h);
     let fp = cache.fingerprint(&format!("{sources} {job:?} {model} {options:?} {m:?}"));
     if let Some(r) = cache.get(&name, fp) {
@@ -372,14 +372,6 @@ impl Job {
     fn seed(self) -> u64 {
         match self {
             Job::Disc { seed, .. } | Job::Beam { seed, .. } | Job::Strip { seed, .. } => seed,
-        }
-    }
-    /// The specimen's source file (its part of a cached run's fingerprint).
-    fn source_file(self) -> &'static str {
-        match self {
-            Job::Disc { .. } => "brazilian",
-            Job::Beam { .. } => "beam",
-            Job::Strip { .. } => "strip",
         }
     }
     /// The cache file of this run with `model`.
@@ -654,11 +646,6 @@ pub fn run_plan(
         .filter_map(|slot| slot.into_inner().unwrap_or_else(|e| e.into_inner()))
     {
         done.push(r?);
-    }
-    if done.len() < runs.len() {
-        return Err(BenchmarkError::Io(
-            "a run failed before the others started (its error above)".into(),
-        ));
     }
     let timings = done
         .iter()
