@@ -8,9 +8,12 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use rbsm_fracture_benchmarks::cache::RunCache;
 use rbsm_fracture_benchmarks::figures::{FIGURE_DIR, figures_from_csv};
-use rbsm_fracture_benchmarks::studies::{Plan, STUDIES, Scale, run_plan};
+use rbsm_fracture_benchmarks::studies::{Plan, STUDIES, Scale, StudyFile, run_plan};
 use rbsm_paper_safarnejad2016::check;
 use rbsm_paper_safarnejad2016::output::{OutputFile, write_folder};
+
+#[path = "fracture/part.rs"]
+mod part;
 
 const USAGE: &str = "\
 usage: fracture [--quick] [--check] [--only LIST --out DIR]
@@ -24,7 +27,10 @@ options:
                  results/fracture-quick/ instead of results/fracture/ (the issue's sizes: hours)
   --check        run into a temporary folder and compare with the committed folder (same files,
                  headers and row counts, numbers within 1e-9 + 1e-9 |committed|), and draw the
-                 figures again from the committed CSV files (byte for byte)
+                 figures again from the committed CSV files (byte for byte); with --only,
+                 --seeds, --depths, --strip-sizes or --kinematics a part: its runs' rows of
+                 the per-run files against the committed rows of the same runs (the files of
+                 aggregates are left to the whole variant's check)
   --only LIST    comma-separated studies (brazilian, beam, tension); needs --out
   --seeds LIST   only these seeds (comma-separated); needs --out
   --depths LIST  only the beams of these depths (mm, comma-separated); needs --out
@@ -32,6 +38,9 @@ options:
                  the strips at these cell sizes (mm, comma-separated; the full variant runs
                  2,1, the issue also asks for 0.5: about an hour per seed and kinematics);
                  needs --out
+  --kinematics LIST
+                 only these kinematics (comma-separated registry ids; default every one
+                 that carries a law); needs --out
   --bearing F    the disc's bearing zones F D deep (default 0.1; 0 for none); needs --out
   --beam-bearing MM
                  the CPs within MM of a beam's support nuclei stay elastic (default
@@ -56,6 +65,7 @@ struct Options {
     seeds: Option<Vec<u64>>,
     depths: Option<Vec<f64>>,
     strip_sizes: Option<Vec<f64>>,
+    kinematics: Option<Vec<String>>,
     bearing: Option<f64>,
     beam_bearing: Option<f64>,
     out: Option<PathBuf>,
@@ -83,6 +93,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
         seeds: None,
         depths: None,
         strip_sizes: None,
+        kinematics: None,
         bearing: None,
         beam_bearing: None,
         out: None,
@@ -128,6 +139,19 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
                 }
                 o.strip_sizes = Some(sizes);
             }
+            "--kinematics" => {
+                let v = it.next().context("`--kinematics` needs a value")?;
+                let ids: Vec<String> = v
+                    .split(',')
+                    .map(str::trim)
+                    .filter(|s| !s.is_empty())
+                    .map(String::from)
+                    .collect();
+                if ids.is_empty() {
+                    bail!("`--kinematics {v}`: no kinematics named");
+                }
+                o.kinematics = Some(ids);
+            }
             "--bearing" => {
                 let v = it.next().context("`--bearing` needs a value")?;
                 let f: f64 = v
@@ -160,11 +184,12 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
         || o.seeds.is_some()
         || o.depths.is_some()
         || o.strip_sizes.is_some()
+        || o.kinematics.is_some()
         || o.bearing.is_some()
         || o.beam_bearing.is_some();
-    if o.check && (partial || o.out.is_some()) {
+    if o.check && (o.bearing.is_some() || o.beam_bearing.is_some() || o.out.is_some()) {
         bail!(
-            "`--check` regenerates the whole variant; it refuses `--only`, `--seeds`, `--depths`, `--strip-sizes`, `--bearing`, `--beam-bearing` and `--out`"
+            "`--check` compares with the committed variant; it refuses `--bearing`, `--beam-bearing` (another variant) and `--out`"
         );
     }
     if o.check && o.cache.is_some() {
@@ -173,9 +198,9 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
     if o.no_cache && o.cache.is_some() {
         bail!("`--cache` and `--no-cache` contradict each other");
     }
-    if partial && o.out.is_none() {
+    if partial && o.out.is_none() && !o.check {
         bail!(
-            "`--only`, `--seeds`, `--depths`, `--strip-sizes`, `--bearing` and `--beam-bearing` write a part or a variant of the studies; give it a folder of its own with `--out`"
+            "`--only`, `--seeds`, `--depths`, `--strip-sizes`, `--kinematics`, `--bearing` and `--beam-bearing` write a part or a variant of the studies; give it a folder of its own with `--out`"
         );
     }
     Ok(Some(o))
@@ -186,8 +211,28 @@ fn workspace_root() -> PathBuf {
     root.canonicalize().unwrap_or(root)
 }
 
+/// Whether `o` asks for a part of the variant.
+fn is_part(o: &Options) -> bool {
+    o.only.is_some()
+        || o.seeds.is_some()
+        || o.depths.is_some()
+        || o.strip_sizes.is_some()
+        || o.kinematics.is_some()
+}
+
+/// The files as written.
+fn output_files(files: Vec<StudyFile>) -> Vec<OutputFile> {
+    files
+        .into_iter()
+        .map(|f| OutputFile {
+            name: f.name,
+            table: f.table,
+        })
+        .collect()
+}
+
 /// Runs the plan, prints the timings, returns the files.
-fn generate(o: &Options, start: Instant) -> Result<Vec<OutputFile>> {
+fn generate(o: &Options, start: Instant) -> Result<Vec<StudyFile>> {
     let mut plan = if o.quick { Plan::quick() } else { Plan::full() };
     if let Some(only) = &o.only {
         let names: Vec<&str> = only.iter().map(String::as_str).collect();
@@ -202,11 +247,34 @@ fn generate(o: &Options, start: Instant) -> Result<Vec<OutputFile>> {
     if let Some(depths) = &o.depths {
         plan = plan.depths(depths);
     }
+    if let Some(ids) = &o.kinematics {
+        for id in ids {
+            if !plan.kinematics.contains(id) {
+                bail!(
+                    "`--kinematics`: `{id}` is not one of the cracking kinematics ({})",
+                    plan.kinematics.join(", ")
+                );
+            }
+        }
+        plan.kinematics.retain(|k| ids.contains(k));
+    }
     if let Some(b) = o.bearing {
         plan.bearing = b;
     }
     if let Some(r) = o.beam_bearing {
         plan.beam_bearing = r;
+    }
+    let runs = plan.disc.as_ref().map_or(0, |d| d.2.len())
+        + plan.beams.iter().map(|b| b.2.len()).sum::<usize>()
+        + plan.strips.iter().map(|s| s.1.len()).sum::<usize>();
+    if runs == 0 {
+        let full = if o.quick { Plan::quick() } else { Plan::full() };
+        let depths: Vec<String> = full.beams.iter().map(|b| b.0.to_string()).collect();
+        bail!(
+            "the selection holds no run of the {} variant (`--only`, `--seeds`, `--depths`, `--strip-sizes` and `--kinematics` leave none; its beam depths: {} mm)",
+            plan.scale.folder(),
+            depths.join(", ")
+        );
     }
     eprintln!(
         "[fracture] {} variant, kinematics {}",
@@ -243,13 +311,7 @@ fn generate(o: &Options, start: Instant) -> Result<Vec<OutputFile>> {
         "[fracture] all runs in {:.1} s wall",
         start.elapsed().as_secs_f64()
     );
-    Ok(files
-        .into_iter()
-        .map(|f| OutputFile {
-            name: f.name,
-            table: f.table,
-        })
-        .collect())
+    Ok(files)
 }
 
 fn run(o: &Options) -> Result<ExitCode> {
@@ -260,12 +322,34 @@ fn run(o: &Options) -> Result<ExitCode> {
         let scratch =
             std::env::temp_dir().join(format!("rbsm-fracture-check-{}", std::process::id()));
         let files = generate(o, start)?;
-        write_folder(&scratch, &files)
-            .with_context(|| format!("writing the regenerated files to {}", scratch.display()))?;
-        let report = check::compare_folders(&committed, &scratch);
+        // A part: its per-run files against the committed rows of its runs.
+        let (reference, fresh, mut problems) = if is_part(o) {
+            let part = part::committed_part(files, |name| {
+                std::fs::read_to_string(committed.join(name)).ok()
+            })?;
+            if !part.left_out.is_empty() {
+                eprintln!(
+                    "check: a part: {} left to the check of the whole variant",
+                    part.left_out.join(", ")
+                );
+            }
+            let reference = scratch.join("committed");
+            write_folder(&reference, &output_files(part.committed)).with_context(|| {
+                format!("writing the committed rows to {}", reference.display())
+            })?;
+            (reference, output_files(part.fresh), part.missing)
+        } else {
+            (committed.clone(), output_files(files), Vec::new())
+        };
+        let regenerated = scratch.join("regenerated");
+        write_folder(&regenerated, &fresh).with_context(|| {
+            format!("writing the regenerated files to {}", regenerated.display())
+        })?;
+        let report = check::compare_folders(&reference, &regenerated);
         let _ = std::fs::remove_dir_all(&scratch);
         let report = report.with_context(|| format!("comparing with {}", committed.display()))?;
-        for p in &report.problems {
+        problems.extend(report.problems.iter().cloned());
+        for p in &problems {
             eprintln!("check: {p}");
         }
         let figs = figures_from_csv(&committed)?;
@@ -286,7 +370,7 @@ fn run(o: &Options) -> Result<ExitCode> {
                 w.file, w.line, w.column, w.committed, w.fresh, w.ratio
             );
         }
-        if report.passed() && figure_problems.is_empty() {
+        if report.passed() && problems.is_empty() && figure_problems.is_empty() {
             eprintln!(
                 "check: passed: {} files, {} numbers, {} figures ({:.1} s)",
                 report.files,
@@ -299,7 +383,7 @@ fn run(o: &Options) -> Result<ExitCode> {
         eprintln!(
             "error: {} differs from a fresh run ({} problems, {} of {} numbers outside the tolerance, {} figures); run `cargo xtask reproduce --only fracture{}` and commit it",
             committed.display(),
-            report.problems.len(),
+            problems.len(),
             report.numbers_failed,
             report.numbers,
             figure_problems.len(),
@@ -308,7 +392,7 @@ fn run(o: &Options) -> Result<ExitCode> {
         return Ok(ExitCode::FAILURE);
     }
     let out = o.out.clone().unwrap_or(committed);
-    let files = generate(o, start)?;
+    let files = output_files(generate(o, start)?);
     write_folder(&out, &files).with_context(|| format!("writing {}", out.display()))?;
     let figs = figures_from_csv(&out)?;
     let dir = out.join(FIGURE_DIR);

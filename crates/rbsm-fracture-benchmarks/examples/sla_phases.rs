@@ -1,0 +1,125 @@
+//! The phase table of one sequentially linear run of a fracture specimen: where an event's
+//! time goes (the factorizations, the updated solves, the CPs' law, the energy balance).
+//!
+//! ```sh
+//! cargo run --release -p rbsm-fracture-benchmarks --example sla_phases -- rbsm strip 1 2000
+//! cargo run --release -p rbsm-fracture-benchmarks --example sla_phases -- spring-network beam:200 2 500
+//! ```
+//!
+//! Arguments: the kinematics, the specimen (`strip`, `beam:D` with the depth D in mm and the
+//! studies' 4 mm bearing zones, `disc` with D = 100 mm, 5° arcs and the 0.1 D bearing zones),
+//! the cell size s (mm) and the number of events (the run stops there, or earlier by the
+//! studies' stop rule). Seed 1. The phases are those of `rbsm_solver::sequential::run`'s
+//! timings: `solve` holds the updated solutions' backward half-solves and the new DOFs'
+//! forward halves, `update` the capacitance systems and the kinematics' internal force that
+//! checks every updated solution, `law` the CP strains and the critical factor.
+
+use std::process::ExitCode;
+
+use rbsm_fracture_benchmarks::beam::NotchedBeam;
+use rbsm_fracture_benchmarks::brazilian::BrazilianDisc;
+use rbsm_fracture_benchmarks::strip::NotchedStrip;
+use rbsm_fracture_benchmarks::{Loading, Material, Specimen};
+use rbsm_solver::sequential::{self, SequentialOptions};
+
+fn run(args: &[String]) -> Result<(), String> {
+    let [id, what, s, events] = args else {
+        return Err("usage: sla_phases KINEMATICS strip|beam:D|disc S EVENTS".into());
+    };
+    let s: f64 = s
+        .parse()
+        .map_err(|_| format!("S = `{s}` is not a number"))?;
+    let events: usize = events
+        .parse()
+        .map_err(|_| format!("EVENTS = `{events}` is not a whole number"))?;
+    let err = |e: rbsm_fracture_benchmarks::BenchmarkError| e.to_string();
+    let (specimen, thickness, stop): (Box<dyn Specimen>, f64, f64) = match what.as_str() {
+        "strip" => (
+            Box::new(NotchedStrip::try_new(s, 1).map_err(err)?),
+            1.0,
+            0.01,
+        ),
+        "disc" => (
+            Box::new(
+                BrazilianDisc::try_new(100.0, s, 1, 5.0)
+                    .and_then(|d| d.with_bearing(10.0))
+                    .map_err(err)?,
+            ),
+            1.0,
+            0.05,
+        ),
+        other => {
+            let depth = other
+                .strip_prefix("beam:")
+                .and_then(|d| d.parse::<f64>().ok())
+                .ok_or_else(|| format!("specimen `{other}`: strip, beam:D or disc"))?;
+            (
+                Box::new(
+                    NotchedBeam::try_new(depth, s, 1)
+                        .and_then(|b| b.with_bearing(4.0))
+                        .map_err(err)?,
+                ),
+                50.0,
+                0.05,
+            )
+        }
+    };
+    let material = Material::concrete(thickness);
+    let tess = specimen.tessellation();
+    let kin = rbsm_kinematics::lookup(id)
+        .and_then(|k| k.build(&Default::default()))
+        .map_err(|e| e.to_string())?;
+    let (law, damage) = material.laws().map_err(err)?;
+    let Loading {
+        bcs,
+        load,
+        displacement,
+        elastic_cps,
+    } = specimen.loading(kin.as_ref()).map_err(err)?;
+    let options = SequentialOptions {
+        load,
+        displacement,
+        elastic_cps,
+        max_events: events,
+        stop_load_fraction: Some(stop),
+        ..Default::default()
+    };
+    let t = std::time::Instant::now();
+    let r = sequential::run(kin.as_ref(), tess, &law, &damage, &bcs, &options, |_, _| {
+        Ok(())
+    })
+    .map_err(|e| e.to_string())?;
+    let wall = t.elapsed().as_secs_f64();
+    let n = r.steps.len().max(1) as f64;
+    println!(
+        "{id}, {what}, s = {s} mm: {} cells, {} events, {} factorizations, {wall:.2} s ({:.2} ms per event)",
+        tess.cell_count(),
+        r.steps.len(),
+        r.factorizations,
+        1e3 * wall / n
+    );
+    println!("{:>16} {:>9} {:>10}", "phase", "s", "ms/event");
+    let mut sum = 0.0;
+    for (phase, secs) in r.timings.iter().filter(|(p, _)| *p != "forward halves") {
+        println!("{phase:>16} {secs:9.3} {:10.3}", 1e3 * secs / n);
+        sum += secs;
+    }
+    println!(
+        "{:>16} {:9.3} {:10.3}",
+        "rest",
+        wall - sum,
+        1e3 * (wall - sum) / n
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
