@@ -75,6 +75,9 @@ pub struct Plan {
     /// Runs left out: `(study, model, size)`, the size a beam's depth, a disc's diameter or a
     /// strip's cell size.
     pub skip: Vec<(String, String, f64)>,
+    /// Runs stopped after at most this many events: `(study, model, size, events)` (their
+    /// `stop` column then reads `max_steps` unless the stopping rule came first).
+    pub caps: Vec<(String, String, f64, usize)>,
     /// The sequentially linear analysis (the stopping rule is the studies').
     pub options: SequentialOptions,
 }
@@ -82,8 +85,9 @@ pub struct Plan {
 impl Plan {
     /// The studies as far as two cores run them in a session (about two hours): the
     /// disc at D = 100 mm, s = 1 mm, seeds 1–3, bearing zones 0.1 D deep; the beams at s = 2 mm,
-    /// D = 50 and 100 mm (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` left out, it had not reached
-    /// 5 % of its peak after 40 minutes), bearing zones of 4 mm at the supports;
+    /// D = 50 and 100 mm (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` stopped after 20 000 events:
+    /// its load wanders, negative at some events, and had not stayed below 5 % of its peak
+    /// after 40 minutes), bearing zones of 4 mm at the supports;
     /// the strip at s = 2 and 1 mm, seeds 1–3. The strips at
     /// s = 0.5 mm are [`Plan::strip_sizes`]`(&[0.5])` (about an hour per seed for `rbsm`,
     /// longer for `fe-rbsm`).
@@ -100,7 +104,8 @@ impl Plan {
             ],
             strips: vec![(2.0, vec![1, 2, 3]), (1.0, vec![1, 2, 3])],
             kinematics: CRACKING_KINEMATICS.iter().map(|s| s.to_string()).collect(),
-            skip: vec![("beam".into(), "fe-rbsm".into(), 200.0)],
+            skip: Vec::new(),
+            caps: vec![("beam".into(), "fe-rbsm".into(), 200.0, 20_000)],
             options: SequentialOptions::default(),
         }
     }
@@ -119,6 +124,7 @@ impl Plan {
             ],
             strips: vec![(5.0, vec![1, 2]), (4.0, vec![1, 2])],
             skip: Vec::new(),
+            caps: Vec::new(),
             ..Self::full()
         }
     }
@@ -591,6 +597,14 @@ pub fn run_plan(
             study == j.study() && model == m && *size == j.size().unwrap_or(j.s())
         })
     };
+    let cap = |j: Job, m: &str| {
+        plan.caps
+            .iter()
+            .find(|(study, model, size, _)| {
+                study == j.study() && model == m && *size == j.size().unwrap_or(j.s())
+            })
+            .map(|c| c.3)
+    };
     let runs: Vec<(Job, &str)> = jobs
         .iter()
         .flat_map(|&j| plan.kinematics.iter().map(move |m| (j, m.as_str())))
@@ -619,7 +633,18 @@ pub fn run_plan(
                 }
                 let i = order[k];
                 let (job, model) = runs[i];
-                let r = run_job(job, model, &plan.options, cache);
+                let capped;
+                let options = match cap(job, model) {
+                    Some(n) => {
+                        capped = SequentialOptions {
+                            max_events: n,
+                            ..plan.options.clone()
+                        };
+                        &capped
+                    }
+                    None => &plan.options,
+                };
+                let r = run_job(job, model, options, cache);
                 match &r {
                     Ok(d) => progress(&format!(
                         "{} {model} s = {} seed {}{}: {} cells, {} events, {:.1} s{}",
@@ -849,5 +874,29 @@ pub fn run_plan(
 impl From<IoError> for BenchmarkError {
     fn from(e: IoError) -> Self {
         BenchmarkError::Io(e.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A capped run stops at its cap and says so; the others of the plan run to their stop.
+    #[test]
+    fn a_capped_run_stops_at_its_cap_and_says_so() {
+        let mut plan = Plan::quick().only(&["beam"]).unwrap().depths(&[40.0]);
+        plan.kinematics = vec!["spring-network".into(), "rbsm".into()];
+        plan.caps = vec![("beam".into(), "rbsm".into(), 40.0, 60)];
+        let (files, _) = run_plan(&plan, None, &|_| {}).unwrap();
+        let beam = files.iter().find(|f| f.name == "beam.csv").unwrap();
+        let rows = rbsm_io::read_records("beam.csv", beam.table.as_str().as_bytes()).unwrap();
+        let col = |name: &str| rows[0].iter().position(|h| h == name).unwrap();
+        let (model, events, stop) = (col("model"), col("events"), col("stop"));
+        let of = |m: &str| rows.iter().find(|r| r[model] == m).unwrap();
+        assert_eq!(
+            (of("rbsm")[events].as_str(), of("rbsm")[stop].as_str()),
+            ("60", "max_steps")
+        );
+        assert_eq!(of("spring-network")[stop], "load_fraction");
     }
 }
