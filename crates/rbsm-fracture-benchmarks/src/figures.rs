@@ -314,7 +314,23 @@ pub fn figures_from_csv(dir: &Path) -> Result<Vec<(String, String)>, BenchmarkEr
         let mut f = Figure::row(panels);
         f.caption = "Double-edge-notched tension strip: load against the top's displacement".into();
         out.push(("tension_curves.svg".to_string(), f.to_svg()));
-        if let Some(&s) = sizes.first() {
+        // The crack patterns at the finest size that every kinematics ran for this seed.
+        let all = models(&steps)?;
+        let mc = steps.col("model")?;
+        let mut finest = None;
+        for &s in &sizes {
+            let ran: BTreeSet<&str> = steps
+                .filter("seed", &seed)?
+                .into_iter()
+                .filter(|r| steps.num(r, "s_mm").ok() == Some(s))
+                .map(|r| r[mc].as_str())
+                .collect();
+            if all.iter().all(|m| ran.contains(m.as_str())) {
+                finest = Some(s);
+                break;
+            }
+        }
+        if let Some(s) = finest.or(sizes.first().copied()) {
             let rows: Vec<&Vec<String>> = cr
                 .filter("seed", &seed)?
                 .into_iter()

@@ -88,9 +88,9 @@ impl Plan {
     /// D = 50 and 100 mm (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` stopped after 20 000 events:
     /// its load wanders, negative at some events, and had not stayed below 5 % of its peak
     /// after 40 minutes), bearing zones of 4 mm at the supports;
-    /// the strip at s = 2 and 1 mm, seeds 1–3. The strips at
-    /// s = 0.5 mm are [`Plan::strip_sizes`]`(&[0.5])` (about an hour per seed for `rbsm`,
-    /// longer for `fe-rbsm`).
+    /// the strip at s = 2 and 1 mm, seeds 1–3, and at s = 0.5 mm seed 1 for `rbsm` (5 048 s;
+    /// the other kinematics and seeds of the s = 0.5 mm strips are left out until a
+    /// session has run them: [`Plan::strip_sizes`]`(&[0.5])` with `--kinematics` runs them).
     pub fn full() -> Self {
         Self {
             scale: Scale::Full,
@@ -102,9 +102,12 @@ impl Plan {
                 (100.0, 2.0, vec![1, 2, 3]),
                 (200.0, 2.0, vec![1]),
             ],
-            strips: vec![(2.0, vec![1, 2, 3]), (1.0, vec![1, 2, 3])],
+            strips: vec![(2.0, vec![1, 2, 3]), (1.0, vec![1, 2, 3]), (0.5, vec![1])],
             kinematics: CRACKING_KINEMATICS.iter().map(|s| s.to_string()).collect(),
-            skip: Vec::new(),
+            skip: vec![
+                ("tension".into(), "spring-network".into(), 0.5),
+                ("tension".into(), "fe-rbsm".into(), 0.5),
+            ],
             caps: vec![("beam".into(), "fe-rbsm".into(), 200.0, 20_000)],
             options: SequentialOptions::default(),
         }
@@ -164,13 +167,15 @@ impl Plan {
         self
     }
 
-    /// The strips at these cell sizes (mm), with the seeds of the plan's first strip size.
+    /// The strips at these cell sizes (mm), with the seeds of the plan's first strip size and
+    /// every kinematics (the plan's strips left out, [`Plan::skip`], are asked for again).
     pub fn strip_sizes(mut self, sizes: &[f64]) -> Self {
         let seeds = self
             .strips
             .first()
             .map_or_else(|| vec![1, 2, 3], |s| s.1.clone());
         self.strips = sizes.iter().map(|&s| (s, seeds.clone())).collect();
+        self.skip.retain(|(study, _, _)| study != "tension");
         self
     }
 
