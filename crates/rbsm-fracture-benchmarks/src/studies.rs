@@ -88,9 +88,10 @@ impl Plan {
     /// D = 50 and 100 mm (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` stopped after 20 000 events:
     /// its load wanders, negative at some events, and had not stayed below 5 % of its peak
     /// after 40 minutes), bearing zones of 4 mm at the supports;
-    /// the strip at s = 2 and 1 mm, seeds 1–3, and at s = 0.5 mm seed 1 for `rbsm` (5 048 s;
-    /// the other kinematics and seeds of the s = 0.5 mm strips are left out until a
-    /// session has run them: [`Plan::strip_sizes`]`(&[0.5])` with `--kinematics` runs them).
+    /// the strip at s = 2 and 1 mm, seeds 1–3, and at s = 0.5 mm seed 1 for `rbsm` and
+    /// `fe-rbsm` (5 048 and 6 667 s; `spring-network` and the seeds 2 and 3 of the issue's
+    /// s = 0.5 mm strips are left out until a session has run them:
+    /// [`Plan::strip_sizes`]`(&[0.5])` with `--kinematics` runs them).
     pub fn full() -> Self {
         Self {
             scale: Scale::Full,
@@ -104,10 +105,7 @@ impl Plan {
             ],
             strips: vec![(2.0, vec![1, 2, 3]), (1.0, vec![1, 2, 3]), (0.5, vec![1])],
             kinematics: CRACKING_KINEMATICS.iter().map(|s| s.to_string()).collect(),
-            skip: vec![
-                ("tension".into(), "spring-network".into(), 0.5),
-                ("tension".into(), "fe-rbsm".into(), 0.5),
-            ],
+            skip: vec![("tension".into(), "spring-network".into(), 0.5)],
             caps: vec![("beam".into(), "fe-rbsm".into(), 200.0, 20_000)],
             options: SequentialOptions::default(),
         }
