@@ -19,6 +19,7 @@ use std::process::ExitCode;
 use rbsm_fracture_benchmarks::beam::NotchedBeam;
 use rbsm_fracture_benchmarks::brazilian::BrazilianDisc;
 use rbsm_fracture_benchmarks::strip::NotchedStrip;
+use rbsm_fracture_benchmarks::studies::Plan;
 use rbsm_fracture_benchmarks::{Loading, Material, Specimen};
 use rbsm_solver::sequential::{self, SequentialOptions};
 
@@ -33,6 +34,8 @@ fn run(args: &[String]) -> Result<(), String> {
         .parse()
         .map_err(|_| format!("EVENTS = `{events}` is not a whole number"))?;
     let err = |e: rbsm_fracture_benchmarks::BenchmarkError| e.to_string();
+    // The full variant's bearing zones.
+    let plan = Plan::full();
     let (specimen, thickness, stop): (Box<dyn Specimen>, f64, f64) = match what.as_str() {
         "strip" => (
             Box::new(NotchedStrip::try_new(s, 1).map_err(err)?),
@@ -42,7 +45,7 @@ fn run(args: &[String]) -> Result<(), String> {
         "disc" => (
             Box::new(
                 BrazilianDisc::try_new(100.0, s, 1, 5.0)
-                    .and_then(|d| d.with_bearing(10.0))
+                    .and_then(|d| d.with_bearing(plan.bearing * 100.0))
                     .map_err(err)?,
             ),
             1.0,
@@ -56,7 +59,7 @@ fn run(args: &[String]) -> Result<(), String> {
             (
                 Box::new(
                     NotchedBeam::try_new(depth, s, 1)
-                        .and_then(|b| b.with_bearing(4.0))
+                        .and_then(|b| b.with_bearing(plan.beam_bearing))
                         .map_err(err)?,
                 ),
                 50.0,

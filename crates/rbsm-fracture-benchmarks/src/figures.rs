@@ -317,11 +317,11 @@ pub fn figures_from_csv(dir: &Path) -> Result<Vec<(String, String)>, BenchmarkEr
         // The crack patterns at the finest size that every kinematics ran for this seed.
         let all = models(&steps)?;
         let mc = steps.col("model")?;
+        let of_seed = steps.filter("seed", &seed)?;
         let mut finest = None;
         for &s in &sizes {
-            let ran: BTreeSet<&str> = steps
-                .filter("seed", &seed)?
-                .into_iter()
+            let ran: BTreeSet<&str> = of_seed
+                .iter()
                 .filter(|r| steps.num(r, "s_mm").ok() == Some(s))
                 .map(|r| r[mc].as_str())
                 .collect();

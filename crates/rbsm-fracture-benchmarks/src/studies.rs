@@ -595,17 +595,19 @@ pub fn run_plan(
     for (s, seeds) in &plan.strips {
         jobs.extend(seeds.iter().map(|&seed| Job::Strip { s: *s, seed }));
     }
+    // A run named by the plan's lists: its study, kinematics and size.
+    let named = |j: Job, m: &str, study: &str, model: &str, size: f64| {
+        study == j.study() && model == m && size == j.size().unwrap_or(j.s())
+    };
     let skipped = |j: Job, m: &str| {
-        plan.skip.iter().any(|(study, model, size)| {
-            study == j.study() && model == m && *size == j.size().unwrap_or(j.s())
-        })
+        plan.skip
+            .iter()
+            .any(|(study, model, size)| named(j, m, study, model, *size))
     };
     let cap = |j: Job, m: &str| {
         plan.caps
             .iter()
-            .find(|(study, model, size, _)| {
-                study == j.study() && model == m && *size == j.size().unwrap_or(j.s())
-            })
+            .find(|(study, model, size, _)| named(j, m, study, model, *size))
             .map(|c| c.3)
     };
     let runs: Vec<(Job, &str)> = jobs

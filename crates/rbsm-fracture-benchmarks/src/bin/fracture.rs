@@ -180,13 +180,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
             other => bail!("unknown argument `{other}`\n\n{USAGE}"),
         }
     }
-    let partial = o.only.is_some()
-        || o.seeds.is_some()
-        || o.depths.is_some()
-        || o.strip_sizes.is_some()
-        || o.kinematics.is_some()
-        || o.bearing.is_some()
-        || o.beam_bearing.is_some();
+    let partial = is_part(&o) || o.bearing.is_some() || o.beam_bearing.is_some();
     if o.check && (o.bearing.is_some() || o.beam_bearing.is_some() || o.out.is_some()) {
         bail!(
             "`--check` compares with the committed variant; it refuses `--bearing`, `--beam-bearing` (another variant) and `--out`"
