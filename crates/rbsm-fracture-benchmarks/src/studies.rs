@@ -23,6 +23,7 @@ use rbsm_io::{CsvTable, Field, IoError};
 use rbsm_solver::sequential::SequentialOptions;
 use rbsm_statistics::Summary;
 
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -83,7 +84,7 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The studies as far as two cores run them in a session (about two hours): the
+    /// The studies as far as a session has run them (about four hours on two cores): the
     /// disc at D = 100 mm, s = 1 mm, seeds 1–3, bearing zones 0.1 D deep; the beams at s = 2 mm,
     /// D = 50 and 100 mm (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` stopped after 20 000 events:
     /// its load wanders, negative at some events, and had not stayed below 5 % of its peak
@@ -366,6 +367,20 @@ fn run_job(
 }
 
 impl Job {
+    /// The run of this job with `model`, in words (`tension s = 0.5 mm seed 2, fe-rbsm`).
+    fn describe(self, model: &str) -> String {
+        let size = match self {
+            Job::Disc { d, .. } => format!(" D = {d} mm,"),
+            Job::Beam { d, .. } => format!(" D = {d} mm,"),
+            Job::Strip { .. } => String::new(),
+        };
+        format!(
+            "{}{size} s = {} mm, seed {}, {model}",
+            self.study(),
+            self.s(),
+            self.seed()
+        )
+    }
     fn study(self) -> &'static str {
         match self {
             Job::Disc { .. } => "brazilian",
@@ -452,34 +467,67 @@ fn push(table: &mut CsvTable, name: &str, row: Vec<Field>) -> Result<(), Benchma
     table.push(name, row).map_err(BenchmarkError::from)
 }
 
-/// The three files every study writes for its runs: one row per run, the curves, the cracks.
-fn run_files(
-    study: &str,
-    done: &[&Done],
-    displacement: &str,
-) -> Result<Vec<StudyFile>, BenchmarkError> {
-    let mut files = Vec::new();
-    let Some(first) = done.first() else {
-        return Ok(files);
-    };
-    let keys = key_header(study);
-    // One row per run.
-    let name = format!("{study}.csv");
-    let mut header = keys.clone();
-    header.extend(first.outcome.iter().map(|(c, _)| *c));
-    header.extend([
-        "events",
+/// The column of a study's curve that its control reads.
+fn displacement_column(study: &str) -> &'static str {
+    match study {
+        "brazilian" => "opening_mm",
+        "beam" => "cmod_mm",
+        _ => "displacement_mm",
+    }
+}
+
+/// The columns of a per-run file after the run's name: `{study}.csv` (after the outcomes),
+/// `{study}_steps.csv`, `{study}_cracks.csv`.
+const RUN_COLUMNS: [&str; 6] = [
+    "events",
+    "dissipated_nmm",
+    "worst_balance",
+    "dissipation_monotonic",
+    "factorizations",
+    "stop",
+];
+const CRACK_COLUMNS: [&str; 4] = ["x_mm", "y_mm", "omega", "dissipated_nmm"];
+fn step_columns(study: &str) -> [&'static str; 10] {
+    [
+        "event",
+        "load_factor",
+        "load_n",
+        displacement_column(study),
+        "work_nmm",
+        "stored_nmm",
         "dissipated_nmm",
-        "worst_balance",
-        "dissipation_monotonic",
-        "factorizations",
-        "stop",
-    ]);
-    let mut t = CsvTable::new(&header);
-    for d in done {
-        let mut row = key(d);
-        row.extend(d.outcome.iter().map(|&(_, v)| Field::from(v)));
-        row.extend([
+        "nonconservative_nmm",
+        "balance_error",
+        "n_cracked",
+    ]
+}
+
+/// What one run puts in the files: its rows of the three per-run files and what the
+/// aggregates read from it. Made from a run ([`RunRows::of`]) or read back from a folder of
+/// per-run files ([`assemble`]); the variant's files are built from these alone, so the two
+/// give the same files.
+#[derive(Debug, Clone)]
+struct RunRows {
+    job: Job,
+    model: String,
+    cells: usize,
+    /// The specimen's outcomes (`None`: no crack, written empty).
+    outcome: Vec<(String, Option<f64>)>,
+    worst_balance: f64,
+    /// Its rows of `{study}.csv`, `{study}_steps.csv` and `{study}_cracks.csv`.
+    rows: [Vec<Vec<Field>>; 3],
+}
+
+impl RunRows {
+    fn of(d: &Done) -> Self {
+        let key = key(d);
+        let with_key = |fields: Vec<Field>| {
+            let mut row = key.clone();
+            row.extend(fields);
+            row
+        };
+        let mut main: Vec<Field> = d.outcome.iter().map(|&(_, v)| Field::from(v)).collect();
+        main.extend([
             d.run.curve.len().into(),
             d.run.dissipated().into(),
             d.run.worst_balance().into(),
@@ -487,63 +535,99 @@ fn run_files(
             d.run.factorizations.into(),
             d.run.stop_reason.into(),
         ]);
-        push(&mut t, &name, row)?;
-    }
-    files.push(StudyFile { name, table: t });
-    // The curves.
-    let name = format!("{study}_steps.csv");
-    let mut header = keys.clone();
-    header.extend([
-        "event",
-        "load_factor",
-        "load_n",
-        displacement,
-        "work_nmm",
-        "stored_nmm",
-        "dissipated_nmm",
-        "nonconservative_nmm",
-        "balance_error",
-        "n_cracked",
-    ]);
-    let mut t = CsvTable::new(&header);
-    for d in done {
-        for k in kept_events(&d.run) {
-            let p = d.run.curve[k];
-            let mut row = key(d);
-            row.extend([
-                p.event.into(),
-                p.load_factor.into(),
-                p.load.into(),
-                p.displacement.into(),
-                p.work.into(),
-                p.stored.into(),
-                p.dissipated.into(),
-                p.nonconservative.into(),
-                p.balance_error.into(),
-                p.n_cracked.into(),
-            ]);
-            push(&mut t, &name, row)?;
+        let steps = kept_events(&d.run)
+            .into_iter()
+            .map(|k| {
+                let p = d.run.curve[k];
+                with_key(vec![
+                    p.event.into(),
+                    p.load_factor.into(),
+                    p.load.into(),
+                    p.displacement.into(),
+                    p.work.into(),
+                    p.stored.into(),
+                    p.dissipated.into(),
+                    p.nonconservative.into(),
+                    p.balance_error.into(),
+                    p.n_cracked.into(),
+                ])
+            })
+            .collect();
+        let cracks = d
+            .run
+            .cps
+            .iter()
+            .filter(|c| c.omega > 0.5)
+            .map(|c| {
+                with_key(vec![
+                    c.x.x.into(),
+                    c.x.y.into(),
+                    c.omega.into(),
+                    c.dissipated.into(),
+                ])
+            })
+            .collect();
+        // What the aggregates read, as the rows hold it (13 digits): the files assembled
+        // from the rows are then those of the runs, bit for bit.
+        let as_written = |v: f64| rbsm_io::fmt_f64(v).parse().unwrap_or(v);
+        Self {
+            job: d.job,
+            model: d.model.clone(),
+            cells: d.run.cells,
+            outcome: d
+                .outcome
+                .iter()
+                .map(|&(c, v)| (c.to_string(), v.map(as_written)))
+                .collect(),
+            worst_balance: as_written(d.run.worst_balance()),
+            rows: [vec![with_key(main)], steps, cracks],
         }
     }
-    files.push(StudyFile { name, table: t });
-    // The cracked CPs.
-    let name = format!("{study}_cracks.csv");
-    let mut header = keys;
-    header.extend(["x_mm", "y_mm", "omega", "dissipated_nmm"]);
-    let mut t = CsvTable::new(&header);
-    for d in done {
-        for c in d.run.cps.iter().filter(|c| c.omega > 0.5) {
-            let mut row = key(d);
-            row.extend([
-                c.x.x.into(),
-                c.x.y.into(),
-                c.omega.into(),
-                c.dissipated.into(),
-            ]);
-            push(&mut t, &name, row)?;
+}
+
+/// The headers of a study's three per-run files, with these outcome columns.
+fn run_headers(study: &str, outcome: &[String]) -> [Vec<String>; 3] {
+    let keys: Vec<String> = key_header(study).iter().map(|s| s.to_string()).collect();
+    let with = |cols: &[&str]| {
+        let mut h = keys.clone();
+        h.extend(cols.iter().map(|s| s.to_string()));
+        h
+    };
+    let mut main = keys.clone();
+    main.extend(outcome.iter().cloned());
+    main.extend(RUN_COLUMNS.iter().map(|s| s.to_string()));
+    [main, with(&step_columns(study)), with(&CRACK_COLUMNS)]
+}
+
+/// The names of a study's three per-run files.
+fn run_file_names(study: &str) -> [String; 3] {
+    [
+        format!("{study}.csv"),
+        format!("{study}_steps.csv"),
+        format!("{study}_cracks.csv"),
+    ]
+}
+
+/// The three files every study writes for its runs: one row per run, the curves, the cracks.
+fn run_files(study: &str, runs: &[&RunRows]) -> Result<Vec<StudyFile>, BenchmarkError> {
+    let Some(first) = runs.first() else {
+        return Ok(Vec::new());
+    };
+    let outcome: Vec<String> = first.outcome.iter().map(|(c, _)| c.clone()).collect();
+    let mut files = Vec::new();
+    for (k, (name, header)) in run_file_names(study)
+        .into_iter()
+        .zip(run_headers(study, &outcome))
+        .enumerate()
+    {
+        let mut t = CsvTable::new(&header);
+        for r in runs {
+            for row in &r.rows[k] {
+                push(&mut t, &name, row.clone())?;
+            }
         }
+        files.push(StudyFile { name, table: t });
     }
-    files.push(StudyFile { name, table: t });
     Ok(files)
 }
 
@@ -554,7 +638,7 @@ fn mean_std(v: &[f64]) -> (f64, f64) {
 }
 
 /// A run's outcome `column` (NaN where it has none: a run without a crack).
-fn outcome(d: &Done, column: &str) -> f64 {
+fn outcome(d: &RunRows, column: &str) -> f64 {
     d.outcome
         .iter()
         .find(|(c, _)| *c == column)
@@ -562,18 +646,15 @@ fn outcome(d: &Done, column: &str) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-/// Runs the plan (the runs in parallel, the largest first, each deterministic) and builds its
-/// files; `progress` is called once per finished run with its wall time. With a `cache`, a run
-/// found there is read instead of made, and each run made is kept there as soon as it ends
-/// ([`RunCache`]): an interrupted plan resumes, and parts of it run elsewhere are assembled.
-///
-/// # Errors
-/// The first [`BenchmarkError`] of any run, or of writing a row.
-pub fn run_plan(
-    plan: &Plan,
-    cache: Option<&RunCache>,
-    progress: &(dyn Fn(&str) + Sync),
-) -> Result<(Vec<StudyFile>, Vec<Timing>), BenchmarkError> {
+/// Whether the run of `j` with kinematics `m` is the one a plan's list names by its study,
+/// kinematics and size ([`Plan::skip`], [`Plan::caps`]).
+fn named(j: Job, m: &str, study: &str, model: &str, size: f64) -> bool {
+    study == j.study() && model == m && size == j.size().unwrap_or(j.s())
+}
+
+/// The plan's runs in its order (the disc's seeds, the beams', the strips', each with every
+/// kinematics), less those it skips.
+fn plan_runs(plan: &Plan) -> Vec<(Job, &str)> {
     let mut jobs = Vec::new();
     if let Some((d, s, seeds, alpha)) = &plan.disc {
         jobs.extend(seeds.iter().map(|&seed| Job::Disc {
@@ -595,26 +676,36 @@ pub fn run_plan(
     for (s, seeds) in &plan.strips {
         jobs.extend(seeds.iter().map(|&seed| Job::Strip { s: *s, seed }));
     }
-    // A run named by the plan's lists: its study, kinematics and size.
-    let named = |j: Job, m: &str, study: &str, model: &str, size: f64| {
-        study == j.study() && model == m && size == j.size().unwrap_or(j.s())
-    };
     let skipped = |j: Job, m: &str| {
         plan.skip
             .iter()
             .any(|(study, model, size)| named(j, m, study, model, *size))
     };
+    jobs.iter()
+        .flat_map(|&j| plan.kinematics.iter().map(move |m| (j, m.as_str())))
+        .filter(|&(j, m)| !skipped(j, m))
+        .collect()
+}
+
+/// Runs the plan (the runs in parallel, the largest first, each deterministic) and builds its
+/// files; `progress` is called once per finished run with its wall time. With a `cache`, a run
+/// found there is read instead of made, and each run made is kept there as soon as it ends
+/// ([`RunCache`]): an interrupted plan resumes, and parts of it run elsewhere are assembled.
+///
+/// # Errors
+/// The first [`BenchmarkError`] of any run, or of writing a row.
+pub fn run_plan(
+    plan: &Plan,
+    cache: Option<&RunCache>,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<(Vec<StudyFile>, Vec<Timing>), BenchmarkError> {
+    let runs = plan_runs(plan);
     let cap = |j: Job, m: &str| {
         plan.caps
             .iter()
             .find(|(study, model, size, _)| named(j, m, study, model, *size))
             .map(|c| c.3)
     };
-    let runs: Vec<(Job, &str)> = jobs
-        .iter()
-        .flat_map(|&j| plan.kinematics.iter().map(move |m| (j, m.as_str())))
-        .filter(|&(j, m)| !skipped(j, m))
-        .collect();
     // The largest runs first, each thread taking the next when it is free; the results in
     // the plan's order whatever the threads did.
     let mut order: Vec<usize> = (0..runs.len()).collect();
@@ -689,8 +780,16 @@ pub fn run_plan(
             )
         })
         .collect();
+    let rows: Vec<RunRows> = done.iter().map(RunRows::of).collect();
+    Ok((files_of(plan, &rows)?, timings))
+}
+
+/// The variant's files from its runs' rows, in the plan's order: the per-run files of each
+/// study and the aggregates (`beam_size_effect.csv`, `tension_objectivity.csv`,
+/// `summary.csv`).
+fn files_of(plan: &Plan, done: &[RunRows]) -> Result<Vec<StudyFile>, BenchmarkError> {
     let of =
-        |study: &str| -> Vec<&Done> { done.iter().filter(|d| d.job.study() == study).collect() };
+        |study: &str| -> Vec<&RunRows> { done.iter().filter(|d| d.job.study() == study).collect() };
     let mut files = Vec::new();
     let mut summary = CsvTable::new(&["study", "model", "quantity", "value"]);
     let mut quote = |study: &str, model: &str, quantity: String, value: f64| {
@@ -701,9 +800,9 @@ pub fn run_plan(
     };
     // Brazilian splitting.
     let disc = of("brazilian");
-    files.extend(run_files("brazilian", &disc, "opening_mm")?);
+    files.extend(run_files("brazilian", &disc)?);
     for m in &plan.kinematics {
-        let runs: Vec<&&Done> = disc.iter().filter(|d| &d.model == m).collect();
+        let runs: Vec<&&RunRows> = disc.iter().filter(|d| &d.model == m).collect();
         if runs.is_empty() {
             continue;
         }
@@ -719,14 +818,12 @@ pub fn run_plan(
             quote("brazilian", m, format!("{q}_mean"), mean)?;
             quote("brazilian", m, format!("{q}_std"), std)?;
         }
-        let worst = runs
-            .iter()
-            .fold(0.0f64, |w, d| w.max(d.run.worst_balance()));
+        let worst = runs.iter().fold(0.0f64, |w, d| w.max(d.worst_balance));
         quote("brazilian", m, "worst_balance".into(), worst)?;
     }
     // Three-point bending and the size effect.
     let beams = of("beam");
-    files.extend(run_files("beam", &beams, "cmod_mm")?);
+    files.extend(run_files("beam", &beams)?);
     if !beams.is_empty() {
         let name = "beam_size_effect.csv";
         let mut t = CsvTable::new(&[
@@ -746,7 +843,7 @@ pub fn run_plan(
         for m in &plan.kinematics {
             let mut rows = Vec::new();
             for (depth, s, _) in &plan.beams {
-                let runs: Vec<&&Done> = beams
+                let runs: Vec<&&RunRows> = beams
                     .iter()
                     .filter(|d| &d.model == m && d.job.size() == Some(*depth))
                     .collect();
@@ -758,7 +855,7 @@ pub fn run_plan(
                     .iter()
                     .map(|d| outcome(d, "work_of_fracture_n_per_mm"))
                     .collect();
-                let cells: Vec<f64> = runs.iter().map(|d| d.run.cells as f64).collect();
+                let cells: Vec<f64> = runs.iter().map(|d| d.cells as f64).collect();
                 rows.push((
                     *depth,
                     *s,
@@ -806,7 +903,7 @@ pub fn run_plan(
     }
     // Direct tension objectivity.
     let strips = of("tension");
-    files.extend(run_files("tension", &strips, "displacement_mm")?);
+    files.extend(run_files("tension", &strips)?);
     if !strips.is_empty() {
         let name = "tension_objectivity.csv";
         let mut t = CsvTable::new(&[
@@ -823,7 +920,7 @@ pub fn run_plan(
         ]);
         for m in &plan.kinematics {
             for (s, _) in &plan.strips {
-                let runs: Vec<&&Done> = strips
+                let runs: Vec<&&RunRows> = strips
                     .iter()
                     .filter(|d| &d.model == m && d.job.s() == *s)
                     .collect();
@@ -832,7 +929,7 @@ pub fn run_plan(
                 }
                 let col =
                     |c: &str| mean_std(&runs.iter().map(|d| outcome(d, c)).collect::<Vec<_>>());
-                let cells = mean_std(&runs.iter().map(|d| d.run.cells as f64).collect::<Vec<_>>());
+                let cells = mean_std(&runs.iter().map(|d| d.cells as f64).collect::<Vec<_>>());
                 let (g, p, b) = (
                     col("dissipated_per_ligament_n_per_mm"),
                     col("p_max_n"),
@@ -873,7 +970,280 @@ pub fn run_plan(
         name: "summary.csv".into(),
         table: summary,
     });
-    Ok((files, timings))
+    Ok(files)
+}
+
+/// Why a variant could not be assembled from folders of per-run files ([`assemble`]).
+#[derive(Debug, thiserror::Error)]
+pub enum AssembleError {
+    /// A file that could not be read, or is not CSV.
+    #[error("{path}: {why}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        why: String,
+    },
+    /// A per-run file whose header is not the study's.
+    #[error("{path}: its header `{found}` is not the study's (`{expected}`)")]
+    Header {
+        /// The file.
+        path: PathBuf,
+        /// Its header.
+        found: String,
+        /// The header expected.
+        expected: String,
+    },
+    /// A field that should hold a number.
+    #[error("{path}, line {line}: column `{column}` holds `{text}`, not a number")]
+    Value {
+        /// The file.
+        path: PathBuf,
+        /// The line (1: the header).
+        line: usize,
+        /// The column.
+        column: String,
+        /// The field.
+        text: String,
+    },
+    /// A run of the plan that no folder holds.
+    #[error("the run {run} is in none of the folders ({folders})")]
+    Missing {
+        /// The run.
+        run: String,
+        /// The folders searched.
+        folders: String,
+    },
+    /// A run held twice (by two folders, or twice by one), which would leave the choice to
+    /// the order of the folders.
+    #[error("the run {run} is held twice, by {first} and by {second}: keep one")]
+    Twice {
+        /// The run.
+        run: String,
+        /// The first folder holding it.
+        first: PathBuf,
+        /// The second.
+        second: PathBuf,
+    },
+    /// Building the rows.
+    #[error(transparent)]
+    Rows(#[from] BenchmarkError),
+}
+
+/// A per-run file read back: its path and records (the header first).
+struct ReadFile {
+    path: PathBuf,
+    records: Vec<Vec<String>>,
+}
+
+fn read_file(path: &Path) -> Result<Option<ReadFile>, AssembleError> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => {
+            return Err(AssembleError::Read {
+                path: path.into(),
+                why: e.to_string(),
+            });
+        }
+    };
+    let name = path.display().to_string();
+    let records = rbsm_io::read_records(&name, &bytes).map_err(|e| AssembleError::Read {
+        path: path.into(),
+        why: e.to_string(),
+    })?;
+    Ok(Some(ReadFile {
+        path: path.into(),
+        records,
+    }))
+}
+
+/// The folders, comma-separated.
+fn listed(folders: &[PathBuf]) -> String {
+    let names: Vec<String> = folders.iter().map(|d| d.display().to_string()).collect();
+    names.join(", ")
+}
+
+/// Whether a record of a per-run file of `job`'s study is one of the run of `job` with `model`
+/// (its name columns, `key_header`, read as numbers).
+fn record_is(record: &[String], job: Job, model: &str) -> bool {
+    let field = |k: usize| record.get(k).map_or("", String::as_str);
+    let mut k = 1;
+    if let Some(size) = job.size() {
+        if field(1).parse::<f64>().ok() != Some(size) {
+            return false;
+        }
+        k = 2;
+    }
+    field(0) == model
+        && field(k).parse::<u64>().ok() == Some(job.seed())
+        && field(k + 1).parse::<f64>().ok() == Some(job.s())
+}
+
+/// The variant of `plan` assembled from folders of per-run files (a committed variant,
+/// parts run as separate jobs with `--out`, one session's runs beside another's) instead of
+/// from runs: each run of the plan is taken from the one folder that holds its row of
+/// `{study}.csv`, with its rows of `{study}_steps.csv` and `{study}_cracks.csv` in the same
+/// folder, and the aggregates are computed from those rows by the code that computes them
+/// from runs. The aggregates of a run of the plan read its outcomes as its row holds them (13
+/// significant digits), so the files are those the runs themselves give, byte for byte.
+/// Returns the files and the runs the folders hold that the plan does not (left out, in
+/// words).
+///
+/// # Errors
+/// [`AssembleError`]: a run in no folder or held twice, a file that is not CSV or whose header
+/// is not the study's, a field that is not a number.
+pub fn assemble(
+    plan: &Plan,
+    folders: &[PathBuf],
+) -> Result<(Vec<StudyFile>, Vec<String>), AssembleError> {
+    let runs = plan_runs(plan);
+    let mut rows: Vec<RunRows> = Vec::with_capacity(runs.len());
+    let mut left_out = Vec::new();
+    for study in STUDIES {
+        let mine: Vec<(Job, &str)> = runs
+            .iter()
+            .copied()
+            .filter(|(j, _)| j.study() == study)
+            .collect();
+        // Per folder, its three files of the study (a folder without the first holds no run of
+        // the study).
+        let names = run_file_names(study);
+        let keys = key_header(study).len();
+        let mut read: Vec<[Option<ReadFile>; 3]> = Vec::new();
+        let mut outcome: Option<Vec<String>> = None;
+        for dir in folders {
+            let files = [
+                read_file(&dir.join(&names[0]))?,
+                read_file(&dir.join(&names[1]))?,
+                read_file(&dir.join(&names[2]))?,
+            ];
+            if let Some(main) = &files[0] {
+                let header = main.records.first().cloned().unwrap_or_default();
+                let n = header.len().saturating_sub(keys + RUN_COLUMNS.len());
+                let found: Vec<String> = header.iter().skip(keys).take(n).cloned().collect();
+                let expected = run_headers(study, outcome.as_ref().unwrap_or(&found));
+                let own = run_headers(study, &found);
+                for (k, f) in files.iter().enumerate() {
+                    let Some(f) = f else {
+                        return Err(AssembleError::Read {
+                            path: dir.join(&names[k]),
+                            why: format!("missing beside {}", names[0]),
+                        });
+                    };
+                    let h = f.records.first().cloned().unwrap_or_default();
+                    if h != expected[k] || h != own[k] {
+                        return Err(AssembleError::Header {
+                            path: f.path.clone(),
+                            found: h.join(","),
+                            expected: expected[k].join(","),
+                        });
+                    }
+                }
+                outcome.get_or_insert(found);
+            }
+            read.push(files);
+        }
+        let Some(outcome) = outcome else {
+            if let Some(&(j, m)) = mine.first() {
+                return Err(AssembleError::Missing {
+                    run: j.describe(m),
+                    folders: listed(folders),
+                });
+            }
+            continue;
+        };
+        let mut taken: Vec<Vec<bool>> = read
+            .iter()
+            .map(|f| vec![false; f[0].as_ref().map_or(0, |m| m.records.len())])
+            .collect();
+        for &(job, model) in &mine {
+            let mut at: Option<(usize, usize)> = None;
+            for (f, files) in read.iter().enumerate() {
+                let Some(main) = &files[0] else { continue };
+                for (line, r) in main.records.iter().enumerate().skip(1) {
+                    if !record_is(r, job, model) {
+                        continue;
+                    }
+                    if let Some((g, _)) = at {
+                        return Err(AssembleError::Twice {
+                            run: job.describe(model),
+                            first: folders[g].clone(),
+                            second: folders[f].clone(),
+                        });
+                    }
+                    at = Some((f, line));
+                    taken[f][line] = true;
+                }
+            }
+            let Some((f, line)) = at else {
+                return Err(AssembleError::Missing {
+                    run: job.describe(model),
+                    folders: listed(folders),
+                });
+            };
+            let files = &read[f];
+            let main = files[0].as_ref().map(|m| &m.records[line]);
+            let main = main.cloned().unwrap_or_default();
+            let number = |column: usize| -> Result<Option<f64>, AssembleError> {
+                let text = main.get(column).cloned().unwrap_or_default();
+                if text.is_empty() {
+                    return Ok(None);
+                }
+                text.parse::<f64>()
+                    .map(Some)
+                    .map_err(|_| AssembleError::Value {
+                        path: folders[f].join(&names[0]),
+                        line: line + 1,
+                        column: run_headers(study, &outcome)[0][column].clone(),
+                        text,
+                    })
+            };
+            let cells = number(keys - 1)?.unwrap_or(f64::NAN);
+            let worst_balance = number(keys + outcome.len() + 2)?.unwrap_or(f64::NAN);
+            let values = (0..outcome.len())
+                .map(|c| Ok((outcome[c].clone(), number(keys + c)?)))
+                .collect::<Result<Vec<_>, AssembleError>>()?;
+            let text_rows = |k: usize| -> Vec<Vec<Field>> {
+                files[k].as_ref().map_or_else(Vec::new, |file| {
+                    file.records
+                        .iter()
+                        .skip(1)
+                        .filter(|r| record_is(r, job, model))
+                        .map(|r| r.iter().cloned().map(Field::Text).collect())
+                        .collect()
+                })
+            };
+            rows.push(RunRows {
+                job,
+                model: model.to_string(),
+                cells: cells as usize,
+                outcome: values,
+                worst_balance,
+                rows: [text_rows(0), text_rows(1), text_rows(2)],
+            });
+        }
+        for (f, files) in read.iter().enumerate() {
+            let Some(main) = &files[0] else { continue };
+            for (line, r) in main.records.iter().enumerate().skip(1) {
+                if !taken[f][line] {
+                    left_out.push(format!(
+                        "{}: {study} {}",
+                        folders[f].join(&names[0]).display(),
+                        r.iter().take(keys).cloned().collect::<Vec<_>>().join(", ")
+                    ));
+                }
+            }
+        }
+    }
+    // The plan's order, whatever the studies' order above.
+    let order = |r: &RunRows| {
+        runs.iter()
+            .position(|&(j, m)| j == r.job && m == r.model)
+            .unwrap_or(usize::MAX)
+    };
+    rows.sort_by_key(order);
+    Ok((files_of(plan, &rows)?, left_out))
 }
 
 impl From<IoError> for BenchmarkError {

@@ -2,18 +2,8 @@
 //! committed rows of the same runs, and a run the committed files do not hold fails the check
 //! by name.
 
-use std::process::Command;
-
-fn fracture(args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_fracture"))
-        .args(args)
-        .output()
-        .expect("running fracture");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::fracture;
 
 #[test]
 fn a_part_of_the_quick_variant_checks_against_its_committed_rows() {

@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use rbsm_fracture_benchmarks::cache::RunCache;
 use rbsm_fracture_benchmarks::figures::{FIGURE_DIR, figures_from_csv};
-use rbsm_fracture_benchmarks::studies::{Plan, STUDIES, Scale, StudyFile, run_plan};
+use rbsm_fracture_benchmarks::studies::{Plan, STUDIES, Scale, StudyFile, assemble, run_plan};
 use rbsm_paper_safarnejad2016::check;
 use rbsm_paper_safarnejad2016::output::{OutputFile, write_folder};
 
@@ -17,6 +17,7 @@ mod part;
 
 const USAGE: &str = "\
 usage: fracture [--quick] [--check] [--only LIST --out DIR]
+       fracture [--quick] [--check] --assemble DIR[,DIR...] [--out DIR]
 
 Runs the fracture studies (Brazilian splitting, notched three-point bending and the size effect,
 notched-strip tension objectivity) with every cracking kinematics and writes their CSV files and
@@ -45,6 +46,13 @@ options:
   --beam-bearing MM
                  the CPs within MM of a beam's support nuclei stay elastic (default
                  4; 0: the issue's bare point supports); needs --out
+  --assemble DIRS
+                 run nothing: assemble the variant from folders of per-run files (the
+                 committed folder, parts written with --out, comma-separated) - each run of
+                 the variant from the one folder that holds it, the aggregates computed
+                 from the runs' rows; a run in no folder or in two is an error. With
+                 --check, compared with the committed folder whole (`--check --assemble
+                 results/fracture` checks the aggregates of the committed runs)
   --out DIR      write into DIR
   --cache DIR    keep each finished run in DIR and take the runs found there (default
                  target/fracture-runs/<variant>/; a run is taken only if the same sources
@@ -71,6 +79,7 @@ struct Options {
     out: Option<PathBuf>,
     cache: Option<PathBuf>,
     no_cache: bool,
+    assemble: Option<Vec<PathBuf>>,
 }
 
 /// A comma-separated list of numbers for `flag`.
@@ -99,6 +108,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
         out: None,
         cache: None,
         no_cache: false,
+        assemble: None,
     };
     let mut it = args.iter();
     while let Some(a) = it.next() {
@@ -177,10 +187,27 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
                 o.cache = Some(PathBuf::from(it.next().context("`--cache` needs a value")?))
             }
             "--no-cache" => o.no_cache = true,
+            "--assemble" => {
+                let v = it.next().context("`--assemble` needs a value")?;
+                let dirs: Vec<PathBuf> = v
+                    .split(',')
+                    .filter(|s| !s.is_empty())
+                    .map(PathBuf::from)
+                    .collect();
+                if dirs.is_empty() {
+                    bail!("`--assemble {v}`: no folder named");
+                }
+                o.assemble = Some(dirs);
+            }
             other => bail!("unknown argument `{other}`\n\n{USAGE}"),
         }
     }
     let partial = is_part(&o) || o.bearing.is_some() || o.beam_bearing.is_some();
+    if o.assemble.is_some() && (partial || o.cache.is_some() || o.no_cache) {
+        bail!(
+            "`--assemble` takes the whole variant's runs from its folders; it refuses `--only`, `--seeds`, `--depths`, `--strip-sizes`, `--kinematics`, `--bearing`, `--beam-bearing`, `--cache` and `--no-cache`"
+        );
+    }
     if o.check && (o.bearing.is_some() || o.beam_bearing.is_some() || o.out.is_some()) {
         bail!(
             "`--check` compares with the committed variant; it refuses `--bearing`, `--beam-bearing` (another variant) and `--out`"
@@ -225,8 +252,24 @@ fn output_files(files: Vec<StudyFile>) -> Vec<OutputFile> {
         .collect()
 }
 
-/// Runs the plan, prints the timings, returns the files.
+/// The variant assembled from the folders of `--assemble`.
+fn assembled(o: &Options, dirs: &[PathBuf]) -> Result<Vec<StudyFile>> {
+    let plan = if o.quick { Plan::quick() } else { Plan::full() };
+    let (files, left_out) = assemble(&plan, dirs).context("assembling the variant")?;
+    for r in &left_out {
+        eprintln!(
+            "[fracture] left out (not a run of the {} variant): {r}",
+            plan.scale.folder()
+        );
+    }
+    Ok(files)
+}
+
+/// Runs the plan, prints the timings, returns the files (or assembles them, `--assemble`).
 fn generate(o: &Options, start: Instant) -> Result<Vec<StudyFile>> {
+    if let Some(dirs) = &o.assemble {
+        return assembled(o, dirs);
+    }
     let mut plan = if o.quick { Plan::quick() } else { Plan::full() };
     if let Some(only) = &o.only {
         let names: Vec<&str> = only.iter().map(String::as_str).collect();
@@ -323,8 +366,10 @@ fn run(o: &Options) -> Result<ExitCode> {
             })?;
             if !part.left_out.is_empty() {
                 eprintln!(
-                    "check: a part: {} left to the check of the whole variant",
-                    part.left_out.join(", ")
+                    "check: a part: {} left to the check of the whole variant (`fracture {}--check --assemble {}` computes them from the committed rows)",
+                    part.left_out.join(", "),
+                    if o.quick { "--quick " } else { "" },
+                    committed.display()
                 );
             }
             let reference = scratch.join("committed");

@@ -10,8 +10,9 @@
 //! the whole variant; so are the figures' CSV sources, the figures themselves being drawn from
 //! the committed files in either check. Parts checked separately (jobs of GNU parallel or of a
 //! Slurm array, or one session after another) therefore cover every run of the variant, and
-//! the aggregates follow from the runs by the code that a check of the whole variant runs in
-//! seconds from a cache.
+//! the aggregates follow from the runs' rows: `fracture --check --assemble results/fracture`
+//! computes them from the committed rows (in seconds, by the code that computes them from
+//! runs, [`assemble`](rbsm_fracture_benchmarks::studies::assemble)) and compares every file.
 
 use rbsm_io::{CsvTable, Field};
 
