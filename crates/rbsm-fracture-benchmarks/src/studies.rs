@@ -73,12 +73,11 @@ pub struct Plan {
     pub strips: Vec<(f64, Vec<u64>)>,
     /// The kinematics.
     pub kinematics: Vec<String>,
-    /// Runs left out: `(study, model, size)`, the size a beam's depth, a disc's diameter or a
-    /// strip's cell size.
-    pub skip: Vec<(String, String, f64)>,
-    /// Runs stopped after at most this many events: `(study, model, size, events)` (their
-    /// `stop` column then reads `max_steps` unless the stopping rule came first).
-    pub caps: Vec<(String, String, f64, usize)>,
+    /// Runs left out.
+    pub skip: Vec<Runs>,
+    /// Runs stopped after at most this many events (their `stop` column then reads
+    /// `max_steps` unless the stopping rule came first).
+    pub caps: Vec<(Runs, usize)>,
     /// The sequentially linear analysis (the stopping rule is the studies').
     pub options: SequentialOptions,
 }
@@ -91,8 +90,10 @@ impl Plan {
     /// after 40 minutes), bearing zones of 4 mm at the supports;
     /// the strip at s = 2 and 1 mm, seeds 1–3, and at s = 0.5 mm seed 1 for `rbsm` and
     /// `fe-rbsm` (5 048 and 6 667 s; `spring-network` and the seeds 2 and 3 of the issue's
-    /// s = 0.5 mm strips are left out until a session has run them:
-    /// [`Plan::strip_sizes`]`(&[0.5])` with `--kinematics` runs them).
+    /// s = 0.5 mm strips are left out, [`Plan::skip`], until a session has run them: one made
+    /// as a part, `fracture --only tension --strip-sizes 0.5 --seeds N --kinematics ID --out
+    /// DIR`, joins the variant when its entry leaves the list, by `fracture --assemble
+    /// results/fracture,DIR`).
     pub fn full() -> Self {
         Self {
             scale: Scale::Full,
@@ -104,10 +105,20 @@ impl Plan {
                 (100.0, 2.0, vec![1, 2, 3]),
                 (200.0, 2.0, vec![1]),
             ],
-            strips: vec![(2.0, vec![1, 2, 3]), (1.0, vec![1, 2, 3]), (0.5, vec![1])],
+            strips: vec![
+                (2.0, vec![1, 2, 3]),
+                (1.0, vec![1, 2, 3]),
+                (0.5, vec![1, 2, 3]),
+            ],
             kinematics: CRACKING_KINEMATICS.iter().map(|s| s.to_string()).collect(),
-            skip: vec![("tension".into(), "spring-network".into(), 0.5)],
-            caps: vec![("beam".into(), "fe-rbsm".into(), 200.0, 20_000)],
+            skip: vec![
+                Runs::every_seed("tension", "spring-network", 0.5),
+                Runs::every_seed("tension", "rbsm", 0.5).seed(2),
+                Runs::every_seed("tension", "rbsm", 0.5).seed(3),
+                Runs::every_seed("tension", "fe-rbsm", 0.5).seed(2),
+                Runs::every_seed("tension", "fe-rbsm", 0.5).seed(3),
+            ],
+            caps: vec![(Runs::every_seed("beam", "fe-rbsm", 200.0), 20_000)],
             options: SequentialOptions::default(),
         }
     }
@@ -174,7 +185,7 @@ impl Plan {
             .first()
             .map_or_else(|| vec![1, 2, 3], |s| s.1.clone());
         self.strips = sizes.iter().map(|&s| (s, seeds.clone())).collect();
-        self.skip.retain(|(study, _, _)| study != "tension");
+        self.skip.retain(|r| r.study != "tension");
         self
     }
 
@@ -182,6 +193,46 @@ impl Plan {
     pub fn depths(mut self, depths: &[f64]) -> Self {
         self.beams.retain(|b| depths.contains(&b.0));
         self
+    }
+}
+
+/// Runs of a plan named by their study, kinematics and size (a beam's depth, a disc's
+/// diameter, a strip's cell size), of every seed or of one ([`Plan::skip`], [`Plan::caps`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Runs {
+    /// The study (`brazilian`, `beam`, `tension`).
+    pub study: String,
+    /// The kinematics.
+    pub model: String,
+    /// The size.
+    pub size: f64,
+    /// The seed, `None` for every seed.
+    pub seed: Option<u64>,
+}
+
+impl Runs {
+    /// The runs of every seed.
+    pub fn every_seed(study: &str, model: &str, size: f64) -> Self {
+        Self {
+            study: study.into(),
+            model: model.into(),
+            size,
+            seed: None,
+        }
+    }
+
+    /// Only the run of this seed.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = Some(seed);
+        self
+    }
+
+    /// Whether these runs hold the run of `j` with kinematics `m`.
+    fn hold(&self, j: Job, m: &str) -> bool {
+        self.study == j.study()
+            && self.model == m
+            && self.size == j.size().unwrap_or(j.s())
+            && self.seed.is_none_or(|s| s == j.seed())
     }
 }
 
@@ -646,12 +697,6 @@ fn outcome(d: &RunRows, column: &str) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-/// Whether the run of `j` with kinematics `m` is the one a plan's list names by its study,
-/// kinematics and size ([`Plan::skip`], [`Plan::caps`]).
-fn named(j: Job, m: &str, study: &str, model: &str, size: f64) -> bool {
-    study == j.study() && model == m && size == j.size().unwrap_or(j.s())
-}
-
 /// The plan's runs in its order (the disc's seeds, the beams', the strips', each with every
 /// kinematics), less those it skips.
 fn plan_runs(plan: &Plan) -> Vec<(Job, &str)> {
@@ -676,11 +721,7 @@ fn plan_runs(plan: &Plan) -> Vec<(Job, &str)> {
     for (s, seeds) in &plan.strips {
         jobs.extend(seeds.iter().map(|&seed| Job::Strip { s: *s, seed }));
     }
-    let skipped = |j: Job, m: &str| {
-        plan.skip
-            .iter()
-            .any(|(study, model, size)| named(j, m, study, model, *size))
-    };
+    let skipped = |j: Job, m: &str| plan.skip.iter().any(|r| r.hold(j, m));
     jobs.iter()
         .flat_map(|&j| plan.kinematics.iter().map(move |m| (j, m.as_str())))
         .filter(|&(j, m)| !skipped(j, m))
@@ -700,12 +741,7 @@ pub fn run_plan(
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<(Vec<StudyFile>, Vec<Timing>), BenchmarkError> {
     let runs = plan_runs(plan);
-    let cap = |j: Job, m: &str| {
-        plan.caps
-            .iter()
-            .find(|(study, model, size, _)| named(j, m, study, model, *size))
-            .map(|c| c.3)
-    };
+    let cap = |j: Job, m: &str| plan.caps.iter().find(|c| c.0.hold(j, m)).map(|c| c.1);
     // The largest runs first, each thread taking the next when it is free; the results in
     // the plan's order whatever the threads did.
     let mut order: Vec<usize> = (0..runs.len()).collect();
@@ -1256,12 +1292,35 @@ impl From<IoError> for BenchmarkError {
 mod tests {
     use super::*;
 
+    /// The full plan's runs: the 50 committed, the s = 0.5 mm strips left out by kinematics
+    /// and seed; a part at s = 0.5 mm asks for all of them again.
+    #[test]
+    fn the_full_plan_skips_runs_by_kinematics_and_seed() {
+        let full = Plan::full();
+        let runs = plan_runs(&full);
+        assert_eq!(runs.len(), 50);
+        let fine: Vec<String> = runs
+            .iter()
+            .filter(|(j, _)| j.study() == "tension" && j.s() == 0.5)
+            .map(|&(j, m)| j.describe(m))
+            .collect();
+        assert_eq!(
+            fine,
+            [
+                "tension s = 0.5 mm, seed 1, rbsm",
+                "tension s = 0.5 mm, seed 1, fe-rbsm"
+            ]
+        );
+        let part = Plan::full().only(&["tension"]).unwrap().strip_sizes(&[0.5]);
+        assert_eq!(plan_runs(&part).len(), 9);
+    }
+
     /// A capped run stops at its cap and says so; the others of the plan run to their stop.
     #[test]
     fn a_capped_run_stops_at_its_cap_and_says_so() {
         let mut plan = Plan::quick().only(&["beam"]).unwrap().depths(&[40.0]);
         plan.kinematics = vec!["spring-network".into(), "rbsm".into()];
-        plan.caps = vec![("beam".into(), "rbsm".into(), 40.0, 60)];
+        plan.caps = vec![(Runs::every_seed("beam", "rbsm", 40.0), 60)];
         let (files, _) = run_plan(&plan, None, &|_| {}).unwrap();
         let beam = files.iter().find(|f| f.name == "beam.csv").unwrap();
         let rows = rbsm_io::read_records("beam.csv", beam.table.as_str().as_bytes()).unwrap();
