@@ -36,9 +36,10 @@ options:
   --seeds LIST   only these seeds (comma-separated); needs --out
   --depths LIST  only the beams of these depths (mm, comma-separated); needs --out
   --strip-sizes LIST
-                 the strips at these cell sizes (mm, comma-separated; the full variant runs
-                 2,1, the issue also asks for 0.5: about an hour per seed and kinematics);
-                 needs --out
+                 the strips at these cell sizes (mm, comma-separated; the full variant has
+                 2, 1 and 0.5, the last only for the runs its skip list lets through; 0.5
+                 takes 1.5-2 h per seed and kinematics), every seed and kinematics; needs
+                 --out
   --kinematics LIST
                  only these kinematics (comma-separated registry ids; default every one
                  that carries a law); needs --out
