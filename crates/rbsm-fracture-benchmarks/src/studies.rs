@@ -420,11 +420,10 @@ fn run_job(
 impl Job {
     /// The run of this job with `model`, in words (`tension s = 0.5 mm seed 2, fe-rbsm`).
     fn describe(self, model: &str) -> String {
-        let size = match self {
-            Job::Disc { d, .. } => format!(" D = {d} mm,"),
-            Job::Beam { d, .. } => format!(" D = {d} mm,"),
-            Job::Strip { .. } => String::new(),
-        };
+        let size = self
+            .size()
+            .map(|d| format!(" D = {d} mm,"))
+            .unwrap_or_default();
         format!(
             "{}{size} s = {} mm, seed {}, {model}",
             self.study(),
@@ -1158,8 +1157,8 @@ pub fn assemble(
                 let header = main.records.first().cloned().unwrap_or_default();
                 let n = header.len().saturating_sub(keys + RUN_COLUMNS.len());
                 let found: Vec<String> = header.iter().skip(keys).take(n).cloned().collect();
+                // Every folder's headers those of the first folder holding the study.
                 let expected = run_headers(study, outcome.as_ref().unwrap_or(&found));
-                let own = run_headers(study, &found);
                 for (k, f) in files.iter().enumerate() {
                     let Some(f) = f else {
                         return Err(AssembleError::Read {
@@ -1168,7 +1167,7 @@ pub fn assemble(
                         });
                     };
                     let h = f.records.first().cloned().unwrap_or_default();
-                    if h != expected[k] || h != own[k] {
+                    if h != expected[k] {
                         return Err(AssembleError::Header {
                             path: f.path.clone(),
                             found: h.join(","),
@@ -1235,8 +1234,17 @@ pub fn assemble(
                         text,
                     })
             };
-            let cells = number(keys - 1)?.unwrap_or(f64::NAN);
-            let worst_balance = number(keys + outcome.len() + 2)?.unwrap_or(f64::NAN);
+            // A field every run has: empty is not a number either.
+            let required = |column: usize| -> Result<f64, AssembleError> {
+                number(column)?.ok_or_else(|| AssembleError::Value {
+                    path: folders[f].join(&names[0]),
+                    line: line + 1,
+                    column: run_headers(study, &outcome)[0][column].clone(),
+                    text: String::new(),
+                })
+            };
+            let cells = required(keys - 1)?;
+            let worst_balance = required(keys + outcome.len() + 2)?;
             let values = (0..outcome.len())
                 .map(|c| Ok((outcome[c].clone(), number(keys + c)?)))
                 .collect::<Result<Vec<_>, AssembleError>>()?;

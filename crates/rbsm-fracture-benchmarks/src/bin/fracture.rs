@@ -85,13 +85,21 @@ struct Options {
 
 /// A comma-separated list of numbers for `flag`.
 fn numbers<T: std::str::FromStr>(flag: &str, v: &str) -> Result<Vec<T>> {
-    v.split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
+    items(v)
+        .iter()
         .map(|s| {
             s.parse()
                 .map_err(|_| anyhow::anyhow!("`{flag} {v}`: `{s}` is not a number"))
         })
+        .collect()
+}
+
+/// The items of a comma-separated list, trimmed, the empty ones dropped.
+fn items(v: &str) -> Vec<String> {
+    v.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(String::from)
         .collect()
 }
 
@@ -119,11 +127,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
             "--check" => o.check = true,
             "--only" => {
                 let v = it.next().context("`--only` needs a value")?;
-                let list: Vec<String> = v
-                    .split(',')
-                    .map(|s| s.trim().to_string())
-                    .filter(|s| !s.is_empty())
-                    .collect();
+                let list = items(v);
                 for s in &list {
                     if !STUDIES.contains(&s.as_str()) {
                         bail!(
@@ -152,12 +156,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
             }
             "--kinematics" => {
                 let v = it.next().context("`--kinematics` needs a value")?;
-                let ids: Vec<String> = v
-                    .split(',')
-                    .map(str::trim)
-                    .filter(|s| !s.is_empty())
-                    .map(String::from)
-                    .collect();
+                let ids = items(v);
                 if ids.is_empty() {
                     bail!("`--kinematics {v}`: no kinematics named");
                 }
@@ -190,11 +189,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
             "--no-cache" => o.no_cache = true,
             "--assemble" => {
                 let v = it.next().context("`--assemble` needs a value")?;
-                let dirs: Vec<PathBuf> = v
-                    .split(',')
-                    .filter(|s| !s.is_empty())
-                    .map(PathBuf::from)
-                    .collect();
+                let dirs: Vec<PathBuf> = items(v).into_iter().map(PathBuf::from).collect();
                 if dirs.is_empty() {
                     bail!("`--assemble {v}`: no folder named");
                 }
@@ -253,9 +248,14 @@ fn output_files(files: Vec<StudyFile>) -> Vec<OutputFile> {
         .collect()
 }
 
+/// The whole variant `o` names (`--quick` or the full one).
+fn variant(o: &Options) -> Plan {
+    if o.quick { Plan::quick() } else { Plan::full() }
+}
+
 /// The variant assembled from the folders of `--assemble`.
 fn assembled(o: &Options, dirs: &[PathBuf]) -> Result<Vec<StudyFile>> {
-    let plan = if o.quick { Plan::quick() } else { Plan::full() };
+    let plan = variant(o);
     let (files, left_out) = assemble(&plan, dirs).context("assembling the variant")?;
     for r in &left_out {
         eprintln!(
@@ -271,7 +271,7 @@ fn generate(o: &Options, start: Instant) -> Result<Vec<StudyFile>> {
     if let Some(dirs) = &o.assemble {
         return assembled(o, dirs);
     }
-    let mut plan = if o.quick { Plan::quick() } else { Plan::full() };
+    let mut plan = variant(o);
     if let Some(only) = &o.only {
         let names: Vec<&str> = only.iter().map(String::as_str).collect();
         plan = plan.only(&names)?;
@@ -306,7 +306,7 @@ fn generate(o: &Options, start: Instant) -> Result<Vec<StudyFile>> {
         + plan.beams.iter().map(|b| b.2.len()).sum::<usize>()
         + plan.strips.iter().map(|s| s.1.len()).sum::<usize>();
     if runs == 0 {
-        let full = if o.quick { Plan::quick() } else { Plan::full() };
+        let full = variant(o);
         let depths: Vec<String> = full.beams.iter().map(|b| b.0.to_string()).collect();
         bail!(
             "the selection holds no run of the {} variant (`--only`, `--seeds`, `--depths`, `--strip-sizes` and `--kinematics` leave none; its beam depths: {} mm)",
