@@ -112,7 +112,8 @@ impl Plan {
             ],
             kinematics: CRACKING_KINEMATICS.iter().map(|s| s.to_string()).collect(),
             skip: vec![
-                Runs::every_seed("tension", "spring-network", 0.5),
+                Runs::every_seed("tension", "spring-network", 0.5).seed(2),
+                Runs::every_seed("tension", "spring-network", 0.5).seed(3),
                 Runs::every_seed("tension", "rbsm", 0.5).seed(2),
                 Runs::every_seed("tension", "rbsm", 0.5).seed(3),
                 Runs::every_seed("tension", "fe-rbsm", 0.5).seed(2),
@@ -1306,7 +1307,7 @@ mod tests {
     fn the_full_plan_skips_runs_by_kinematics_and_seed() {
         let full = Plan::full();
         let runs = plan_runs(&full);
-        assert_eq!(runs.len(), 50);
+        assert_eq!(runs.len(), 51);
         let fine: Vec<String> = runs
             .iter()
             .filter(|(j, _)| j.study() == "tension" && j.s() == 0.5)
@@ -1315,6 +1316,7 @@ mod tests {
         assert_eq!(
             fine,
             [
+                "tension s = 0.5 mm, seed 1, spring-network",
                 "tension s = 0.5 mm, seed 1, rbsm",
                 "tension s = 0.5 mm, seed 1, fe-rbsm"
             ]
