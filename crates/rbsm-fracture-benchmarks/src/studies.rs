@@ -83,18 +83,16 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The studies as far as the sessions have run them (about four and a half hours on
-    /// two cores): the
-    /// disc at D = 100 mm, s = 1 mm, seeds 1–3, bearing zones 0.1 D deep; the beams at s = 2 mm,
-    /// D = 50 and 100 mm (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` stopped after 20 000 events:
-    /// its load wanders, negative at some events, and had not stayed below 5 % of its peak
-    /// after 40 minutes), bearing zones of 4 mm at the supports;
-    /// the strip at s = 2 and 1 mm, seeds 1–3, and at s = 0.5 mm seed 1 for every kinematics
-    /// (4 691, 5 048 and 6 667 s for `spring-network`, `rbsm` and `fe-rbsm`; the seeds 2 and 3 of
-    /// the s = 0.5 mm strips are left out, [`Plan::skip`], until a session has run them: one made
-    /// as a part, `fracture --only tension --strip-sizes 0.5 --seeds N --kinematics ID --out
-    /// DIR`, joins the variant when its entry leaves the list, by `fracture --assemble
-    /// results/fracture,DIR`).
+    /// The studies as far as the sessions have run them (about four and a half hours on two
+    /// cores): the disc at D = 100 mm, s = 1 mm, seeds 1–3, bearing zones 0.1 D deep; the beams at
+    /// s = 2 mm, D = 50 and 100 mm (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` stopped after 20 000
+    /// events: its load wanders, negative at some events, and had not stayed below 5 % of its peak
+    /// after 40 minutes), bearing zones of 4 mm at the supports; the strip at s = 2 and 1 mm, seeds
+    /// 1–3, and at s = 0.5 mm seed 1 for every kinematics (4 691, 5 048 and 6 667 s for
+    /// `spring-network`, `rbsm` and `fe-rbsm`; the seeds 2 and 3 of the s = 0.5 mm strips
+    /// are left out, [`Plan::skip`], until a session has run them: one made as a part, `fracture
+    /// --only tension --strip-sizes 0.5 --seeds N --kinematics ID --out DIR`, joins the variant
+    /// when its entry leaves the list, by `fracture --assemble results/fracture,DIR`).
     pub fn full() -> Self {
         Self {
             scale: Scale::Full,
@@ -112,14 +110,11 @@ impl Plan {
                 (0.5, vec![1, 2, 3]),
             ],
             kinematics: CRACKING_KINEMATICS.iter().map(|s| s.to_string()).collect(),
-            skip: vec![
-                Runs::every_seed("tension", "spring-network", 0.5).seed(2),
-                Runs::every_seed("tension", "spring-network", 0.5).seed(3),
-                Runs::every_seed("tension", "rbsm", 0.5).seed(2),
-                Runs::every_seed("tension", "rbsm", 0.5).seed(3),
-                Runs::every_seed("tension", "fe-rbsm", 0.5).seed(2),
-                Runs::every_seed("tension", "fe-rbsm", 0.5).seed(3),
-            ],
+            // The s = 0.5 mm strips of seeds 2 and 3, every kinematics, not run yet.
+            skip: CRACKING_KINEMATICS
+                .iter()
+                .flat_map(|m| [2, 3].map(|n| Runs::every_seed("tension", m, 0.5).seed(n)))
+                .collect(),
             caps: vec![(Runs::every_seed("beam", "fe-rbsm", 200.0), 20_000)],
             options: SequentialOptions::default(),
         }
