@@ -89,10 +89,11 @@ impl Plan {
     /// events: its load wanders, negative at some events, and had not stayed below 5 % of its peak
     /// after 40 minutes), bearing zones of 4 mm at the supports; the strip at s = 2 and 1 mm, seeds
     /// 1–3, and at s = 0.5 mm seed 1 for every kinematics (4 691, 5 048 and 6 667 s for
-    /// `spring-network`, `rbsm` and `fe-rbsm`; the seeds 2 and 3 of the s = 0.5 mm strips
-    /// are left out, [`Plan::skip`], until a session has run them: one made as a part, `fracture
-    /// --only tension --strip-sizes 0.5 --seeds N --kinematics ID --out DIR`, joins the variant
-    /// when its entry leaves the list, by `fracture --assemble results/fracture,DIR`).
+    /// `spring-network`, `rbsm` and `fe-rbsm`) and seed 2 for `spring-network` (3 829 s); the
+    /// issue's other s = 0.5 mm strips are left out, [`Plan::skip`], until a session has run
+    /// them: one made as a part, `fracture --only tension --strip-sizes 0.5 --seeds N
+    /// --kinematics ID --out DIR`, joins the variant when its entry leaves the list, by `fracture
+    /// --assemble results/fracture,DIR`).
     pub fn full() -> Self {
         Self {
             scale: Scale::Full,
@@ -110,11 +111,16 @@ impl Plan {
                 (0.5, vec![1, 2, 3]),
             ],
             kinematics: CRACKING_KINEMATICS.iter().map(|s| s.to_string()).collect(),
-            // The s = 0.5 mm strips of seeds 2 and 3, every kinematics, not run yet.
-            skip: CRACKING_KINEMATICS
-                .iter()
-                .flat_map(|m| [2, 3].map(|n| Runs::every_seed("tension", m, 0.5).seed(n)))
-                .collect(),
+            // The s = 0.5 mm strips not run yet.
+            skip: [
+                ("spring-network", 3),
+                ("rbsm", 2),
+                ("rbsm", 3),
+                ("fe-rbsm", 2),
+                ("fe-rbsm", 3),
+            ]
+            .map(|(m, n)| Runs::every_seed("tension", m, 0.5).seed(n))
+            .into(),
             caps: vec![(Runs::every_seed("beam", "fe-rbsm", 200.0), 20_000)],
             options: SequentialOptions::default(),
         }
@@ -1303,7 +1309,7 @@ mod tests {
     fn the_full_plan_skips_runs_by_kinematics_and_seed() {
         let full = Plan::full();
         let runs = plan_runs(&full);
-        assert_eq!(runs.len(), 51);
+        assert_eq!(runs.len(), 52);
         let fine: Vec<String> = runs
             .iter()
             .filter(|(j, _)| j.study() == "tension" && j.s() == 0.5)
@@ -1314,7 +1320,8 @@ mod tests {
             [
                 "tension s = 0.5 mm, seed 1, spring-network",
                 "tension s = 0.5 mm, seed 1, rbsm",
-                "tension s = 0.5 mm, seed 1, fe-rbsm"
+                "tension s = 0.5 mm, seed 1, fe-rbsm",
+                "tension s = 0.5 mm, seed 2, spring-network"
             ]
         );
         let part = Plan::full().only(&["tension"]).unwrap().strip_sizes(&[0.5]);
