@@ -89,11 +89,11 @@ impl Plan {
     /// events: its load wanders, negative at some events, and had not stayed below 5 % of its peak
     /// after 40 minutes), bearing zones of 4 mm at the supports; the strip at s = 2 and 1 mm, seeds
     /// 1–3, and at s = 0.5 mm seed 1 for every kinematics (4 691, 5 048 and 6 667 s for
-    /// `spring-network`, `rbsm` and `fe-rbsm`) and seed 2 for `spring-network` (3 829 s); the
-    /// issue's other s = 0.5 mm strips are left out, [`Plan::skip`], until a session has run
-    /// them: one made as a part, `fracture --only tension --strip-sizes 0.5 --seeds N
-    /// --kinematics ID --out DIR`, joins the variant when its entry leaves the list, by `fracture
-    /// --assemble results/fracture,DIR`).
+    /// `spring-network`, `rbsm` and `fe-rbsm`) and seed 2 for `spring-network` and `rbsm` (3 829 and
+    /// 3 473 s); the other s = 0.5 mm strips are left out, [`Plan::skip`], until a
+    /// session has run them: one made as a part, `fracture --only tension --strip-sizes 0.5
+    /// --seeds N --kinematics ID --out DIR`, joins the variant when its entry leaves the list, by
+    /// `fracture --assemble results/fracture,DIR`).
     pub fn full() -> Self {
         Self {
             scale: Scale::Full,
@@ -114,7 +114,6 @@ impl Plan {
             // The s = 0.5 mm strips not run yet.
             skip: [
                 ("spring-network", 3),
-                ("rbsm", 2),
                 ("rbsm", 3),
                 ("fe-rbsm", 2),
                 ("fe-rbsm", 3),
@@ -1309,7 +1308,7 @@ mod tests {
     fn the_full_plan_skips_runs_by_kinematics_and_seed() {
         let full = Plan::full();
         let runs = plan_runs(&full);
-        assert_eq!(runs.len(), 52);
+        assert_eq!(runs.len(), 53);
         let fine: Vec<String> = runs
             .iter()
             .filter(|(j, _)| j.study() == "tension" && j.s() == 0.5)
@@ -1321,7 +1320,8 @@ mod tests {
                 "tension s = 0.5 mm, seed 1, spring-network",
                 "tension s = 0.5 mm, seed 1, rbsm",
                 "tension s = 0.5 mm, seed 1, fe-rbsm",
-                "tension s = 0.5 mm, seed 2, spring-network"
+                "tension s = 0.5 mm, seed 2, spring-network",
+                "tension s = 0.5 mm, seed 2, rbsm"
             ]
         );
         let part = Plan::full().only(&["tension"]).unwrap().strip_sizes(&[0.5]);
