@@ -83,17 +83,17 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The studies as far as the sessions have run them (about four and a half hours on two
+    /// The studies as far as the sessions have run them (about six and a half hours on two
     /// cores): the disc at D = 100 mm, s = 1 mm, seeds 1–3, bearing zones 0.1 D deep; the beams at
     /// s = 2 mm, D = 50 and 100 mm (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` stopped after 20 000
     /// events: its load wanders, negative at some events, and had not stayed below 5 % of its peak
     /// after 40 minutes), bearing zones of 4 mm at the supports; the strip at s = 2 and 1 mm, seeds
     /// 1–3, and at s = 0.5 mm seed 1 for every kinematics (4 691, 5 048 and 6 667 s for
-    /// `spring-network`, `rbsm` and `fe-rbsm`) and seed 2 for `spring-network` and `rbsm` (3 829 and
-    /// 3 473 s); the other s = 0.5 mm strips are left out, [`Plan::skip`], until a
-    /// session has run them: one made as a part, `fracture --only tension --strip-sizes 0.5
-    /// --seeds N --kinematics ID --out DIR`, joins the variant when its entry leaves the list, by
-    /// `fracture --assemble results/fracture,DIR`).
+    /// `spring-network`, `rbsm` and `fe-rbsm`), seed 2 for every kinematics (3 829, 3 473 and
+    /// 5 500 s) and seed 3 for `spring-network` (4 368 s); the other s = 0.5 mm strips are left
+    /// out, [`Plan::skip`], until a session has run them: one made as a part, `fracture --only
+    /// tension --strip-sizes 0.5 --seeds N --kinematics ID --out DIR`, joins the variant when its
+    /// entry leaves the list, by `fracture --assemble results/fracture,DIR`).
     pub fn full() -> Self {
         Self {
             scale: Scale::Full,
@@ -112,14 +112,9 @@ impl Plan {
             ],
             kinematics: CRACKING_KINEMATICS.iter().map(|s| s.to_string()).collect(),
             // The s = 0.5 mm strips not run yet.
-            skip: [
-                ("spring-network", 3),
-                ("rbsm", 3),
-                ("fe-rbsm", 2),
-                ("fe-rbsm", 3),
-            ]
-            .map(|(m, n)| Runs::every_seed("tension", m, 0.5).seed(n))
-            .into(),
+            skip: [("rbsm", 3), ("fe-rbsm", 3)]
+                .map(|(m, n)| Runs::every_seed("tension", m, 0.5).seed(n))
+                .into(),
             caps: vec![(Runs::every_seed("beam", "fe-rbsm", 200.0), 20_000)],
             options: SequentialOptions::default(),
         }
@@ -1308,7 +1303,7 @@ mod tests {
     fn the_full_plan_skips_runs_by_kinematics_and_seed() {
         let full = Plan::full();
         let runs = plan_runs(&full);
-        assert_eq!(runs.len(), 53);
+        assert_eq!(runs.len(), 55);
         let fine: Vec<String> = runs
             .iter()
             .filter(|(j, _)| j.study() == "tension" && j.s() == 0.5)
@@ -1321,7 +1316,9 @@ mod tests {
                 "tension s = 0.5 mm, seed 1, rbsm",
                 "tension s = 0.5 mm, seed 1, fe-rbsm",
                 "tension s = 0.5 mm, seed 2, spring-network",
-                "tension s = 0.5 mm, seed 2, rbsm"
+                "tension s = 0.5 mm, seed 2, rbsm",
+                "tension s = 0.5 mm, seed 2, fe-rbsm",
+                "tension s = 0.5 mm, seed 3, spring-network"
             ]
         );
         let part = Plan::full().only(&["tension"]).unwrap().strip_sizes(&[0.5]);
