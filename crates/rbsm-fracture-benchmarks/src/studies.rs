@@ -83,17 +83,14 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The studies as far as the sessions have run them (about six and a half hours on two
-    /// cores): the disc at D = 100 mm, s = 1 mm, seeds 1–3, bearing zones 0.1 D deep; the beams at
-    /// s = 2 mm, D = 50 and 100 mm (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` stopped after 20 000
-    /// events: its load wanders, negative at some events, and had not stayed below 5 % of its peak
-    /// after 40 minutes), bearing zones of 4 mm at the supports; the strip at s = 2 and 1 mm, seeds
-    /// 1–3, and at s = 0.5 mm seed 1 for every kinematics (4 691, 5 048 and 6 667 s for
-    /// `spring-network`, `rbsm` and `fe-rbsm`), seed 2 for every kinematics (3 829, 3 473 and
-    /// 5 500 s) and seed 3 for `spring-network` (4 368 s); the other s = 0.5 mm strips are left
-    /// out, [`Plan::skip`], until a session has run them: one made as a part, `fracture --only
-    /// tension --strip-sizes 0.5 --seeds N --kinematics ID --out DIR`, joins the variant when its
-    /// entry leaves the list, by `fracture --assemble results/fracture,DIR`).
+    /// The studies (about seven and a half hours on two cores): the disc at D = 100 mm, s = 1 mm,
+    /// seeds 1–3, bearing zones 0.1 D deep; the beams at s = 2 mm, D = 50 and 100 mm (seeds 1–3)
+    /// and 200 mm (seed 1; `fe-rbsm` stopped after 20 000 events: its load wanders, negative at
+    /// some events, and had not stayed below 5 % of its peak after 40 minutes), bearing zones of
+    /// 4 mm at the supports; the strip at s = 2, 1 and 0.5 mm, seeds 1–3 (the s = 0.5 mm strips
+    /// 56–111 minutes each on one thread, so each was made as a part, `fracture --only tension
+    /// --strip-sizes 0.5 --seeds N --kinematics ID --out DIR`, and joined the variant by
+    /// `fracture --assemble results/fracture,DIR`).
     pub fn full() -> Self {
         Self {
             scale: Scale::Full,
@@ -111,10 +108,7 @@ impl Plan {
                 (0.5, vec![1, 2, 3]),
             ],
             kinematics: CRACKING_KINEMATICS.iter().map(|s| s.to_string()).collect(),
-            // The s = 0.5 mm strips not run yet.
-            skip: [("rbsm", 3), ("fe-rbsm", 3)]
-                .map(|(m, n)| Runs::every_seed("tension", m, 0.5).seed(n))
-                .into(),
+            skip: Vec::new(),
             caps: vec![(Runs::every_seed("beam", "fe-rbsm", 200.0), 20_000)],
             options: SequentialOptions::default(),
         }
@@ -1297,20 +1291,24 @@ impl From<IoError> for BenchmarkError {
 mod tests {
     use super::*;
 
-    /// The full plan's runs: the 50 committed, the s = 0.5 mm strips left out by kinematics
-    /// and seed; a part at s = 0.5 mm asks for all of them again.
+    /// The full plan's runs: the 57 committed, the nine s = 0.5 mm strips among them; a part at
+    /// s = 0.5 mm asks for those nine, and a run named in [`Plan::skip`] leaves the plan.
     #[test]
-    fn the_full_plan_skips_runs_by_kinematics_and_seed() {
-        let full = Plan::full();
-        let runs = plan_runs(&full);
-        assert_eq!(runs.len(), 55);
-        let fine: Vec<String> = runs
-            .iter()
-            .filter(|(j, _)| j.study() == "tension" && j.s() == 0.5)
-            .map(|&(j, m)| j.describe(m))
-            .collect();
+    fn the_full_plan_runs_every_strip_and_skips_runs_by_kinematics_and_seed() {
+        // The plan's run count and its s = 0.5 mm strips, by name.
+        let fine = |plan: &Plan| {
+            let runs = plan_runs(plan);
+            let fine: Vec<String> = runs
+                .iter()
+                .filter(|(j, _)| j.study() == "tension" && j.s() == 0.5)
+                .map(|&(j, m)| j.describe(m))
+                .collect();
+            (runs.len(), fine)
+        };
+        let (n, strips) = fine(&Plan::full());
+        assert_eq!(n, 57);
         assert_eq!(
-            fine,
+            strips,
             [
                 "tension s = 0.5 mm, seed 1, spring-network",
                 "tension s = 0.5 mm, seed 1, rbsm",
@@ -1318,11 +1316,25 @@ mod tests {
                 "tension s = 0.5 mm, seed 2, spring-network",
                 "tension s = 0.5 mm, seed 2, rbsm",
                 "tension s = 0.5 mm, seed 2, fe-rbsm",
-                "tension s = 0.5 mm, seed 3, spring-network"
+                "tension s = 0.5 mm, seed 3, spring-network",
+                "tension s = 0.5 mm, seed 3, rbsm",
+                "tension s = 0.5 mm, seed 3, fe-rbsm"
             ]
         );
         let part = Plan::full().only(&["tension"]).unwrap().strip_sizes(&[0.5]);
         assert_eq!(plan_runs(&part).len(), 9);
+        let mut fewer = Plan::full();
+        fewer.skip = [("rbsm", 3), ("fe-rbsm", 2)]
+            .map(|(m, n)| Runs::every_seed("tension", m, 0.5).seed(n))
+            .into();
+        let (n, left) = fine(&fewer);
+        assert_eq!(n, 55);
+        assert_eq!(left.len(), 7);
+        let gone = [
+            "tension s = 0.5 mm, seed 3, rbsm",
+            "tension s = 0.5 mm, seed 2, fe-rbsm",
+        ];
+        assert!(left.iter().all(|d| !gone.contains(&d.as_str())), "{left:?}");
     }
 
     /// A capped run stops at its cap and says so; the others of the plan run to their stop.

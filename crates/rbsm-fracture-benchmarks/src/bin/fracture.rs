@@ -38,7 +38,7 @@ options:
   --strip-sizes LIST
                  the strips at these cell sizes (mm, comma-separated; the full variant has
                  2, 1 and 0.5, the last only for the runs its skip list lets through; 0.5
-                 takes 1.3-2 h per seed and kinematics), every seed and kinematics; needs
+                 takes 0.9-1.9 h per seed and kinematics), every seed and kinematics; needs
                  --out
   --kinematics LIST
                  only these kinematics (comma-separated registry ids; default every one
