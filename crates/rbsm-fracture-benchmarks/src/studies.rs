@@ -83,14 +83,14 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The studies (about seven and a half hours on two cores): the disc at D = 100 mm, s = 1 mm,
-    /// seeds 1–3, bearing zones 0.1 D deep; the beams at s = 2 mm, D = 50 and 100 mm (seeds 1–3)
-    /// and 200 mm (seed 1; `fe-rbsm` stopped after 20 000 events: its load wanders, negative at
-    /// some events, and had not stayed below 5 % of its peak after 40 minutes), bearing zones of
-    /// 4 mm at the supports; the strip at s = 2, 1 and 0.5 mm, seeds 1–3 (the s = 0.5 mm strips
-    /// 56–111 minutes each on one thread, so each was made as a part, `fracture --only tension
-    /// --strip-sizes 0.5 --seeds N --kinematics ID --out DIR`, and joined the variant by
-    /// `fracture --assemble results/fracture,DIR`).
+    /// The studies (about seven and a half hours on two cores): the disc at D = 100 mm,
+    /// s = 1 mm, seeds 1–3, bearing zones 0.1 D deep; the beams at s = 2 mm, D = 50 and 100 mm
+    /// (seeds 1–3) and 200 mm (seed 1; `fe-rbsm` stopped after 20 000 events: its load wanders,
+    /// negative at some events, and had not stayed below 5 % of its peak after 40 minutes),
+    /// bearing zones of 4 mm at the supports; the strip at s = 2, 1 and 0.5 mm, seeds 1–3 (the
+    /// s = 0.5 mm strips 56–111 minutes each on one thread, so each was made as a part,
+    /// `fracture --only tension --strip-sizes 0.5 --seeds N --kinematics ID --out DIR`, and
+    /// joined the variant by `fracture --assemble results/fracture,DIR`).
     pub fn full() -> Self {
         Self {
             scale: Scale::Full,
@@ -1296,16 +1296,16 @@ mod tests {
     #[test]
     fn the_full_plan_runs_every_strip_and_skips_runs_by_kinematics_and_seed() {
         // The plan's run count and its s = 0.5 mm strips, by name.
-        let fine = |plan: &Plan| {
+        let strips_of = |plan: &Plan| {
             let runs = plan_runs(plan);
-            let fine: Vec<String> = runs
+            let strips: Vec<String> = runs
                 .iter()
                 .filter(|(j, _)| j.study() == "tension" && j.s() == 0.5)
                 .map(|&(j, m)| j.describe(m))
                 .collect();
-            (runs.len(), fine)
+            (runs.len(), strips)
         };
-        let (n, strips) = fine(&Plan::full());
+        let (n, strips) = strips_of(&Plan::full());
         assert_eq!(n, 57);
         assert_eq!(
             strips,
@@ -1327,7 +1327,7 @@ mod tests {
         fewer.skip = [("rbsm", 3), ("fe-rbsm", 2)]
             .map(|(m, n)| Runs::every_seed("tension", m, 0.5).seed(n))
             .into();
-        let (n, left) = fine(&fewer);
+        let (n, left) = strips_of(&fewer);
         assert_eq!(n, 55);
         assert_eq!(left.len(), 7);
         let gone = [

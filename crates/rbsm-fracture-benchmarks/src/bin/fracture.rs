@@ -37,9 +37,8 @@ options:
   --depths LIST  only the beams of these depths (mm, comma-separated); needs --out
   --strip-sizes LIST
                  the strips at these cell sizes (mm, comma-separated; the full variant has
-                 2, 1 and 0.5, the last only for the runs its skip list lets through; 0.5
-                 takes 0.9-1.9 h per seed and kinematics), every seed and kinematics; needs
-                 --out
+                 2, 1 and 0.5; 0.5 takes 0.9-1.9 h per seed and kinematics), every seed
+                 and kinematics; needs --out
   --kinematics LIST
                  only these kinematics (comma-separated registry ids; default every one
                  that carries a law); needs --out
