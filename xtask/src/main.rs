@@ -13,7 +13,7 @@ commands:
   reproduce [--only LIST] [--quick] [--check] [--all]
       regenerate the tables and figures of Safarnejad & Shahbeyk (2016) into results/;
       `--only fracture` runs the fracture studies instead (rbsm-fracture-benchmarks: the
-      issue's sizes into results/fracture/, about 4 h on two cores, each finished run kept
+      issue's sizes into results/fracture/, about 7.5 h on two cores, each finished run kept
       in target/fracture-runs/ so that an interrupted run resumes; with --quick the small
       meshes CI checks, into results/fracture-quick/, minutes), `--all` the paper's artefacts
       and then them
