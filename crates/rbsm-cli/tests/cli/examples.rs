@@ -1,4 +1,4 @@
-//! The example cases of `data/cases/`, run as the README runs them, with checks of their
+//! The example cases of `data/cases/`, run as the README and the book run them, with checks of their
 //! physics: reactions against the applied load, Lamé's ring, the Brazilian supports, the VTU
 //! files against the CSV.
 
@@ -267,21 +267,50 @@ fn annulus_matches_lame() {
     );
 }
 
+/// The README and every chapter of the book under `docs/src/`, as `(path, text)`, sorted by path.
+fn documentation() -> Vec<(String, String)> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut files = vec![root.join("README.md")];
+    let mut dirs = vec![root.join("docs/src")];
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else if path.extension().is_some_and(|e| e == "md") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    files
+        .into_iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(&p).unwrap();
+            let name = p.strip_prefix(&root).unwrap().display().to_string();
+            (name, text)
+        })
+        .collect()
+}
+
+/// The `toml` code blocks of a Markdown text.
+fn toml_blocks(text: &str) -> Vec<&str> {
+    text.split("```toml")
+        .skip(1)
+        .map(|block| block.split("```").next().unwrap())
+        .collect()
+}
+
 #[test]
-fn the_readme_runs_the_examples_as_written() {
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
-    let section = readme
-        .split("## The `rbsm` command")
-        .nth(1)
-        .expect("the README has a section on the rbsm command")
-        .split("\n## ")
-        .next()
-        .unwrap();
+fn the_docs_run_the_examples_as_written() {
+    let docs = documentation();
     // Every `rbsm run data/cases/…` command names an existing case that `check` accepts.
     let mut ran = Vec::new();
-    for line in section.lines() {
-        if let Some(pos) = line.find("data/cases/") {
+    for (file, text) in &docs {
+        for line in text.lines() {
+            let Some(pos) = line.find("data/cases/") else {
+                continue;
+            };
             let name: String = line[pos..]
                 .chars()
                 .take_while(|c| !c.is_whitespace() && *c != '`' && *c != ')')
@@ -289,24 +318,53 @@ fn the_readme_runs_the_examples_as_written() {
             if line.contains(" run ") && name.ends_with(".toml") && !name.contains("large") {
                 let path = example(name.trim_start_matches("data/cases/"));
                 let o = rbsm(&["check", &path, "-q"]);
-                assert!(o.status.success(), "{name}: {}", texts(&o).1);
-                ran.push(name);
+                assert!(o.status.success(), "{file}: {name}: {}", texts(&o).1);
+                ran.push((file.clone(), name));
             }
         }
     }
+    let runs = |file: &str, case: &str| ran.iter().any(|(f, n)| f == file && n.contains(case));
+    assert!(runs("README.md", "plate_with_hole"), "{ran:?}");
     for case in ["plate_with_hole", "brazilian_disc", "elliptical_hole"] {
         assert!(
-            ran.iter().any(|n| n.contains(case)),
-            "the README runs {case}: {ran:?}"
+            runs("docs/src/rbsm-command.md", case),
+            "the `rbsm` command's chapter runs {case}: {ran:?}"
         );
     }
-    // Its TOML snippets are valid (partial) case files: each parses inside a minimal case.
-    for block in section.split("```toml").skip(1) {
-        let text = block.split("```").next().unwrap();
-        if text.contains("[material]") {
-            rbsm_cli::Case::from_toml(text, "README")
-                .unwrap_or_else(|e| panic!("README snippet: {e}\n{text}"));
+    // Their TOML snippets are valid (partial) case files: each parses inside a minimal case.
+    for (file, text) in &docs {
+        for block in toml_blocks(text) {
+            if block.contains("[material]") {
+                rbsm_cli::Case::from_toml(block, file)
+                    .unwrap_or_else(|e| panic!("{file} snippet: {e}\n{block}"));
+            }
         }
+    }
+}
+
+/// The README's own case, saved and run as the README says: it solves, and the reaction of the
+/// left edge balances the applied traction (1 MPa over 50 mm × 1 mm) for each kinematics.
+#[test]
+fn the_readmes_own_case_runs() {
+    let readme = &documentation()[0];
+    assert_eq!(readme.0, "README.md");
+    let case = toml_blocks(&readme.1)
+        .into_iter()
+        .find(|b| b.contains("title = "))
+        .expect("the README has a complete case file");
+    assert!(
+        readme.1.contains("rbsm run plate.toml"),
+        "the README runs its case as plate.toml"
+    );
+    let dir = Scratch::new("readme-case");
+    let path = dir.case("plate.toml", case);
+    let o = rbsm(&["check", &path, "-q"]);
+    assert!(o.status.success(), "{}", texts(&o).1);
+    let o = rbsm(&["run", &path, "--out", &dir.arg("out"), "-q"]);
+    assert!(o.status.success(), "{}", texts(&o).1);
+    for model in ["fe-rbsm", "rbsm"] {
+        let rx = reaction(&dir, model, "left", "u");
+        assert!((rx + 50.0).abs() < 1e-6 * 50.0, "{model}: {rx}");
     }
 }
 

@@ -1,5 +1,5 @@
-//! Integration tests of the `rbsm` binary: the example cases of `data/cases/` as the README runs
-//! them, every kind of bad input, and the output files read back.
+//! Integration tests of the `rbsm` binary: the example cases of `data/cases/` as the README and
+//! the book run them, every kind of bad input, and the output files read back.
 
 mod bad_input;
 mod commands;
