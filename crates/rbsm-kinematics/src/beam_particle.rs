@@ -143,13 +143,15 @@
 //!   the nuclei would not.
 
 use rayon::prelude::*;
-use rbsm_geometry::{CellId, FacetId, HalfFacetId, Point2, Tessellation, TriId, Vector2};
+use rbsm_geometry::{CellId, FacetId, Tessellation, Vector2};
 use rbsm_material::ElasticLaw;
 
 use crate::{
     Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
     conformance::translation_and_rotation_modes,
     cracking::{Cracking, Damage, scaled_stresses},
+    facet::{FacetLink, facet_contact_points, facet_law_strains_into, gather_facet_contributions},
+    in_plane_young,
 };
 
 /// The RBSM beam-particle kinematics (`rbsm`): $u, v, \theta$ per cell, one CP per facet.
@@ -164,123 +166,6 @@ impl Default for BeamParticle {
     fn default() -> Self {
         Self { kth_factor: 1.0 }
     }
-}
-
-/// The geometry of one facet link: its cells, CP, frame, sizes and the jump matrix $\mathbf J_f$.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FacetLink {
-    /// The two cells $i < j$.
-    pub cells: [CellId; 2],
-    /// The CP, at the facet midpoint (mm).
-    pub cp: Point2,
-    /// Unit normal from $i$ to $j$.
-    pub normal: Vector2,
-    /// Unit tangent $(-n_y, n_x)$.
-    pub tangent: Vector2,
-    /// Nucleus distance $l$ (mm).
-    pub l: f64,
-    /// Facet length $b$ (mm).
-    pub b: f64,
-    /// $\mathbf J_f$ (2 × 6, row-major over $[u_i, v_i, \theta_i, u_j, v_j, \theta_j]$).
-    pub jump_matrix: [[f64; 6]; 2],
-}
-
-impl FacetLink {
-    /// The link of facet `f`.
-    pub fn new(tess: &Tessellation, f: FacetId) -> Self {
-        let g = tess.facet_geometry(f);
-        let cells = tess.facets()[f.index()].cells;
-        let (xi, xj) = (tess.nucleus(cells[0]), tess.nucleus(cells[1]));
-        let p = g.midpoint;
-        Self {
-            cells,
-            cp: p,
-            normal: g.normal,
-            tangent: g.tangent,
-            l: g.l,
-            b: g.b,
-            jump_matrix: [
-                [-1.0, 0.0, p.y - xi.y, 1.0, 0.0, xj.y - p.y],
-                [0.0, -1.0, xi.x - p.x, 0.0, 1.0, p.x - xj.x],
-            ],
-        }
-    }
-
-    /// The facet's DOFs $\mathbf q_f$, gathered from the global vector `u`.
-    #[inline]
-    pub fn local_dofs(&self, u: &[f64]) -> [f64; 6] {
-        let [i, j] = self.cells.map(|c| 3 * c.index());
-        [u[i], u[i + 1], u[i + 2], u[j], u[j + 1], u[j + 2]]
-    }
-
-    /// The jump $[\mathbf u_{CP}] = \mathbf J_f\mathbf q_f$ (mm).
-    #[inline]
-    pub fn jump(&self, u: &[f64]) -> Vector2 {
-        let q = self.local_dofs(u);
-        let row = |r: &[f64; 6]| r.iter().zip(&q).map(|(a, b)| a * b).sum::<f64>();
-        Vector2::new(row(&self.jump_matrix[0]), row(&self.jump_matrix[1]))
-    }
-
-    /// $\mathbf J_f^T\mathbf v$ for a vector $\mathbf v$ on the jump (6 entries over $\mathbf q_f$).
-    #[inline]
-    pub fn jump_transpose(&self, v: Vector2) -> [f64; 6] {
-        std::array::from_fn(|k| self.jump_matrix[0][k] * v.x + self.jump_matrix[1][k] * v.y)
-    }
-
-    /// The bending stiffness $k_\theta = \kappa\,E_b t b^3/(12 l)$ (N·mm).
-    #[inline]
-    pub fn k_theta(&self, law: &ElasticLaw, kth_factor: f64) -> f64 {
-        kth_factor * law.bending_modulus() * law.thickness() * self.b.powi(3) / (12.0 * self.l)
-    }
-}
-
-/// One contact point per facet, at its midpoint (length b, volume b·l/2): the CPs of the
-/// facet-spring kinematics (`rbsm`, `spring-network`).
-pub(crate) fn facet_contact_points(tess: &Tessellation) -> Vec<ContactPoint> {
-    tess.facets()
-        .iter()
-        .enumerate()
-        .map(|(f, fc)| {
-            let g = tess.facet_geometry(FacetId(f as u32));
-            ContactPoint {
-                cells: fc.cells,
-                x: g.midpoint,
-                normal: g.normal,
-                length: g.b,
-                volume: 0.5 * g.b * g.l,
-                facet: FacetId(f as u32),
-                half_facet: HalfFacetId::NONE,
-                owner_tri: TriId::NONE,
-            }
-        })
-        .collect()
-}
-
-/// Gathers per-facet contributions `[cell i: u, v, θ | cell j: u, v, θ]` into the cells' force
-/// vectors, cell by cell in `cell_facets` order: deterministic, and free of write conflicts
-/// when run in parallel.
-pub(crate) fn gather_facet_contributions(
-    tess: &Tessellation,
-    contributions: &[[f64; 6]],
-    f: &mut [f64],
-) {
-    let facets = tess.facets();
-    f.par_chunks_mut(3).enumerate().for_each(|(c, out)| {
-        let cell = CellId(c as u32);
-        let mut acc = [0.0; 3];
-        for &fid in tess.cell_facets(cell) {
-            let off = if facets[fid.index()].cells[0] == cell {
-                0
-            } else {
-                3
-            };
-            let g = &contributions[fid.index()];
-            for a in 0..3 {
-                acc[a] += g[off + a];
-            }
-        }
-        out.copy_from_slice(&acc);
-    });
 }
 
 /// The volumetric strain $\varepsilon_V^{(I)} = \frac{1}{2V_I}\sum_{f\ni I}A_f u_{N,f}$ of one cell
@@ -605,7 +490,7 @@ impl Kinematics for BeamParticle {
 /// in-plane Young's modulus ($E$ in plane stress).
 impl Cracking for BeamParticle {
     fn normal_modulus(&self, law: &ElasticLaw) -> f64 {
-        crate::spring_network::in_plane_young(law)
+        in_plane_young(law)
     }
 
     fn secant_symmetry(&self) -> Symmetry {
@@ -833,21 +718,4 @@ impl Cracking for BeamParticle {
                 );
             });
     }
-}
-
-/// $(\varepsilon_N, \varepsilon_T) = (u_N/l, u_T/l)$ at the facet CPs (`rbsm`, `spring-network`).
-pub(crate) fn facet_law_strains_into(
-    tess: &Tessellation,
-    cps: &[ContactPoint],
-    u: &[f64],
-    out: &mut [[f64; 2]],
-) {
-    out.par_iter_mut().zip(cps).for_each(|(e, cp)| {
-        let link = FacetLink::new(tess, cp.facet);
-        let jump = link.jump(u);
-        *e = [
-            jump.dot(&link.normal) / link.l,
-            jump.dot(&link.tangent) / link.l,
-        ];
-    });
 }

@@ -297,7 +297,7 @@ fn half_facet_force_matrix(
 /// `release_rates_are_minus_the_energy_derivative` shows the difference).
 impl Cracking for FeCst {
     fn normal_modulus(&self, law: &ElasticLaw) -> f64 {
-        crate::spring_network::in_plane_young(law)
+        crate::in_plane_young(law)
     }
 
     fn carries_damage(&self, cp: &ContactPoint) -> bool {

@@ -13,6 +13,9 @@
 //! | `fe-allman` | [`fe_allman`] | u, v, θ | half-facets | exact |
 //! | `spring-network` | [`spring_network`] | u, v, θ | facet midpoints | only at ν = 0 |
 //!
+//! The two facet-spring kinematics (`rbsm`, `spring-network`) share their facet links, the
+//! gathering of facet forces into the cells and the law strains at the facet CPs ([`facet`]).
+//!
 //! # Sign conventions (shared by all formulations)
 //! A facet or CP joins cells $i < j$; its unit normal $\mathbf n$ points from $i$ to $j$ and its
 //! tangent is $\mathbf t = (-n_y, n_x)$. The displacement jump is
@@ -37,6 +40,7 @@
 pub mod beam_particle;
 pub mod conformance;
 pub mod cracking;
+pub mod facet;
 pub mod fe_allman;
 pub mod fe_cst;
 pub mod fe_quad4;
@@ -271,6 +275,13 @@ pub fn traction_force(law: &ElasticLaw, cp: &ContactPoint, e: [f64; 3]) -> Vecto
     let s = law.stress(e);
     let n = cp.normal;
     cp.length * law.thickness() * Vector2::new(s[0] * n.x + s[2] * n.y, s[2] * n.x + s[1] * n.y)
+}
+
+/// The law's in-plane Young's modulus $E' = 4\mu(\lambda+\mu)/(\lambda+2\mu)$: $E$ in plane stress,
+/// $E/(1-\nu^2)$ in plane strain (MPa).
+pub fn in_plane_young(law: &ElasticLaw) -> f64 {
+    let (l, m) = (law.lambda(), law.mu());
+    4.0 * m * (l + m) / (l + 2.0 * m)
 }
 
 /// Errors of the kinematics crate.

@@ -150,11 +150,11 @@ use rbsm_material::ElasticLaw;
 
 use crate::{
     Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
-    beam_particle::FacetLink,
     conformance::translation_and_rotation_modes,
     cracking::{Cracking, Damage, scaled_stresses},
+    facet::{FacetLink, facet_contact_points, facet_law_strains_into, gather_facet_contributions},
     fe_cst::cst_b,
-    to_global,
+    in_plane_young, to_global,
 };
 
 /// The rigid-body-spring network kinematics (`spring-network`): $u, v, \theta$ per cell, one CP
@@ -202,13 +202,6 @@ pub const ALPHA_MIN: f64 = 1e-3;
 /// $\max\big(\alpha_{\min}, (1-3\nu)/(1+\nu)\big)$ for $\nu > -1$.
 pub fn alpha_from_nu(nu: f64) -> f64 {
     ((1.0 - 3.0 * nu) / (1.0 + nu)).max(ALPHA_MIN)
-}
-
-/// The law's in-plane Young's modulus $E' = 4\mu(\lambda+\mu)/(\lambda+2\mu)$: $E$ in plane stress,
-/// $E/(1-\nu^2)$ in plane strain (MPa).
-pub fn in_plane_young(law: &ElasticLaw) -> f64 {
-    let (l, m) = (law.lambda(), law.mu());
-    4.0 * m * (l + m) / (l + 2.0 * m)
 }
 
 /// The lateral strain $\mathbf t\cdot\bar{\boldsymbol\varepsilon}\,\mathbf t$ at facet `f`:
@@ -315,7 +308,7 @@ impl SpringNetwork {
                 g
             })
             .collect();
-        crate::beam_particle::gather_facet_contributions(tess, &contributions, f);
+        gather_facet_contributions(tess, &contributions, f);
     }
 
     /// The facet force $\mathbf f = k_N u_N\mathbf n + k_T u_T\mathbf t$ (N) for a jump.
@@ -351,7 +344,7 @@ impl Kinematics for SpringNetwork {
     }
 
     fn contact_points(&self, tess: &Tessellation) -> Vec<ContactPoint> {
-        crate::beam_particle::facet_contact_points(tess)
+        facet_contact_points(tess)
     }
 
     fn block_count(&self, tess: &Tessellation) -> usize {
@@ -462,7 +455,7 @@ impl Cracking for SpringNetwork {
         u: &[f64],
         out: &mut [[f64; 2]],
     ) {
-        crate::beam_particle::facet_law_strains_into(tess, cps, u, out);
+        facet_law_strains_into(tess, cps, u, out);
     }
 
     fn damage_blocks_into(

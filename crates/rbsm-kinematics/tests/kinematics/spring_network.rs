@@ -5,12 +5,10 @@
 //! every α; α and E_n follow from the law; the registry builds it with its parameters.
 
 use rbsm_geometry::{CellId, Domain, FacetId, NucleiParams, Point2, Tessellation};
-use rbsm_kinematics::spring_network::{
-    ALPHA_MIN, affine_constants, affine_lame, alpha_from_nu, in_plane_young,
-};
+use rbsm_kinematics::spring_network::{ALPHA_MIN, affine_constants, affine_lame, alpha_from_nu};
 use rbsm_kinematics::{
     BeamParticle, Kinematics, KinematicsError, Params, SpringNetwork, UniformStrain, conformance,
-    lookup,
+    in_plane_young, lookup,
 };
 use rbsm_material::{ElasticLaw, Hypothesis};
 
