@@ -4,6 +4,8 @@
 //! `cargo run --release -p <crate> --bin <tool>`, so the numerics always run optimised and the
 //! automation itself compiles in a second.
 
+mod docs;
+
 use std::process::{Command, ExitCode};
 
 const USAGE: &str = "\
@@ -22,6 +24,13 @@ commands:
       time the pipeline phase by phase (uniaxial tension, square of side sqrt(N) mm, s = 1 mm),
       one fresh release process per size; default sizes 1e4, 1e5, 1e6, kinematics fe-rbsm;
       the form of the linear system as the rbsm command chooses it (augmented for the RBSM)
+  docs [--check | --print NAME]
+      rewrite the generated blocks of README.md and docs/src/**/*.md (between
+      `<!-- begin generated: NAME -->` and `<!-- end generated: NAME -->`) with the tables
+      made from the committed CSVs of results/ and the case-file reference of `rbsm schema
+      --markdown`; --check writes nothing and fails on a block that differs, an unknown or
+      unused generator, or a malformed block; --print NAME prints one generator's text
+      (an unknown NAME lists them)
   help
       print this message
 ";
@@ -31,6 +40,7 @@ fn main() -> ExitCode {
     match args.first().map(String::as_str) {
         Some("reproduce") => reproduce(&args[1..]),
         Some("phases") => phases(&args[1..]),
+        Some("docs") => docs::run(&args[1..]),
         Some("help") | Some("--help") | Some("-h") => {
             print!("{USAGE}");
             ExitCode::SUCCESS
