@@ -46,9 +46,9 @@ use rbsm_solver::sequential::{self, SequentialOptions};
 use serde::Serialize;
 
 use crate::case::{ControlSpec, IncrementalSpec, UvComponent};
+use crate::cp_table::{CONTACT_POINTS_HEADER, cp_row};
 use crate::error::CliError;
 use crate::output::{CsvStream, OutputFolder};
-use crate::pipeline::{CONTACT_POINTS_HEADER, cp_row, write_grid};
 use crate::problem::Problem;
 use crate::progress::Progress;
 
@@ -422,11 +422,8 @@ impl Saver<'_> {
         }
         if self.vtu {
             let name = format!("{id}.cells.{step}.vtu");
-            write_grid(
-                &cells_grid(self.kin, self.tess, cps, history, q)?,
-                self.folder,
-                &name,
-            )?;
+            self.folder
+                .write_grid(&cells_grid(self.kin, self.tess, cps, history, q)?, &name)?;
             self.files.push(name);
             let mut g = rbsm_solver::vtk::cps_vtu(cps, &states)?;
             g.add_point_data("omega", 1, history.iter().map(|h| h.omega).collect())?;
@@ -434,7 +431,7 @@ impl Saver<'_> {
             g.add_point_data("w_mm", 1, (0..cps.len()).map(w).collect())?;
             g.add_point_data("dissipated_nmm", 1, dissipated.to_vec())?;
             let name = format!("{id}.cps.{step}.vtu");
-            write_grid(&g, self.folder, &name)?;
+            self.folder.write_grid(&g, &name)?;
             self.files.push(name);
         }
         self.saved.push(step);

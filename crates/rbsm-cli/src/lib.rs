@@ -8,6 +8,7 @@
 //! * [`pipeline`]: the commands `run`, `mesh`, `check` and `list`;
 //! * [`mod@ensemble`]: the commands `ensemble` (one case over many seeds, sharded) and `merge`;
 //! * [`incremental`]: the incremental (cracking) analysis of `rbsm run` and its outputs;
+//! * [`cp_table`]: the columns and rows of the contact-point tables both kinds of run write;
 //! * [`output`]: the atomically written output folder and streamed CSV;
 //! * [`interrupt`]: SIGINT and SIGTERM remove the run's temporary folder;
 //! * [`memory`]: the up-front memory estimate and the measured peak;
@@ -17,6 +18,7 @@
 //! here, so that tests can call it directly.
 
 pub mod case;
+pub mod cp_table;
 pub mod ensemble;
 pub mod error;
 pub mod incremental;

@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use rayon::prelude::*;
-use rbsm_io::{CsvTable, FailAfter, Field};
+use rbsm_io::{CsvTable, FailAfter, Field, UnstructuredGrid};
 
 use crate::error::CliError;
 
@@ -257,6 +257,26 @@ impl OutputFolder {
     /// [`CliError::WriteFile`] naming the file.
     pub fn csv(&self, name: &str, header: &[&str]) -> Result<CsvStream, CliError> {
         CsvStream::create(self.create_file(name)?, self.target.join(name), header)
+    }
+
+    /// Writes the VTU grid `g` as the file `name`, buffered, and syncs it to disk.
+    ///
+    /// # Errors
+    /// [`CliError::WriteFile`] naming the file; a grid that cannot be written, as its error.
+    pub fn write_grid(&self, g: &UnstructuredGrid, name: &str) -> Result<(), CliError> {
+        let f = self.create_file(name)?;
+        let mut w = BufWriter::with_capacity(1 << 20, f);
+        g.write_to(&mut w).map_err(|e| match e {
+            rbsm_io::VtuError::Stream(source) => self.write_error(name, source),
+            e => e.into(),
+        })?;
+        let f = w
+            .into_inner()
+            .map_err(|e| self.write_error(name, e.into_error()))?;
+        f.get_ref()
+            .sync_all()
+            .map_err(|e| self.write_error(name, e))?;
+        Ok(())
     }
 
     /// Renames the temporary folder onto the target (replacing an earlier output).

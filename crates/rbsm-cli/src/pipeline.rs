@@ -14,12 +14,13 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rbsm_geometry::{CellId, Tessellation};
-use rbsm_io::{CsvTable, Field, UnstructuredGrid};
-use rbsm_kinematics::{Component, ContactPoint, CpState, Kinematics};
+use rbsm_io::{CsvTable, Field};
+use rbsm_kinematics::{Component, ContactPoint, Kinematics};
 use rbsm_solver::{BoundaryConditions, FillOrdering, Solution, SolverError, StaticSolver};
 use serde::Serialize;
 
 use crate::case::Case;
+use crate::cp_table::{CONTACT_POINTS_HEADER, cp_row};
 use crate::error::CliError;
 use crate::incremental::{self, IncrementalSummary, Loading};
 use crate::memory::{self, MemoryEstimate};
@@ -59,29 +60,6 @@ pub const MESH_CELLS_HEADER: [&str; 5] = ["cell", "x_mm", "y_mm", "area_mm2", "b
 /// coordinates in the shortest text that reads back to the same bits, so that the file gives
 /// the same tessellation bit for bit.
 pub const NUCLEI_HEADER: [&str; 3] = ["x_mm", "y_mm", "boundary"];
-
-/// Column names of `contact_points.csv`.
-pub const CONTACT_POINTS_HEADER: [&str; 19] = [
-    "model",
-    "cp",
-    "cell_i",
-    "cell_j",
-    "owner_tri",
-    "x_mm",
-    "y_mm",
-    "nx",
-    "ny",
-    "area_mm2",
-    "eps_n",
-    "eps_t",
-    "eps_l",
-    "sigma_n_mpa",
-    "sigma_t_mpa",
-    "sigma_l_mpa",
-    "sigma_xx_mpa",
-    "sigma_yy_mpa",
-    "sigma_xy_mpa",
-];
 
 /// Column names of `contact_points.csv` of a linear run: [`CONTACT_POINTS_HEADER`] then the
 /// recovered stress (`rbsm_solver::recovery`; empty for a kinematics without a recovery).
@@ -502,27 +480,6 @@ fn write_triangles(tess: &Tessellation, folder: &OutputFolder) -> Result<(), Cli
     Ok(())
 }
 
-/// Writes `g` as the file `name` of the folder.
-pub(crate) fn write_grid(
-    g: &UnstructuredGrid,
-    folder: &OutputFolder,
-    name: &str,
-) -> Result<(), CliError> {
-    let f = folder.create_file(name)?;
-    let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
-    g.write_to(&mut w).map_err(|e| match e {
-        rbsm_io::VtuError::Stream(source) => folder.write_error(name, source),
-        e => e.into(),
-    })?;
-    let f = w
-        .into_inner()
-        .map_err(|e| folder.write_error(name, e.into_error()))?;
-    f.get_ref()
-        .sync_all()
-        .map_err(|e| folder.write_error(name, e))?;
-    Ok(())
-}
-
 fn write_summary(folder: &OutputFolder, summary: &Summary) -> Result<(), CliError> {
     let mut text = serde_json::to_string_pretty(summary)
         .map_err(|e| CliError::output(folder.target().join("summary.json"), e))?;
@@ -586,7 +543,7 @@ pub fn mesh(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliE
             let n = tess.cell_count();
             g.add_cell_data("cell", 1, (0..n).map(|c| c as f64).collect())?;
             g.add_cell_data("area_mm2", 1, tess.cell_areas().to_vec())?;
-            write_grid(&g, &folder, "mesh.vtu")
+            folder.write_grid(&g, "mesh.vtu")
         })?;
         files.push("mesh.vtu".to_owned());
     }
@@ -784,14 +741,12 @@ fn run_linear(
                 phases.time("write vtu", Some(id), || -> Result<(), CliError> {
                     let states =
                         rbsm_solver::recovery::cp_states_recovered(kin, tess, law, &cps, &sol.q);
-                    write_grid(
+                    folder.write_grid(
                         &rbsm_solver::vtk::cells_vtu(kin, tess, &sol, &cps, &states)?,
-                        folder,
                         &format!("{id}.cells.vtu"),
                     )?;
-                    write_grid(
+                    folder.write_grid(
                         &rbsm_solver::vtk::cps_vtu(&cps, &states)?,
-                        folder,
                         &format!("{id}.cps.vtu"),
                     )
                 })?;
@@ -978,40 +933,6 @@ fn write_cells(
             has_theta.then(|| sol.value(c, Component::Theta)).into(),
         ]
     })
-}
-
-pub(crate) fn cp_row(
-    id: &str,
-    k: usize,
-    cp: &ContactPoint,
-    st: &CpState,
-    thickness: f64,
-) -> Vec<Field> {
-    vec![
-        id.into(),
-        k.into(),
-        cp.cells[0].0.into(),
-        cp.cells[1].0.into(),
-        if cp.owner_tri.is_none() {
-            Field::Empty
-        } else {
-            cp.owner_tri.0.into()
-        },
-        cp.x.x.into(),
-        cp.x.y.into(),
-        cp.normal.x.into(),
-        cp.normal.y.into(),
-        (cp.length * thickness).into(),
-        st.eps_nlt[0].into(),
-        st.eps_nlt[2].into(),
-        st.eps_nlt[1].into(),
-        st.sigma_nlt[0].into(),
-        st.sigma_nlt[2].into(),
-        st.sigma_nlt[1].into(),
-        st.sigma_xy[0].into(),
-        st.sigma_xy[1].into(),
-        st.sigma_xy[2].into(),
-    ]
 }
 
 fn write_contact_points(
