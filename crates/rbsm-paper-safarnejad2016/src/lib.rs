@@ -70,10 +70,12 @@
 //! `--quick`: the 100 mm plate, $s = 6, 3$ mm, one seed.
 //!
 //! # Modules
-//! One module per table or figure in [`artefacts`] (and one for the convergence study); [`Study`] builds the tessellations and
-//! solves each load case once for every model; [`output`] assembles `summary.csv` and
-//! `MANIFEST.csv` and writes a folder without ever leaving a half-written file; [`check`]
-//! compares a regenerated folder with a committed one.
+//! One module per table or figure in [`artefacts`] (and one for the convergence study), which
+//! also assembles a run's files with `summary.csv` and `MANIFEST.csv` in canonical order
+//! ([`artefacts::assemble`]); [`Study`] builds the tessellations and solves each load case once
+//! for every model; [`output`] holds what an artefact produces and the index files' columns, and
+//! writes a folder without ever leaving a half-written file; [`check`] compares a regenerated
+//! folder with a committed one.
 
 pub mod artefacts;
 pub mod check;

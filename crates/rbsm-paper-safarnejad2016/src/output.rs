@@ -1,5 +1,6 @@
-//! What the artefacts produce, the two index files built from it (`summary.csv`,
-//! `MANIFEST.csv`), and writing a folder of results without leaving half-written files.
+//! What the artefacts produce, the columns of the two index files built from it (`summary.csv`,
+//! `MANIFEST.csv`; assembled in canonical artefact order by [`crate::artefacts::assemble`]), and
+//! writing a folder of results without leaving half-written files.
 //!
 //! # Writing
 //! [`write_folder`] first writes every file into a temporary sibling folder (`.<name>.<pid>.tmp`,
@@ -10,14 +11,14 @@
 //! # Partial runs (`--only`)
 //! Only the chosen artefacts are recomputed and written; their rows in `summary.csv` and
 //! `MANIFEST.csv` are replaced and the other artefacts' rows are kept from the files already in
-//! the folder ([`assemble`] with `previous`).
+//! the folder ([`crate::artefacts::assemble`] with `previous`).
 
 use std::fs;
 use std::path::{Path, PathBuf};
 
 use rbsm_io::{CsvTable, Field};
 
-use crate::{PaperError, artefacts};
+use crate::PaperError;
 
 /// The name of the summary file.
 pub const SUMMARY_FILE: &str = "summary.csv";
@@ -119,7 +120,7 @@ pub struct ArtefactOutput {
 }
 
 impl SummaryRow {
-    fn fields(&self) -> Vec<Field> {
+    pub(crate) fn fields(&self) -> Vec<Field> {
         vec![
             self.artefact.into(),
             self.model.clone().into(),
@@ -136,7 +137,7 @@ impl SummaryRow {
 }
 
 impl ManifestRow {
-    fn fields(&self) -> Vec<Field> {
+    pub(crate) fn fields(&self) -> Vec<Field> {
         let text = |s: Option<String>| s.map_or(Field::Empty, Field::Text);
         vec![
             self.file.clone().into(),
@@ -153,112 +154,6 @@ impl ManifestRow {
             self.n_cp.map_or(Field::Empty, Field::from),
         ]
     }
-}
-
-/// Position of an artefact id in the canonical output order (unknown ids last).
-fn order_of(id: &str) -> usize {
-    artefacts::ALL
-        .iter()
-        .position(|a| a.id == id)
-        .unwrap_or(if id == "summary" {
-            artefacts::ALL.len()
-        } else {
-            artefacts::ALL.len() + 1
-        })
-}
-
-/// Rows of an index file: the new ones, plus the previous file's rows of artefacts not
-/// regenerated, in canonical artefact order (stable within an artefact).
-fn merged_index(
-    name: &str,
-    header: &[&str],
-    key: usize,
-    new_rows: Vec<(&'static str, Vec<Field>)>,
-    previous: Option<&Path>,
-) -> Result<CsvTable, PaperError> {
-    let regenerated: Vec<&str> = new_rows.iter().map(|(a, _)| *a).collect();
-    let mut rows: Vec<(usize, usize, Vec<Field>)> = Vec::new();
-    if let Some(dir) = previous {
-        let path = dir.join(name);
-        if path.exists() {
-            let text = fs::read_to_string(&path).map_err(|source| PaperError::Read {
-                path: path.clone(),
-                source,
-            })?;
-            let records = rbsm_io::read_records(name, text.as_bytes())?;
-            // A file with another header (an older layout) is replaced, not merged.
-            if records
-                .first()
-                .is_some_and(|h| h.iter().map(String::as_str).eq(header.iter().copied()))
-            {
-                for r in &records[1..] {
-                    let artefact = r.get(key).map(String::as_str).unwrap_or_default();
-                    if r.len() == header.len() && !regenerated.contains(&artefact) {
-                        let fields = r.iter().map(|f| Field::Text(f.clone())).collect();
-                        rows.push((order_of(artefact), rows.len(), fields));
-                    }
-                }
-            }
-        }
-    }
-    for (artefact, fields) in new_rows {
-        rows.push((order_of(artefact), rows.len(), fields));
-    }
-    rows.sort_by_key(|r| (r.0, r.1));
-    let mut table = CsvTable::new(header);
-    for (_, _, fields) in rows {
-        table.push(name, fields)?;
-    }
-    Ok(table)
-}
-
-/// All files of a run: every artefact's files, then `summary.csv` and `MANIFEST.csv`. With
-/// `previous` (a partial run), the index files keep the rows of the artefacts not in `outputs`
-/// from the files in that folder.
-///
-/// # Errors
-/// [`PaperError::Read`] or [`PaperError::Csv`] for an unreadable previous index file;
-/// [`PaperError::Io`] for a non-finite number.
-pub fn assemble(
-    outputs: &[ArtefactOutput],
-    previous: Option<&Path>,
-) -> Result<Vec<OutputFile>, PaperError> {
-    let mut files: Vec<OutputFile> = outputs.iter().flat_map(|o| o.files.clone()).collect();
-    let summary_rows = outputs
-        .iter()
-        .flat_map(|o| o.summary.iter().map(|r| (r.artefact, r.fields())))
-        .collect();
-    let summary = merged_index(SUMMARY_FILE, &SUMMARY_HEADER, 0, summary_rows, previous)?;
-    let mut manifest_rows: Vec<(&'static str, Vec<Field>)> = outputs
-        .iter()
-        .flat_map(|o| o.manifest.iter().map(|r| (r.artefact, r.fields())))
-        .collect();
-    let summary_entry = ManifestRow {
-        file: SUMMARY_FILE.into(),
-        artefact: "summary",
-        caption: "rms and largest error of the CP stresses against the elastic reference per \
-                  artefact and model and load and region and component (in units of sigma0)"
-            .into(),
-        sample: None,
-        load: None,
-        model: None,
-        seed: None,
-        s_mm: None,
-        d_min_mm: None,
-        n_cells: None,
-        n_cp: None,
-    };
-    manifest_rows.push(("summary", summary_entry.fields()));
-    let manifest = merged_index(MANIFEST_FILE, &MANIFEST_HEADER, 1, manifest_rows, previous)?;
-    files.push(OutputFile {
-        name: SUMMARY_FILE.into(),
-        table: summary,
-    });
-    files.push(OutputFile {
-        name: MANIFEST_FILE.into(),
-        table: manifest,
-    });
-    Ok(files)
 }
 
 /// The temporary sibling of a folder: `<parent>/.<name>.<pid>.tmp`.
@@ -309,67 +204,4 @@ pub fn write_folder(dir: &Path, files: &[OutputFile]) -> Result<(), PaperError> 
     })();
     let _ = fs::remove_dir_all(&staging);
     result
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn row(artefact: &'static str, model: &str) -> SummaryRow {
-        SummaryRow {
-            artefact,
-            stress: "raw",
-            model: model.into(),
-            load: "uniaxial",
-            region: "all",
-            component: "sigma_xx",
-            n_cp: 3,
-            rms_error: 0.5,
-            max_abs_error: 1.0,
-            reference: "uniform",
-        }
-    }
-
-    fn output(id: &'static str, model: &str) -> ArtefactOutput {
-        let mut t = CsvTable::new(&["a"]);
-        t.push("x", vec![Field::Float(1.0)]).unwrap();
-        ArtefactOutput {
-            id,
-            files: vec![OutputFile {
-                name: format!("{id}.csv"),
-                table: t,
-            }],
-            summary: vec![row(id, model)],
-            manifest: vec![],
-        }
-    }
-
-    #[test]
-    fn partial_runs_merge_the_index_files() {
-        let dir = std::env::temp_dir().join(format!("rbsm-paper-merge-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&dir);
-        let full = assemble(&[output("table1", "a"), output("fig10", "a")], None).unwrap();
-        write_folder(&dir, &full).unwrap();
-        // Regenerate fig10 only: table1's row stays, fig10's is replaced, order is canonical.
-        let partial = assemble(&[output("fig10", "b")], Some(&dir)).unwrap();
-        let summary = partial.iter().find(|f| f.name == SUMMARY_FILE).unwrap();
-        let rows = rbsm_io::read_records("s", summary.table.as_str().as_bytes()).unwrap();
-        assert_eq!(rows.len(), 3);
-        assert_eq!((rows[1][0].as_str(), rows[1][1].as_str()), ("table1", "a"));
-        assert_eq!((rows[2][0].as_str(), rows[2][1].as_str()), ("fig10", "b"));
-        write_folder(&dir, &partial).unwrap();
-        // No staging folder is left behind, and the untouched file is still there.
-        assert!(dir.join("table1.csv").exists());
-        let leftovers: Vec<_> = fs::read_dir(dir.parent().unwrap())
-            .unwrap()
-            .filter_map(|e| e.ok())
-            .filter(|e| {
-                e.file_name()
-                    .to_string_lossy()
-                    .starts_with(&format!(".{}.", dir.file_name().unwrap().to_string_lossy()))
-            })
-            .collect();
-        assert!(leftovers.is_empty());
-        fs::remove_dir_all(&dir).unwrap();
-    }
 }

@@ -299,7 +299,7 @@ fn generate(o: &Options, previous: Option<&Path>, start: Instant) -> Result<Vec<
         );
     }
     let previous = if o.only.is_some() { previous } else { None };
-    output::assemble(&outputs, previous).context("assembling summary.csv and MANIFEST.csv")
+    artefacts::assemble(&outputs, previous).context("assembling summary.csv and MANIFEST.csv")
 }
 
 fn run(o: &Options) -> Result<ExitCode> {

@@ -150,7 +150,7 @@ fn every_registered_model_has_every_row_and_a_manifest_entry() {
         assert_eq!(m[mmean], r[crms]);
     }
     // MANIFEST.csv: one row per model and mesh for the per-seed file.
-    let files = output::assemble(&[output("hole_convergence").clone()], None).unwrap();
+    let files = artefacts::assemble(&[output("hole_convergence").clone()], None).unwrap();
     let manifest = files.iter().find(|f| f.name == MANIFEST_FILE).unwrap();
     let man = rbsm_io::read_records(MANIFEST_FILE, manifest.table.as_str().as_bytes()).unwrap();
     let per_seed = man[1..].iter().filter(|r| r[0] == FILE).count();
@@ -260,7 +260,7 @@ fn a_bad_cell_size_is_an_error_not_a_panic() {
 #[test]
 fn the_figure_has_a_line_per_model_and_component() {
     let dir = std::env::temp_dir().join(format!("rbsm-hole-convergence-{}", std::process::id()));
-    let files = output::assemble(&[output("hole_convergence").clone()], None).unwrap();
+    let files = artefacts::assemble(&[output("hole_convergence").clone()], None).unwrap();
     output::write_folder(&dir, &files).unwrap();
     let (name, svg) = figures::hole_convergence_figure(&dir).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
