@@ -17,7 +17,7 @@ use rbsm_material::ElasticLaw;
 use rbsm_solver::{BoundaryConditions, solve};
 
 use crate::plate::nearest;
-use crate::study::{CaseError, Solved, cells};
+use crate::solved::{CaseError, Solved, cells};
 use crate::{EPS0, HOLE_RADIUS, Load, Reference, Scale};
 
 /// The square $[-L/2, L/2]^2$ with the hole of radius $r_0$ at the origin.

@@ -86,6 +86,7 @@ pub mod output;
 pub mod paper;
 mod plate;
 mod reference;
+mod solved;
 mod statistics;
 mod study;
 

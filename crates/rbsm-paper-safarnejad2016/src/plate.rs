@@ -8,7 +8,7 @@ use rbsm_kinematics::{Component, Kinematics};
 use rbsm_material::ElasticLaw;
 use rbsm_solver::{BoundaryConditions, solve};
 
-use crate::study::{CaseError, Solved, cells};
+use crate::solved::{CaseError, Solved, cells};
 use crate::{EPS0, Load, Reference, Scale};
 
 /// The square $[-L/2, L/2]^2$.

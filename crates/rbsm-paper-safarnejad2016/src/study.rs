@@ -9,12 +9,13 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use rayon::prelude::*;
-use rbsm_geometry::{CellId, NucleiParams, Point2, Tessellation};
+use rbsm_geometry::{NucleiParams, Point2, Tessellation};
 use rbsm_kinematics::Kinematics;
 use rbsm_material::ElasticLaw;
 use rbsm_solver::Solution;
 use rbsm_solver::recovery::cp_states_recovered;
 
+use crate::solved::CaseError;
 use crate::{
     Case, D_MIN_FACTOR, DEFAULT_ARC_HALF_ANGLE_DEG, E0, NU0, PAPER_MODELS, PaperError, Reference,
     Sample, Scale, Seeds, disc, holed_plate, plate,
@@ -123,43 +124,6 @@ impl CpSample {
             Stress::Recovered => self.sigma_rec,
         }
     }
-}
-
-/// A solved load case before its CPs are evaluated.
-pub(crate) struct Solved {
-    pub solution: Solution,
-    pub sigma0: f64,
-    pub reference: Reference,
-}
-
-/// What can fail while setting up or solving one case.
-#[derive(Debug)]
-pub(crate) enum CaseError {
-    Solver(rbsm_solver::SolverError),
-    Analytic(rbsm_analytic::AnalyticError),
-}
-
-impl From<rbsm_solver::SolverError> for CaseError {
-    fn from(e: rbsm_solver::SolverError) -> Self {
-        CaseError::Solver(e)
-    }
-}
-
-impl From<rbsm_analytic::AnalyticError> for CaseError {
-    fn from(e: rbsm_analytic::AnalyticError) -> Self {
-        CaseError::Analytic(e)
-    }
-}
-
-/// The cells of a tagged boundary part.
-///
-/// # Panics
-/// If the domain has no such part (the samples' domains are built here with known tags).
-pub(crate) fn cells(tess: &Tessellation, part: &str) -> Vec<CellId> {
-    let id = tess
-        .part_id(part)
-        .unwrap_or_else(|| panic!("the sample's domain has a part `{part}`"));
-    tess.cells_on_part(id)
 }
 
 /// Tessellations and solved load cases.
