@@ -9,8 +9,9 @@
 //! ([`DamageSpec`]) gives every contact point a damage law (cracking); a damage law without an
 //! incremental analysis is refused.
 //!
-//! Units: N, mm, MPa; angles in degrees in the file. The README's section "The `rbsm` command"
-//! is the reference of the format, with complete examples in `data/cases/`.
+//! Units: N, mm, MPa; angles in degrees in the file. `docs/src/case-file.md` is the reference of
+//! the format (its tables are `rbsm schema --markdown`, from [`crate::schema`], which the tests
+//! hold to this parser), with complete examples in `data/cases/`.
 //!
 //! [`Case::resolved`] fills every default (the minimum distance $d_{\min} = 0.8\,s$, the
 //! selector tolerance $10^{-9}\,s$, the vertex count of an ellipse, the centre of an arc, the

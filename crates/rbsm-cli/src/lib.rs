@@ -2,7 +2,8 @@
 //!
 //! Units: N, mm, MPa (angles in degrees in the case file, rotations in radians in the output).
 //!
-//! * [`case`]: the case file's schema and its defaults;
+//! * [`case`]: the case file's parser and its defaults;
+//! * [`schema`]: the case file's reference as one table of data (`rbsm schema`);
 //! * [`problem`]: the law, domain, kinematics, tessellation, parts and boundary conditions,
 //!   with the consistent nodal forces of tractions and pressures;
 //! * [`pipeline`]: the commands `run`, `mesh`, `check` and `list`;
@@ -28,6 +29,7 @@ pub mod output;
 pub mod pipeline;
 pub mod problem;
 pub mod progress;
+pub mod schema;
 
 pub use case::Case;
 pub use ensemble::{EnsembleOptions, SeedRange, Shard, ensemble, merge};

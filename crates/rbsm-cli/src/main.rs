@@ -1,6 +1,8 @@
 //! `rbsm`: rigid-body-spring models (FE-RBSM, RBSM) of 2D elastic problems described in a TOML
-//! case file. Units N, mm, MPa. See the README's section "The `rbsm` command".
+//! case file. Units N, mm, MPa. See `docs/src/case-file.md` (or `rbsm schema`) for the case
+//! file.
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -92,6 +94,14 @@ enum Command {
     /// List the registered kinematics with their parameters, the domain kinds, boundary tags,
     /// part selectors and condition kinds a case file can use.
     List,
+    /// Print the case file's reference: every section, key, type, default and unit, and every
+    /// `kind` of the tagged tables with its keys (plain text; Markdown with `--markdown`, the
+    /// reference of docs/src/case-file.md).
+    Schema {
+        /// Markdown: one table per section and kind (key | type | default | unit | meaning).
+        #[arg(long)]
+        markdown: bool,
+    },
 }
 
 #[derive(Debug, Args)]
@@ -180,6 +190,17 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             print(&report);
         }
         Command::List => print!("{}", rbsm_cli::list_text()),
+        Command::Schema { markdown } => {
+            let text = if markdown {
+                rbsm_cli::schema::markdown()
+            } else {
+                rbsm_cli::schema::text()
+            };
+            std::io::stdout()
+                .lock()
+                .write_all(text.as_bytes())
+                .context("rbsm schema: cannot write to stdout")?;
+        }
     }
     Ok(())
 }

@@ -15,6 +15,7 @@ fn every_command_has_help() {
         vec!["list", "--help"],
         vec!["ensemble", "--help"],
         vec!["merge", "--help"],
+        vec!["schema", "--help"],
     ] {
         let o = rbsm(&args);
         let (out, err) = texts(&o);

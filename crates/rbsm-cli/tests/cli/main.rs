@@ -8,6 +8,7 @@ mod examples;
 mod faults;
 mod fuzz;
 mod scale;
+mod schema;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
