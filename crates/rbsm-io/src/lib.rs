@@ -12,10 +12,14 @@
 //!   folder and renamed over the target only after a successful flush ([`write_atomic`]). A crash
 //!   or an error mid-way leaves no half-written file behind.
 //!
+//! A folder of results is written all at once and compared with a committed one to $10^{-9}$
+//! ([`results`]: the `--check` of the reproduction binaries).
+//!
 //! [`FailAfter`] is the seam for fault-injection tests: any writer behind a byte budget that
 //! fails like a full disk once the budget is spent.
 
 pub mod fault;
+pub mod results;
 pub mod vtu;
 
 pub use fault::FailAfter;
@@ -34,6 +38,16 @@ pub enum IoError {
     /// A file or folder could not be created, written or renamed.
     #[error("cannot write `{path}`: {source}")]
     Write {
+        /// The file or folder concerned.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file could not be read or a folder listed (the operating system's error is the
+    /// source).
+    #[error("cannot read `{path}`")]
+    Read {
         /// The file or folder concerned.
         path: PathBuf,
         /// The operating system's error.

@@ -73,12 +73,11 @@
 //! One module per table or figure in [`artefacts`] (and one for the convergence study), which
 //! also assembles a run's files with `summary.csv` and `MANIFEST.csv` in canonical order
 //! ([`artefacts::assemble`]); [`Study`] builds the tessellations and solves each load case once
-//! for every model; [`output`] holds what an artefact produces and the index files' columns, and
-//! writes a folder without ever leaving a half-written file; [`check`] compares a regenerated
-//! folder with a committed one.
+//! for every model; [`output`] holds what an artefact produces and the index files' columns. The
+//! folder is written without ever leaving a half-written file, and compared with the committed
+//! one by `--check`, by [`rbsm_io::results`].
 
 pub mod artefacts;
-pub mod check;
 mod disc;
 pub mod figures;
 mod holed_plate;

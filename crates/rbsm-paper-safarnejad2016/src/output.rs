@@ -1,24 +1,15 @@
-//! What the artefacts produce, the columns of the two index files built from it (`summary.csv`,
-//! `MANIFEST.csv`; assembled in canonical artefact order by [`crate::artefacts::assemble`]), and
-//! writing a folder of results without leaving half-written files.
-//!
-//! # Writing
-//! [`write_folder`] first writes every file into a temporary sibling folder (`.<name>.<pid>.tmp`,
-//! ignored by git), each through `rbsm_io::write_atomic`, and only then renames them one by one
-//! into the target folder. An error while computing or writing leaves the target untouched; a
-//! crash during the renames leaves every file either old or new, never partial.
+//! What the artefacts produce and the columns of the two index files built from it
+//! (`summary.csv`, `MANIFEST.csv`; assembled in canonical artefact order by
+//! [`crate::artefacts::assemble`]). The folder of results is written by
+//! [`rbsm_io::results::write_folder`] and checked by [`rbsm_io::results::compare_folders`].
 //!
 //! # Partial runs (`--only`)
 //! Only the chosen artefacts are recomputed and written; their rows in `summary.csv` and
 //! `MANIFEST.csv` are replaced and the other artefacts' rows are kept from the files already in
 //! the folder ([`crate::artefacts::assemble`] with `previous`).
 
-use std::fs;
-use std::path::{Path, PathBuf};
-
-use rbsm_io::{CsvTable, Field};
-
-use crate::PaperError;
+use rbsm_io::Field;
+use rbsm_io::results::OutputFile;
 
 /// The name of the summary file.
 pub const SUMMARY_FILE: &str = "summary.csv";
@@ -97,15 +88,6 @@ pub struct ManifestRow {
     pub n_cp: Option<usize>,
 }
 
-/// One CSV file of an artefact.
-#[derive(Debug, Clone)]
-pub struct OutputFile {
-    /// File name, relative to the results folder (at most one folder: `ensemble/…`).
-    pub name: String,
-    /// Its content.
-    pub table: CsvTable,
-}
-
 /// Everything one artefact produces.
 #[derive(Debug, Clone)]
 pub struct ArtefactOutput {
@@ -154,54 +136,4 @@ impl ManifestRow {
             self.n_cp.map_or(Field::Empty, Field::from),
         ]
     }
-}
-
-/// The temporary sibling of a folder: `<parent>/.<name>.<pid>.tmp`.
-fn staging_folder(dir: &Path) -> PathBuf {
-    let name = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "results".into());
-    dir.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
-}
-
-fn write_error(path: &Path, source: std::io::Error) -> PaperError {
-    PaperError::Io(rbsm_io::IoError::Write {
-        path: path.to_path_buf(),
-        source,
-    })
-}
-
-/// Writes every file into a staging folder, then moves them into `dir` (created if missing).
-/// Other files already in `dir` are left alone.
-///
-/// # Errors
-/// [`PaperError::Io`] naming the file or folder; the staging folder is removed on failure.
-pub fn write_folder(dir: &Path, files: &[OutputFile]) -> Result<(), PaperError> {
-    fs::create_dir_all(dir).map_err(|e| write_error(dir, e))?;
-    let staging = staging_folder(dir);
-    let result = (|| {
-        if staging.exists() {
-            fs::remove_dir_all(&staging).map_err(|e| write_error(&staging, e))?;
-        }
-        fs::create_dir(&staging).map_err(|e| write_error(&staging, e))?;
-        // A name may hold one folder (`ensemble/table1_ensemble.csv`): made in both places.
-        for f in files {
-            let path = staging.join(&f.name);
-            if let Some(parent) = path.parent() {
-                fs::create_dir_all(parent).map_err(|e| write_error(parent, e))?;
-            }
-            f.table.write(&path)?;
-        }
-        for f in files {
-            let target = dir.join(&f.name);
-            if let Some(parent) = target.parent() {
-                fs::create_dir_all(parent).map_err(|e| write_error(parent, e))?;
-            }
-            fs::rename(staging.join(&f.name), &target).map_err(|e| write_error(&target, e))?;
-        }
-        Ok(())
-    })();
-    let _ = fs::remove_dir_all(&staging);
-    result
 }

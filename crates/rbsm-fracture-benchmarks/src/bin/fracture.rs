@@ -9,8 +9,7 @@ use anyhow::{Context, Result, bail};
 use rbsm_fracture_benchmarks::cache::RunCache;
 use rbsm_fracture_benchmarks::figures::{FIGURE_DIR, figures_from_csv};
 use rbsm_fracture_benchmarks::studies::{Plan, STUDIES, Scale, StudyFile, assemble, run_plan};
-use rbsm_paper_safarnejad2016::check;
-use rbsm_paper_safarnejad2016::output::{OutputFile, write_folder};
+use rbsm_io::results::{OutputFile, compare_folders, write_folder};
 
 #[path = "fracture/part.rs"]
 mod part;
@@ -384,7 +383,7 @@ fn run(o: &Options) -> Result<ExitCode> {
         write_folder(&regenerated, &fresh).with_context(|| {
             format!("writing the regenerated files to {}", regenerated.display())
         })?;
-        let report = check::compare_folders(&reference, &regenerated);
+        let report = compare_folders(&reference, &regenerated, &[]);
         let _ = std::fs::remove_dir_all(&scratch);
         let report = report.with_context(|| format!("comparing with {}", committed.display()))?;
         problems.extend(report.problems.iter().cloned());

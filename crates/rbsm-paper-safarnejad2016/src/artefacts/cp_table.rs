@@ -1,10 +1,11 @@
 //! Tables 1 and 2: statistics of the CP stresses (and, under uniaxial tension, of the CP
 //! Poisson ratio) over all CPs of sample 1, ours beside the paper's.
 
+use rbsm_io::results::OutputFile;
 use rbsm_io::{CsvTable, Field};
 
 use super::{STRESS_COMPONENTS, manifest_row};
-use crate::output::{ArtefactOutput, OutputFile, SummaryRow};
+use crate::output::{ArtefactOutput, SummaryRow};
 use crate::paper::{PaperRow, lookup};
 use crate::{Case, CpSample, ErrorStats, NU0, PaperError, Stats, Stress, Study};
 

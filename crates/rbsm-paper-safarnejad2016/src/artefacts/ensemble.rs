@@ -21,13 +21,14 @@
 
 use rayon::prelude::*;
 use rbsm_geometry::{NucleiParams, Tessellation};
+use rbsm_io::results::OutputFile;
 use rbsm_io::{CsvTable, Field};
 use rbsm_kinematics::Kinematics;
 use rbsm_statistics::{Summary, percentile_of};
 
 use super::cp_table::nu_over_nu0;
 use super::{Artefact, STRESS_COMPONENTS};
-use crate::output::{ArtefactOutput, ManifestRow, OutputFile, SummaryRow};
+use crate::output::{ArtefactOutput, ManifestRow, SummaryRow};
 use crate::paper::{PaperRow, lookup};
 use crate::study::{build_tessellation_with, solve_on};
 use crate::{Case, ErrorStats, PaperError, Run, Sample, Scale, Stats, Study};

@@ -4,10 +4,11 @@
 //! uniform fields draws one circle (centre 1/2 and radius 1/2 in tension, centre 0 and radius 1
 //! in pure shear); scatter fattens it into a band.
 
+use rbsm_io::results::OutputFile;
 use rbsm_io::{CsvTable, Field};
 
 use super::{Artefact, manifest_row};
-use crate::output::{ArtefactOutput, OutputFile, SummaryRow};
+use crate::output::{ArtefactOutput, SummaryRow};
 use crate::{Case, ErrorStats, PaperError, Stress, Study};
 
 /// The file for uniaxial tension.

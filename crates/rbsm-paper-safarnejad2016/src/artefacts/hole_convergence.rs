@@ -40,11 +40,12 @@
 //! the same on any number of threads.
 
 use rayon::prelude::*;
+use rbsm_io::results::OutputFile;
 use rbsm_io::{CsvTable, Field};
 
 use super::Artefact;
 use super::section::{self, FAR, NEAR, Selection};
-use crate::output::{ArtefactOutput, ManifestRow, OutputFile};
+use crate::output::{ArtefactOutput, ManifestRow};
 use crate::study::{build_tessellation_sized, solve_on};
 use crate::{
     Case, D_MIN_FACTOR, ErrorStats, HOLE_RADIUS, NEAR_HOLE_DISTANCE, PaperError, Run, Sample,

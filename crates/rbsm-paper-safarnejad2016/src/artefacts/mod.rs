@@ -35,11 +35,11 @@ pub mod table2;
 use std::fs;
 use std::path::Path;
 
+use rbsm_io::results::OutputFile;
 use rbsm_io::{CsvTable, Field};
 
 use crate::output::{
-    ArtefactOutput, MANIFEST_FILE, MANIFEST_HEADER, ManifestRow, OutputFile, SUMMARY_FILE,
-    SUMMARY_HEADER,
+    ArtefactOutput, MANIFEST_FILE, MANIFEST_HEADER, ManifestRow, SUMMARY_FILE, SUMMARY_HEADER,
 };
 use crate::{Case, PaperError, Study};
 
@@ -272,7 +272,8 @@ pub fn assemble(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::{SummaryRow, write_folder};
+    use crate::output::SummaryRow;
+    use rbsm_io::results::write_folder;
 
     fn row(artefact: &'static str, model: &str) -> SummaryRow {
         SummaryRow {

@@ -6,10 +6,11 @@
 //! the CP's index as tie-break, so the order is the same on every machine.
 
 use rbsm_geometry::{Line, Point2, select_in_band, select_near_circle};
+use rbsm_io::results::OutputFile;
 use rbsm_io::{CsvTable, Field};
 
 use super::{STRESS_COMPONENTS, manifest_row};
-use crate::output::{ArtefactOutput, OutputFile, SummaryRow};
+use crate::output::{ArtefactOutput, SummaryRow};
 use crate::{
     Case, CpSample, ErrorStats, FAR_FIELD_FACTOR, HOLE_RADIUS, NEAR_HOLE_DISTANCE, PaperError, Run,
     Sample, Stress, Study,

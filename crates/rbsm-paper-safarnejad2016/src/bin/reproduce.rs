@@ -6,9 +6,9 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
+use rbsm_io::results::{OutputFile, compare_folders, write_folder};
 use rbsm_paper_safarnejad2016::artefacts::{self, Artefact, ensemble, hole_convergence};
-use rbsm_paper_safarnejad2016::output::{self, OutputFile};
-use rbsm_paper_safarnejad2016::{Scale, Study, StudyConfig, build_tessellation, check, figures};
+use rbsm_paper_safarnejad2016::{Scale, Study, StudyConfig, build_tessellation, figures};
 
 const USAGE: &str = "\
 usage: reproduce [--only LIST] [--quick] [--check] [--models LIST] [--arc-half-angle DEG] [--out DIR]
@@ -302,6 +302,11 @@ fn generate(o: &Options, previous: Option<&Path>, start: Instant) -> Result<Vec<
     artefacts::assemble(&outputs, previous).context("assembling summary.csv and MANIFEST.csv")
 }
 
+/// The subfolders of `results/` that `--check` leaves out: the fracture studies' folders, which
+/// their own binary checks (`rbsm-fracture-benchmarks`, `cargo xtask reproduce --only fracture
+/// --check`).
+const FRACTURE_FOLDERS: &[&str] = &["fracture"];
+
 fn run(o: &Options) -> Result<ExitCode> {
     let start = Instant::now();
     let root = workspace_root();
@@ -310,9 +315,9 @@ fn run(o: &Options) -> Result<ExitCode> {
         let scratch =
             std::env::temp_dir().join(format!("rbsm-reproduce-check-{}", std::process::id()));
         let files = generate(o, None, start)?;
-        output::write_folder(&scratch, &files)
+        write_folder(&scratch, &files)
             .with_context(|| format!("writing the regenerated files to {}", scratch.display()))?;
-        let report = check::compare_folders(&results, &scratch);
+        let report = compare_folders(&results, &scratch, FRACTURE_FOLDERS);
         let _ = std::fs::remove_dir_all(&scratch);
         let report = report.context("comparing with results/")?;
         for p in &report.problems {
@@ -367,7 +372,7 @@ fn run(o: &Options) -> Result<ExitCode> {
         (None, false) => results,
     };
     let files = generate(o, Some(&out), start)?;
-    output::write_folder(&out, &files)
+    write_folder(&out, &files)
         .with_context(|| format!("writing the results to {}", out.display()))?;
     let figs = draw_figures(&study_config(o), &out)?;
     write_figures(&out.join(figures::FIGURE_DIR), &figs)?;

@@ -5,9 +5,10 @@
 
 use std::sync::OnceLock;
 
+use rbsm_io::results::{OutputFile, write_folder};
 use rbsm_paper_safarnejad2016::artefacts::ensemble::{self, SENSITIVITY_FILE, TABLE1_FILE};
 use rbsm_paper_safarnejad2016::artefacts::{self, table1};
-use rbsm_paper_safarnejad2016::output::{self, ArtefactOutput};
+use rbsm_paper_safarnejad2016::output::ArtefactOutput;
 use rbsm_paper_safarnejad2016::{Scale, Seeds, Study, StudyConfig, figures};
 
 fn data() -> &'static Vec<ArtefactOutput> {
@@ -129,8 +130,8 @@ fn half_d_min_margin_changes_nothing_and_d_min_does() {
 #[test]
 fn the_figures_draw_from_the_files() {
     let dir = std::env::temp_dir().join(format!("rbsm-ensemble-fig-{}", std::process::id()));
-    let files: Vec<output::OutputFile> = data().iter().flat_map(|o| o.files.clone()).collect();
-    output::write_folder(&dir, &files).unwrap();
+    let files: Vec<OutputFile> = data().iter().flat_map(|o| o.files.clone()).collect();
+    write_folder(&dir, &files).unwrap();
     let figs = figures::ensemble_figures(&dir).unwrap();
     assert_eq!(figs.len(), 2);
     for (name, svg) in &figs {

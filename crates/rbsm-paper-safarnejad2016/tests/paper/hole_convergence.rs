@@ -4,11 +4,12 @@
 
 use std::sync::OnceLock;
 
+use rbsm_io::results::write_folder;
 use rbsm_paper_safarnejad2016::artefacts::hole_convergence::{
     self, ConvergenceRow, FILE, MEAN_FILE, PEAK, Plan, REGIONS,
 };
 use rbsm_paper_safarnejad2016::artefacts::{self, fig12};
-use rbsm_paper_safarnejad2016::output::{self, ArtefactOutput, MANIFEST_FILE};
+use rbsm_paper_safarnejad2016::output::{ArtefactOutput, MANIFEST_FILE};
 use rbsm_paper_safarnejad2016::{PaperError, Scale, Seeds, Study, StudyConfig, figures};
 
 /// What the quick study with every model gives.
@@ -261,7 +262,7 @@ fn a_bad_cell_size_is_an_error_not_a_panic() {
 fn the_figure_has_a_line_per_model_and_component() {
     let dir = std::env::temp_dir().join(format!("rbsm-hole-convergence-{}", std::process::id()));
     let files = artefacts::assemble(&[output("hole_convergence").clone()], None).unwrap();
-    output::write_folder(&dir, &files).unwrap();
+    write_folder(&dir, &files).unwrap();
     let (name, svg) = figures::hole_convergence_figure(&dir).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
     assert_eq!(name, figures::HOLE_CONVERGENCE_FIGURE);

@@ -1,5 +1,13 @@
-//! `--check`: compare a freshly generated folder with the committed `results/`.
+//! Result folders: written all at once ([`write_folder`]) and compared with a committed folder
+//! ([`compare_folders`], the `--check` of `cargo xtask reproduce` and of the fracture studies).
 //!
+//! # Writing
+//! [`write_folder`] first writes every file into a temporary sibling folder (`.<name>.<pid>.tmp`,
+//! ignored by git), each through [`write_atomic`](crate::write_atomic), and only then renames them
+//! one by one into the target folder. An error while writing leaves the target untouched; a crash
+//! during the renames leaves every file either old or new, never partial.
+//!
+//! # Checking
 //! The two folders must hold the same CSV files, each with the same header and number of rows.
 //! Fields that both parse as numbers must agree within $|a - b| \le 10^{-9} + 10^{-9}|b|$ ($b$
 //! the committed value): the results are deterministic, and the tolerance only absorbs the last
@@ -7,9 +15,68 @@
 //! fields must be equal. The report names the worst number (file, line, column).
 
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use crate::PaperError;
+use crate::{CsvTable, IoError, read_records};
+
+/// One CSV file of a result folder.
+#[derive(Debug, Clone)]
+pub struct OutputFile {
+    /// File name, relative to the results folder (at most one folder: `ensemble/…`).
+    pub name: String,
+    /// Its content.
+    pub table: CsvTable,
+}
+
+/// The temporary sibling of a folder: `<parent>/.<name>.<pid>.tmp`.
+fn staging_folder(dir: &Path) -> PathBuf {
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "results".into());
+    dir.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+fn write_error(path: &Path, source: std::io::Error) -> IoError {
+    IoError::Write {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Writes every file into a staging folder, then moves them into `dir` (created if missing).
+/// Other files already in `dir` are left alone.
+///
+/// # Errors
+/// [`IoError::Write`] naming the file or folder; the staging folder is removed on failure.
+pub fn write_folder(dir: &Path, files: &[OutputFile]) -> Result<(), IoError> {
+    fs::create_dir_all(dir).map_err(|e| write_error(dir, e))?;
+    let staging = staging_folder(dir);
+    let result = (|| {
+        if staging.exists() {
+            fs::remove_dir_all(&staging).map_err(|e| write_error(&staging, e))?;
+        }
+        fs::create_dir(&staging).map_err(|e| write_error(&staging, e))?;
+        // A name may hold one folder (`ensemble/table1_ensemble.csv`): made in both places.
+        for f in files {
+            let path = staging.join(&f.name);
+            if let Some(parent) = path.parent() {
+                fs::create_dir_all(parent).map_err(|e| write_error(parent, e))?;
+            }
+            f.table.write(&path)?;
+        }
+        for f in files {
+            let target = dir.join(&f.name);
+            if let Some(parent) = target.parent() {
+                fs::create_dir_all(parent).map_err(|e| write_error(parent, e))?;
+            }
+            fs::rename(staging.join(&f.name), &target).map_err(|e| write_error(&target, e))?;
+        }
+        Ok(())
+    })();
+    let _ = fs::remove_dir_all(&staging);
+    result
+}
 
 /// Absolute part of the tolerance.
 pub const ABS_TOL: f64 = 1e-9;
@@ -55,22 +122,27 @@ impl CheckReport {
     }
 }
 
-fn csv_files(dir: &Path) -> Result<Vec<String>, PaperError> {
+fn csv_files(dir: &Path, skip: &[&str]) -> Result<Vec<String>, IoError> {
     let mut names = Vec::new();
-    list_csv(dir, "", &mut names)?;
+    list_csv(dir, "", skip, &mut names)?;
     names.sort();
     Ok(names)
 }
 
-/// The CSV files of `dir` and of its subfolders one level down (`ensemble/…`; not `fracture…`), named relative
-/// to the top folder.
-fn list_csv(dir: &Path, prefix: &str, names: &mut Vec<String>) -> Result<(), PaperError> {
-    let entries = fs::read_dir(dir).map_err(|source| PaperError::Read {
+/// The CSV files of `dir` and of its subfolders one level down (`ensemble/…`; not the hidden
+/// ones, nor those whose names start with one of `skip`), named relative to the top folder.
+fn list_csv(
+    dir: &Path,
+    prefix: &str,
+    skip: &[&str],
+    names: &mut Vec<String>,
+) -> Result<(), IoError> {
+    let entries = fs::read_dir(dir).map_err(|source| IoError::Read {
         path: dir.to_path_buf(),
         source,
     })?;
     for e in entries {
-        let e = e.map_err(|source| PaperError::Read {
+        let e = e.map_err(|source| IoError::Read {
             path: dir.to_path_buf(),
             source,
         })?;
@@ -81,33 +153,38 @@ fn list_csv(dir: &Path, prefix: &str, names: &mut Vec<String>) -> Result<(), Pap
         } else if prefix.is_empty()
             && path.is_dir()
             && !name.starts_with('.')
-            // The fracture studies' folders are checked by their own binary
-            // (`rbsm-fracture-benchmarks`, `cargo xtask reproduce --only fracture --check`).
-            && !name.starts_with("fracture")
+            && !skip.iter().any(|s| name.starts_with(s))
         {
-            list_csv(&path, &format!("{name}/"), names)?;
+            list_csv(&path, &format!("{name}/"), skip, names)?;
         }
     }
     Ok(())
 }
 
-fn read(dir: &Path, name: &str) -> Result<Vec<Vec<String>>, PaperError> {
+fn read(dir: &Path, name: &str) -> Result<Vec<Vec<String>>, IoError> {
     let path = dir.join(name);
-    let text = fs::read_to_string(&path).map_err(|source| PaperError::Read {
+    let text = fs::read_to_string(&path).map_err(|source| IoError::Read {
         path: path.clone(),
         source,
     })?;
-    Ok(rbsm_io::read_records(name, text.as_bytes())?)
+    read_records(name, text.as_bytes())
 }
 
-/// Compares the CSV files of `fresh` with those of `committed`.
+/// Compares the CSV files of `fresh` with those of `committed`: those of the top folders and of
+/// their subfolders one level down, except hidden subfolders and those whose names start with
+/// one of `skip` (the paper's `results/` holds the fracture studies' folders, `&["fracture"]`,
+/// which their own binary checks).
 ///
 /// # Errors
-/// [`PaperError::Read`] if a folder or file cannot be read, [`PaperError::Csv`] if a file is
-/// not valid CSV.
-pub fn compare_folders(committed: &Path, fresh: &Path) -> Result<CheckReport, PaperError> {
+/// [`IoError::Read`] if a folder or file cannot be read, [`IoError::Csv`] if a file is not
+/// valid CSV.
+pub fn compare_folders(
+    committed: &Path,
+    fresh: &Path,
+    skip: &[&str],
+) -> Result<CheckReport, IoError> {
     let mut report = CheckReport::default();
-    let (old, new) = (csv_files(committed)?, csv_files(fresh)?);
+    let (old, new) = (csv_files(committed, skip)?, csv_files(fresh, skip)?);
     for name in old.iter().filter(|n| !new.contains(n)) {
         report
             .problems
@@ -183,9 +260,10 @@ pub fn compare_folders(committed: &Path, fresh: &Path) -> Result<CheckReport, Pa
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Field;
 
     fn folder(tag: &str, files: &[(&str, &str)]) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("rbsm-check-{tag}-{}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!("rbsm-io-check-{tag}-{}", std::process::id()));
         let _ = fs::remove_dir_all(&dir);
         fs::create_dir_all(&dir).unwrap();
         for (n, t) in files {
@@ -202,12 +280,12 @@ mod tests {
             "b",
             &[("x.csv", "m,v,w\nfe,1.0000000005,2.0\nrb,3.0,1e-10\n")],
         );
-        let r = compare_folders(&a, &b).unwrap();
+        let r = compare_folders(&a, &b, &[]).unwrap();
         assert!(r.passed(), "{r:?}");
         assert_eq!((r.files, r.numbers), (1, 4));
         // One number off: named by file, line and column.
         let c = folder("c", &[("x.csv", "m,v,w\nfe,1.0,2.0\nrb,3.0,1e-6\n")]);
-        let r = compare_folders(&a, &c).unwrap();
+        let r = compare_folders(&a, &c, &[]).unwrap();
         assert!(!r.passed());
         let w = r.worst.unwrap();
         assert_eq!(
@@ -224,13 +302,61 @@ mod tests {
     fn structure_must_match() {
         let a = folder("d", &[("x.csv", "m,v\nfe,1\n"), ("y.csv", "a\n1\n")]);
         let b = folder("e", &[("x.csv", "m,v\nfe,1\nrb,2\n"), ("z.csv", "a\n1\n")]);
-        let r = compare_folders(&a, &b).unwrap();
+        let r = compare_folders(&a, &b, &[]).unwrap();
         assert_eq!(r.problems.len(), 3, "{:?}", r.problems);
         let c = folder("f", &[("x.csv", "m,v\nrb,1\n"), ("y.csv", "b\n1\n")]);
-        let r = compare_folders(&a, &c).unwrap();
+        let r = compare_folders(&a, &c, &[]).unwrap();
         assert_eq!(r.problems.len(), 2, "{:?}", r.problems);
         for d in [a, b, c] {
             fs::remove_dir_all(d).unwrap();
         }
+    }
+
+    #[test]
+    fn skipped_and_hidden_subfolders_are_not_compared() {
+        let a = folder("g", &[("x.csv", "m\n1\n")]);
+        let b = folder("h", &[("x.csv", "m\n1\n")]);
+        for (sub, d) in [("fracture-quick", &b), (".hidden", &b), ("ensemble", &a)] {
+            fs::create_dir_all(d.join(sub)).unwrap();
+            fs::write(d.join(sub).join("y.csv"), "m\n1\n").unwrap();
+        }
+        let r = compare_folders(&a, &b, &["fracture"]).unwrap();
+        assert_eq!(
+            r.problems,
+            ["`ensemble/y.csv` is committed but no longer generated"]
+        );
+        let r = compare_folders(&a, &b, &[]).unwrap();
+        assert_eq!(r.problems.len(), 2, "{:?}", r.problems);
+        for d in [a, b] {
+            fs::remove_dir_all(d).unwrap();
+        }
+    }
+
+    #[test]
+    fn a_folder_is_written_through_a_staging_folder_that_is_removed() {
+        let dir = std::env::temp_dir().join(format!("rbsm-io-folder-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        fs::write(dir.join("kept.csv"), "a\n").unwrap();
+        let mut table = CsvTable::new(&["a"]);
+        table.push("x", vec![Field::Float(1.0)]).unwrap();
+        let files = [
+            OutputFile {
+                name: "x.csv".into(),
+                table: table.clone(),
+            },
+            OutputFile {
+                name: "sub/y.csv".into(),
+                table,
+            },
+        ];
+        write_folder(&dir, &files).unwrap();
+        assert_eq!(
+            fs::read_to_string(dir.join("x.csv")).unwrap(),
+            "a\n1.000000000000e0\n"
+        );
+        assert!(dir.join("sub/y.csv").exists() && dir.join("kept.csv").exists());
+        assert!(!staging_folder(&dir).exists());
+        fs::remove_dir_all(&dir).unwrap();
     }
 }
