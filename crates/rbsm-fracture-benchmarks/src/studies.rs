@@ -12,7 +12,7 @@
 //! | `tension.csv` | one per kinematics, cell size and seed |
 //! | `tension_objectivity.csv` | per kinematics and cell size: mean ± std over the seeds |
 //! | `tension_steps.csv`, `tension_cracks.csv` | the load–displacement curves, the cracked CPs |
-//! | `summary.csv` | one row per number the README quotes: `study, model, quantity, value` |
+//! | `summary.csv` | one row per number the book quotes (docs/src/cracking/): `study, model, quantity, value` |
 //!
 //! Every file has the `model`, `seed` (or `n_seeds`), `s_mm` and `n_cells` columns of the
 //! elastic artefacts. Wall times are not written (they are not reproducible); the binary prints

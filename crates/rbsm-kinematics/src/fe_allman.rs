@@ -41,7 +41,7 @@
 //! on the boundary, so a rotation never does work against a boundary traction, the patch tests
 //! are exact with the rotations free, and the field stays conforming (a boundary edge belongs to
 //! one triangle). The price is the quadratic enrichment of the boundary edges, the hole's chords
-//! among them; what it does to the near-hole error is measured (see the README).
+//! among them; what it does to the near-hole error is measured (see docs/src/kinematics/fe-allman.md).
 //!
 //! Its strain $\boldsymbol\varepsilon = \mathbf B(\mathbf x)\,\bar{\mathbf u}_e$ is **linear** in each triangle
 //! ($\mathbf B$ is $3 \times 9$ over $[u_1, v_1, \omega_1, \ldots, \omega_3]$, engineering shear in its

@@ -10,7 +10,7 @@
 //! on the line $x = 0$, $3\sigma_0$ at the hole's poles $(0, \pm r_0)$. The program prints the
 //! largest $\sigma_{xx}/\sigma_0$ at the contact points next to the poles: below 3, since a
 //! contact point's stress is an average over a cell-sized neighbourhood of a field that falls
-//! from $3\sigma_0$ to $2.07\sigma_0$ within $1.2\,r_0$ (the README's "Kinematics compared"
+//! from $3\sigma_0$ to $2.07\sigma_0$ within $1.2\,r_0$ (docs/src/kinematics/index.md, "Accuracy"
 //! studies this convergence).
 //!
 //! ```sh

@@ -3,7 +3,7 @@
 //! The consistent tangent of a cracking model is the secant matrix plus one low-rank term per
 //! loading CP: $\mathbf K_t = \mathbf K_s(\omega) + \sum_{cp}\mathbf b_{cp}\mathbf g_{cp}^T$. It is
 //! non-symmetric, and a sparse LU of it costs about ten times the Cholesky factorization of the
-//! symmetric secant matrix on the same pattern (measured in the README). Preconditioned by a
+//! symmetric secant matrix on the same pattern (measured in docs/src/cracking/performance.md). Preconditioned by a
 //! Cholesky factor of a secant matrix $\mathbf M = \mathbf K_s(\omega')$, the operator
 //! $\mathbf K_t\mathbf M^{-1}$ is the identity plus a matrix whose rank is that of the loading
 //! terms and of the damage changes since $\omega'$, so GMRES (Saad & Schultz 1986) converges in at

@@ -24,7 +24,7 @@ pub enum FillOrdering {
     /// Approximate minimum degree (faer).
     Amd,
     /// Nested dissection by coordinate bisection of the nuclei (the default: faster end to end
-    /// at every size measured, see the README's performance section).
+    /// at every size measured, see docs/src/performance.md).
     #[default]
     NestedDissection,
 }

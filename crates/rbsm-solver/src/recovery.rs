@@ -137,7 +137,7 @@ impl Default for RecoveryOptions {
     /// centroids about 6, so `fe-rbsm` stays linear), Zienkiewicz–Zhu's boundary rule, no
     /// traction-free projection, and the two cells' mean: what measured best near the hole of the
     /// plate (`tests/solver/recovery.rs`, `near_hole_error_raw_and_recovered`, prints every variant; the
-    /// README's recovered-stress section gives the numbers).
+    /// docs/src/recovery.md gives the numbers).
     fn default() -> Self {
         Self {
             degree: Degree::Quadratic,

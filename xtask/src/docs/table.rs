@@ -1,5 +1,5 @@
 //! What the generators share: a committed CSV read by column name, the numbers' formats of the
-//! README's tables, and a Markdown table.
+//! book's tables, and a Markdown table.
 
 use std::path::Path;
 
@@ -119,7 +119,7 @@ impl Row<'_> {
     }
 }
 
-/// A minus sign as the README writes it (U+2212), for a formatted number.
+/// A minus sign as the book writes it (U+2212), for a formatted number.
 fn minus(s: String) -> String {
     match s.strip_prefix('-') {
         Some(rest)

@@ -308,9 +308,9 @@ fn quick_disc_shrinks_the_fe_rbsm_advantage() {
 /// seed, load and component.
 ///
 /// Refuted for $\sigma_{yy}$ under uniaxial tension: there the FE-RBSM is closer on every quick
-/// seed (see the next test and the README).
+/// seed (see the next test and docs/src/paper.md, claim 4).
 #[test]
-#[ignore = "refuted: see README"]
+#[ignore = "refuted: see docs/src/paper.md, claim 4"]
 fn near_hole_rbsm_closer_to_kirsch_than_fe_rbsm() {
     for d in quick() {
         for (artefact, load) in [("fig09", "biaxial"), ("fig12", "uniaxial")] {

@@ -293,7 +293,7 @@ fn the_figure_has_a_line_per_model_and_component() {
 
 /// Issue 20's question on the quick plate (s = 6 and 3 mm, the study's seed, every model): is
 /// there a kinematics whose recovered stress is at or below the raw RBSM's near-hole rms in
-/// every component at every size? Measured: no (at full size too, README). The test asserts what
+/// every component at every size? Measured: no (at full size too, docs/src/recovery.md). The test asserts what
 /// we observe, so that a recovery that changes the answer shows up: for every model, some
 /// component at some size has a recovered near-hole rms above the raw RBSM's. It also checks
 /// the far field: the FE kinematics' recovered error there stays within 10 % of their raw one

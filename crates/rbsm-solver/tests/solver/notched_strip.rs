@@ -1,7 +1,7 @@
 //! The double-edge-notched tension strip: 100 × 100 mm, two notches 10 mm deep and 2 mm wide
 //! at mid-height, E = 30 000 MPa, ν = 0.2, f_t = 3 MPa, G_F = 0.1 N/mm, exponential softening;
 //! bottom v = 0 (u = 0 at one nucleus), top displaced upwards until the load falls below 1 % of
-//! its peak. Small meshes here; the full study is in the README.
+//! its peak. Small meshes here; the full study is in docs/src/cracking/.
 
 use rbsm_geometry::{Domain, NucleiParams, Outline, Point2, Tessellation};
 use rbsm_kinematics::{Component, lookup};
@@ -256,7 +256,7 @@ fn check_run(id: &str, r: &Run) {
 /// A coarse strip (s = 5 mm, about 400 cells) past its peak to 80 % of the peak load: the
 /// energy balance holds at every step (the driver refuses a step that does not balance; this
 /// checks the records) and the dissipation never decreases. The FE-RBSM is not in this list:
-/// on this strip its run stops before the peak (see the README, "Cracking").
+/// on this strip its run stops before the peak (see docs/src/cracking/incremental.md).
 #[test]
 fn notched_strip_balances_energy_and_dissipates_monotonically() {
     let tess = strip(5.0, 1);
@@ -297,7 +297,7 @@ fn notched_strip_by_sequentially_linear_analysis_cracks_through_and_balances() {
     }
 }
 
-/// The study of the README: the full curves to 1 % of the peak at the cell sizes in
+/// The study of docs/src/cracking/incremental.md: the full curves to 1 % of the peak at the cell sizes in
 /// `RBSM_STRIP_S` (default "2,1,0.5") for the kinematics in `RBSM_STRIP_KINEMATICS`, printing
 /// the table (`RBSM_STRIP_LU=1`: the LU tangent instead of GMRES; `RBSM_STRIP_HOLD=1`:
 /// the predictor and held CPs; `RBSM_STRIP_SLA=1`: sequentially linear analysis instead, with
@@ -329,7 +329,7 @@ fn notched_strip_study() {
     for &s in &sizes {
         let tess = strip(s, 1);
         // Tolerances (residual, damage change) may be relaxed for the study with
-        // RBSM_STRIP_TOL (default the driver's 1e-6); the README states what was used.
+        // RBSM_STRIP_TOL (default the driver's 1e-6); docs/src/cracking/incremental.md states what was used.
         let tol: Option<f64> = std::env::var("RBSM_STRIP_TOL")
             .ok()
             .and_then(|v| v.parse().ok());

@@ -83,7 +83,7 @@ fn apparent_constants_against_the_affine_estimate() {
 
 #[test]
 fn the_bound_holds_beyond_the_tabulated_alphas() {
-    // Informational rows for the README: the smallest α (the affine ν is 0.3328) and an
+    // Informational rows for docs/src/kinematics/spring-network.md: the smallest α (the affine ν is 0.3328) and an
     // auxetic network (α = 2, affine ν = −0.2).
     let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap();
     for alpha in [ALPHA_MIN, 2.0] {
