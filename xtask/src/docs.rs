@@ -65,8 +65,8 @@ fn marker(line: &str) -> Result<Option<Marker<'_>>, String> {
 
 /// The blocks of a text, in order. Errors (with 1-based line numbers): a begin inside a block
 /// (nesting), an end without its begin or naming another block, a begin without an end, a name
-/// used by two blocks of the same text, a malformed marker. Markers inside fenced code (``` or
-/// ~~~) are text, not markers.
+/// used by two blocks of the same text, a malformed marker. Markers inside fenced code (between
+/// fences of three backticks or tildes) are text, not markers.
 pub fn parse_blocks(text: &str) -> Result<Vec<Block>, String> {
     let mut blocks: Vec<Block> = Vec::new();
     let mut open: Option<(String, usize)> = None;
