@@ -48,6 +48,23 @@ mod query;
 mod region;
 mod tessellation;
 
+/// A number in a message: the shortest text that reads back to the same value, plain
+/// (`0.25`, `1500000`) for $10^{-4} \le |x| < 10^7$ and 0, in exponent form otherwise (`1e300`,
+/// not a 301-digit integer).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        if !x.is_finite() || x == 0.0 || (1e-4..1e7).contains(&x.abs()) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
 pub use domain::{BoundaryPart, Domain, Hole, Outline, PartKind};
 pub use nuclei::{
     Nuclei, NucleiParams, NucleiRng, Sampler, generate_nuclei, generate_nuclei_with,
@@ -118,7 +135,7 @@ id_type!(
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum GeometryError {
     /// A coordinate or size is NaN or infinite.
-    #[error("{what} is not finite ({value})")]
+    #[error("{what} is not finite ({})", crate::Num(*.value))]
     NonFinite {
         /// What the value is.
         what: String,
@@ -126,7 +143,7 @@ pub enum GeometryError {
         value: f64,
     },
     /// A size that must be positive is not.
-    #[error("{what} = {value} must be > 0")]
+    #[error("{what} = {} must be > 0", crate::Num(*.value))]
     NonPositive {
         /// What the value is.
         what: String,
@@ -166,9 +183,7 @@ pub enum GeometryError {
         b: usize,
     },
     /// The mean cell size exceeds the domain.
-    #[error(
-        "mean cell size s = {s} mm is too large for a domain of area {area} mm² (need s² < area)"
-    )]
+    #[error("mean cell size s = {} mm is too large for a domain of area {} mm² (need s² < area)", crate::Num(*.s), crate::Num(*.area))]
     CellSizeTooLarge {
         /// Mean cell size (mm).
         s: f64,
@@ -176,9 +191,7 @@ pub enum GeometryError {
         area: f64,
     },
     /// The minimum distance is above the jamming limit of random sequential addition.
-    #[error(
-        "d_min = {d_min} mm is too large for s = {s} mm: random sequential addition jams above d_min ≈ {limit} mm (0.83 s); use d_min ≤ 0.8 s"
-    )]
+    #[error("d_min = {} mm is too large for s = {} mm: random sequential addition jams above d_min ≈ {} mm (0.83 s); use d_min ≤ 0.8 s", crate::Num(*.d_min), crate::Num(*.s), crate::Num(*.limit))]
     MinDistanceTooLarge {
         /// Requested minimum distance.
         d_min: f64,
@@ -188,9 +201,7 @@ pub enum GeometryError {
         limit: f64,
     },
     /// A circle would get fewer than 3 boundary nuclei.
-    #[error(
-        "boundary part `{part}` (circle of radius {radius} mm) would get {n} nuclei with s = {s} mm; at least 3 are needed"
-    )]
+    #[error("boundary part `{part}` (circle of radius {} mm) would get {n} nuclei with s = {} mm; at least 3 are needed", crate::Num(*.radius), crate::Num(*.s))]
     CircleTooFewNuclei {
         /// Part name.
         part: String,
@@ -233,7 +244,7 @@ pub enum GeometryError {
         part: u16,
     },
     /// A nucleus is tagged with a boundary part it does not lie on.
-    #[error("nucleus {nucleus} at ({x}, {y}) is tagged `{part}` but lies {distance} mm from it")]
+    #[error("nucleus {nucleus} at ({}, {}) is tagged `{part}` but lies {} mm from it", crate::Num(*.x), crate::Num(*.y), crate::Num(*.distance))]
     NucleusOffBoundary {
         /// Nucleus index.
         nucleus: usize,
@@ -247,7 +258,7 @@ pub enum GeometryError {
         distance: f64,
     },
     /// A polygon vertex carries no nucleus (the polygon through the boundary nuclei would cut the corner).
-    #[error("vertex {vertex} of {polygon} at ({x}, {y}) has no boundary nucleus")]
+    #[error("vertex {vertex} of {polygon} at ({}, {}) has no boundary nucleus", crate::Num(*.x), crate::Num(*.y))]
     MissingCornerNucleus {
         /// Which polygon.
         polygon: String,
@@ -267,7 +278,7 @@ pub enum GeometryError {
         n: usize,
     },
     /// Two nuclei coincide (the Delaunay triangulation would drop one of them silently).
-    #[error("nuclei {a} and {b} coincide (at ({x}, {y}))")]
+    #[error("nuclei {a} and {b} coincide (at ({}, {}))", crate::Num(*.x), crate::Num(*.y))]
     DuplicateNucleus {
         /// First nucleus.
         a: usize,
@@ -279,9 +290,7 @@ pub enum GeometryError {
         y: f64,
     },
     /// An untagged nucleus is not strictly inside the domain.
-    #[error(
-        "nucleus {nucleus} at ({x}, {y}) is not tagged as a boundary nucleus and is not strictly inside the domain"
-    )]
+    #[error("nucleus {nucleus} at ({}, {}) is not tagged as a boundary nucleus and is not strictly inside the domain", crate::Num(*.x), crate::Num(*.y))]
     NucleusOutside {
         /// Nucleus index.
         nucleus: usize,
@@ -291,7 +300,7 @@ pub enum GeometryError {
         y: f64,
     },
     /// A nucleus belongs to no kept triangle.
-    #[error("nucleus {nucleus} at ({x}, {y}) belongs to no triangle of the domain")]
+    #[error("nucleus {nucleus} at ({}, {}) belongs to no triangle of the domain", crate::Num(*.x), crate::Num(*.y))]
     NucleusNotTriangulated {
         /// Nucleus index.
         nucleus: usize,
@@ -332,9 +341,7 @@ pub enum GeometryError {
     /// opposite it lies in its diametral disc, so the Voronoi vertex falls outside the domain.
     /// Boundary nuclei do that near an acute or re-entrant corner whose edges get unequal
     /// spacings, and where a hole comes closer than about $s$ to the boundary or to another hole.
-    #[error(
-        "boundary edge {a}–{b} of `{part}` has a negative half-facet h = {h} mm (obtuse opposite angle: a nucleus lies in the edge's diametral disc, as near an acute or re-entrant corner, or a hole closer than about s to the boundary or another hole); try a smaller s, or a wider gap"
-    )]
+    #[error("boundary edge {a}–{b} of `{part}` has a negative half-facet h = {} mm (obtuse opposite angle: a nucleus lies in the edge's diametral disc, as near an acute or re-entrant corner, or a hole closer than about s to the boundary or another hole); try a smaller s, or a wider gap", crate::Num(*.h))]
     NegativeBoundaryHalfFacet {
         /// First nucleus.
         a: usize,
@@ -347,9 +354,7 @@ pub enum GeometryError {
     },
     /// A boundary edge of a user's point set is not a Gabriel edge: a nucleus lies inside its
     /// diametral disc (generated nuclei never do; see the crate docs).
-    #[error(
-        "boundary edge {a}–{b} of `{part}` is not a Gabriel edge: nucleus {inside} at ({x}, {y}) lies inside its diametral disc (move it away from the boundary, or add boundary nuclei between {a} and {b})"
-    )]
+    #[error("boundary edge {a}–{b} of `{part}` is not a Gabriel edge: nucleus {inside} at ({}, {}) lies inside its diametral disc (move it away from the boundary, or add boundary nuclei between {a} and {b})", crate::Num(*.x), crate::Num(*.y))]
     NotGabriel {
         /// First nucleus of the edge.
         a: usize,
@@ -365,9 +370,7 @@ pub enum GeometryError {
         y: f64,
     },
     /// A circumcentre (Voronoi vertex) lies outside the domain.
-    #[error(
-        "the circumcentre ({x}, {y}) of triangle {tri} (nuclei {a}, {b}, {c}) lies outside the domain, beyond its edge {a}–{b}/{b}–{c}/{c}–{a} nearest to it; a hole too close to an edge or to another hole usually causes this"
-    )]
+    #[error("the circumcentre ({}, {}) of triangle {tri} (nuclei {a}, {b}, {c}) lies outside the domain, beyond its edge {a}–{b}/{b}–{c}/{c}–{a} nearest to it; a hole too close to an edge or to another hole usually causes this", crate::Num(*.x), crate::Num(*.y))]
     CircumcentreOutside {
         /// Triangle.
         tri: usize,

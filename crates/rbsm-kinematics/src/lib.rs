@@ -307,7 +307,7 @@ pub enum KinematicsError {
         known: String,
     },
     /// A parameter value is outside its admissible range.
-    #[error("parameter `{name}` of `{kinematics}` = {value} is outside its range [{min}, {max}]")]
+    #[error("parameter `{name}` of `{kinematics}` = {} is outside its range [{}, {}]", rbsm_geometry::Num(*.value), rbsm_geometry::Num(*.min), rbsm_geometry::Num(*.max))]
     ParameterOutOfRange {
         /// Kinematics id.
         kinematics: &'static str,

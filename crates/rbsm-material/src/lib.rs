@@ -27,6 +27,23 @@ use thiserror::Error;
 
 pub mod damage;
 
+/// A number in a message: the shortest text that reads back to the same value, plain
+/// (`0.25`, `1500000`) for $10^{-4} \le |x| < 10^7$ and 0, in exponent form otherwise (`1e300`,
+/// not a 301-digit integer).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        if !x.is_finite() || x == 0.0 || (1e-4..1e7).contains(&x.abs()) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
 pub use damage::{ContactLaw, CpHistory, DamageLaw, Softening, Tooth};
 
 /// Errors of the material crate; each names the bad value and what would be valid.
@@ -34,29 +51,25 @@ pub use damage::{ContactLaw, CpHistory, DamageLaw, Softening, Tooth};
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum MaterialError {
     /// Young's modulus must be finite and within [`MODULUS_RANGE`].
-    #[error(
-        "Young's modulus E = {e} MPa is invalid: it must be finite and > 0, within [1e-50, 1e50] (beyond, the stiffness overflows double precision in the solve: change the units)"
-    )]
+    #[error("Young's modulus E = {} MPa is invalid: it must be finite and > 0, within [1e-50, 1e50] (beyond, the stiffness overflows double precision in the solve: change the units)", crate::Num(*.e))]
     YoungsModulus {
         /// The rejected value (MPa).
         e: f64,
     },
     /// Poisson's ratio must lie in the open interval (−1, 0.5).
-    #[error("Poisson's ratio nu = {nu} is invalid: it must be finite and in (-1, 0.5)")]
+    #[error("Poisson's ratio nu = {} is invalid: it must be finite and in (-1, 0.5)", crate::Num(*.nu))]
     PoissonRatio {
         /// The rejected value.
         nu: f64,
     },
     /// The thickness must be finite and within [`MODULUS_RANGE`].
-    #[error(
-        "thickness t = {t} mm is invalid: it must be finite and > 0, within [1e-50, 1e50] (beyond, the stiffness overflows double precision in the solve: change the units)"
-    )]
+    #[error("thickness t = {} mm is invalid: it must be finite and > 0, within [1e-50, 1e50] (beyond, the stiffness overflows double precision in the solve: change the units)", crate::Num(*.t))]
     Thickness {
         /// The rejected value (mm).
         t: f64,
     },
     /// A parameter of the damage law is out of range.
-    #[error("damage law parameter `{name}` = {value} is invalid: {why}")]
+    #[error("damage law parameter `{name}` = {} is invalid: {why}", crate::Num(*.value))]
     DamageParameter {
         /// The parameter (`f_t`, `G_F`, `coh`, `ec`).
         name: &'static str,
@@ -67,9 +80,7 @@ pub enum MaterialError {
     },
     /// A contact point is so long that its softening would snap back (the stress–opening law
     /// cannot be followed): refine the mesh or raise $G_F$.
-    #[error(
-        "contact point {cp} of length l = {length} mm snaps back under the damage law: the largest admissible length is {max_length} mm (E_N w_f / f_t); use smaller cells or a larger G_F"
-    )]
+    #[error("contact point {cp} of length l = {} mm snaps back under the damage law: the largest admissible length is {} mm (E_N w_f / f_t); use smaller cells or a larger G_F", crate::Num(*.length), crate::Num(*.max_length))]
     SnapBack {
         /// The CP index (in the kinematics' CP order).
         cp: usize,

@@ -242,7 +242,7 @@ impl AugmentedSolver {
                 ord,
                 CholeskySymbolicParams::default(),
             )
-            .map_err(|e| SolverError::Sparse(format!("{e:?}")))?,
+            .map_err(|e| SolverError::Sparse(crate::faer_words(e)))?,
         );
         let t_order = seconds(t);
         Ok(Self {

@@ -116,7 +116,7 @@ pub enum IncrementalError {
     #[error(transparent)]
     Solver(#[from] SolverError),
     /// An option is out of range.
-    #[error("incremental option `{name}` = {value} is invalid: {why}")]
+    #[error("incremental option `{name}` = {} is invalid: {why}", rbsm_geometry::Num(*.value))]
     Option {
         /// The option.
         name: &'static str,
@@ -823,6 +823,7 @@ impl<'a> SecantSolver<'a> {
         let numeric = factor.into_numeric();
         if q.iter().any(|v| !v.is_finite()) {
             return Err(SolverError::Singular {
+                free_dofs: self.free_count(),
                 detail: "the secant solve gave non-finite displacements".into(),
             });
         }
@@ -1044,6 +1045,7 @@ impl<'a> SecantSolver<'a> {
         self.t_solve += t.elapsed().as_secs_f64();
         if dq_r.iter().chain(&dq_f).any(|v| !v.is_finite()) {
             return Err(SolverError::Singular {
+                free_dofs: self.free_count(),
                 detail: "the tangent solve gave non-finite displacements".into(),
             });
         }

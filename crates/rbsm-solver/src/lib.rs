@@ -76,7 +76,7 @@ pub enum SolverError {
         count: usize,
     },
     /// A DOF is prescribed twice with different values.
-    #[error("DOF {component} of cell {cell} is prescribed twice: {first} and {second}")]
+    #[error("DOF {component} of cell {cell} is prescribed twice: {} and {}", rbsm_geometry::Num(*.first), rbsm_geometry::Num(*.second))]
     ConflictingConstraint {
         /// The cell.
         cell: u32,
@@ -88,7 +88,7 @@ pub enum SolverError {
         second: f64,
     },
     /// A prescribed value or force is NaN or infinite.
-    #[error("{what} is not finite ({value})")]
+    #[error("{what} is not finite ({})", rbsm_geometry::Num(*.value))]
     NonFinite {
         /// What.
         what: String,
@@ -105,10 +105,14 @@ pub enum SolverError {
     /// almost certainly of the input).
     #[error("every DOF is prescribed; nothing to solve")]
     NoFreeDofs,
-    /// The factorization failed (a singular or indefinite matrix).
-    #[error("the stiffness matrix is singular or not positive definite: {detail}")]
+    /// The factorization failed (a singular or indefinite matrix), or its solve was not finite.
+    #[error(
+        "the stiffness matrix of the {free_dofs} free DOFs is singular or not positive definite ({detail}); likely a part of the model that can move without straining any spring (held by too few prescribed DOFs, or cut off by cracks or springs of almost no stiffness), or round-off in a model so slender that its bending stiffness is lost next to its axial one"
+    )]
     Singular {
-        /// What faer reported.
+        /// The order of the matrix.
+        free_dofs: usize,
+        /// What failed, in words (`a pivot ≤ 0 at step 6001 of 6120 of the elimination`).
         detail: String,
     },
     /// The solution is not accurate (relative residual above 1e-6) or not finite.
@@ -118,7 +122,7 @@ pub enum SolverError {
         residual: f64,
     },
     /// faer could not allocate or build the matrix.
-    #[error("sparse matrix error: {0}")]
+    #[error("the sparse matrix cannot be built: {0}")]
     Sparse(String),
     /// The quasi-definite augmented form ([`augmented`]) does not apply.
     #[error("the augmented form does not apply: {detail}")]
@@ -486,11 +490,11 @@ impl LinearSolver {
                         ord,
                         CholeskySymbolicParams::default(),
                     )
-                    .map_err(|e| SolverError::Sparse(format!("{e:?}")))?,
+                    .map_err(|e| SolverError::Sparse(faer_words(e)))?,
                 ))
             }
             Symmetry::NonSymmetric => SymbolicFactor::Lu(
-                SymbolicLu::try_new(sym_ref).map_err(|e| SolverError::Sparse(format!("{e:?}")))?,
+                SymbolicLu::try_new(sym_ref).map_err(|e| SolverError::Sparse(faer_words(e)))?,
             ),
         };
         let t_order = seconds(t);
@@ -592,9 +596,19 @@ impl LinearSolver {
             SymbolicFactor::Lu(sym) => {
                 faer::set_global_parallelism(par);
                 Numeric::Lu(Box::new(
-                    Lu::try_new_with_symbolic(sym.clone(), a).map_err(|e| {
-                        SolverError::Singular {
-                            detail: format!("{e:?}"),
+                    Lu::try_new_with_symbolic(sym.clone(), a).map_err(|e| match e {
+                        faer::sparse::linalg::LuError::SymbolicSingular { index } => {
+                            SolverError::Singular {
+                                free_dofs: self.pattern.n_free,
+                                detail: format!(
+                                    "no pivot at step {} of {} of the LU factorization",
+                                    (index + 1).min(self.pattern.n_free),
+                                    self.pattern.n_free
+                                ),
+                            }
+                        }
+                        faer::sparse::linalg::LuError::Generic(g) => {
+                            SolverError::Sparse(faer_words(g))
                         }
                     })?,
                 ))
@@ -621,12 +635,14 @@ impl LinearSolver {
     pub fn factorize_ldlt(&self, values: &[f64]) -> Result<NumericFactor<'_>, SolverError> {
         let SymbolicFactor::Cholesky(sym) = &self.symbolic else {
             return Err(SolverError::Singular {
+                free_dofs: self.pattern.n_free,
                 detail: "an LDLᵀ needs a symmetric pattern".into(),
             });
         };
         let l_values = cholesky_values(sym, &self.pattern, values, true)?;
         if l_values.iter().any(|v| !v.is_finite()) {
             return Err(SolverError::Singular {
+                free_dofs: self.pattern.n_free,
                 detail: "the LDLᵀ factor is not finite".into(),
             });
         }
@@ -755,8 +771,13 @@ pub(crate) fn cholesky_values(
     let a = SparseColMatRef::new(sym_ref, values);
     let par = factor_parallelism();
     let mut l_values = vec![0.0f64; sym.len_val()];
-    let singular = |e: &dyn std::fmt::Debug| SolverError::Singular {
-        detail: format!("{e:?}"),
+    let singular = |index: usize, what: &str| SolverError::Singular {
+        free_dofs: nf,
+        detail: format!(
+            "a {what} pivot at step {} of {nf} of the {} factorization",
+            (index + 1).min(nf),
+            if ldlt { "LDLᵀ" } else { "Cholesky" }
+        ),
     };
     if ldlt {
         let mut mem =
@@ -770,7 +791,11 @@ pub(crate) fn cholesky_values(
             MemStack::new(&mut mem),
             Default::default(),
         )
-        .map_err(|e| singular(&e))?;
+        .map_err(|e| match e {
+            faer::linalg::cholesky::ldlt::factor::LdltError::ZeroPivot { index } => {
+                singular(index, "zero")
+            }
+        })?;
     } else {
         let mut mem =
             MemBuffer::new(sym.factorize_numeric_llt_scratch::<f64>(par, Default::default()));
@@ -783,9 +808,24 @@ pub(crate) fn cholesky_values(
             MemStack::new(&mut mem),
             Default::default(),
         )
-        .map_err(|e| singular(&e))?;
+        .map_err(|e| match e {
+            faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
+                singular(index, "non-positive")
+            }
+        })?;
     }
     Ok(l_values)
+}
+
+/// faer's non-numerical errors in words.
+pub(crate) fn faer_words(e: impl Into<faer::sparse::FaerError>) -> String {
+    match e.into() {
+        faer::sparse::FaerError::IndexOverflow => {
+            "it has more entries than 32-bit indices can number".into()
+        }
+        faer::sparse::FaerError::OutOfMemory => "its factor does not fit in memory".into(),
+        _ => "faer refused it".into(),
+    }
 }
 
 /// The values of an assembled free-DOF system.
