@@ -26,6 +26,7 @@ use rbsm_geometry::NucleiParams;
 use serde::{Deserialize, Serialize};
 
 use crate::error::CliError;
+use crate::num::Num;
 
 /// A point or vector of the plane, `[x, y]` (mm, or N, MPa for forces and tractions).
 pub type Xy = [f64; 2];
@@ -832,6 +833,54 @@ fn both_components() -> Vec<UvComponent> {
 /// The most vertices an ellipse may have (the domain's validation is quadratic in them).
 pub const MAX_ELLIPSE_VERTICES: usize = 20_000;
 
+/// toml's message with its last line (what is wrong) in words where it speaks of Rust types:
+/// an integer beyond 64 bits ("invalid type: integer `…` as i128", "integer number overflowed")
+/// and a negative count ("invalid value: integer `-1`, expected u64").
+fn plain_toml_message(message: &str) -> String {
+    let (head, last) = message.rsplit_once('\n').unwrap_or(("", message));
+    let beyond = "is beyond 64 bits: integers in a case file lie between -9223372036854775808 and 9223372036854775807 (a seed or a count between 0 and 18446744073709551615)";
+    let last = &shorten_numbers(last);
+    let plain = if let Some(rest) = last.strip_prefix("invalid type: integer `")
+        && let Some((n, _)) = rest.split_once("` as i128")
+    {
+        format!("the integer `{n}` {beyond}")
+    } else if last.trim() == "integer number overflowed" {
+        format!("the integer {beyond}")
+    } else if let Some(rest) = last.strip_prefix("invalid value: integer `")
+        && let Some((n, want)) = rest.split_once("`, expected ")
+        && matches!(want, "u64" | "usize" | "u32")
+    {
+        format!("the integer `{n}` must be 0 or more here (a seed or a count)")
+    } else {
+        last.to_owned()
+    };
+    if head.is_empty() {
+        plain
+    } else {
+        format!("{head}\n{plain}")
+    }
+}
+
+/// `text` with every number quoted in backticks and longer than 20 characters (toml quotes
+/// -1e300 in full) in the shortest form ([`Num`]).
+fn shorten_numbers(text: &str) -> String {
+    let parts: Vec<&str> = text.split('`').collect();
+    let mut out = String::with_capacity(text.len());
+    for (k, p) in parts.iter().enumerate() {
+        if k > 0 {
+            out.push('`');
+        }
+        match p.parse::<f64>() {
+            Ok(x) if k % 2 == 1 && p.len() > 20 => out.push_str(&Num(x).to_string()),
+            _ => out.push_str(p),
+        }
+    }
+    out
+}
+
+/// The bytes held while a points file is read, per byte of the file (the text and its fields).
+pub const POINTS_BYTES_PER_BYTE: f64 = 6.0;
+
 /// The default tolerance of geometric selectors, relative to $s$.
 pub const SELECTOR_TOLERANCE: f64 = 1e-9;
 
@@ -844,7 +893,7 @@ impl Case {
     pub fn from_toml(text: &str, path: &str) -> Result<Self, CliError> {
         toml::from_str(text).map_err(|e| CliError::Syntax {
             path: path.to_owned(),
-            message: e.to_string().trim_end().to_owned(),
+            message: plain_toml_message(e.to_string().trim_end()),
         })
     }
 
@@ -852,7 +901,8 @@ impl Case {
     /// `case_dir`); nothing for other kinds.
     ///
     /// # Errors
-    /// [`CliError::Read`] if the file cannot be read; [`CliError::PointsFile`] naming the line
+    /// [`CliError::ReadPoints`] if the file cannot be read; [`CliError::TooLarge`] if reading it
+    /// would exceed the memory left; [`CliError::PointsFile`] naming the line
     /// for a file that is not CSV, has no `x_mm` or `y_mm` column, a value that is not a finite
     /// number, or no rows.
     pub fn read_points(&mut self, case_dir: &std::path::Path) -> Result<(), CliError> {
@@ -861,15 +911,53 @@ impl Case {
             return Ok(());
         };
         let path = case_dir.join(&*file);
-        let bytes = std::fs::read(&path).map_err(|source| CliError::Read {
+        let read_error = |source| CliError::ReadPoints {
             path: path.clone(),
             source,
-        })?;
+        };
+        // The file and its fields are held at once: about six times its size (a field is a
+        // 24-byte string header and its own allocation). Refused before it is read if that
+        // exceeds the memory left.
+        let len = std::fs::metadata(&path).map_err(read_error)?.len() as f64;
+        crate::memory::check_mb(
+            format!(
+                "the points file `{}` ({} MB)",
+                path.display(),
+                crate::num::g((len / 1048576.0).ceil())
+            ),
+            crate::memory::BASE_MB + POINTS_BYTES_PER_BYTE * len / 1048576.0,
+            1,
+            false,
+            "split the nuclei into a coarser set",
+        )?;
+        let bytes = std::fs::read(&path).map_err(read_error)?;
         let bad = |line: u64, why: String| CliError::PointsFile {
             path: path.clone(),
             line,
             why,
         };
+        // The header first: a file without one would otherwise be reported by the CSV reader as
+        // rows of unequal length.
+        let first = bytes
+            .split(|&b| b == b'\n')
+            .map(|l| String::from_utf8_lossy(l).trim().to_owned())
+            .find(|l| !l.is_empty());
+        let Some(first) = first else {
+            return Err(bad(1, "the file is empty; want the header `x_mm,y_mm` (and optionally `boundary`) and one row per nucleus".into()));
+        };
+        let names: Vec<&str> = first
+            .split(',')
+            .map(|f| f.trim().trim_matches('"'))
+            .collect();
+        if !(names.contains(&"x_mm") && names.contains(&"y_mm")) {
+            let shown: String = first.chars().take(80).collect();
+            return Err(bad(
+                1,
+                format!(
+                    "the first line `{shown}` has no `x_mm` and `y_mm` columns (mm): the file must start with the header `x_mm,y_mm` (and optionally `,boundary`), one nucleus per line after it"
+                ),
+            ));
+        }
         let records = rbsm_io::read_records(file, &bytes).map_err(|e| match e {
             rbsm_io::IoError::Csv { line, why, .. } => bad(line, format!("not CSV: {why}")),
             other => bad(0, other.to_string()),
@@ -973,7 +1061,10 @@ impl Case {
         if !(s.is_finite() && s > 0.0) {
             return Err(CliError::invalid(
                 "[tessellation] s",
-                format!("the mean cell size s = {s} mm must be finite and > 0"),
+                format!(
+                    "the mean cell size s = {} mm must be finite and > 0",
+                    Num(s)
+                ),
             ));
         }
         if let TessellationSpec::Random { s, d_min, seed, .. } = &mut case.tessellation {
@@ -997,7 +1088,7 @@ impl Case {
                     if !(t.is_finite() && t >= 0.0) {
                         return Err(CliError::invalid(
                             what,
-                            format!("tol = {t} mm must be finite and >= 0"),
+                            format!("tol = {} mm must be finite and >= 0", Num(t)),
                         ));
                     }
                     *tol = Some(t);
@@ -1029,7 +1120,10 @@ impl Case {
                 if !(a.is_finite() && b.is_finite() && a > 0.0 && b > 0.0) {
                     return Err(CliError::invalid(
                         format!("[[domain.holes]] {k} (ellipse)"),
-                        format!("semi_axes = [{a}, {b}] mm must be finite and > 0"),
+                        format!(
+                            "semi_axes = {} mm must be finite and > 0",
+                            crate::num::xy([a, b])
+                        ),
                     ));
                 }
                 let n = vertices.unwrap_or_else(|| {
@@ -1072,7 +1166,7 @@ fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
         } else {
             Err(CliError::invalid(
                 format!("[analysis] {key}"),
-                format!("{key} = {value}{unit} must be finite and > 0"),
+                format!("{key} = {}{unit} must be finite and > 0", Num(value)),
             ))
         }
     };
@@ -1111,7 +1205,7 @@ fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
         {
             return Err(CliError::invalid(
                 "[analysis] max_drop",
-                format!("max_drop = {m} must be finite and > 1"),
+                format!("max_drop = {} must be finite and > 1", Num(m)),
             ));
         }
         if !damage {
@@ -1153,7 +1247,9 @@ fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
             return Err(CliError::invalid(
                 "[analysis] max_step",
                 format!(
-                    "max_step = {max_step}{unit} is below step = {step}{unit}; it must be at least the step"
+                    "max_step = {}{unit} is below step = {}{unit}; it must be at least the step",
+                    Num(max_step),
+                    Num(step)
                 ),
             ));
         }
@@ -1167,7 +1263,7 @@ fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
     {
         return Err(CliError::invalid(
             "[analysis] stop_load_fraction",
-            format!("stop_load_fraction = {f} must be in (0, 1)"),
+            format!("stop_load_fraction = {} must be in (0, 1)", Num(f)),
         ));
     }
     if a.final_value.is_none() && a.stop_load_fraction.is_none() {
@@ -1208,7 +1304,7 @@ fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
                 if !(p[0].is_finite() && p[1].is_finite()) {
                     return Err(CliError::invalid(
                         format!("[analysis] {key}"),
-                        format!("[{}, {}] is not a finite point", p[0], p[1]),
+                        format!("{} is not a finite point", crate::num::xy(p)),
                     ));
                 }
             }

@@ -45,6 +45,7 @@ use crate::case::{
     Case, ConditionSpec, KirschLoadSpec, ReferenceSpec, TessellationSpec, UvComponent,
 };
 use crate::error::CliError;
+use crate::memory;
 use crate::output::OutputFolder;
 use crate::pipeline::{Phases, Stage, build, solve_linear};
 use crate::problem::Problem;
@@ -78,10 +79,19 @@ impl SeedRange {
             None => (t, t),
         };
         let num = |s: &str, which: &str| {
-            s.trim().parse::<u64>().map_err(|_| {
-                bad(format!(
-                    "the {which} seed `{s}` is not an unsigned integer; give A..B (both included), e.g. 1..100"
-                ))
+            let s = s.trim();
+            s.parse::<u64>().map_err(|_| {
+                let digits = !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+                bad(if digits {
+                    format!(
+                        "the {which} seed `{s}` is beyond the largest seed, {} (2^64 - 1); give A..B (both included), e.g. 1..100",
+                        u64::MAX
+                    )
+                } else {
+                    format!(
+                        "the {which} seed `{s}` is not an unsigned integer; give A..B (both included), e.g. 1..100"
+                    )
+                })
             })
         };
         let (first, last) = (num(a, "first")?, num(b, "last")?);
@@ -93,9 +103,32 @@ impl SeedRange {
         Ok(Self { first, last })
     }
 
-    /// Number of seeds.
-    pub fn len(&self) -> u64 {
-        self.last - self.first + 1
+    /// Number of seeds (up to $2^{64}$, for `0..18446744073709551615`).
+    pub fn len(&self) -> u128 {
+        u128::from(self.last - self.first) + 1
+    }
+
+    /// The seeds of shard `shard` (all of them for `None`): those whose position in the list is
+    /// $k \bmod m$, in order, without forming the whole list.
+    pub fn shard_seeds(&self, shard: Option<Shard>) -> impl Iterator<Item = u64> + use<> {
+        let (k, m) = shard.map_or((0, 1), |s| (s.k, s.m));
+        let (first, len) = (self.first, self.len());
+        let count = Self::shard_len_of(len, k, m);
+        (0..count).map(move |i| {
+            // Position k + i m < len <= 2^64, so the seed fits in 64 bits.
+            (u128::from(first) + u128::from(k) + i * u128::from(m)) as u64
+        })
+    }
+
+    /// The number of seeds in shard `shard` (all seeds for `None`).
+    pub fn shard_len(&self, shard: Option<Shard>) -> u128 {
+        let (k, m) = shard.map_or((0, 1), |s| (s.k, s.m));
+        Self::shard_len_of(self.len(), k, m)
+    }
+
+    fn shard_len_of(len: u128, k: u64, m: u64) -> u128 {
+        let (k, m) = (u128::from(k), u128::from(m));
+        if k < len { (len - 1 - k) / m + 1 } else { 0 }
     }
 
     /// Whether the range holds no seed (never, once parsed).
@@ -129,7 +162,9 @@ impl Shard {
             .split_once('/')
             .ok_or_else(|| bad("give K/M: shard K (0 ≤ K < M) of M, e.g. 0/4"))?;
         let (Ok(k), Ok(m)) = (k.trim().parse::<u64>(), m.trim().parse::<u64>()) else {
-            return Err(bad("K and M must be unsigned integers, e.g. 0/4"));
+            return Err(bad(
+                "K and M must be unsigned integers below 2^64, e.g. 0/4",
+            ));
         };
         if m == 0 || k >= m {
             return Err(bad("want 0 ≤ K < M (shards are numbered from 0), e.g. 0/4"));
@@ -332,7 +367,7 @@ impl Layout {
             if !(p.x.is_finite() && p.y.is_finite()) {
                 return Err(CliError::invalid(
                     format!("[ensemble] probes[{k}]"),
-                    format!("[{}, {}] must be finite (mm)", p.x, p.y),
+                    format!("{} must be finite (mm)", crate::num::xy([p.x, p.y])),
                 ));
             }
             for c in ["u", "v"] {
@@ -344,7 +379,10 @@ impl Layout {
         if !(distance.is_finite() && distance >= 0.0) {
             return Err(CliError::invalid(
                 "[ensemble] boundary_distance",
-                format!("{distance} must be finite and >= 0 (in units of s)"),
+                format!(
+                    "{} must be finite and >= 0 (in units of s)",
+                    crate::num::g(distance)
+                ),
             ));
         }
         let reference = match spec.as_ref().and_then(|e| e.reference.clone()) {
@@ -353,7 +391,7 @@ impl Layout {
                 if sigma.iter().any(|s| !s.is_finite()) {
                     return Err(CliError::invalid(
                         "[ensemble] reference",
-                        format!("sigma = {sigma:?} must be finite (MPa)"),
+                        format!("sigma = {} must be finite (MPa)", crate::num::list(&sigma)),
                     ));
                 }
                 Some(Reference::Uniform(sigma))
@@ -375,7 +413,7 @@ impl Layout {
                 if !(centre[0].is_finite() && centre[1].is_finite()) {
                     return Err(CliError::invalid(
                         "[ensemble] reference (kirsch)",
-                        format!("centre = {centre:?} must be finite (mm)"),
+                        format!("centre = {} must be finite (mm)", crate::num::xy(centre)),
                     ));
                 }
                 Some(Reference::Kirsch {
@@ -395,7 +433,7 @@ impl Layout {
                 if !(centre[0].is_finite() && centre[1].is_finite()) {
                     return Err(CliError::invalid(
                         "[ensemble] reference (lame)",
-                        format!("centre = {centre:?} must be finite (mm)"),
+                        format!("centre = {} must be finite (mm)", crate::num::xy(centre)),
                     ));
                 }
                 Some(Reference::Lame {
@@ -555,7 +593,11 @@ impl SeedProgress {
 }
 
 fn fields(layout_integer: &[bool], r: &Row) -> Vec<Field> {
-    let mut f = vec![Field::from(r.seed as usize), Field::from(r.model.as_str())];
+    // As text: a seed above 2^63 is no i64.
+    let mut f = vec![
+        Field::from(r.seed.to_string()),
+        Field::from(r.model.as_str()),
+    ];
     for (v, int) in r.values.iter().zip(layout_integer) {
         f.push(match v {
             None => Field::Empty,
@@ -623,7 +665,7 @@ fn write_outputs(
     for f in &summary.failures {
         failures.push(
             "failures.csv",
-            vec![(f.seed as usize).into(), f.error.as_str().into()],
+            vec![f.seed.to_string().into(), f.error.as_str().into()],
         )?;
     }
     folder.write_file("failures.csv", failures.as_str().as_bytes())?;
@@ -632,6 +674,97 @@ fn write_outputs(
     text.push('\n');
     folder.write_file("summary.json", text.as_bytes())?;
     folder.commit()
+}
+
+/// The bytes one (seed, kinematics) pair holds until the outputs are written, per column of
+/// `runs.csv`: its value (16 bytes), its copy in the column summaries (8), its text in `runs.csv`
+/// (about 24); and per pair, the row's own allocations and the seed in `summary.json`.
+const ROW_BYTES_PER_COLUMN: f64 = 48.0;
+/// See [`ROW_BYTES_PER_COLUMN`].
+const ROW_BYTES: f64 = 160.0;
+
+/// The worker threads of an ensemble: `--jobs` (default one per core), at most one per core and
+/// one per seed, and as many as the memory left holds seeds solved at once (each needs the
+/// memory estimate of one run of the case); a notice on stderr when `--jobs` is lowered.
+///
+/// # Errors
+/// [`CliError::TooLarge`] if the rows of all the seeds, or one seed's solve beside them, exceed
+/// the memory left.
+fn ensemble_jobs(
+    case_path: &Path,
+    per_seed: f64,
+    resolved: &Case,
+    layout: &Layout,
+    opts: &EnsembleOptions,
+    total: u128,
+) -> Result<usize, CliError> {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let kinematics = resolved.kinematics.ids.len() as f64;
+    let rows_mb = total as f64
+        * kinematics
+        * (ROW_BYTES + ROW_BYTES_PER_COLUMN * (layout.names.len() + 2) as f64)
+        / 1048576.0;
+    let seeds_text = match opts.shard {
+        Some(sh) => format!(
+            "{total} seeds (shard {} of {} seeds) × {kinematics} kinematics",
+            sh.text(),
+            opts.seeds.len()
+        ),
+        None => format!("{total} seeds × {kinematics} kinematics"),
+    };
+    let advice = format!(
+        "run fewer seeds (`--seeds {}..{}` is {} of them), or split them into shards (`--shard K/M`) run one after the other and joined by `rbsm merge`",
+        opts.seeds.first,
+        opts.seeds.last,
+        opts.seeds.len()
+    );
+    let available = memory::check_mb(
+        format!("the rows of {seeds_text}"),
+        memory::BASE_MB + rows_mb + per_seed,
+        1,
+        false,
+        &advice,
+    )?;
+    let asked = opts.jobs.unwrap_or(cores);
+    let mut jobs = asked
+        .min(cores)
+        .min(usize::try_from(total).unwrap_or(usize::MAX))
+        .max(1);
+    if let Some(available) = available {
+        // As many seeds at once as the memory holds, beside the rows.
+        while jobs > 1
+            && memory::BASE_MB + rows_mb + jobs as f64 * per_seed
+                > memory::budget(jobs).map_or(available, |b| b.available_mb)
+        {
+            jobs -= 1;
+        }
+        memory::check_mb(
+            format!("{seeds_text} (one seed solved at a time)"),
+            memory::BASE_MB + rows_mb + per_seed,
+            1,
+            false,
+            "use a larger mean cell size s",
+        )?;
+    }
+    if let Some(j) = opts.jobs
+        && j > jobs
+    {
+        let why = if j > cores && jobs == cores.min(j) {
+            format!("this machine has {cores} cores")
+        } else if u128::from(j as u64) > total && jobs as u128 == total {
+            format!("there are {total} seeds")
+        } else {
+            format!(
+                "the memory left holds {jobs} seeds solved at once (about {} MB each)",
+                crate::num::g(per_seed.ceil())
+            )
+        };
+        eprintln!(
+            "rbsm ensemble {}: --jobs {j} lowered to {jobs}: {why}",
+            case_path.display()
+        );
+    }
+    Ok(jobs)
 }
 
 /// `rbsm ensemble`: the case over the seeds (or one shard of them); see the module docs.
@@ -667,41 +800,46 @@ pub fn ensemble(
     case.read_points(case_dir)?;
     // Validates everything the case says (before any folder or mesh), with the kinematics
     // override, and gives the resolved case.
-    let problem = Problem::try_new(&case, opts.kinematics.as_deref())?;
+    // One seed's solve: the memory estimate of the case's most demanding kinematics.
+    let mut per_seed = 0.0;
+    let problem = Problem::try_new_gated(&case, opts.kinematics.as_deref(), |c, models| {
+        let fp = models
+            .iter()
+            .map(|m| memory::footprint(m.as_ref(), c.material.nu))
+            .max_by(|a, b| a.bytes_per_cell.total_cmp(&b.bytes_per_cell))
+            .unwrap_or(memory::GEOMETRY);
+        let cells = c.estimated_cells();
+        // Refuses what no machine could number, and a seed larger than the memory left.
+        per_seed = memory::check(cells, fp, 0.0, false)?.estimate_mb - memory::BASE_MB;
+        Ok(())
+    })?;
     let resolved = problem.case.clone();
     drop(problem);
     let layout = Layout::new(&resolved)?;
-    let all: Vec<u64> = (opts.seeds.first..=opts.seeds.last).collect();
-    let seeds: Vec<u64> = match opts.shard {
-        None => all.clone(),
-        Some(sh) => all
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| *i as u64 % sh.m == sh.k)
-            .map(|(_, s)| *s)
-            .collect(),
-    };
-    if seeds.is_empty() {
+    let total = opts.seeds.shard_len(opts.shard);
+    if total == 0 {
         let sh = opts.shard.expect("only a shard can be empty");
         return Err(CliError::invalid(
             format!("--shard {}", sh.text()),
             format!(
                 "the shard has no seeds: {} holds {} seeds, fewer than {} shards; use at most {} shards",
                 opts.seeds.text(),
-                all.len(),
+                opts.seeds.len(),
                 sh.m,
-                all.len()
+                opts.seeds.len()
             ),
         ));
     }
     if opts.jobs == Some(0) {
         return Err(CliError::invalid("--jobs 0", "want at least 1 job"));
     }
+    let jobs = ensemble_jobs(case_path, per_seed, &resolved, &layout, opts, total)?;
+    let seeds: Vec<u64> = opts.seeds.shard_seeds(opts.shard).collect();
     let folder = OutputFolder::create(out)?;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs.unwrap_or(0))
+        .num_threads(jobs)
         .build()
-        .map_err(|e| CliError::invalid("--jobs", e.to_string()))?;
+        .map_err(|e| CliError::invalid(format!("--jobs {jobs}"), e.to_string()))?;
     let progress = SeedProgress {
         enabled: !opts.quiet,
         total: seeds.len(),
@@ -888,6 +1026,17 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<crate::Report, CliError> 
         .collect::<Result<_, _>>()?;
     let a = &read[0].summary;
     let m = a.shard.map_or(1, |s| s.m);
+    if m > shards.len() as u64 {
+        // Also keeps a corrupt `m` from sizing the list below.
+        return Err(CliError::Merge {
+            shard: first_path.clone(),
+            why: format!(
+                "it is one of {m} shards, but {} folders are given: {} shards missing; merge needs all {m}",
+                shards.len(),
+                m - shards.len() as u64
+            ),
+        });
+    }
     let mut seen: Vec<Option<&Path>> = vec![None; m as usize];
     for s in &read {
         let b = &s.summary;
@@ -935,6 +1084,12 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<crate::Report, CliError> 
         if bm != m {
             return Err(bad(format!(
                 "shard {k}/{bm}, but `{against}` is one of {m} shards"
+            )));
+        }
+        if k >= m {
+            return Err(bad(format!(
+                "summary.json names shard {k}/{m}: a shard is numbered from 0 to {}",
+                m - 1
             )));
         }
         if let Some(p) = seen[k as usize] {
@@ -995,7 +1150,12 @@ pub fn merge(shards: &[PathBuf], out: &Path) -> Result<crate::Report, CliError> 
         resolved_case: a.resolved_case.clone(),
     };
     let target = write_outputs(folder, &summary, &integer, &rows)?;
-    finish(&summary, target, seeds.len() as usize)
+    finish(&summary, target, seeds_done_total(&summary))
+}
+
+/// The seeds a merged summary covers: those done and those failed.
+fn seeds_done_total(summary: &EnsembleSummary) -> usize {
+    summary.seeds_done.len() + summary.failures.len()
 }
 
 /// Which columns hold counts (the layout's integer columns, recognised by name).

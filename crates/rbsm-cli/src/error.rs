@@ -65,7 +65,7 @@ pub enum CliError {
     /// An incremental analysis stopped after some converged steps; everything up to the last
     /// converged step was written (and the other kinematics ran).
     #[error(
-        "kinematics `{kinematics}`: the incremental analysis stopped after {steps} converged steps: {source}; the outputs up to the last converged step are in `{}`",
+        "kinematics `{kinematics}`: the incremental analysis stopped after {steps} converged steps: {source}{hint}; the outputs up to the last converged step are in `{}`",
         folder.display()
     )]
     Stopped {
@@ -75,13 +75,24 @@ pub enum CliError {
         steps: usize,
         /// The solver's error.
         #[source]
-        source: IncrementalError,
+        source: Box<IncrementalError>,
         /// The output folder written.
         folder: PathBuf,
+        /// A hint on what to change, starting with `; ` or empty.
+        hint: String,
     },
     /// `[domain]` is invalid (bad sizes, holes outside the domain or overlapping, …).
     #[error("[domain]: {0}")]
     Domain(#[source] GeometryError),
+    /// The points file of `[tessellation] kind = "points"` cannot be read.
+    #[error("[tessellation] file: cannot read the points file `{path}`: {source}")]
+    ReadPoints {
+        /// The file, as opened (the case file's folder joined with `file`).
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
     /// A `[tessellation] kind = "points"` file is not usable: not CSV, no `x_mm`/`y_mm`
     /// columns, a value that is not a number, a `boundary` field that disagrees with the
     /// position (line 1 is the header, line `k + 2` nucleus `k`).
@@ -161,19 +172,40 @@ pub enum CliError {
         /// A hint on what to change, starting with `; ` or empty.
         hint: String,
     },
-    /// The case would need more memory than the machine has available.
+    /// The case would need more memory than the machine (or a limit it runs under: `ulimit -v`,
+    /// a cgroup) leaves it.
     #[error(
-        "the case is too large for this machine: about {cells:.3e} cells need an estimated {estimate_mb:.0} MB ({bytes_per_cell:.0} bytes per cell), but only {available_mb:.0} MB are available (MemAvailable); use a larger mean cell size s (the cell count scales as area/s²)"
+        "the case is too large for this machine: {what} need an estimated {} MB, but only {} MB are available ({limit}); {advice}",
+        crate::num::g(estimate_mb.ceil()),
+        crate::num::g(available_mb.floor())
     )]
     TooLarge {
-        /// Estimated cell count.
-        cells: f64,
+        /// What needs the memory (`about 1.000e12 cells (3600 bytes per cell)`, `2000 seeds ×
+        /// 2 kinematics`, …).
+        what: String,
         /// Estimated peak memory (MB).
         estimate_mb: f64,
-        /// Bytes per cell used for the estimate.
-        bytes_per_cell: f64,
         /// Available memory (MB).
         available_mb: f64,
+        /// The limit that leaves it: `MemAvailable`, `the address-space limit (ulimit -v)`,
+        /// `the cgroup's memory limit`.
+        limit: String,
+        /// What to change.
+        advice: String,
+    },
+    /// An incremental analysis whose reference load strains no contact point: every prescribed
+    /// value is 0 (or together a rigid motion) and no force, traction or pressure is applied,
+    /// so every load step would be the unloaded state.
+    #[error(
+        "[analysis]: nothing is loaded: the reference load of the `[[conditions]]` ({why}) strains no contact point, so every load step would repeat the unloaded state; prescribe a non-zero displacement on the load part `{load}` (for example `{component} = 0.1`) or apply a force, traction or pressure"
+    )]
+    NothingLoaded {
+        /// What the conditions prescribe (`every prescribed value is 0 and no force is applied`).
+        why: String,
+        /// The load part.
+        load: String,
+        /// The load component.
+        component: String,
     },
     /// The output folder cannot be created or written.
     #[error("cannot write the output folder `{path}`: {why}")]

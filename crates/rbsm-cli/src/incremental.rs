@@ -48,6 +48,7 @@ use serde::Serialize;
 use crate::case::{ControlSpec, IncrementalSpec, UvComponent};
 use crate::cp_table::{CONTACT_POINTS_HEADER, cp_row};
 use crate::error::CliError;
+use crate::num;
 use crate::output::{CsvStream, OutputFolder};
 use crate::problem::Problem;
 use crate::progress::Progress;
@@ -155,6 +156,7 @@ pub fn set_up(
             source,
         })
     };
+    nothing_loaded(kin, tess, bcs, spec)?;
     let load_cells = problem.select(tess, &spec.load, "[analysis] load")?;
     let comp = component(spec.load_component);
     let mut load = Vec::with_capacity(load_cells.len());
@@ -168,18 +170,31 @@ pub fn set_up(
         ControlSpec::Opening => {
             // `Case::resolved` made sure that a, b and the component are there.
             let (pa, pb) = (spec.a.unwrap_or_default(), spec.b.unwrap_or_default());
+            let s = tess.mean_cell_size();
+            for (key, p) in [("a", pa), ("b", pb)] {
+                let outside = -tess.signed_distance(point(p));
+                if outside > s {
+                    return Err(CliError::invalid(
+                        format!("[analysis] {key}"),
+                        format!(
+                            "{key} = {} is {} mm outside the body, farther than the cell size s = {} mm: its nearest nucleus would stand for a point that is not in the model; put `a` and `b` inside the body, on both sides of where the crack opens",
+                            num::xy(p),
+                            num::g(outside),
+                            num::g(s)
+                        ),
+                    ));
+                }
+            }
             let ca = tess.nearest_cell(point(pa), None).expect("cells");
             let cb = tess.nearest_cell(point(pb), None).expect("cells");
             if ca == cb {
                 return Err(CliError::invalid(
                     "[analysis] a, b",
                     format!(
-                        "a = [{}, {}] and b = [{}, {}] are both nearest to nucleus {ca}: choose points farther apart than the cell size s = {} mm",
-                        pa[0],
-                        pa[1],
-                        pb[0],
-                        pb[1],
-                        tess.mean_cell_size()
+                        "a = {} and b = {} are both nearest to nucleus {ca}: choose points farther apart than the cell size s = {} mm",
+                        num::xy(pa),
+                        num::xy(pb),
+                        num::g(s)
                     ),
                 ));
             }
@@ -248,6 +263,142 @@ pub fn set_up(
         longest_cp,
         max_length,
     })
+}
+
+/// Refuses a reference load that strains no contact point: no force (of a force, traction or
+/// pressure condition) and prescribed values that are all 0, or together a rigid motion
+/// $u = a - \omega(y - y_c)$, $v = b + \omega(x - x_c)$, $\theta = \omega$ (a least-squares fit
+/// whose largest misfit is below $10^{-9}$ of the largest value).
+///
+/// # Errors
+/// [`CliError::NothingLoaded`].
+pub fn nothing_loaded(
+    kin: &dyn Kinematics,
+    tess: &Tessellation,
+    bcs: &BoundaryConditions,
+    spec: &IncrementalSpec,
+) -> Result<(), CliError> {
+    if bcs.forces().iter().any(|&f| f != 0.0) {
+        return Ok(());
+    }
+    let comps = kin.dof_components();
+    let nc = comps.len();
+    // (cell, component, value) of every prescribed DOF.
+    let fixed: Vec<(usize, Component, f64)> = bcs
+        .prescribed()
+        .iter()
+        .enumerate()
+        .filter_map(|(d, p)| p.map(|v| (d / nc, comps[d % nc], v)))
+        .collect();
+    let largest = fixed.iter().fold(0.0f64, |m, f| m.max(f.2.abs()));
+    let refuse = |why: &str| {
+        Err(CliError::NothingLoaded {
+            why: why.to_owned(),
+            load: spec.load.clone(),
+            component: component(spec.load_component).name().to_owned(),
+        })
+    };
+    if largest == 0.0 {
+        return refuse(
+            "every prescribed value is 0, and no force, traction or pressure is applied",
+        );
+    }
+    // The rigid motion nearest the prescribed values, in coordinates centred on their nuclei
+    // and scaled by their extent (unknowns a, b and ω L).
+    let nuclei: Vec<Point2> = fixed
+        .iter()
+        .map(|f| tess.nucleus(CellId(f.0 as u32)))
+        .collect();
+    let n = nuclei.len() as f64;
+    let (xc, yc) = (
+        nuclei.iter().map(|p| p.x).sum::<f64>() / n,
+        nuclei.iter().map(|p| p.y).sum::<f64>() / n,
+    );
+    let l = nuclei
+        .iter()
+        .map(|p| (p.x - xc).hypot(p.y - yc))
+        .fold(0.0f64, f64::max)
+        .max(f64::MIN_POSITIVE);
+    let row = |(c, p): (Component, Point2)| -> [f64; 3] {
+        match c {
+            Component::U => [1.0, 0.0, -(p.y - yc) / l],
+            Component::V => [0.0, 1.0, (p.x - xc) / l],
+            _ => [0.0, 0.0, 1.0 / l],
+        }
+    };
+    let mut ata = [[0.0f64; 3]; 3];
+    let mut aty = [0.0f64; 3];
+    for (f, p) in fixed.iter().zip(&nuclei) {
+        let r = row((f.1, *p));
+        for i in 0..3 {
+            aty[i] += r[i] * f.2;
+            for j in 0..3 {
+                ata[i][j] += r[i] * r[j];
+            }
+        }
+    }
+    // Ridge-regularised: a direction the prescribed DOFs do not see takes 0.
+    let trace = ata[0][0] + ata[1][1] + ata[2][2];
+    for (i, r) in ata.iter_mut().enumerate() {
+        r[i] += 1e-12 * trace;
+    }
+    let Some(x) = solve3(ata, aty) else {
+        return Ok(());
+    };
+    let misfit = fixed
+        .iter()
+        .zip(&nuclei)
+        .map(|(f, p)| {
+            let r = row((f.1, *p));
+            (r[0] * x[0] + r[1] * x[1] + r[2] * x[2] - f.2).abs()
+        })
+        .fold(0.0f64, f64::max);
+    if misfit <= 1e-9 * largest {
+        return refuse(
+            "the prescribed values together move the body rigidly, and no force, traction or pressure is applied",
+        );
+    }
+    Ok(())
+}
+
+/// The solution of a 3 × 3 system by Cramer's rule, if its determinant is not 0.
+fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
+    let det = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(a);
+    if !(d.is_finite() && d != 0.0) {
+        return None;
+    }
+    let mut x = [0.0; 3];
+    for (k, xk) in x.iter_mut().enumerate() {
+        let mut m = a;
+        for i in 0..3 {
+            m[i][k] = b[i];
+        }
+        *xk = det(m) / d;
+    }
+    Some(x)
+}
+
+/// What to change when the secant matrix of an incremental analysis is singular.
+pub const SINGULAR_HINT: &str = "; a linear run (no `[analysis]`) of the same case factorizes the elastic stiffness by another route: if it runs, the model is too slender for the incremental solver's factorization: use a smaller s across the thickness";
+
+/// The hint of [`CliError::Stopped`]: what to change after a run stopped by `error` under
+/// `control`, with `damaged` CPs at its last converged step.
+pub fn stopped_hint(control: ControlSpec, error: &IncrementalError, damaged: usize) -> String {
+    match (control, error) {
+        (ControlSpec::LoadFactor, IncrementalError::StepTooSmall { .. }) if damaged > 0 => {
+            "; past the peak, the load and the displacement of a long or slender body both fall as a crack opens (a snap-back), which load-factor control cannot follow: use control = \"dissipation\" (or \"opening\", or \"sequential\")".into()
+        }
+        (_, IncrementalError::StepTooSmall { .. }) => "; try a smaller `step`".into(),
+        (_, IncrementalError::Solver(rbsm_solver::SolverError::Singular { .. })) => {
+            "; the cracks may have cut the body through".into()
+        }
+        _ => String::new(),
+    }
 }
 
 /// One line of `rbsm check` on a set-up analysis.
@@ -336,6 +487,8 @@ pub struct ModelOutcome {
     pub error: Option<IncrementalError>,
     /// The solver's seconds per phase (when it finished).
     pub timings: Vec<(&'static str, f64)>,
+    /// The damaged CPs at the last converged step.
+    pub damaged: usize,
 }
 
 /// A converged state kept for the files written after the run.
@@ -634,7 +787,13 @@ pub fn run_model(
                 (IncrementalError::Uncontrollable { .. }, _) => {
                     "; the reference load strains no contact point, so nothing can crack: check the `[[conditions]]`"
                 }
+                (IncrementalError::StepTooSmall { .. }, ControlSpec::LoadFactor) => {
+                    "; try a smaller `step`, or control = \"dissipation\", which follows a snap-back that load-factor control cannot"
+                }
                 (IncrementalError::StepTooSmall { .. }, _) => "; try a smaller `step`",
+                (IncrementalError::Solver(rbsm_solver::SolverError::Singular { .. }), _) => {
+                    SINGULAR_HINT
+                }
                 _ => "",
             };
             return Err(CliError::Incremental {
@@ -725,6 +884,7 @@ pub fn run_model(
         last,
         error,
         timings,
+        damaged: end.n_damaged,
     })
 }
 

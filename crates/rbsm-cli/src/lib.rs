@@ -12,7 +12,8 @@
 //! * [`cp_table`]: the columns and rows of the contact-point tables both kinds of run write;
 //! * [`output`]: the atomically written output folder and streamed CSV;
 //! * [`interrupt`]: SIGINT and SIGTERM remove the run's temporary folder;
-//! * [`memory`]: the up-front memory estimate and the measured peak;
+//! * [`memory`]: the up-front memory estimate, the limits it is held to and the measured peak;
+//! * [`num`]: numbers in messages, in the shortest form;
 //! * [`progress`]: progress on stderr for runs longer than a second.
 //!
 //! The binary (`src/main.rs`) only parses the command line and prints; everything it does is
@@ -25,6 +26,7 @@ pub mod error;
 pub mod incremental;
 pub mod interrupt;
 pub mod memory;
+pub mod num;
 pub mod output;
 pub mod pipeline;
 pub mod problem;
@@ -35,5 +37,5 @@ pub use case::Case;
 pub use ensemble::{EnsembleOptions, SeedRange, Shard, ensemble, merge};
 pub use error::CliError;
 pub use output::WriteFault;
-pub use pipeline::{Options, Report, check, list_text, mesh, run};
+pub use pipeline::{Options, Report, check, list_text, memory_estimate, mesh, run};
 pub use problem::Problem;

@@ -85,6 +85,110 @@ pub fn estimate_bytes(cells: f64, fp: Footprint) -> f64 {
     cells * fp.bytes_per_cell * (1.0 + fp.growth * decades)
 }
 
+/// The fixed part of every run's peak (MB): the program, its threads' stacks, the output
+/// writers' buffers and the allocator's slack, measured as the `VmHWM` of `rbsm run` on cases of
+/// a few cells (5 to 8 MB, release build), rounded up. It is added to every estimate.
+pub const BASE_MB: f64 = 16.0;
+
+/// The address space each worker thread may reserve beyond what is resident (MB): glibc's
+/// per-thread malloc arena (64 MB of address space, mostly never touched) and a 2 MB stack. It
+/// counts against an address-space limit (`ulimit -v`) only.
+pub const THREAD_ADDRESS_MB: f64 = 66.0;
+
+/// How much memory a run may use, and which limit says so.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Budget {
+    /// The memory left (MB).
+    pub available_mb: f64,
+    /// The limit that set it: `MemAvailable`, `the address-space limit (ulimit -v)`,
+    /// `the cgroup's memory limit`.
+    pub limit: String,
+}
+
+/// The tightest of the limits this process runs under, for a run of `threads` worker threads:
+/// `MemAvailable` (`/proc/meminfo`); the soft `RLIMIT_AS` (`/proc/self/limits`, "Max address
+/// space") less the address space already mapped (`VmSize`) and [`THREAD_ADDRESS_MB`] per
+/// thread; the memory limit of this process' cgroup and its parents less their usage (v2
+/// `memory.max` and `memory.current`, v1 `memory.limit_in_bytes` and `memory.usage_in_bytes`).
+/// `None` where the system reports none of them.
+pub fn budget(threads: usize) -> Option<Budget> {
+    let mut best: Option<Budget> = None;
+    let mut offer = |mb: f64, limit: &str| {
+        if best.as_ref().is_none_or(|b| mb < b.available_mb) {
+            best = Some(Budget {
+                available_mb: mb.max(0.0),
+                limit: limit.to_owned(),
+            });
+        }
+    };
+    if let Some(b) = mem_available_bytes() {
+        offer(b / MB, "MemAvailable");
+    }
+    if let Some(limit) = address_space_limit_bytes() {
+        let mapped = proc_kb("/proc/self/status", "VmSize:").unwrap_or(0.0);
+        offer(
+            (limit - mapped) / MB - THREAD_ADDRESS_MB * threads as f64,
+            "the address-space limit (ulimit -v)",
+        );
+    }
+    if let Some(left) = cgroup_left_bytes() {
+        offer(left / MB, "the cgroup's memory limit");
+    }
+    best
+}
+
+/// The soft `RLIMIT_AS` (bytes), if there is one.
+pub fn address_space_limit_bytes() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = text.lines().find(|l| l.starts_with("Max address space"))?;
+    let soft = line["Max address space".len()..]
+        .split_whitespace()
+        .next()?;
+    soft.parse::<f64>().ok()
+}
+
+/// The memory left under this process' cgroup limits (bytes), the tightest of its cgroup and
+/// their parents; `None` without a limit.
+fn cgroup_left_bytes() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    let read = |p: &std::path::Path| -> Option<f64> {
+        std::fs::read_to_string(p).ok()?.trim().parse::<f64>().ok()
+    };
+    let mut left: Option<f64> = None;
+    let mut take = |limit: Option<f64>, usage: Option<f64>| {
+        // v1 reports "no limit" as a number near 2^63.
+        if let (Some(l), Some(u)) = (limit, usage)
+            && l < 1e18
+        {
+            left = Some(left.map_or(l - u, |x: f64| x.min(l - u)));
+        }
+    };
+    for line in text.lines() {
+        let mut f = line.splitn(3, ':');
+        let (_, controllers, path) = (f.next()?, f.next()?, f.next()?);
+        let (root, limit, usage) = match controllers {
+            "" => ("/sys/fs/cgroup", "memory.max", "memory.current"),
+            c if c.split(',').any(|c| c == "memory") => (
+                "/sys/fs/cgroup/memory",
+                "memory.limit_in_bytes",
+                "memory.usage_in_bytes",
+            ),
+            _ => continue,
+        };
+        // The cgroup and its parents (inside a container the path may not exist: then the
+        // mount's root is the cgroup).
+        let mut dir = std::path::PathBuf::from(root);
+        dir.push(path.trim_start_matches('/'));
+        loop {
+            take(read(&dir.join(limit)), read(&dir.join(usage)));
+            if dir.as_os_str().len() <= root.len() || !dir.pop() {
+                break;
+            }
+        }
+    }
+    left
+}
+
 /// The estimate for a case, and what the machine has.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct MemoryEstimate {
@@ -94,17 +198,23 @@ pub struct MemoryEstimate {
     pub footprint: Footprint,
     /// Estimated peak (MB).
     pub estimate_mb: f64,
-    /// `MemAvailable` (MB), if the system reports it.
+    /// The memory available (MB) under the tightest limit, if the system reports one.
     pub available_mb: Option<f64>,
 }
 
-/// Estimates the peak memory of `cells` cells of footprint `fp` and, unless `ignore`, refuses it
-/// if it exceeds `MemAvailable`.
+/// Estimates the peak memory of `cells` cells of footprint `fp` plus `extra_mb` (per-step
+/// records, saw-teeth, …; see [`analysis_mb`]) and, unless `ignore`, refuses it if it exceeds
+/// the [`budget`].
 ///
 /// # Errors
 /// [`CliError::TooLarge`] with the estimate; [`CliError::Invalid`] for more cells than 32-bit
 /// ids can number (even with `ignore`).
-pub fn check(cells: f64, fp: Footprint, ignore: bool) -> Result<MemoryEstimate, CliError> {
+pub fn check(
+    cells: f64,
+    fp: Footprint,
+    extra_mb: f64,
+    ignore: bool,
+) -> Result<MemoryEstimate, CliError> {
     if !cells.is_finite() {
         // An s of 1e-300 overflows area / s²: the estimate below would mean nothing.
         return Err(CliError::invalid(
@@ -112,17 +222,34 @@ pub fn check(cells: f64, fp: Footprint, ignore: bool) -> Result<MemoryEstimate, 
             "more cells than a float can count (area / s² overflows): use a larger s",
         ));
     }
-    let estimate_mb = estimate_bytes(cells, fp) / MB;
-    let available_mb = mem_available_bytes().map(|b| b / MB);
-    if let Some(available_mb) = available_mb
-        && estimate_mb > available_mb
+    let estimate_mb = BASE_MB + estimate_bytes(cells, fp) / MB + extra_mb;
+    let budget = budget(rayon::current_num_threads());
+    if let Some(b) = &budget
+        && estimate_mb > b.available_mb
         && !ignore
     {
         return Err(CliError::TooLarge {
-            cells,
+            what: format!(
+                "about {} cells ({} bytes per cell{})",
+                crate::num::sci(cells),
+                crate::num::g(estimate_bytes(cells, fp) / cells.max(1.0)),
+                if extra_mb > 0.0 {
+                    format!(
+                        ", and {} MB for the analysis' steps",
+                        crate::num::g(extra_mb)
+                    )
+                } else {
+                    String::new()
+                }
+            ),
             estimate_mb,
-            bytes_per_cell: estimate_bytes(cells, fp) / cells,
-            available_mb,
+            available_mb: b.available_mb,
+            limit: b.limit.clone(),
+            advice: if extra_mb > estimate_mb / 2.0 {
+                "lower `max_steps` (or `teeth_damage`, `teeth_stress`, `max_update`), or use a larger mean cell size s".into()
+            } else {
+                "use a larger mean cell size s (the cell count scales as area/s²)".into()
+            },
         });
     }
     if cells >= f64::from(u32::MAX) {
@@ -130,7 +257,8 @@ pub fn check(cells: f64, fp: Footprint, ignore: bool) -> Result<MemoryEstimate, 
         return Err(CliError::invalid(
             "[tessellation] s",
             format!(
-                "about {cells:.3e} cells; at most {} are supported",
+                "about {} cells; at most {} are supported",
+                crate::num::sci(cells),
                 u32::MAX
             ),
         ));
@@ -139,8 +267,50 @@ pub fn check(cells: f64, fp: Footprint, ignore: bool) -> Result<MemoryEstimate, 
         cells,
         footprint: fp,
         estimate_mb,
-        available_mb,
+        available_mb: budget.map(|b| b.available_mb),
     })
+}
+
+/// Refuses `estimate_mb` of `what` if it exceeds the [`budget`] of `threads` threads (unless
+/// `ignore`), advising `advice`.
+///
+/// # Errors
+/// [`CliError::TooLarge`].
+pub fn check_mb(
+    what: String,
+    estimate_mb: f64,
+    threads: usize,
+    ignore: bool,
+    advice: &str,
+) -> Result<Option<f64>, CliError> {
+    let budget = budget(threads);
+    if let Some(b) = &budget
+        && (estimate_mb.is_nan() || estimate_mb > b.available_mb)
+        && !ignore
+    {
+        return Err(CliError::TooLarge {
+            what,
+            estimate_mb,
+            available_mb: b.available_mb,
+            limit: b.limit.clone(),
+            advice: advice.to_owned(),
+        });
+    }
+    Ok(budget.map(|b| b.available_mb))
+}
+
+/// The memory an incremental analysis holds beyond its matrices (MB): a record of every step
+/// (`max_steps` of them, about 200 bytes each with the CLI's copy) and, for a sequentially
+/// linear one, the saw-tooth of every CP that damages (24 bytes a tooth, `teeth` teeth, about
+/// three CPs per cell) and the columns of the factorization's update (`max_update` of the
+/// `dofs` free DOFs, 8 bytes each, and their dense capacitance matrix).
+pub fn analysis_mb(max_steps: f64, sequential: Option<(f64, f64)>, cells: f64, dofs: f64) -> f64 {
+    let steps = max_steps * 200.0;
+    let seq = sequential.map_or(0.0, |(teeth, max_update)| {
+        let k = max_update.min(dofs);
+        3.0 * cells * teeth * 24.0 + k * dofs * 8.0 + k * k * 8.0
+    });
+    (steps + seq) / MB
 }
 
 const MB: f64 = 1024.0 * 1024.0;
@@ -163,6 +333,10 @@ pub fn peak_resident_mb() -> Option<f64> {
     proc_kb("/proc/self/status", "VmHWM:").map(|b| b / MB)
 }
 
+/// The resident memory of this process now, `VmRSS` (MB), where the system reports it.
+pub fn resident_mb() -> Option<f64> {
+    proc_kb("/proc/self/status", "VmRSS:").map(|b| b / MB)
+}
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -172,22 +346,22 @@ mod tests {
         if mem_available_bytes().is_none() {
             return;
         }
-        let e = check(1e12, FE_RBSM, false).unwrap_err().to_string();
-        assert!(e.contains("too large") && e.contains("MemAvailable"), "{e}");
-        assert!(check(1e9, FE_RBSM, true).is_ok());
+        let e = check(1e12, FE_RBSM, 0.0, false).unwrap_err().to_string();
+        assert!(e.contains("too large") && e.contains("available ("), "{e}");
+        assert!(check(1e9, FE_RBSM, 0.0, true).is_ok());
         assert!(
-            check(1e12, FE_RBSM, true).is_err(),
+            check(1e12, FE_RBSM, 0.0, true).is_err(),
             "beyond 32-bit cell ids"
         );
         // An s of 1e-300 (found by the fuzzing): no "inf cells" or "NaN bytes per cell".
-        let e = check(f64::INFINITY, FE_RBSM, false)
+        let e = check(f64::INFINITY, FE_RBSM, 0.0, false)
             .unwrap_err()
             .to_string();
         assert!(
             e.contains("[tessellation] s") && e.contains("overflows"),
             "{e}"
         );
-        let ok = check(1e3, RBSM, false).unwrap();
+        let ok = check(1e3, RBSM, 0.0, false).unwrap();
         assert!(ok.estimate_mb < 100.0);
         assert!(peak_resident_mb().unwrap() > 0.0);
     }

@@ -256,14 +256,55 @@ fn load(
                 .max_by(|a, b| a.bytes_per_cell.total_cmp(&b.bytes_per_cell))
                 .unwrap_or(memory::GEOMETRY),
         };
+        let cells = case.estimated_cells();
         estimate = Some(memory::check(
-            case.estimated_cells(),
+            cells,
             fp,
+            analysis_mb(case, models, cells),
             opts.ignore_memory_estimate,
         )?);
         Ok(())
     })?;
     Ok((problem, estimate.expect("the gate ran")))
+}
+
+/// The memory an incremental analysis holds beyond its matrices ([`memory::analysis_mb`]), 0
+/// for a linear one.
+pub(crate) fn analysis_mb(case: &Case, models: &[Box<dyn Kinematics>], cells: f64) -> f64 {
+    let Some(a) = case.analysis.incremental() else {
+        return 0.0;
+    };
+    let per_cell = models
+        .iter()
+        .map(|m| m.dof_components().len())
+        .max()
+        .unwrap_or(3) as f64;
+    let sequential = (a.control == crate::case::ControlSpec::Sequential).then(|| {
+        let d = rbsm_solver::sequential::SequentialOptions::default();
+        let max_drop = a.max_drop.unwrap_or(d.max_drop);
+        // The saw-tooth's levels: the damage and stress levels, the halvings of the stress down
+        // to 1e-4 f_t, and the levels that keep every drop within max_drop down to the cap
+        // 1 - 1e-12 (ln 1e12 = 27.6).
+        let teeth = a.teeth_damage.unwrap_or(d.teeth_damage) as f64
+            + a.teeth_stress.unwrap_or(d.teeth_stress) as f64
+            + 14.0
+            + 27.7 / max_drop.ln();
+        (teeth, a.max_update.unwrap_or(d.max_update) as f64)
+    });
+    memory::analysis_mb(a.max_steps as f64, sequential, cells, cells * per_cell)
+}
+
+/// The memory estimate `rbsm run` makes for a case (without refusing it): what `summary.json`
+/// records, for a caller that wants it without running the case.
+///
+/// # Errors
+/// Those of reading and validating the case, up to the estimate.
+pub fn memory_estimate(case_path: &Path, opts: &Options) -> Result<MemoryEstimate, CliError> {
+    let opts = Options {
+        ignore_memory_estimate: true,
+        ..opts.clone()
+    };
+    load(case_path, Stage::Run, &opts).map(|(_, m)| m)
 }
 
 fn counts(tess: &Tessellation) -> Counts {
@@ -625,12 +666,13 @@ pub fn run(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliEr
     let Prepared { folder, .. } = p;
     let target = folder.expect("run has an output folder").commit()?;
     progress.note(&format!("wrote {}", target.display()));
-    if let Some((kinematics, steps, source)) = stopped {
+    if let Some((kinematics, steps, source, hint)) = stopped {
         return Err(CliError::Stopped {
             kinematics,
             steps,
-            source,
+            source: Box::new(source),
             folder: target,
+            hint,
         });
     }
     lines.push(format!(
@@ -781,7 +823,12 @@ fn run_linear(
 
 /// The first kinematics whose incremental analysis stopped early: its id, its converged steps
 /// and the solver's error.
-type StoppedRun = Option<(String, usize, rbsm_solver::incremental::IncrementalError)>;
+type StoppedRun = Option<(
+    String,
+    usize,
+    rbsm_solver::incremental::IncrementalError,
+    String,
+)>;
 
 /// The incremental analysis of each kinematics ([`crate::incremental`]), with `cells.csv` and
 /// `reactions.csv` of the last converged states.
@@ -850,7 +897,9 @@ fn run_incremental(
         if let Some(e) = outcome.error
             && stopped.is_none()
         {
-            stopped = Some((id.to_owned(), s.steps, e));
+            let damaged = outcome.damaged;
+            let hint = incremental::stopped_hint(spec.control, &e, damaged);
+            stopped = Some((id.to_owned(), s.steps, e, hint));
         }
         models.push(ModelSummary {
             id: id.to_owned(),
@@ -986,6 +1035,8 @@ pub fn list_text() -> String {
          \nTessellations ([tessellation] kind = ...):\n\
          \x20 random     s, d_min = 0.8 s, seed = 1, boundary_margin = 0 (mm from the boundary line)\n\
          \x20 lattice    s (a rectangle without holes)\n\
+         \x20 points     file = \"nuclei.csv\" (relative to the case file): columns x_mm, y_mm and an\n\
+         \x20            optional boundary (tags joined with ;), the format `rbsm mesh` writes\n\
          \nParts ([parts.<name>] kind = ...), beside the domain's tags:\n\
          \x20 line       point, direction, tol = 1e-9 s   boundary nuclei near the line\n\
          \x20 segment    a, b, tol = 1e-9 s               boundary nuclei near the segment\n\
@@ -1010,9 +1061,12 @@ pub fn list_text() -> String {
          \x20 linear       one elastic solve (the default)\n\
          \x20 incremental  load steps, the conditions scaled by the load factor λ (λ = 1: the case's values):\n\
          \x20              control = \"load-factor\" | \"dissipation\" (N·mm per step)\n\
-         \x20              | \"opening\" (a = [x, y], b = [x, y], component = \"u\" | \"v\"),\n\
-         \x20              step, max_step = step, final, stop_load_fraction = 0.01 (without final),\n\
-         \x20              max_steps = 10000, load = <part>, load_component = \"u\" | \"v\", save_every = 10\n\
+         \x20              | \"opening\" (a = [x, y], b = [x, y], component = \"u\" | \"v\")\n\
+         \x20              | \"sequential\" (no steps: one CP damaged per event; teeth_damage = 20,\n\
+         \x20                teeth_stress = 20, max_drop = 1.5, max_update = 240),\n\
+         \x20              step (not for sequential), max_step = step, final, stop_load_fraction = 0.01\n\
+         \x20              (without final), max_steps = 10000, load = <part>, load_component = \"u\" | \"v\",\n\
+         \x20              save_every = 10\n\
          \nDamage laws ([material.damage] law = ..., with an incremental analysis):\n\
          \x20 lattice-damage  f_t (MPa), G_F (N/mm), coh = 2, ec = 10, softening = \"exponential\" | \"linear\"\n",
     );

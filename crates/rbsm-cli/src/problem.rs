@@ -45,6 +45,7 @@ use crate::case::{
     TessellationSpec, UvComponent, Xy, ellipse_vertices,
 };
 use crate::error::CliError;
+use crate::num::Num;
 
 /// The model of a case, before the nuclei are placed.
 pub struct Problem {
@@ -83,7 +84,7 @@ fn finite(what: &str, values: &[f64]) -> Result<(), CliError> {
     match values.iter().find(|v| !v.is_finite()) {
         Some(v) => Err(CliError::invalid(
             what,
-            format!("{v} is not a finite number"),
+            format!("{} is not a finite number", Num(*v)),
         )),
         None => Ok(()),
     }
@@ -433,8 +434,8 @@ impl Problem {
                         line: k as u64 + 2,
                         why: format!(
                             "nucleus {k} at ({}, {}) says boundary `{}`, but by its position it is {}",
-                            p.x,
-                            p.y,
+                            Num(p.x),
+                            Num(p.y),
                             given.join(";"),
                             if found.is_empty() {
                                 "an interior nucleus (leave `boundary` empty)".to_owned()
@@ -645,7 +646,8 @@ impl Problem {
                                 label,
                                 format!(
                                     "nucleus {cell} lies at the centre ({}, {}): the radial direction is undefined there",
-                                    x.x, x.y
+                                    Num(x.x),
+                                    Num(x.y)
                                 ),
                             ));
                         }
@@ -742,7 +744,8 @@ impl Problem {
                     format!("[parts.{}]", c.on().unwrap_or_default()),
                     format!(
                         "nucleus {cell} lies at the arc's centre ({}, {}): the direction of a pressure is undefined there",
-                        x.x, x.y
+                        Num(x.x),
+                        Num(x.y)
                     ),
                 )));
             }
@@ -839,7 +842,7 @@ pub fn compact_names(names: impl IntoIterator<Item = String>) -> String {
 pub fn condition_label(k: usize, c: &ConditionSpec) -> String {
     match (c.on(), c.at()) {
         (Some(on), _) => format!("conditions[{k}] ({} on `{on}`)", c.kind()),
-        (None, Some(at)) => format!("conditions[{k}] ({} at [{}, {}])", c.kind(), at[0], at[1]),
+        (None, Some(at)) => format!("conditions[{k}] ({} at {})", c.kind(), crate::num::xy(at)),
         (None, None) => format!("conditions[{k}] ({})", c.kind()),
     }
 }

@@ -96,6 +96,11 @@ fn text(s: &str) -> Value {
     Value::String(s.to_owned())
 }
 
+/// [`text`], where a local `text` shadows it.
+fn text_value(s: &str) -> Value {
+    text(s)
+}
+
 /// A simple polygon around `c`: sorted angles, so it is star-shaped about `c`; all radii `r`
 /// (convex) or between 0.35 r and r (in general not convex).
 fn polygon(d: &mut Draw, c: [f64; 2], r: f64, n: usize, convex: bool) -> Vec<[f64; 2]> {
@@ -152,6 +157,10 @@ struct Expect {
     shape: String,
     /// Under an affine condition on the whole boundary: B (row by row), E, ν, plane strain.
     affine: Option<([[f64; 2]; 2], f64, f64, bool)>,
+    /// An incremental analysis whose reference load is 0: it must be refused.
+    unloaded: bool,
+    /// An opening control whose points are a million mm outside the body: it must be refused.
+    far_opening: bool,
 }
 
 /// A random well-formed case.
@@ -441,24 +450,22 @@ fn well_formed(d: &mut Draw, max_cells: f64) -> (Table, Expect) {
             ("v", Value::Float(0.0)),
         ]));
         let component = d.pick(&["u", "v"]);
+        // One in ten pulls by nothing: the analysis must be refused as unloaded.
+        let pulled = if d.chance(0.1) {
+            0.0
+        } else {
+            2.0 * f_t / e * l
+        };
         conditions.push(table(vec![
             ("kind", text("displacement")),
             ("on", text(&pull)),
-            (component, Value::Float(2.0 * f_t / e * l)),
+            (component, Value::Float(pulled)),
         ]));
-        case.insert(
-            "analysis".into(),
-            table(vec![
-                ("kind", text("incremental")),
-                ("control", text("load-factor")),
-                ("step", Value::Float(0.25)),
-                ("final", Value::Float(1.0)),
-                ("load", text(&pull)),
-                ("load_component", text(component)),
-                ("save_every", Value::Integer(2)),
-                ("max_steps", Value::Integer(4)),
-            ]),
-        );
+        let (analysis, far) =
+            incremental_analysis(d, &pull, component, f_t * s * s, pulled, lo, hi);
+        case.insert("analysis".into(), analysis);
+        expect.unloaded = pulled == 0.0;
+        expect.far_opening = far;
         ["fe-rbsm", "rbsm", "spring-network"]
             .iter()
             .copied()
@@ -670,6 +677,85 @@ fn well_formed(d: &mut Draw, max_cells: f64) -> (Table, Expect) {
         );
     }
     (case, expect)
+}
+
+/// The `[analysis]` table of a small incremental case: every control (load factor, opening,
+/// dissipation, sequential) with random values of its keys, kept to a few steps or events; the
+/// opening's points inside the box, or one in ten a million mm away.
+fn incremental_analysis(
+    d: &mut Draw,
+    pull: &str,
+    component: &str,
+    energy: f64,
+    pulled: f64,
+    lo: [f64; 2],
+    hi: [f64; 2],
+) -> (Value, bool) {
+    let control = d.pick(&[
+        "load-factor",
+        "load-factor",
+        "opening",
+        "dissipation",
+        "sequential",
+    ]);
+    let mut a = vec![
+        ("kind", text("incremental")),
+        ("control", text(control)),
+        ("load", text(pull)),
+        ("load_component", text(component)),
+        ("save_every", Value::Integer(d.int(1, 3) as i64)),
+    ];
+    let max_steps = d.int(1, if control == "sequential" { 8 } else { 4 });
+    let mut far = false;
+    a.push(("max_steps", Value::Integer(max_steps as i64)));
+    let (step, last) = match control {
+        "load-factor" => (0.25, 1.0),
+        "opening" => {
+            far = d.chance(0.1);
+            for key in ["a", "b"] {
+                let p = if far {
+                    [hi[0] + 1e6, hi[1] + d.range(-1.0, 1.0)]
+                } else {
+                    [d.range(lo[0], hi[0]), d.range(lo[1], hi[1])]
+                };
+                a.push((key, xy(p[0], p[1])));
+            }
+            a.push(("component", text(d.pick(&["u", "v"]))));
+            let span = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+            let w = pulled.abs().max(1e-9 * span);
+            (w / 4.0, w)
+        }
+        "dissipation" => (energy * d.log(1e-3, 1e-1), energy),
+        _ => (0.0, 1.0),
+    };
+    if control == "sequential" {
+        for (key, hi) in [
+            ("teeth_damage", 30),
+            ("teeth_stress", 30),
+            ("max_update", 300),
+        ] {
+            if d.chance(0.5) {
+                a.push((
+                    key,
+                    Value::Integer(d.int(usize::from(key != "max_update"), hi) as i64),
+                ));
+            }
+        }
+        if d.chance(0.5) {
+            a.push(("max_drop", Value::Float(d.range(1.05, 3.0))));
+        }
+    } else {
+        a.push(("step", Value::Float(step)));
+        if d.chance(0.3) {
+            a.push(("max_step", Value::Float(step * d.range(1.0, 4.0))));
+        }
+    }
+    match d.int(0, 2) {
+        0 => a.push(("final", Value::Float(last))),
+        1 => a.push(("stop_load_fraction", Value::Float(d.range(0.01, 0.9)))),
+        _ => {}
+    }
+    (table(a), far)
 }
 
 /// One step of a path into a TOML document.
@@ -938,7 +1024,40 @@ fn typed(e: &CliError) -> bool {
             | CliError::CannotCrack { .. }
             | CliError::Incremental { .. }
             | CliError::Stopped { .. }
+            | CliError::NothingLoaded { .. }
+            | CliError::ReadPoints { .. }
+            | CliError::PointsFile { .. }
+            | CliError::PointsGeometry { .. }
     )
+}
+
+/// What a message must not show: a number of more than 25 digits (a huge float printed in
+/// full) that `source` does not hold, or the `Debug` text of an internal type (`NonPositivePivot { index: 6001 }`,
+/// `Some(…)`).
+fn unreadable(message: &str, source: &str) -> Option<String> {
+    // A number quoted from the case file as written there (toml's snippet of the line) is the
+    // user's own text.
+    if let Some(run) = message
+        .split(|c: char| !c.is_ascii_digit())
+        .find(|run| run.len() > 25 && !source.contains(*run))
+    {
+        return Some(format!("a number of {} digits", run.len()));
+    }
+    let words: Vec<&str> = message.split_whitespace().collect();
+    for (i, w) in words.iter().enumerate() {
+        let ident: String = w.chars().take_while(char::is_ascii_alphanumeric).collect();
+        let camel = ident.len() > 3
+            && ident.starts_with(|c: char| c.is_ascii_uppercase())
+            && ident.chars().skip(1).any(|c| c.is_ascii_uppercase())
+            && ident.chars().any(|c| c.is_ascii_lowercase());
+        let rest = &w[ident.len()..];
+        if (camel && (rest.starts_with('(') || words.get(i + 1) == Some(&"{")))
+            || matches!(ident.as_str(), "Some" | "Ok" | "Err") && rest.starts_with('(')
+        {
+            return Some(format!("Rust debug text `{w}`"));
+        }
+    }
+    None
 }
 
 /// Whether an error message names where in the case it is: a section, a condition, a part or
@@ -970,13 +1089,40 @@ fn run_case(
         quiet: true,
         ..Options::default()
     };
-    let started = std::time::Instant::now();
-    let r = catch_unwind(AssertUnwindSafe(|| rbsm_cli::run(&case, &out, &opts)));
-    let seconds = started.elapsed().as_secs_f64();
+    let bound = bound_mb(&case, &opts, 1);
+    let (r, m) = measured(|| catch_unwind(AssertUnwindSafe(|| rbsm_cli::run(&case, &out, &opts))));
+    let seconds = m.seconds;
     let Ok(r) = r else {
         return ("panic".into(), Err("panicked".into()));
     };
     let tally = outcome(&r);
+    if let Err(why) = m.check(k, bound) {
+        return (tally, Err(why));
+    }
+    if mutation.description.is_empty() {
+        let refused = |want: &str| match &r {
+            Ok(_) => Err(format!("{want}, but it ran")),
+            Err(_) => Ok(()),
+        };
+        if expect.unloaded
+            && let Err(why) = refused("the reference load is 0")
+        {
+            return (tally, Err(why));
+        }
+        if expect.far_opening
+            && let Err(why) = refused("the opening's points are a million mm outside")
+        {
+            return (tally, Err(why));
+        }
+        if expect.unloaded
+            && let Err(e) = &r
+            && !matches!(e, CliError::NothingLoaded { .. })
+            && e.to_string()
+                .contains("does not change with the load factor")
+        {
+            return (tally, Err(format!("not refused as unloaded: {e}")));
+        }
+    }
     if std::env::var_os("RBSM_FUZZ_VERBOSE").is_some() {
         match &r {
             Ok(rep) => eprintln!(
@@ -996,6 +1142,8 @@ fn run_case(
             let names_a_key = keys.iter().any(|k| m.contains(k.as_str()));
             if m.trim().is_empty() {
                 Err("an empty error message".into())
+            } else if let Some(why) = unreadable(&m, text) {
+                Err(format!("{why} in the message: {m}"))
             } else if mentions_non_finite(&m) && !mutation.non_finite && !m.contains("not finite") {
                 Err(format!("the error shows a non-finite number: {m}"))
             } else if (mutation.invalid || matches!(e, CliError::Syntax { .. }))
@@ -1013,6 +1161,90 @@ fn run_case(
         }
     };
     (tally, verdict)
+}
+
+/// One fuzz case at a time in this process, so that its peak resident memory is its own.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// The time cap of one case (s).
+const TIME_CAP: f64 = 120.0;
+
+/// The slowest case and the largest peak over its bound, over every family (for the report).
+static WORST: std::sync::Mutex<(f64, f64, f64)> = std::sync::Mutex::new((0.0, 0.0, 0.0));
+
+/// What a case cost.
+struct Measured {
+    seconds: f64,
+    /// The peak resident memory above the resident memory before the case (MB), where the
+    /// system lets the peak be reset (`/proc/self/clear_refs`).
+    peak_mb: Option<f64>,
+}
+
+impl Measured {
+    /// The case within the time cap and, in long runs (or with `RBSM_FUZZ_RSS`), its peak
+    /// within `bound_mb`.
+    fn check(&self, k: usize, bound_mb: f64) -> Result<(), String> {
+        {
+            let mut w = WORST
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            w.0 = w.0.max(self.seconds);
+            if let Some(p) = self.peak_mb {
+                w.1 = w.1.max(p);
+                w.2 = w.2.max(p / bound_mb);
+            }
+        }
+        if self.seconds > TIME_CAP {
+            return Err(format!(
+                "case {k} took {:.1} s, above the cap of {TIME_CAP} s",
+                self.seconds
+            ));
+        }
+        let strict = cases() > CASES || std::env::var_os("RBSM_FUZZ_RSS").is_some();
+        match self.peak_mb {
+            Some(p) if strict && p > bound_mb => Err(format!(
+                "case {k}: peak resident memory {p:.1} MB above the estimate {bound_mb:.1} MB"
+            )),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Runs `f` alone, timing it and measuring its peak resident memory.
+fn measured<T>(f: impl FnOnce() -> T) -> (T, Measured) {
+    let _alone = ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    // "5" resets VmHWM to the current VmRSS (Linux 4.0 and later).
+    let reset = std::fs::write("/proc/self/clear_refs", "5").is_ok();
+    let before = rbsm_cli::memory::resident_mb();
+    let started = std::time::Instant::now();
+    let r = f();
+    let seconds = started.elapsed().as_secs_f64();
+    let peak_mb = match (reset, before, rbsm_cli::memory::peak_resident_mb()) {
+        (true, Some(b), Some(p)) => Some((p - b).max(0.0)),
+        _ => None,
+    };
+    (r, Measured { seconds, peak_mb })
+}
+
+/// The memory a case may take: the estimate of `rbsm run` for it, times `jobs` seeds at once;
+/// [`rbsm_cli::memory::BASE_MB`] for a case refused before the estimate.
+fn bound_mb(case: &Path, opts: &Options, jobs: usize) -> f64 {
+    let base = rbsm_cli::memory::BASE_MB;
+    rbsm_cli::memory_estimate(case, opts)
+        .map_or(base, |m| base + jobs as f64 * (m.estimate_mb - base))
+}
+
+/// Prints the slowest case and the largest peak (for the report of a long run).
+fn report_worst(family: &str) {
+    let w = *WORST
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    eprintln!(
+        "fuzz {family}: slowest case so far {:.2} s; largest peak resident memory {:.1} MB, at most {:.2} of its estimate",
+        w.0, w.1, w.2
+    );
 }
 
 /// A scratch folder in memory where there is one (`/dev/shm`): the runs' `fsync`s then cost
@@ -1072,6 +1304,7 @@ fn fuzz(family: &str, seed: u64, malformed: bool) {
         }
     }
     eprintln!("fuzz {family}: {total} cases: {tally:?}");
+    report_worst(family);
     assert!(
         failures.is_empty(),
         "{} of {total} {family} cases broke an invariant:\n{}",
@@ -1088,6 +1321,302 @@ fn random_well_formed_cases_solve_exactly_or_fail_with_a_typed_error() {
 #[test]
 fn random_malformed_cases_fail_with_an_error_naming_the_key() {
     fuzz("malformed", 0xBAD_0000, true);
+}
+
+/// Cases of the points and ensemble families: a tenth of [`cases`] each, at least 20.
+fn family_cases() -> usize {
+    (cases() / 10).max(20)
+}
+
+/// The same file damaged one way: the header dropped, columns renamed, a field NaN, 1e300, a
+/// number beyond 64 bits or not a number, a row with another field count, the boundary column
+/// dropped or wrong, a nucleus repeated, far outside, every row but one dropped, the file empty.
+fn damage_points(d: &mut Draw, csv: &str) -> (String, &'static str) {
+    let mut lines: Vec<String> = csv.lines().map(str::to_owned).collect();
+    let n = lines.len();
+    let row = if n > 1 { d.int(1, n - 1) } else { 0 };
+    let what = d.pick(&[
+        "intact",
+        "intact",
+        "no header",
+        "renamed",
+        "nan",
+        "huge",
+        "u128",
+        "text",
+        "fields",
+        "no boundary",
+        "wrong boundary",
+        "repeated",
+        "far",
+        "one row",
+        "empty",
+    ]);
+    let set = |lines: &mut Vec<String>, v: &str| {
+        let mut f: Vec<String> = lines[row].split(',').map(str::to_owned).collect();
+        f[0] = v.to_owned();
+        lines[row] = f.join(",");
+    };
+    match what {
+        "no header" => {
+            lines.remove(0);
+        }
+        "renamed" => lines[0] = lines[0].replace("x_mm", "x"),
+        "nan" if row > 0 => set(&mut lines, "nan"),
+        "huge" if row > 0 => set(&mut lines, "1e300"),
+        "u128" if row > 0 => set(&mut lines, "340282366920938463463374607431768211455"),
+        "text" if row > 0 => set(&mut lines, "oops"),
+        "fields" if row > 0 => lines[row].push_str(",1,2"),
+        "no boundary" => {
+            for l in &mut lines {
+                let f: Vec<&str> = l.split(',').collect();
+                *l = f[..2].join(",");
+            }
+        }
+        "wrong boundary" if row > 0 => {
+            let f: Vec<&str> = lines[row].split(',').collect();
+            lines[row] = format!("{},{},top", f[0], f[1]);
+        }
+        "repeated" if row > 0 => lines.push(lines[row].clone()),
+        "far" => lines.push("1000000.5,-1000000.5,".into()),
+        "one row" => lines.truncate(2),
+        "empty" => lines.clear(),
+        _ => {}
+    }
+    let mut text = lines.join("\n");
+    if !text.is_empty() {
+        text.push('\n');
+    }
+    (text, what)
+}
+
+/// Whether an error is one a points file may give: typed, and naming the tessellation (or the
+/// geometry it made: a condition's part, a kinematics).
+fn points_error_ok(e: &CliError, source: &str) -> Result<(), String> {
+    let m = e.to_string();
+    if !typed(e)
+        && !matches!(
+            e,
+            CliError::PointsFile { .. } | CliError::PointsGeometry { .. }
+        )
+    {
+        return Err(format!("untyped error: {m}"));
+    }
+    if let Some(why) = unreadable(&m, source) {
+        return Err(format!("{why} in the message: {m}"));
+    }
+    if !names_its_place(&m) {
+        return Err(format!(
+            "the error names no section, part or condition: {m}"
+        ));
+    }
+    Ok(())
+}
+
+#[test]
+fn random_points_files_solve_or_fail_with_a_typed_error_naming_the_line() {
+    let dir = scratch("points");
+    let total = family_cases();
+    let (mut tally, mut failures): (BTreeMap<String, usize>, Vec<String>) = Default::default();
+    let opts = Options {
+        quiet: true,
+        ..Options::default()
+    };
+    for k in 0..total {
+        if only().is_some_and(|o| o != k) {
+            continue;
+        }
+        let mut d = Draw::new(0x9017_0000 + k as u64);
+        // The nuclei of a case's own tessellation, as `rbsm mesh` writes them (the first of up
+        // to five draws that tessellates).
+        let first = dir.path("first.toml");
+        let mesh = dir.path("mesh");
+        let mut drawn = None;
+        for _ in 0..5 {
+            let (case, expect) = well_formed(&mut d, MAX_CELLS);
+            std::fs::write(&first, toml::to_string(&case).unwrap()).unwrap();
+            if let Ok(Ok(_)) =
+                catch_unwind(AssertUnwindSafe(|| rbsm_cli::mesh(&first, &mesh, &opts)))
+            {
+                drawn = Some((case, expect));
+                break;
+            }
+        }
+        let Some((mut case, expect)) = drawn else {
+            *tally.entry("no mesh".into()).or_default() += 1;
+            continue;
+        };
+        let nuclei = std::fs::read_to_string(mesh.join("nuclei.csv")).unwrap();
+        let (text, what) = damage_points(&mut d, &nuclei);
+        std::fs::write(dir.path("nuclei.csv"), &text).unwrap();
+        case.insert(
+            "tessellation".into(),
+            table(vec![
+                ("kind", text_value("points")),
+                ("file", text_value("nuclei.csv")),
+            ]),
+        );
+        let path = dir.path("case.toml");
+        let body = toml::to_string(&case).unwrap();
+        std::fs::write(&path, &body).unwrap();
+        let out = dir.path("out");
+        let bound = bound_mb(&path, &opts, 1);
+        let (r, m) =
+            measured(|| catch_unwind(AssertUnwindSafe(|| rbsm_cli::run(&path, &out, &opts))));
+        let verdict = match &r {
+            Err(_) => Err("panicked".to_owned()),
+            Ok(r) => m.check(k, bound).and_then(|()| match r {
+                Ok(_)
+                    if matches!(
+                        what,
+                        "no header" | "renamed" | "nan" | "text" | "fields" | "empty"
+                    ) =>
+                {
+                    Err(format!("a points file with `{what}` ran"))
+                }
+                Ok(_) => check_outputs(
+                    &out,
+                    &Expect {
+                        affine: None,
+                        ..expect.clone()
+                    },
+                ),
+                Err(e) => points_error_ok(e, &body),
+            }),
+        };
+        let t = r.as_ref().map_or("panic".to_owned(), outcome);
+        *tally.entry(format!("{what}: {t}")).or_default() += 1;
+        if let Err(why) = verdict {
+            eprintln!("FAILED points case {k} ({what}): {why}");
+            failures.push(format!(
+                "points case {k} (RBSM_FUZZ_ONLY={k}, {what}): {why}\n{body}"
+            ));
+        }
+    }
+    eprintln!("fuzz points: {total} cases: {tally:?}");
+    report_worst("points");
+    assert!(failures.is_empty(), "{}", failures.join("\n---\n"));
+}
+
+/// The `--seeds`, `--shard` and `--jobs` of an ensemble: mostly small and valid, or one of the
+/// hostile values (the whole 64-bit range, 4·10⁹ seeds, a number beyond 64 bits, reversed,
+/// empty, text; a shard beyond its count, of 0 or 2^64 − 1 shards; 0 or 100 000 jobs).
+fn ensemble_flags(d: &mut Draw) -> (String, Option<String>, Option<usize>) {
+    let seeds = if d.chance(0.6) {
+        let a = d.int(0, 50);
+        format!("{a}..{}", a + d.int(0, 2))
+    } else {
+        d.pick(&[
+            "0..18446744073709551615",
+            "1..4000000000",
+            "18446744073709551615",
+            "18446744073709551614..18446744073709551615",
+            "1..18446744073709551616",
+            "5..4",
+            "",
+            "a..b",
+            "3..=4",
+            "7",
+        ])
+        .to_owned()
+    };
+    let shard = match d.int(0, 9) {
+        0..=5 => None,
+        6 => Some("0/2".to_owned()),
+        7 => Some("1/2".to_owned()),
+        _ => Some(
+            d.pick(&[
+                "2/2",
+                "0/0",
+                "0/18446744073709551615",
+                "x",
+                "1/99999999999999999999",
+            ])
+            .to_owned(),
+        ),
+    };
+    let jobs = match d.int(0, 9) {
+        0..=4 => None,
+        5 => Some(1),
+        6 => Some(2),
+        7 => Some(0),
+        _ => Some(100_000),
+    };
+    (seeds, shard, jobs)
+}
+
+#[test]
+fn random_ensemble_flags_run_or_are_refused_up_front() {
+    let dir = scratch("ensemble");
+    let total = family_cases();
+    let (mut tally, mut failures): (BTreeMap<String, usize>, Vec<String>) = Default::default();
+    for k in 0..total {
+        if only().is_some_and(|o| o != k) {
+            continue;
+        }
+        let mut d = Draw::new(0xE45E_0000 + k as u64);
+        let (mut case, _) = well_formed(&mut d, 60.0);
+        case.remove("analysis");
+        if let Some(m) = case.get_mut("material").and_then(Value::as_table_mut) {
+            m.remove("damage");
+        }
+        if let Some(t) = case.get_mut("tessellation").and_then(Value::as_table_mut) {
+            t.insert("kind".into(), text_value("random"));
+        }
+        let (seeds, shard, jobs) = ensemble_flags(&mut d);
+        let body = toml::to_string(&case).unwrap();
+        let path = dir.path("case.toml");
+        std::fs::write(&path, &body).unwrap();
+        let out = dir.path("out");
+        let flags = format!("--seeds {seeds:?} --shard {shard:?} --jobs {jobs:?}");
+        let opts = Options {
+            quiet: true,
+            ..Options::default()
+        };
+        let bound = bound_mb(&path, &opts, 2) + 1.0;
+        let (r, m) = measured(|| {
+            catch_unwind(AssertUnwindSafe(
+                || -> Result<rbsm_cli::Report, CliError> {
+                    let opts = rbsm_cli::EnsembleOptions {
+                        seeds: rbsm_cli::SeedRange::parse(&seeds)?,
+                        kinematics: None,
+                        jobs,
+                        shard: shard.as_deref().map(rbsm_cli::Shard::parse).transpose()?,
+                        quiet: true,
+                        fail_seeds: Vec::new(),
+                    };
+                    rbsm_cli::ensemble(&path, &out, &opts)
+                },
+            ))
+        });
+        let verdict = match &r {
+            Err(_) => Err("panicked".to_owned()),
+            Ok(r) => m.check(k, bound).and_then(|()| match r {
+                Ok(_) => Ok(()),
+                Err(e) => {
+                    let msg = e.to_string();
+                    if !(typed(e) || matches!(e, CliError::SeedsFailed { .. })) {
+                        Err(format!("untyped error: {msg}"))
+                    } else if let Some(why) = unreadable(&msg, &body) {
+                        Err(format!("{why} in the message: {msg}"))
+                    } else {
+                        Ok(())
+                    }
+                }
+            }),
+        };
+        let t = r.as_ref().map_or("panic".to_owned(), outcome);
+        *tally.entry(t).or_default() += 1;
+        if let Err(why) = verdict {
+            eprintln!("FAILED ensemble case {k} ({flags}): {why}");
+            failures.push(format!(
+                "ensemble case {k} (RBSM_FUZZ_ONLY={k}, {flags}): {why}\n{body}"
+            ));
+        }
+    }
+    eprintln!("fuzz ensemble: {total} cases: {tally:?}");
+    report_worst("ensemble");
+    assert!(failures.is_empty(), "{}", failures.join("\n---\n"));
 }
 
 #[test]

@@ -7,6 +7,8 @@ mod ensemble;
 mod examples;
 mod faults;
 mod fuzz;
+mod hardening;
+mod resources;
 mod scale;
 mod schema;
 

@@ -70,3 +70,34 @@ fn the_case_file_pages_example_passes_check() {
     let o = rbsm(&["check", &case, "--quiet"]);
     assert!(o.status.success(), "{}", texts(&o).1);
 }
+
+#[test]
+fn list_names_every_kind_and_the_tessellation_and_analysis_keys() {
+    use rbsm_cli::schema::{SCHEMA, Ty};
+    let list = rbsm_cli::list_text();
+    let has = |word: &str| {
+        list.split(|c: char| !(c.is_alphanumeric() || c == '_' || c == '-'))
+            .any(|w| w == word)
+    };
+    let mut missing = Vec::new();
+    for e in SCHEMA {
+        if let (Ty::Tag, Some(kind)) = (e.ty, e.kind)
+            && !has(kind)
+        {
+            missing.push(format!("{} kind = \"{kind}\"", e.section));
+        }
+        if matches!(e.section, "[tessellation]" | "[analysis]") && e.ty != Ty::Tag && !has(e.key) {
+            missing.push(format!("{} {}", e.section, e.key));
+        }
+        if let Ty::Choice(choices) = e.ty
+            && e.section == "[analysis]"
+        {
+            for c in choices {
+                if !has(c) {
+                    missing.push(format!("{} {} = \"{c}\"", e.section, e.key));
+                }
+            }
+        }
+    }
+    assert!(missing.is_empty(), "`rbsm list` leaves out {missing:?}");
+}
