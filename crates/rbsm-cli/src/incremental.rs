@@ -384,7 +384,7 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
 }
 
 /// What to change when the secant matrix of an incremental analysis is singular.
-pub const SINGULAR_HINT: &str = "; a linear run (no `[analysis]`) of the same case factorizes the elastic stiffness by another route: if it runs, the model is too slender for the incremental solver's factorization: use a smaller s across the thickness";
+pub const SINGULAR_HINT: &str = "; the incremental solver factorizes the assembled secant stiffness (Cholesky where it is symmetric), which round-off can break for a very slender body even where a linear run (no `[analysis]`) of the same mesh solves: try kinematics `fe-rbsm` or `spring-network`, or a shorter body";
 
 /// The hint of [`CliError::Stopped`]: what to change after a run stopped by `error` under
 /// `control`, with `damaged` CPs at its last converged step.

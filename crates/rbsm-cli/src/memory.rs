@@ -1,5 +1,6 @@
-//! The memory a case needs, estimated before any nucleus is placed, and the memory the machine
-//! has (`MemAvailable` from `/proc/meminfo`) and used (`VmHWM` from `/proc/self/status`).
+//! The memory a case needs, estimated before any nucleus is placed, the memory the process may
+//! use ([`budget`]: `MemAvailable`, `ulimit -v`, the cgroup's limit) and the memory it used
+//! (`VmHWM` from `/proc/self/status`).
 //!
 //! The estimate is $N\,b\,(1 + \alpha\max(0, \log_{10}(N/10^6)))$ bytes for $N = |\Omega|/s^2$
 //! cells, with $b$ the peak resident bytes per cell of the most demanding kinematics of the run
@@ -18,7 +19,9 @@
 //!
 //! A non-symmetric kinematics takes the LU figure; a symmetric one without a measured figure
 //! takes that of the registered one with the same number of DOFs per cell (two: `fe-rbsm`'s,
-//! otherwise `rbsm`'s). A case needing more than `MemAvailable` is refused before any work
+//! otherwise `rbsm`'s). Every estimate adds [`BASE_MB`], and an incremental analysis its steps'
+//! records and saw-teeth ([`analysis_mb`]). A case needing more than the [`budget`] (the
+//! tightest of `MemAvailable`, `RLIMIT_AS` and the cgroup's limit) is refused before any work
 //! starts; `--ignore-memory-estimate` overrides.
 
 use rbsm_kinematics::{Kinematics, Symmetry};
@@ -86,8 +89,8 @@ pub fn estimate_bytes(cells: f64, fp: Footprint) -> f64 {
 }
 
 /// The fixed part of every run's peak (MB): the program, its threads' stacks, the output
-/// writers' buffers and the allocator's slack, measured as the `VmHWM` of `rbsm run` on cases of
-/// a few cells (5 to 8 MB, release build), rounded up. It is added to every estimate.
+/// writers' buffers and the allocator's slack, measured as the `VmHWM` of `rbsm run` on a case of
+/// 50 cells (9 MB), with room. It is added to every estimate.
 pub const BASE_MB: f64 = 16.0;
 
 /// The address space each worker thread may reserve beyond what is resident (MB): glibc's

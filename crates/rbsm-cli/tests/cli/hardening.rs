@@ -280,3 +280,78 @@ fn quiet_still_says_that_a_stale_temporary_folder_was_removed() {
     );
     assert!(!stale.exists());
 }
+
+/// The sources of the errors `rbsm` prints, their tests modules cut off: the CLI's own and those
+/// of the crates it wraps (not their `bin/` tools, nor the kinematics' conformance report, a
+/// developer's tool).
+fn message_sources() -> Vec<(String, String)> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut out = Vec::new();
+    for krate in [
+        "rbsm-cli",
+        "rbsm-solver",
+        "rbsm-geometry",
+        "rbsm-material",
+        "rbsm-kinematics",
+        "rbsm-io",
+    ] {
+        let dir = root.join(krate).join("src");
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            if !name.ends_with(".rs") || name == "conformance.rs" {
+                continue;
+            }
+            let text = std::fs::read_to_string(&p).unwrap();
+            let code = text.split("#[cfg(test)]").next().unwrap_or("").to_owned();
+            out.push((format!("{krate}/src/{name}"), code));
+        }
+    }
+    out
+}
+
+#[test]
+fn no_user_facing_message_formats_an_internal_type_with_debug() {
+    let mut found = Vec::new();
+    for (file, code) in message_sources() {
+        for (k, line) in code.lines().enumerate() {
+            let t = line.trim_start();
+            if t.starts_with("//") || t.contains("debug_assert") {
+                continue;
+            }
+            if line.contains(":?}") || line.contains("{:?") || line.contains(":#?}") {
+                found.push(format!("{file}:{}: {}", k + 1, line.trim()));
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "Debug formatting in messages:\n{}",
+        found.join("\n")
+    );
+}
+
+#[test]
+fn a_singular_matrix_is_reported_in_words_with_its_free_dofs_and_kinematics() {
+    let e = rbsm_cli::CliError::Solve {
+        kinematics: "rbsm".into(),
+        source: rbsm_solver::SolverError::Singular {
+            free_dofs: 6001,
+            detail: "a non-positive pivot at step 6001 of 6001 of the Cholesky factorization"
+                .into(),
+        },
+        hint: String::new(),
+    };
+    let m = e.to_string();
+    assert_contains(
+        &m,
+        &[
+            "kinematics `rbsm`",
+            "6001 free DOFs",
+            "non-positive pivot",
+            "likely",
+            "slender",
+        ],
+    );
+    assert_readable(&m);
+}
