@@ -355,3 +355,76 @@ fn a_singular_matrix_is_reported_in_words_with_its_free_dofs_and_kinematics() {
     );
     assert_readable(&m);
 }
+
+/// A 40 × 2 mm strip pulled along its length, with a characteristic length E G_F / f_t² of
+/// 3.3 mm: far longer than twice that, it snaps back when its crack opens (the elastic energy it
+/// stores at the peak exceeds what the crack dissipates), as the 1000 × 1 mm strip of ordinary
+/// concrete (333 mm) does.
+const SNAP_BACK: &str = r#"
+[material]
+E = 30000.0
+nu = 0.2
+hypothesis = "plane-stress"
+
+[material.damage]
+law = "lattice-damage"
+f_t = 3.0
+G_F = 0.001
+
+[domain]
+kind = "rectangle"
+min = [0.0, 0.0]
+max = [40.0, 2.0]
+
+[tessellation]
+kind = "random"
+s = 1.0
+
+[[conditions]]
+kind = "displacement"
+on = "left"
+u = 0.0
+
+[[conditions]]
+kind = "displacement"
+on = "left"
+at = [0.0, 0.0]
+v = 0.0
+
+[[conditions]]
+kind = "displacement"
+on = "right"
+u = 1.0
+
+[analysis]
+kind = "incremental"
+control = "load-factor"
+step = 0.0005
+final = 0.02
+load = "right"
+load_component = "u"
+"#;
+
+#[test]
+fn a_snap_back_stalls_load_factor_control_which_then_suggests_dissipation_control() {
+    let dir = Scratch::new("hard-snap-back");
+    let path = dir.case("case.toml", SNAP_BACK);
+    let e = fails(&["run", &path, "--out", &dir.arg("lf"), "-q"]);
+    assert_contains(
+        &e,
+        &[
+            "stopped after",
+            "did not converge",
+            "snap-back",
+            "control = \"dissipation\"",
+        ],
+    );
+    assert_readable(&e);
+    let dissipation = SNAP_BACK
+        .replace("control = \"load-factor\"", "control = \"dissipation\"")
+        .replace("step = 0.0005", "step = 0.00001")
+        .replace("final = 0.02", "final = 0.002");
+    let path = dir.case("dissipation.toml", &dissipation);
+    let o = rbsm(&["run", &path, "--out", &dir.arg("d"), "-q"]);
+    assert!(o.status.success(), "{}", texts(&o).1);
+}
