@@ -128,6 +128,20 @@ pub struct Loading {
     pub longest_cp: f64,
     /// The longest CP the damage law admits without a snap-back (mm), with a damage law.
     pub max_length: Option<f64>,
+    /// Keep the CP state of every saved step in memory ([`ModelOutcome::kept`]); false for the
+    /// command, which writes them to files only; the Python module sets it.
+    pub keep_states: bool,
+}
+
+/// The CP state of one saved step, kept in memory when [`Loading::keep_states`] is set.
+#[derive(Debug, Clone)]
+pub struct KeptStep {
+    /// The step.
+    pub step: usize,
+    /// The CP histories ($\kappa$, $\omega$).
+    pub history: Vec<CpHistory>,
+    /// The energy each CP dissipated (N·mm).
+    pub dissipated_per_cp: Vec<f64>,
 }
 
 /// Sets up `spec` for `kin` under `bcs`: selects the load part and the opening's nuclei, and
@@ -247,6 +261,7 @@ pub fn set_up(
         opening,
         longest_cp,
         max_length,
+        keep_states: false,
     })
 }
 
@@ -336,6 +351,10 @@ pub struct ModelOutcome {
     pub error: Option<IncrementalError>,
     /// The solver's seconds per phase (when it finished).
     pub timings: Vec<(&'static str, f64)>,
+    /// The converged steps, the rows of `<id>.steps.csv`.
+    pub records: Vec<StepRecord>,
+    /// The CP state of each saved step, in step order, if [`Loading::keep_states`].
+    pub kept: Vec<KeptStep>,
 }
 
 /// A converged state kept for the files written after the run.
@@ -383,8 +402,10 @@ struct Saver<'a> {
     folder: &'a OutputFolder,
     csv: bool,
     vtu: bool,
+    keep: bool,
     saved: Vec<usize>,
     files: Vec<String>,
+    kept: Vec<KeptStep>,
 }
 
 impl Saver<'_> {
@@ -399,6 +420,13 @@ impl Saver<'_> {
     ) -> Result<(), CliError> {
         if self.saved.contains(&step) {
             return Ok(());
+        }
+        if self.keep {
+            self.kept.push(KeptStep {
+                step,
+                history: history.to_vec(),
+                dissipated_per_cp: dissipated.to_vec(),
+            });
         }
         let id = self.kin.id();
         let states = incremental::final_cp_states(self.kin, self.tess, self.law, cps, history, q);
@@ -589,8 +617,10 @@ pub fn run_model(
             folder,
             csv: output.contact_points,
             vtu: output.vtu,
+            keep: loading.keep_states,
             saved: Vec::new(),
             files: Vec::new(),
+            kept: Vec::new(),
         },
         progress,
         cps: Vec::new(),
@@ -678,6 +708,7 @@ pub fn run_model(
     )?;
     steps_csv.finish()?;
     saver.saved.sort_unstable();
+    saver.kept.sort_by_key(|k| k.step);
     let mut files = vec![steps_name];
     files.append(&mut saver.files);
     if output.vtu {
@@ -725,6 +756,8 @@ pub fn run_model(
         last,
         error,
         timings,
+        records,
+        kept: std::mem::take(&mut saver.kept),
     })
 }
 

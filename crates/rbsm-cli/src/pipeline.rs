@@ -95,20 +95,25 @@ pub struct PhaseRecord {
     pub seconds: f64,
 }
 
-pub(crate) struct Phases<'p> {
+/// The phases of a command and their times, named on a [`Progress`] while they run (what
+/// `summary.json` records as `phases`).
+#[derive(Debug)]
+pub struct Phases<'p> {
     records: Vec<PhaseRecord>,
     progress: &'p Progress,
 }
 
 impl<'p> Phases<'p> {
-    pub(crate) fn new(progress: &'p Progress) -> Self {
+    /// No phases yet; each is named on `progress` while it runs.
+    pub fn new(progress: &'p Progress) -> Self {
         Self {
             records: Vec::new(),
             progress,
         }
     }
 
-    fn time<T>(&mut self, phase: &str, model: Option<&str>, f: impl FnOnce() -> T) -> T {
+    /// Runs `f` as the phase `phase` (of kinematics `model`) and records its time.
+    pub fn time<T>(&mut self, phase: &str, model: Option<&str>, f: impl FnOnce() -> T) -> T {
         self.progress.begin(&label(phase, model));
         let t = Instant::now();
         let r = f();
@@ -117,12 +122,18 @@ impl<'p> Phases<'p> {
         r
     }
 
-    fn record(&mut self, phase: &str, model: Option<&str>, seconds: f64) {
+    /// Records a phase timed elsewhere.
+    pub fn record(&mut self, phase: &str, model: Option<&str>, seconds: f64) {
         self.records.push(PhaseRecord {
             phase: phase.to_owned(),
             model: model.map(str::to_owned),
             seconds,
         });
+    }
+
+    /// The phases recorded so far, in order.
+    pub fn records(&self) -> &[PhaseRecord] {
+        &self.records
     }
 }
 
@@ -230,8 +241,7 @@ pub struct Report {
 /// before the domain is built.
 ///
 /// # Errors
-/// [`CliError::Read`], [`CliError::Syntax`], [`CliError::TooLarge`] and those of
-/// [`Problem::try_new`].
+/// [`CliError::Read`], [`CliError::Syntax`] and those of [`load_case`].
 fn load(
     case_path: &Path,
     stage: Stage,
@@ -244,8 +254,22 @@ fn load(
     let mut case = Case::from_toml(&text, &case_path.display().to_string())?;
     let case_dir = case_path.parent().unwrap_or_else(|| Path::new(""));
     case.read_points(case_dir)?;
+    load_case(&case, stage, opts)
+}
+
+/// Validates a parsed case (its points file read by [`Case::read_points`]; no nuclei yet),
+/// checking the memory estimate of `stage` before the domain is built: what every command does
+/// once the file is read, and what the Python module does with a case from text or a dict.
+///
+/// # Errors
+/// [`CliError::TooLarge`] and those of [`Problem::try_new`].
+pub fn load_case(
+    case: &Case,
+    stage: Stage,
+    opts: &Options,
+) -> Result<(Problem, MemoryEstimate), CliError> {
     let mut estimate = None;
-    let problem = Problem::try_new_gated(&case, opts.kinematics.as_deref(), |case, models| {
+    let problem = Problem::try_new_gated(case, opts.kinematics.as_deref(), |case, models| {
         let fp = match stage {
             Stage::Mesh => memory::GEOMETRY,
             // Newton's consistent tangent is non-symmetric for every kinematics (sparse LU).
@@ -266,7 +290,8 @@ fn load(
     Ok((problem, estimate.expect("the gate ran")))
 }
 
-fn counts(tess: &Tessellation) -> Counts {
+/// The counts of `summary.json`.
+pub fn counts(tess: &Tessellation) -> Counts {
     Counts {
         cells: tess.cell_count(),
         boundary_cells: (0..tess.cell_count() as u32)
@@ -324,10 +349,14 @@ struct Prepared {
     folder: Option<OutputFolder>,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Stage {
+/// How far a command goes, which decides its memory estimate and what [`build`] sets up.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// `rbsm check`: everything but the solve.
     Check,
+    /// `rbsm mesh`: the geometry only (no conditions).
     Mesh,
+    /// `rbsm run`: everything.
     Run,
 }
 
@@ -358,11 +387,7 @@ fn prepare(
 /// The nuclei, the tessellation, the conditions on it and the boundary conditions of every
 /// kinematics (checked against rigid motion), and for an incremental analysis its set-up: what
 /// `check`, `mesh`, `run` and each seed of `ensemble` share after the case is read.
-pub(crate) fn build(
-    problem: &Problem,
-    stage: Stage,
-    phases: &mut Phases<'_>,
-) -> Result<Built, CliError> {
+pub fn build(problem: &Problem, stage: Stage, phases: &mut Phases<'_>) -> Result<Built, CliError> {
     let nuclei = phases.time("nuclei", None, || problem.nuclei())?;
     let tess = phases.time("tessellate", None, || problem.tessellate(&nuclei))?;
     drop(nuclei);
@@ -399,14 +424,16 @@ pub(crate) fn build(
 
 /// What [`build`] makes: the tessellation, the applied conditions, the boundary conditions of
 /// each kinematics and, for an incremental analysis, the loading of each.
-pub(crate) type Built = (
+pub type Built = (
     Tessellation,
     Vec<AppliedCondition>,
     Vec<BoundaryConditions>,
     Option<Vec<Loading>>,
 );
 
-pub(crate) fn tags_text(tess: &Tessellation, c: CellId) -> String {
+/// The boundary tags of cell `c`, joined with `;` (empty for an interior cell), as the CSVs
+/// write them.
+pub fn tags_text(tess: &Tessellation, c: CellId) -> String {
     tess.cell_tags(c)
         .iter()
         .map(|p| tess.domain().part(*p).name.as_str())
@@ -469,7 +496,11 @@ pub fn check(case_path: &Path, opts: &Options) -> Result<Report, CliError> {
     })
 }
 
-fn write_triangles(tess: &Tessellation, folder: &OutputFolder) -> Result<(), CliError> {
+/// Writes `triangles.csv`.
+///
+/// # Errors
+/// [`CliError::Output`] if it cannot be written.
+pub fn write_triangles(tess: &Tessellation, folder: &OutputFolder) -> Result<(), CliError> {
     let mut s = folder.csv("triangles.csv", &TRIANGLES_HEADER)?;
     let tris = tess.triangles();
     s.write_rows(tris.len(), |t| {
@@ -480,7 +511,11 @@ fn write_triangles(tess: &Tessellation, folder: &OutputFolder) -> Result<(), Cli
     Ok(())
 }
 
-fn write_summary(folder: &OutputFolder, summary: &Summary) -> Result<(), CliError> {
+/// Writes `summary.json`.
+///
+/// # Errors
+/// [`CliError::Output`] if it cannot be written.
+pub fn write_summary(folder: &OutputFolder, summary: &Summary) -> Result<(), CliError> {
     let mut text = serde_json::to_string_pretty(summary)
         .map_err(|e| CliError::output(folder.target().join("summary.json"), e))?;
     text.push('\n');
@@ -650,7 +685,10 @@ pub fn run(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliEr
 
 /// One linear solve of `kin` (pattern and ordering, assembly, factorization, solve) with its
 /// summary (no contact points yet): what `run` and each seed of `ensemble` do per kinematics.
-pub(crate) fn solve_linear(
+///
+/// # Errors
+/// [`CliError::Solve`] with the hint the command prints.
+pub fn solve_linear(
     kin: &dyn Kinematics,
     tess: &Tessellation,
     law: &rbsm_material::ElasticLaw,
@@ -879,7 +917,10 @@ fn run_incremental(
 /// it is the same on every cell of the part (empty otherwise), times `scale` (the load factor of
 /// an incremental run, 1 for a linear one), and `reaction(cells, component)`, the reaction
 /// $\sum(F^{\rm int} - F^{\rm ext})$ over the part (N; for θ, rad and N·mm).
-pub(crate) fn reaction_rows(
+///
+/// # Errors
+/// [`CliError::Output`] if a row cannot be formatted.
+pub fn reaction_rows(
     kin: &dyn Kinematics,
     applied: &[AppliedCondition],
     scale: f64,
@@ -911,7 +952,11 @@ pub(crate) fn reaction_rows(
     Ok(())
 }
 
-fn write_cells(
+/// The `cells.csv` rows of one kinematics' linear solution.
+///
+/// # Errors
+/// [`CliError::Output`] if they cannot be written.
+pub fn write_cells(
     s: &mut CsvStream,
     kin: &dyn Kinematics,
     tess: &Tessellation,
@@ -935,7 +980,12 @@ fn write_cells(
     })
 }
 
-fn write_contact_points(
+/// The `contact_points.csv` rows of one kinematics' linear solution (`cps` its contact
+/// points, `q` its DOFs), with the recovered stresses.
+///
+/// # Errors
+/// [`CliError::Output`] if they cannot be written.
+pub fn write_contact_points(
     s: &mut CsvStream,
     kin: &dyn Kinematics,
     tess: &Tessellation,

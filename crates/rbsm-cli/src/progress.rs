@@ -2,6 +2,9 @@
 //! nothing; in a longer one, every phase still running a quarter of a second after it started
 //! (and once the run is a second old) is named, with its duration when it ends. Short phases stay
 //! silent, so the lines name where the time goes.
+//!
+//! [`Progress::with_sink`] hands every line to a function instead, at once and without the
+//! quiet periods (the Python module's progress callback).
 
 use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
@@ -26,11 +29,24 @@ struct Shared {
     wake: Condvar,
 }
 
+/// Where [`Progress::with_sink`] sends its lines.
+pub type Sink = Arc<dyn Fn(&str) + Send + Sync>;
+
 /// The progress reporter of one command.
-#[derive(Debug)]
 pub struct Progress {
     shared: Arc<Shared>,
     ticker: Option<JoinHandle<()>>,
+    sink: Option<Sink>,
+}
+
+impl std::fmt::Debug for Progress {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Progress")
+            .field("shared", &self.shared)
+            .field("ticker", &self.ticker)
+            .field("sink", &self.sink.is_some())
+            .finish()
+    }
 }
 
 fn lock(shared: &Shared) -> std::sync::MutexGuard<'_, State> {
@@ -75,7 +91,19 @@ impl Progress {
                 }
             })
         });
-        Self { shared, ticker }
+        Self {
+            shared,
+            ticker,
+            sink: None,
+        }
+    }
+
+    /// A reporter that calls `sink` with every line at once: `<phase> ...` when a phase starts,
+    /// `<phase> done in <s> s` when it ends, and each note (the steps of an incremental run).
+    pub fn with_sink(sink: Sink) -> Self {
+        let mut p = Self::new(false);
+        p.sink = Some(sink);
+        p
     }
 
     /// Starts a phase (ending the previous one).
@@ -86,6 +114,9 @@ impl Progress {
         st.announced = false;
         drop(st);
         self.shared.wake.notify_all();
+        if let Some(sink) = &self.sink {
+            sink(&format!("{phase} ..."));
+        }
     }
 
     /// Ends the current phase; returns its seconds (0 if none).
@@ -95,6 +126,11 @@ impl Progress {
             return 0.0;
         };
         let secs = t.elapsed().as_secs_f64();
+        if let Some(sink) = &self.sink {
+            drop(st);
+            sink(&format!("{name} done in {secs:.2} s"));
+            return secs;
+        }
         if st.announced {
             eprintln!(
                 "rbsm [{:7.1} s] {name} done in {secs:.2} s",
@@ -107,6 +143,10 @@ impl Progress {
 
     /// Prints a line if the run has already been reported on (it is older than a second).
     pub fn note(&self, line: &str) {
+        if let Some(sink) = &self.sink {
+            sink(line);
+            return;
+        }
         let st = lock(&self.shared);
         if self.ticker.is_some() && st.start.elapsed() >= QUIET {
             eprintln!("rbsm [{:7.1} s] {line}", st.start.elapsed().as_secs_f64());
