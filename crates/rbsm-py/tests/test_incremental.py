@@ -25,10 +25,12 @@ def test_energy_balance(strip):
         assert a.dtype == (np.int64 if name in ("step", "n_damaged", "n_cracked", "iterations") else np.float64), name
     np.testing.assert_array_equal(s["step"], np.arange(1, n + 1))
     work = s["work_nmm"]
-    # W = U + D + N (+ the energy a sequentially linear event releases), step by step.
-    residual = work - s["elastic_energy_nmm"] - s["dissipated_nmm"] - s["nonconservative_nmm"] - s["snap_nmm"]
+    # W = U + D + N step by step (D includes snap_nmm, what the relaxations after the
+    # sequentially linear events released).
+    residual = work - s["elastic_energy_nmm"] - s["dissipated_nmm"] - s["nonconservative_nmm"]
     np.testing.assert_allclose(s["balance_error"], residual / work, rtol=1e-9, atol=1e-12)
     assert np.abs(s["balance_error"]).max() < 1e-6
+    assert np.all(s["snap_nmm"] <= s["dissipated_nmm"] + 1e-12)
     assert m.summary["incremental"]["worst_abs_balance_error"] == np.abs(s["balance_error"]).max()
     # Cracking happened: damage grows, the load peaks and falls.
     assert s["dissipated_nmm"][-1] > 0 and s["n_cracked"][-1] > 0

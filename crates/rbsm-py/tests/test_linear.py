@@ -120,7 +120,7 @@ def test_dtypes_and_shapes(sample1):
 
 def test_kinematics_override_and_registry():
     ids = [k["id"] for k in rbsm.kinematics()]
-    assert ids[:2] == ["fe-rbsm", "rbsm"] and "spring-network" in ids
+    assert {"fe-rbsm", "rbsm", "fe-quad4", "spring-network", "fe-allman"} <= set(ids)
     assert all(isinstance(p["range"], tuple) for k in rbsm.kinematics() for p in k["params"])
     r = rbsm.run(rbsm.Case.from_toml(str(SAMPLE1)), kinematics="rbsm")
     assert r.kinematics == ["rbsm"]
