@@ -129,6 +129,20 @@ pub struct Loading {
     pub longest_cp: f64,
     /// The longest CP the damage law admits without a snap-back (mm), with a damage law.
     pub max_length: Option<f64>,
+    /// Keep the CP state of every saved step in memory ([`ModelOutcome::kept`]); false for the
+    /// command, which writes them to files only; the Python module sets it.
+    pub keep_states: bool,
+}
+
+/// The CP state of one saved step, kept in memory when [`Loading::keep_states`] is set.
+#[derive(Debug, Clone)]
+pub struct KeptStep {
+    /// The step.
+    pub step: usize,
+    /// The CP histories ($\kappa$, $\omega$).
+    pub history: Vec<CpHistory>,
+    /// The energy each CP dissipated (N·mm).
+    pub dissipated_per_cp: Vec<f64>,
 }
 
 /// Sets up `spec` for `kin` under `bcs`: selects the load part and the opening's nuclei, and
@@ -262,6 +276,7 @@ pub fn set_up(
         opening,
         longest_cp,
         max_length,
+        keep_states: false,
     })
 }
 
@@ -489,6 +504,10 @@ pub struct ModelOutcome {
     pub timings: Vec<(&'static str, f64)>,
     /// The damaged CPs at the last converged step.
     pub damaged: usize,
+    /// The converged steps, the rows of `<id>.steps.csv`.
+    pub records: Vec<StepRecord>,
+    /// The CP state of each saved step, in step order, if [`Loading::keep_states`].
+    pub kept: Vec<KeptStep>,
 }
 
 /// A converged state kept for the files written after the run.
@@ -536,8 +555,10 @@ struct Saver<'a> {
     folder: &'a OutputFolder,
     csv: bool,
     vtu: bool,
+    keep: bool,
     saved: Vec<usize>,
     files: Vec<String>,
+    kept: Vec<KeptStep>,
 }
 
 impl Saver<'_> {
@@ -552,6 +573,13 @@ impl Saver<'_> {
     ) -> Result<(), CliError> {
         if self.saved.contains(&step) {
             return Ok(());
+        }
+        if self.keep {
+            self.kept.push(KeptStep {
+                step,
+                history: history.to_vec(),
+                dissipated_per_cp: dissipated.to_vec(),
+            });
         }
         let id = self.kin.id();
         let states = incremental::final_cp_states(self.kin, self.tess, self.law, cps, history, q);
@@ -742,8 +770,10 @@ pub fn run_model(
             folder,
             csv: output.contact_points,
             vtu: output.vtu,
+            keep: loading.keep_states,
             saved: Vec::new(),
             files: Vec::new(),
+            kept: Vec::new(),
         },
         progress,
         cps: Vec::new(),
@@ -837,6 +867,7 @@ pub fn run_model(
     )?;
     steps_csv.finish()?;
     saver.saved.sort_unstable();
+    saver.kept.sort_by_key(|k| k.step);
     let mut files = vec![steps_name];
     files.append(&mut saver.files);
     if output.vtu {
@@ -885,6 +916,8 @@ pub fn run_model(
         error,
         timings,
         damaged: end.n_damaged,
+        records,
+        kept: std::mem::take(&mut saver.kept),
     })
 }
 
