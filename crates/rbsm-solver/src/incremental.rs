@@ -148,10 +148,13 @@ pub enum IncrementalError {
         /// Why the last try failed.
         reason: String,
     },
-    /// A sequentially linear event whose energy balance $W = U + D$ fails: the saw-tooth is too
-    /// coarse for the model (more teeth, [`crate::sequential::SequentialOptions`]).
+    /// A sequentially linear event whose energy balance $W = U + D$ fails, the releases
+    /// $\Delta D$ and the snaps in $D$ each computed from its own definition: the unit-load
+    /// solutions are not in equilibrium or an event's released energy is wrong
+    /// ([`crate::sequential`], "Energy balance"; not the saw-tooth's fineness, which the snap
+    /// measures).
     #[error(
-        "event {step}: energy balance error {error:.3e} of W above {tol:e} (W = {work:e}, U = {stored:e}, D = {dissipated:e}): the saw-tooth is too coarse; raise teeth_damage or teeth_stress"
+        "event {step}: energy balance error {error:.3e} of W above {tol:e} (W = {work:e}, U = {stored:e}, D = {dissipated:e}, releases and snaps): the unit-load solutions are not in equilibrium or an event's released energy is wrong"
     )]
     EnergyBalance {
         /// The event.
@@ -166,6 +169,30 @@ pub enum IncrementalError {
         stored: f64,
         /// $D$ (N·mm).
         dissipated: f64,
+    },
+    /// A sequentially linear event whose released energy $\Delta D$, computed from the
+    /// jumping CP's blocks (the changes the factor update takes), differs from the drop of the
+    /// stored energy $\tfrac12\mathbf q^T(\mathbf K(\omega_{\rm old}) - \mathbf K(\omega_{\rm new}))\mathbf q$
+    /// evaluated by the kinematics' internal force: the blocks and the internal force disagree
+    /// ([`crate::sequential`], "Energy balance").
+    #[error(
+        "event {step}: CP {cp} releases {blocks:e} N·mm by its blocks but {independent:e} by the internal force (difference {:.3e} of the scale {scale:e}, above {tol:e}): the kinematics' damage blocks and internal force disagree",
+        (blocks - independent).abs() / scale
+    )]
+    ReleasedEnergy {
+        /// The event (the record at whose state the CP jumps).
+        step: usize,
+        /// The CP (an index into the contact points).
+        cp: usize,
+        /// $\Delta D$ from the blocks (N·mm).
+        blocks: f64,
+        /// $\Delta D$ from the internal force (N·mm).
+        independent: f64,
+        /// What the difference is relative to: the larger of the sums of the moduli of the two
+        /// evaluations' terms (N·mm; [`crate::sequential::RELEASE_TOL`]).
+        scale: f64,
+        /// The tolerance ([`crate::sequential::RELEASE_TOL`]).
+        tol: f64,
     },
     /// The observer asked to stop (e.g. an output file could not be written).
     #[error("stopped by the observer: {0}")]

@@ -45,25 +45,49 @@
 //! # Energy balance
 //! Between events the model is linear, so the work along the path — the trapezoid rule over
 //! the states before and after every event, exact here — equals the change of the stored
-//! energy $U = \tfrac12\mathbf q^T\mathbf F^{\rm int}$. At an event the CP's damage jumps at the
-//! fixed state $\mathbf q_b$: that releases $\Delta D = \tfrac12\mathbf q_b^T(\mathbf F^{\rm int}(\omega_{\rm old},
-//! \mathbf q_b) - \mathbf F^{\rm int}(\omega_{\rm new}, \mathbf q_b))$, counted as dissipated. The model
-//! then relaxes into equilibrium with the new damage at the same load factor, and releases a
-//! second amount that no law accounts for: the energy a quasi-static path would have spent in
-//! further damage, lost in a snap. It is of second order in the jump (the first-order change of
-//! the equilibrium energy with a stiffness is the fixed-state one), so $W - U - D$ measures how
-//! fine the saw-tooth is; it is checked at every event against the incremental solver's
-//! tolerances (0.1 % of $W$ up to the peak, 1 % after), an event that fails being
-//! [`IncrementalError::EnergyBalance`]. With a non-symmetric secant stiffness (`fe-rbsm`) the
-//! same holds: along a proportional path $\int\mathbf F\cdot d\mathbf q = \tfrac12\mathbf q^T\mathbf K\mathbf q$
-//! whatever $\mathbf K$'s symmetry, so the non-conservative work $N$ is 0.
+//! energy $U = \tfrac12\mathbf q^T\mathbf F^{\rm int}$ to the residual of the unit-load solves.
+//! At an event the CP's damage jumps at the fixed state $\mathbf q_b$: that releases
+//! $\Delta D = -\tfrac12\mathbf q_b^T\Delta\mathbf K\mathbf q_b$, computed from the changed
+//! blocks (above) and counted as dissipated. It is checked at every event against the same
+//! release by an independent evaluation, the kinematics' internal force with the factors
+//! $1-\omega$: $\tfrac12\mathbf q_b^T(\mathbf F^{\rm int}(\omega_{\rm old}, \mathbf q_b) -
+//! \mathbf F^{\rm int}(\omega_{\rm new}, \mathbf q_b))$, to [`RELEASE_TOL`] of the moduli of its
+//! terms; an event whose two values disagree is [`IncrementalError::ReleasedEnergy`] (the
+//! blocks, hence the factor update, and the internal force describe different matrices).
+//!
+//! The model then relaxes into equilibrium $\mathbf q_a$ with the new damage at the same load
+//! factor, and releases a second amount that no law accounts for: the energy a quasi-static
+//! path would have spent in further damage, lost in a *snap*. It is computed from its own
+//! definition, the energy that relaxation releases at fixed load,
+//! $\tfrac12(\mathbf q_b - \mathbf q_a)^T\mathbf K(\omega_{\rm new})(\mathbf q_b - \mathbf q_a)$
+//! (by the internal forces at the two states; with a non-symmetric secant stiffness, `fe-rbsm`,
+//! plus the work of its skew part, $\tfrac12(\mathbf q_a^T\mathbf K\mathbf q_b - \mathbf q_b^T\mathbf K\mathbf q_a)$),
+//! not as what the balance leaves over, and counted as dissipated too
+//! ([`StepRecord::snap_loss`] apart). It is of second order in the jump (the first-order change
+//! of the equilibrium energy with a stiffness is the fixed-state one), so the snap's share of
+//! $D$ measures how fine the saw-tooth is.
+//!
+//! $W = U + D$ ($D$ the releases and the snaps) is then checked at every event against the
+//! incremental solver's tolerances (0.1 % of $W$ up to the peak, 1 % after), an event that
+//! fails being [`IncrementalError::EnergyBalance`]. Its four terms come from four computations
+//! (the trapezoid rule over the external forces, the stored energy of the state, the blocks,
+//! the internal force at the relaxation's ends), so it holds only if the unit-load solutions are
+//! in equilibrium and every $\Delta D$ is right: it holds to round-off on correct runs (below
+//! $2\cdot10^{-10}$ of $W$ at every event of the quick fracture variant, $10^{-7}$ on the finest
+//! FE-RBSM strip), and a wrong $\Delta D$ (a sign, a factor ½)
+//! breaks it by the order of $D$ — the tests inject both ([`EnergyFault`]). It does not check
+//! the saw-tooth's fineness (the snap does not enter it as a remainder any more, so the
+//! saw-tooth cannot be "too coarse" for it). With a non-symmetric secant stiffness
+//! (`fe-rbsm`) the same holds: along a proportional path $\int\mathbf F\cdot d\mathbf q =
+//! \tfrac12\mathbf q^T\mathbf K\mathbf q$ whatever $\mathbf K$'s symmetry, and the relaxations'
+//! skew work is in the snap, so the non-conservative work $N$ reported is 0.
 //!
 //! # Determinism
 //! The factorizations are sequential, the per-CP loops collect in CP order and the smallest
 //! factor is found sequentially: the same bits on any thread count.
 
 use rbsm_geometry::Tessellation;
-use rbsm_kinematics::{Damage, DofId, Kinematics};
+use rbsm_kinematics::{Damage, DofId, Kinematics, Symmetry};
 use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, Tooth};
 
 use crate::incremental::{
@@ -121,7 +145,37 @@ pub struct SequentialOptions {
     /// halves, the same solutions to round-off at a fraction of the cost; `true` is the
     /// reference the tests compare them with).
     pub full_columns: bool,
+    /// A fault injected on purpose (default none): for the tests that show that the released
+    /// energy check and the energy balance fire.
+    #[doc(hidden)]
+    pub fault: Option<EnergyFault>,
 }
+
+/// A fault in the released energy $\Delta D$ of an event, injected by the tests that show the
+/// checks fire (the module docs, "Energy balance").
+#[doc(hidden)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EnergyFault {
+    /// $\Delta D$ from the blocks scaled by this factor (−1 a wrong sign, 2 a missing ½).
+    Released(f64),
+    /// The same, with the released energy check skipped: only the balance can see it.
+    ReleasedUnchecked(f64),
+}
+
+/// The relative tolerance of the released energy check: the blocks' $\Delta D$ and the
+/// internal force's must agree to this fraction of their scale, the larger of the sums of the
+/// moduli of their terms ($\tfrac12 q_a\,\Delta K_{ac}\,q_c$ over the blocks,
+/// $\tfrac12 q_d\,\Delta F^{\rm int}_d$ over the DOFs): their round-off is relative to that,
+/// not to $\Delta D$ (each term carries the rigid motion of the CP's cells, $\Delta D$ only
+/// its opening). Measured over the 97 469 events of the quick fracture variant (every study
+/// and kinematics): median $3\cdot10^{-16}$, 99th percentile $4\cdot10^{-12}$, worst
+/// $8.7\cdot10^{-10}$ (`rbsm`; `spring-network` $6.5\cdot10^{-11}$, `fe-rbsm`
+/// $7.4\cdot10^{-11}$), so $10^{-7}$ leaves a margin of 100. A wrong factor on $\Delta D$ (a
+/// sign, a lost ½) moves the difference by $|\Delta D|$, above the tolerance wherever the scale
+/// is below $10^7|\Delta D|$: the scale is a median 54 and a 90th percentile 2 200 times
+/// $|\Delta D|$ (worst $3.6\cdot10^7$, late events of small releases), so a systematic error is
+/// caught at the first events.
+pub const RELEASE_TOL: f64 = 1e-7;
 
 impl Default for SequentialOptions {
     fn default() -> Self {
@@ -141,6 +195,7 @@ impl Default for SequentialOptions {
             max_update: 240,
             elastic_cps: Vec::new(),
             full_columns: false,
+            fault: None,
         }
     }
 }
@@ -308,7 +363,8 @@ fn updated_solution(
 /// # Errors
 /// [`IncrementalError::CannotCrack`], [`IncrementalError::Material`] (a CP that snaps back),
 /// [`IncrementalError::Option`], [`IncrementalError::Solver`],
-/// [`IncrementalError::EnergyBalance`], [`IncrementalError::Observer`].
+/// [`IncrementalError::EnergyBalance`], [`IncrementalError::ReleasedEnergy`],
+/// [`IncrementalError::Observer`].
 pub fn run<K: Kinematics + ?Sized>(
     kin: &K,
     tess: &Tessellation,
@@ -350,6 +406,9 @@ pub fn run<K: Kinematics + ?Sized>(
     let mut negative_release = vec![false; ncp];
     let mut strains = vec![[0.0; 2]; ncp];
     let mut f_hat = vec![0.0; n];
+    // The unit-load internal force with an event's new damage (the released energy's check).
+    let mut f_jumped = vec![0.0; n];
+    let symmetric = crack.secant_symmetry() == Symmetry::Symmetric;
     // The unit load's prescribed values; the kept factorization's update; scratch.
     let q_unit: Vec<f64> = bcs.prescribed().iter().map(|p| p.unwrap_or(0.0)).collect();
     let mut update: Option<FactorUpdate> = None;
@@ -363,9 +422,8 @@ pub fn run<K: Kinematics + ?Sized>(
     let (mut q_prev, mut f_ext_prev, mut f_int_prev) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut lambda_prev = 0.0;
     let (mut work, mut dissipated, mut snap_loss) = (0.0f64, 0.0f64, 0.0f64);
-    // The stored energy at the last event's state with its new damage; that event's CP and its
-    // history before the event (to undo it if no record follows).
-    let mut stored_jumped = 0.0f64;
+    // The last event's CP and its history before the event (to undo it if no record follows;
+    // `Some` between an event and the next record, while its relaxation is pending).
     let mut undo: Option<(usize, CpHistory)> = None;
     let mut peak = 0.0f64;
     // The events in a row whose load was below the stop fraction.
@@ -461,11 +519,23 @@ pub fn run<K: Kinematics + ?Sized>(
         let f_after = external(lambda_prev, &f_hat);
         let relaxation_work = trapezoid(&q_prev, &f_ext_prev, &q_after, &f_after);
         work += relaxation_work;
-        // What the relaxation released: the stored energy at the event's state with the new
-        // damage, less the stored energy after it, plus the work the loads did meanwhile.
-        let stored_after =
-            0.5 * lambda_prev * lambda_prev * (0..n).map(|d| q_hat[d] * f_hat[d]).sum::<f64>();
-        let snap = stored_jumped - stored_after + relaxation_work;
+        // The snap, from its definition (not the remainder of the balance): the energy the
+        // relaxation at the fixed load factor releases, from the event's state q_b = q_prev
+        // (internal force with the new damage F_b = λ F_jumped) to the new equilibrium
+        // q_a = q_after (F_a = λ F̂): ½ (q_b − q_a)·(F_b − F_a) = ½ Δqᵀ K(ω_new) Δq, and where
+        // the secant stiffness is not symmetric the work of its skew part, ½ (q_a·F_b − q_b·F_a).
+        // It uses neither ΔD nor the work nor a stored energy, so W = U + D checks all three.
+        let snap = if undo.is_some() {
+            let (mut sym, mut skew) = (0.0f64, 0.0f64);
+            for d in 0..n {
+                sym += (q_prev[d] - q_after[d]) * (f_jumped[d] - f_hat[d]);
+                skew += q_after[d] * f_jumped[d] - q_prev[d] * f_hat[d];
+            }
+            let skew = if symmetric { 0.0 } else { skew };
+            0.5 * lambda_prev * (sym + skew)
+        } else {
+            0.0
+        };
         dissipated += snap;
         snap_loss += snap;
         if let Some((k, _)) = undo {
@@ -594,7 +664,8 @@ pub fn run<K: Kinematics + ?Sized>(
             kappa: next.kappa,
             omega: next.omega,
         };
-        let mut released = 0.0;
+        // ΔD, and the sum of the moduli of its terms (what its round-off is relative to).
+        let (mut released, mut released_moduli) = (0.0, 0.0f64);
         for (&b, (dofs, old, old_rank_one)) in blocks.iter().zip(&before) {
             let m = dofs.len();
             let mut delta = vec![0.0; m * m];
@@ -605,7 +676,9 @@ pub fn run<K: Kinematics + ?Sized>(
             }
             for (a, da) in dofs.iter().enumerate() {
                 for (c, dc) in dofs.iter().enumerate() {
-                    released -= 0.5 * q_prev[da.index()] * delta[a * m + c] * q_prev[dc.index()];
+                    let term = 0.5 * q_prev[da.index()] * delta[a * m + c] * q_prev[dc.index()];
+                    released -= term;
+                    released_moduli += term.abs();
                 }
             }
             if let Some(u) = update.as_mut() {
@@ -625,7 +698,41 @@ pub fn run<K: Kinematics + ?Sized>(
                 }
             }
         }
-        stored_jumped = stored - released;
+        match options.fault {
+            Some(EnergyFault::Released(f) | EnergyFault::ReleasedUnchecked(f)) => released *= f,
+            None => {}
+        }
+        // The same release by an independent evaluation, the kinematics' internal force with
+        // the factors 1 − ω: ½ q·(F_int(ω_old, q) − F_int(ω_new, q)), term by term (a term is
+        // exactly 0 where the CP does not act), free of the cancellation of two stored energies.
+        // F_int(ω_new, q̂) is kept: the next relaxation's snap starts from it.
+        let damage = Damage::new(&cps, &omega);
+        crack.secant_internal_force_into(tess, law, &damage, &q_hat, &mut f_jumped);
+        let (mut independent, mut scale) = (0.0f64, 0.0f64);
+        for d in 0..n {
+            let term = 0.5 * q_prev[d] * lambda * (f_hat[d] - f_jumped[d]);
+            independent += term;
+            scale += term.abs();
+        }
+        let scale = scale.max(released_moduli);
+        if !matches!(options.fault, Some(EnergyFault::ReleasedUnchecked(_)))
+            // A NaN fails too.
+            && !matches!(
+                (released - independent)
+                    .abs()
+                    .partial_cmp(&(RELEASE_TOL * scale)),
+                Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+            )
+        {
+            return Err(IncrementalError::ReleasedEnergy {
+                step: event,
+                cp: k,
+                blocks: released,
+                independent,
+                scale,
+                tol: RELEASE_TOL,
+            });
+        }
         dissipated += released;
         dissipated_per_cp[k] += released;
         if released < 0.0 {

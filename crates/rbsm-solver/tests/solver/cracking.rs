@@ -563,3 +563,61 @@ fn sequential_factor_updates_trace_the_refactorized_path() {
         crate::common::assert_same_sla_path(id, &direct, &updated);
     }
 }
+
+/// The two checks of a sequentially linear run's energy can fail: a released energy ΔD broken
+/// on purpose (a wrong sign, a factor 2: a lost ½) is refused by the released-energy check
+/// (the blocks against the internal force), and with that check skipped by the balance
+/// W = U + D (the snaps come from their own definition, not from the balance's remainder) —
+/// at the solver's default tolerances for the gross faults, at the 1e-9 the tests hold the
+/// balance to for a fault of 1e-6 of ΔD. Every cracking kinematics, the square pulled at
+/// its top (s = 4 mm), over its first 300 events; the unbroken run passes both.
+#[test]
+fn sequential_energy_checks_fire_on_a_wrong_released_energy() {
+    use rbsm_solver::incremental::IncrementalError;
+    use rbsm_solver::sequential::{self, EnergyFault, SequentialOptions};
+    for id in CRACKING {
+        let Square {
+            tess,
+            law,
+            damage,
+            kin,
+            bcs,
+            load,
+        } = Square::new(id);
+        let run = |fault: Option<EnergyFault>, tol: Option<f64>| {
+            let mut opts = SequentialOptions {
+                max_events: 300,
+                load: load.clone(),
+                fault,
+                ..Default::default()
+            };
+            if let Some(t) = tol {
+                opts.energy_tol = t;
+                opts.energy_tol_pre_peak = t;
+            }
+            sequential::run(kin.as_ref(), &tess, &law, &damage, &bcs, &opts, |_, _| {
+                Ok(())
+            })
+        };
+        let clean = run(None, Some(1e-9)).unwrap_or_else(|e| panic!("{id}: {e}"));
+        assert_eq!(clean.steps.len(), 300, "{id}");
+        for f in [2.0, -1.0] {
+            match run(Some(EnergyFault::Released(f)), None).map(|r| r.steps.len()) {
+                Err(e @ IncrementalError::ReleasedEnergy { .. }) => {
+                    println!("{id} ΔD × {f}: {e}")
+                }
+                other => {
+                    panic!("{id} ΔD × {f}: not refused by the release check: {other:?} events")
+                }
+            }
+        }
+        for (f, tol) in [(2.0, None), (-1.0, None), (1.0 + 1e-6, Some(1e-9))] {
+            match run(Some(EnergyFault::ReleasedUnchecked(f)), tol).map(|r| r.steps.len()) {
+                Err(e @ IncrementalError::EnergyBalance { .. }) => {
+                    println!("{id} ΔD × {f}, unchecked: {e}")
+                }
+                other => panic!("{id} ΔD × {f}: not refused by the balance: {other:?} events"),
+            }
+        }
+    }
+}
