@@ -255,14 +255,25 @@ fn check_run(id: &str, r: &Run) {
 
 /// A coarse strip (s = 5 mm, about 400 cells) past its peak to 80 % of the peak load: the
 /// energy balance holds at every step (the driver refuses a step that does not balance; this
-/// checks the records) and the dissipation never decreases. The FE-RBSM is not in this list:
-/// on this strip its run stops before the peak (see docs/src/cracking/incremental.md).
+/// checks the records), the dissipation never decreases, and the peak is in a band of ±3 %
+/// about what this mesh measured (221.00 N `spring-network`, 238.24 N `rbsm`): sequentially
+/// linear analysis on the same mesh peaks 2.3 % and 0.2 % higher (226.10, 238.66 N,
+/// docs/src/cracking/sequential.md), so the band admits the difference of two solvers and
+/// not a change of the model. The FE-RBSM is not in this list: on this strip its run stops
+/// before the peak (see docs/src/cracking/incremental.md).
 #[test]
 fn notched_strip_balances_energy_and_dissipates_monotonically() {
+    // The peak measured on this mesh (N), per kinematics.
+    const PEAK: [(&str, f64); 2] = [("spring-network", 221.00), ("rbsm", 238.24)];
     let tess = strip(5.0, 1);
-    for id in ["spring-network", "rbsm"] {
+    for (id, peak) in PEAK {
         let r = run_with(id, &tess, 0.05, |o| o.stop_load_fraction = Some(0.8));
         report(id, &tess, &r);
+        let p = r.result.peak_load();
+        assert!(
+            (p / peak - 1.0).abs() < 0.03,
+            "{id}: peak {p} N, measured {peak} N"
+        );
         assert_eq!(
             r.result.stop_reason, "load_fraction",
             "{id}: traced past the peak"
@@ -273,9 +284,14 @@ fn notched_strip_balances_energy_and_dissipates_monotonically() {
 }
 
 /// The coarse strip (s = 5 mm) by sequentially linear analysis, to 1 % of the peak load, for
-/// `spring-network` and `rbsm`: the energy balance to round-off at every event (the snaps
-/// counted as dissipated), the dissipation never decreasing, and a crack across the ligament
-/// (more than half of G_F × 80 mm² dissipated).
+/// `spring-network` and `rbsm`: the energy balance to round-off at every event (the releases
+/// and the snaps each from its own definition, so the balance checks them), the dissipation
+/// never decreasing, and a crack across the ligament: D / (80 mm · t) within
+/// [0.7, 1.0] G_F. Not above G_F: one crack across the ligament, its facets in pure opening,
+/// dissipates G_F per unit area, and more means damage off the crack (the `rbsm` s = 4 mm
+/// curve's 1.9 G_F, docs/src/cracking/sequential.md); not below 0.7 G_F: the inclined facets'
+/// mixed mode dissipates less than G_F (measured 0.0880 and 0.0805 N/mm on this mesh, so a
+/// margin of 13 % below the lower one).
 #[test]
 fn notched_strip_by_sequentially_linear_analysis_cracks_through_and_balances() {
     let tess = strip(5.0, 1);
@@ -293,8 +309,46 @@ fn notched_strip_by_sequentially_linear_analysis_cracks_through_and_balances() {
             assert!(s.snap_loss >= 0.0 && s.snap_loss <= s.dissipated);
         }
         check_run(id, &r);
-        assert!(g > 0.05, "{id}: D / (80 mm t) = {g} N/mm");
+        let g_f = 0.1;
+        assert!(
+            (0.7 * g_f..=g_f).contains(&g),
+            "{id}: D / (80 mm t) = {g} N/mm against G_F = {g_f}"
+        );
     }
+}
+
+/// Mesh objectivity on a coarse pair, in `cargo test`: the `spring-network` strip by
+/// sequentially linear analysis at s = 5 and 4 mm (about 400 and 620 cells) dissipates the
+/// same energy per ligament area to within `BOUND`. A law that is not regularized by the CP
+/// length (its dissipation per unit volume, not per unit crack area) would scale D with the
+/// cell size, by 20 % between these sizes. `rbsm` is not in it: on the coarsest meshes its
+/// path after the peak is not unique (D doubles from s = 5 to 4 mm,
+/// docs/src/cracking/sequential.md); the fine pair (s = 1 against 0.5 mm, < 15 %) is
+/// `notched_strip_study`.
+#[test]
+fn notched_strip_dissipation_is_objective_on_a_coarse_pair() {
+    // The objectivity criterion of the fine pair (docs/src/cracking/checks.md); measured
+    // 0.0897 and 0.0773 N/mm, 13.8 % apart (D falls with the cells here, and an unregularized
+    // law's D would fall with them by another 20 %).
+    const BOUND: f64 = 0.15;
+    let id = "spring-network";
+    let g = [5.0, 4.0].map(|s| {
+        let tess = strip(s, 1);
+        let r = run_sequential(id, &tess, |o| {
+            o.teeth_damage = 10;
+            o.teeth_stress = 10;
+            o.max_drop = 2.0;
+        });
+        report(id, &tess, &r).1
+    });
+    let change = (g[1] - g[0]).abs() / g[0];
+    assert!(
+        change < BOUND,
+        "{id}: D / (80 mm t) = {} at s = 5 mm, {} at s = 4 mm: {:.1} % apart",
+        g[0],
+        g[1],
+        100.0 * change
+    );
 }
 
 /// The study of docs/src/cracking/incremental.md: the full curves to 1 % of the peak at the cell sizes in
