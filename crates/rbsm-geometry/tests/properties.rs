@@ -627,16 +627,42 @@ fn users_points_errors_name_the_point() {
     ));
 }
 
+/// One random tessellation of `d` at cell size `s`, seed `seed` and minimum distance
+/// `dmin · s`, with every structural property checked.
+fn check_random(name: &str, d: &Domain, s: f64, seed: u64, dmin: f64) -> Result<(), String> {
+    let mut params = NucleiParams::new(s, seed);
+    params.d_min = Some(dmin * s);
+    let t = Tessellation::try_random(d, &params)
+        .map_err(|e| format!("{name} (s = {s}, seed {seed}, d_min = {dmin} s): {e}"))?;
+    check_tessellation(name, &t);
+    check_min_distance(name, &t, dmin * s);
+    Ok(())
+}
+
+/// The corners of the property test's space, on every domain: the smallest and largest cell
+/// size and minimum distance the random draws below range over (a draw reaches them only by
+/// chance).
+#[test]
+fn every_domain_at_the_ends_of_the_size_and_distance_ranges() {
+    for (name, d, _) in domains() {
+        for s in [2.5, 6.0] {
+            for dmin in [0.5, 0.8] {
+                check_random(name, &d, s, 7, dmin).unwrap();
+            }
+        }
+    }
+}
+
 proptest! {
+    // Every case draws a seed, a cell size and a minimum distance, and checks them on every
+    // one of the five domains (not one domain drawn at random: 12 cases of that left a domain
+    // out with probability 5 (4/5)^12 ≈ 0.34).
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
     #[test]
-    fn random_domains_sizes_and_seeds(seed in 0u64..1_000_000, kind in 0usize..5, s in 2.5f64..6.0, dmin in 0.5f64..0.8) {
-        let (name, d, _) = domains().swap_remove(kind);
-        let mut params = NucleiParams::new(s, seed);
-        params.d_min = Some(dmin * s);
-        let t = Tessellation::try_random(&d, &params).map_err(|e| TestCaseError::fail(format!("{name}: {e}")))?;
-        check_tessellation(name, &t);
-        check_min_distance(name, &t, dmin * s);
+    fn random_sizes_and_seeds_on_every_domain(seed in 0u64..1_000_000, s in 2.5f64..6.0, dmin in 0.5f64..0.8) {
+        for (name, d, _) in domains() {
+            check_random(name, &d, s, seed, dmin).map_err(TestCaseError::fail)?;
+        }
     }
 }
 

@@ -896,4 +896,104 @@ mod tests {
             );
         }
     }
+
+    /// A property test over the law's whole range: random CP lengths (0.2–20 mm) and random
+    /// strain paths (directions all round the ellipse, magnitudes log-uniform from 0.1 e₀ to
+    /// 40 w_f/l, loading and unloading), both softenings. Along every path κ and ω never
+    /// decrease, ω stays in [0, cap], a step below the largest strain so far changes nothing
+    /// (secant unloading), and in pure-opening terms σ = (1 − ω) E κ is the softening branch
+    /// σ(w), w = ω κ l: to 1e-9 f_t before the linear law's kink (κ l = w_f) and the exponential
+    /// law's cap, exactly the cap ω = 1 − 10⁻⁹ past the kink, and at the exponential cap a stress
+    /// at or above the branch's (the cap keeps what the law would take). The draws are counted:
+    /// the test fails unless enough of them land past the kink, at the cap and on unloading.
+    #[test]
+    fn random_strain_paths_cover_the_kink_and_the_cap() {
+        // A 64-bit LCG (Knuth's MMIX constants): the crate has no random dependency.
+        let mut state = 0x9E37_79B9_7F4A_7C15u64;
+        let mut u = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for softening in [Softening::Linear, Softening::Exponential] {
+            let d = law(softening);
+            let (e0, w_f, f_t) = (d.e0(E), d.w_f(), d.f_t());
+            let cap = match softening {
+                Softening::Linear => OMEGA_MAX,
+                Softening::Exponential => OMEGA_MAX_EXPONENTIAL,
+            };
+            let (mut past_kink, mut at_cap, mut unloading, mut softening_branch) = (0, 0, 0, 0);
+            for _ in 0..200 {
+                let l = 0.2 * 100f64.powf(u());
+                let r_max = 40.0 * w_f / l;
+                // κ starts at e₀ (a trial raises the default history's κ = 0 to it).
+                let mut h = d.trial(E, l, CpHistory::default(), 0.0, 0.0);
+                for _ in 0..12 {
+                    let r = 0.1 * e0 * (r_max / (0.1 * e0)).powf(u());
+                    let theta = std::f64::consts::TAU * u();
+                    let (en, et) = (r * theta.cos(), r * theta.sin());
+                    let next = d.trial(E, l, h, en, et);
+                    assert!(
+                        next.kappa >= h.kappa && next.omega >= h.omega,
+                        "{next:?} after {h:?}"
+                    );
+                    assert!((0.0..=cap).contains(&next.omega), "{next:?}");
+                    if d.equivalent_strain(E, en, et) <= h.kappa {
+                        assert_eq!(next, h, "secant unloading");
+                        unloading += 1;
+                    }
+                    h = next;
+                    if h.omega == 0.0 {
+                        continue;
+                    }
+                    let (kappa, omega) = (h.kappa, h.omega);
+                    let sigma = (1.0 - omega) * E * kappa;
+                    let w = omega * kappa * l;
+                    match softening {
+                        Softening::Linear if kappa * l >= w_f => {
+                            assert_eq!(omega, OMEGA_MAX, "past the kink: {h:?}, l = {l}");
+                            past_kink += 1;
+                        }
+                        Softening::Linear => {
+                            let want = f_t * (1.0 - w / w_f);
+                            assert!(
+                                (sigma - want).abs() <= 1e-9 * f_t,
+                                "{h:?}, l = {l}: {sigma} vs {want}"
+                            );
+                            softening_branch += 1;
+                        }
+                        Softening::Exponential if omega == OMEGA_MAX_EXPONENTIAL => {
+                            let want = f_t * (-w / w_f).exp();
+                            assert!(sigma >= want * (1.0 - 1e-9), "{h:?}: {sigma} vs {want}");
+                            at_cap += 1;
+                        }
+                        Softening::Exponential => {
+                            let want = f_t * (-w / w_f).exp();
+                            assert!(
+                                (sigma - want).abs() <= 1e-9 * f_t,
+                                "{h:?}, l = {l}: {sigma} vs {want}"
+                            );
+                            softening_branch += 1;
+                        }
+                    }
+                }
+            }
+            println!(
+                "{softening:?}: {softening_branch} on the branch, {past_kink} past the kink, {at_cap} at the cap, {unloading} unloading"
+            );
+            // Each part of the range is drawn often. Measured with this seed: linear 324 steps
+            // on the branch, 1 998 past the kink, 1 845 unloading; exponential 1 237 on the
+            // branch, 1 086 at the cap, 1 889 unloading (2 400 steps each). The bounds are a
+            // third of the smallest or less.
+            assert!(
+                softening_branch >= 100 && unloading >= 500,
+                "{softening:?}: {softening_branch} on the branch, {unloading} unloading"
+            );
+            match softening {
+                Softening::Linear => assert!(past_kink >= 500, "{past_kink}"),
+                Softening::Exponential => assert!(at_cap >= 300, "{at_cap}"),
+            }
+        }
+    }
 }

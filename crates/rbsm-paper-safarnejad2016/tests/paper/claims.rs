@@ -143,6 +143,28 @@ fn rms(
 
 const COMPONENTS: [&str; 3] = ["sigma_xx", "sigma_yy", "sigma_xy"];
 
+/// Fails unless `rows` holds a row for both models, both uniform cases and every variable
+/// (`nu` under uniaxial tension when `with_nu`): a claim checked over rows that are not there
+/// would pass with nothing checked.
+fn assert_uniform_rows(seed: u64, rows: &[(Case, &'static str, &'static str, f64)], with_nu: bool) {
+    for case in [Case::PLATE_UNIAXIAL, Case::PLATE_PURE_SHEAR] {
+        for model in ["fe-rbsm", "rbsm"] {
+            let nu = (with_nu && case == Case::PLATE_UNIAXIAL).then_some("nu");
+            for var in COMPONENTS.iter().copied().chain(nu) {
+                let n = rows
+                    .iter()
+                    .filter(|r| r.0 == case && r.1 == model && r.2 == var)
+                    .count();
+                assert!(
+                    n > 0,
+                    "seed {seed}: no row of {model} {var} under {}",
+                    case.load.name()
+                );
+            }
+        }
+    }
+}
+
 /// The sections of claim 3: `(artefact, load, region)`.
 const SECTIONS: [(&str, &str, &str); 6] = [
     ("fig10", "uniaxial", "far_r_gt_4r0"),
@@ -167,6 +189,7 @@ fn uniform_fields_fe_rbsm_scatter_is_round_off_rbsm_is_not() {
     const FE_MAX_STD: f64 = 1e-9;
     const RBSM_MIN_STD: f64 = 1e-2;
     for d in quick() {
+        assert_uniform_rows(d.seed, &d.uniform_std, true);
         for &(case, model, var, std) in &d.uniform_std {
             println!(
                 "seed {} {} {model} {var}: std {std:.3e}",
@@ -200,6 +223,7 @@ fn uniform_fields_fe_rbsm_scatter_is_round_off_rbsm_is_not() {
 #[test]
 fn uniform_fields_recovered_fe_rbsm_exact_rbsm_smoothed() {
     for d in quick() {
+        assert_uniform_rows(d.seed, &d.uniform_std_recovered, false);
         for &(case, model, var, std) in &d.uniform_std_recovered {
             let raw = d
                 .uniform_std
