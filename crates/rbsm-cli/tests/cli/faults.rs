@@ -232,12 +232,25 @@ fn a_write_failure_at_any_file_of_an_incremental_run_is_a_typed_error_and_leaves
     assert_eq!(runs, 2 * 10, "{runs}");
 }
 
+/// Whether the environment variable `name` opts out of a test that needs what this machine
+/// may not have (root, `/dev/full`): set and not empty or `0`.
+fn opted_out(name: &str) -> bool {
+    std::env::var(name).is_ok_and(|v| !v.is_empty() && v != "0")
+}
+
 #[test]
 fn dev_full_is_a_typed_error_naming_the_file() {
     let full = Path::new("/dev/full");
-    let Ok(f) = std::fs::OpenOptions::new().write(true).open(full) else {
-        eprintln!("skipped: no writable /dev/full here");
-        return;
+    let f = match std::fs::OpenOptions::new().write(true).open(full) {
+        Ok(f) => f,
+        // Not a silent pass: where /dev/full is missing the run must say so.
+        Err(e) if opted_out("RBSM_TEST_NO_DEV_FULL") => {
+            eprintln!("not run (RBSM_TEST_NO_DEV_FULL is set): cannot open /dev/full: {e}");
+            return;
+        }
+        Err(e) => panic!(
+            "cannot open /dev/full for writing ({e}); set RBSM_TEST_NO_DEV_FULL=1 to run without this test"
+        ),
     };
     let mut s =
         rbsm_cli::output::CsvStream::create(rbsm_io::FailAfter::unlimited(f), full.into(), &["k"])
@@ -290,7 +303,12 @@ impl Drop for SmallDisk {
 fn a_full_disk_is_a_typed_error_and_keeps_the_earlier_output() {
     let dir = Scratch::new("full-disk");
     let Some(disk) = SmallDisk::mount(dir.path("disk")) else {
-        eprintln!("skipped: cannot mount a tmpfs here (the test needs root)");
+        // Not a silent pass: CI runs as root, and a run that cannot mount must say so.
+        assert!(
+            opted_out("RBSM_TEST_NO_ROOT"),
+            "cannot mount a 256 KiB tmpfs (the test needs root); set RBSM_TEST_NO_ROOT=1 to run without this test"
+        );
+        eprintln!("not run (RBSM_TEST_NO_ROOT is set): cannot mount a tmpfs");
         return;
     };
     let out = disk.0.join("out");

@@ -1,5 +1,6 @@
 //! Fuzzing the case format and the geometry: random well-formed cases (domains convex and not,
-//! up to 40 vertices, 0–4 holes of every kind, some nearly touching; s from L/3 to L/400; random
+//! up to 40 vertices, 0–4 holes of every kind, some nearly touching; s drawn from L/3 to L/400,
+//! then raised to keep area / s² ≤ [`MAX_CELLS`], so that L/s stays below about 55; random
 //! parts, conditions, materials and kinematics) and random malformed ones (a well-formed case
 //! with one mutation: a dropped key, a value of another type, NaN, ±inf, huge and tiny numbers,
 //! an unknown key).
@@ -8,6 +9,10 @@
 //! output; an error is typed (a validation variant of `CliError`, never an I/O or output one)
 //! and names its key or geometry; under an affine condition on the whole boundary, every CP
 //! stress of the FE kinematics is exact to 1e-8.
+//!
+//! Of the well-formed cases at least [`MIN_SOLVED_SHARE`] must solve and the patch test must
+//! check at least [`MIN_PATCH_SHARE`] of them (a typed error is a valid outcome of one case,
+//! not of most).
 //!
 //! `cargo test` runs [`CASES`] cases (half well-formed, half malformed), from fixed seeds;
 //! `RBSM_FUZZ_CASES=N` runs N, `RBSM_FUZZ_ONLY=K` only case K (as a failure report names it).
@@ -31,6 +36,19 @@ const CASES: usize = 500;
 const MAX_CELLS: f64 = 150.0;
 /// The cell cap of long fuzz runs.
 const MAX_CELLS_LONG: f64 = 3000.0;
+/// The share of well-formed cases that must solve (the rest are refused with typed errors: a
+/// hole placed anywhere, a part that selects nothing, a domain too thin for its s). Measured
+/// on the `cargo test` seeds: 98 of 250 (39 %; 97 refused by the tessellation, 18 by the
+/// domain, 18 by a condition, 10 empty selections, 8 solves, 1 cannot crack); 33 % leaves
+/// room for a few more refusals from a generator change, not for a regression that refuses
+/// valid cases by the dozen.
+const MIN_SOLVED_SHARE: f64 = 0.33;
+/// The share of well-formed cases whose FE CP stresses the patch test must check. Measured:
+/// 34 of 250 (81 drawn, 14 %); at least 10 %.
+const MIN_PATCH_SHARE: f64 = 0.10;
+/// The finest L / s the `cargo test` cases must reach under [`MAX_CELLS`] (measured 52.9, on
+/// a slender domain; L/400 is never drawn at 150 cells).
+const MIN_FINEST: f64 = 40.0;
 /// The FE kinematics, exact under a uniform strain.
 const FE: [&str; 3] = ["fe-rbsm", "fe-quad4", "fe-allman"];
 /// Every registered kinematics.
@@ -152,6 +170,8 @@ struct Expect {
     shape: String,
     /// Under an affine condition on the whole boundary: B (row by row), E, ν, plane strain.
     affine: Option<([[f64; 2]; 2], f64, f64, bool)>,
+    /// L / s as drawn (before a cracking case coarsens s).
+    l_over_s: f64,
 }
 
 /// A random well-formed case.
@@ -231,7 +251,9 @@ fn well_formed(d: &mut Draw, max_cells: f64) -> (Table, Expect) {
     };
     let outer_tags = tags.clone();
     let l = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    // s from L/3 to L/400, mostly coarse, then capped so that area / s² stays small.
+    // s from L/3 to L/400, mostly coarse, then capped so that area / s² ≤ max_cells: with 150
+    // cells L/s ≤ √(150 L²/area), about 12 on a square and 55 on the slenderest rectangle, so
+    // the finest draws are capped (the fuzz run asserts the range it reached).
     let s = (l / d.log(3.0, 400.0)).max((area / max_cells).sqrt());
 
     // Holes: circles, polygons and ellipses inside the outer boundary and apart from each other,
@@ -384,6 +406,7 @@ fn well_formed(d: &mut Draw, max_cells: f64) -> (Table, Expect) {
     let mut conditions = Vec::new();
     let mut expect = Expect {
         shape: format!("{kind}, {} holes, L/s = {:.0}", holes_count, l / s),
+        l_over_s: l / s,
         ..Expect::default()
     };
     let point = |d: &mut Draw| xy(d.range(lo[0], hi[0]), d.range(lo[1], hi[1]));
@@ -851,8 +874,9 @@ fn outcome(r: &Result<rbsm_cli::Report, CliError>) -> String {
     }
 }
 
-/// Checks a solved run's outputs: residuals, no NaN or inf, the FE patch test.
-fn check_outputs(out: &Path, expect: &Expect) -> Result<(), String> {
+/// Checks a solved run's outputs: residuals, no NaN or inf, the FE patch test; `Ok` holds the
+/// number of FE CP rows the patch test checked (0 without one).
+fn check_outputs(out: &Path, expect: &Expect) -> Result<usize, String> {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     for m in summary["models"].as_array().unwrap() {
@@ -877,6 +901,7 @@ fn check_outputs(out: &Path, expect: &Expect) -> Result<(), String> {
             return Err(format!("{name}: `{f}`"));
         }
     }
+    let mut checked = 0;
     if let Some((b, e, nu, plane_strain)) = expect.affine {
         let (exx, eyy, gxy) = (b[0][0], b[1][1], b[0][1] + b[1][0]);
         let mu = e / (2.0 * (1.0 + nu));
@@ -913,9 +938,10 @@ fn check_outputs(out: &Path, expect: &Expect) -> Result<(), String> {
                     ));
                 }
             }
+            checked += 1;
         }
     }
-    Ok(())
+    Ok(checked)
 }
 
 /// The variants an error of a case may be: validation errors, never an I/O or output one (a
@@ -955,14 +981,15 @@ fn names_its_place(message: &str) -> bool {
     .any(|w| message.contains(w))
 }
 
-/// Runs one case; `Err` describes a broken invariant.
+/// Runs one case; `Err` describes a broken invariant, `Ok` holds the FE CP rows the patch test
+/// checked.
 fn run_case(
     dir: &Scratch,
     k: usize,
     text: &str,
     expect: &Expect,
     mutation: &Mutation,
-) -> (String, Result<(), String>) {
+) -> (String, Result<usize, String>) {
     let case = dir.path(&format!("case{}.toml", k % 2));
     std::fs::write(&case, text).unwrap();
     let out = dir.path("out");
@@ -1008,7 +1035,7 @@ fn run_case(
                     "the error names no section, part or condition: {m}"
                 ))
             } else {
-                Ok(())
+                Ok(0)
             }
         }
     };
@@ -1039,6 +1066,10 @@ fn fuzz(family: &str, seed: u64, malformed: bool) {
     let dir = scratch(family);
     let mut tally: BTreeMap<String, usize> = BTreeMap::new();
     let mut failures = Vec::new();
+    // The well-formed cases run with the FE patch test, and those whose stresses it checked.
+    let (mut patch_cases, mut patch_checked) = (0usize, 0usize);
+    // The range of L / s the cases reached.
+    let (mut finest, mut coarsest) = (0.0f64, f64::INFINITY);
     for k in 0..total {
         if only().is_some_and(|o| o != k) {
             continue;
@@ -1055,6 +1086,9 @@ fn fuzz(family: &str, seed: u64, malformed: bool) {
         let text = toml::to_string(&case).unwrap();
         let (t, verdict) = run_case(&dir, k, &text, &expect, &mutation);
         *tally.entry(t).or_default() += 1;
+        patch_cases += usize::from(expect.affine.is_some());
+        (finest, coarsest) = (finest.max(expect.l_over_s), coarsest.min(expect.l_over_s));
+        patch_checked += usize::from(verdict.as_ref().is_ok_and(|&rows| rows > 0));
         if (k + 1) % 1000 == 0 {
             eprintln!(
                 "fuzz {family}: {} cases, {} failures so far",
@@ -1071,13 +1105,35 @@ fn fuzz(family: &str, seed: u64, malformed: bool) {
             ));
         }
     }
-    eprintln!("fuzz {family}: {total} cases: {tally:?}");
+    eprintln!(
+        "fuzz {family}: {total} cases: {tally:?}; {patch_checked} of {patch_cases} patch-test cases checked; L/s from {coarsest:.1} to {finest:.1}"
+    );
     assert!(
         failures.is_empty(),
         "{} of {total} {family} cases broke an invariant:\n{}",
         failures.len(),
         failures.join("\n---\n")
     );
+    // A typed error is a valid outcome of one case, not of most: a regression that refuses
+    // valid cases (or stops the patch test from running) must fail the run, not the tally.
+    if !malformed && only().is_none() {
+        let solved = tally.get("solved").copied().unwrap_or(0);
+        assert!(
+            solved as f64 >= MIN_SOLVED_SHARE * total as f64,
+            "only {solved} of {total} well-formed cases solved (at least {:.0} % expected): {tally:?}",
+            100.0 * MIN_SOLVED_SHARE
+        );
+        if cases() == CASES {
+            assert!(
+                finest >= MIN_FINEST,
+                "the finest case has L/s = {finest:.1} (at least {MIN_FINEST} expected)"
+            );
+        }
+        assert!(
+            patch_checked as f64 >= MIN_PATCH_SHARE * total as f64,
+            "the FE patch test checked the stresses of only {patch_checked} of {total} well-formed cases ({patch_cases} drawn)"
+        );
+    }
 }
 
 #[test]

@@ -156,12 +156,11 @@ fn mesh_figures_draw_every_cell_and_match_the_committed_svgs() {
 fn the_committed_convergence_figure_is_what_its_committed_csv_draws() {
     use rbsm_paper_safarnejad2016::artefacts::hole_convergence::MEAN_FILE;
     use rbsm_paper_safarnejad2016::figures::{HOLE_CONVERGENCE_FIGURE, hole_convergence_figure};
-    if !results().join(MEAN_FILE).is_file() {
-        // Not yet regenerated into results/ (`cargo xtask reproduce --check` reports the missing
-        // CSV files); once committed, the figure must match it.
-        eprintln!("results/{MEAN_FILE} is not committed yet: nothing to compare");
-        return;
-    }
+    // The CSV is committed: a missing one is a failure, not a test with nothing to compare.
+    assert!(
+        results().join(MEAN_FILE).is_file(),
+        "results/{MEAN_FILE} is missing: run `cargo xtask reproduce`"
+    );
     let (name, svg) = hole_convergence_figure(&results()).unwrap();
     assert_eq!(name, HOLE_CONVERGENCE_FIGURE);
     let committed =

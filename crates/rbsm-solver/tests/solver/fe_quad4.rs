@@ -68,7 +68,7 @@ fn near_hole_errors(k: &dyn Kinematics, t: &Tessellation, law: &ElasticLaw) -> N
 }
 
 #[test]
-fn plate_with_hole_near_hole_error_is_measured() {
+fn plate_with_hole_near_hole_error_is_measured_and_below_the_fe_rbsm() {
     let law = law();
     let models: [(&str, &dyn Kinematics); 3] = [
         ("fe-rbsm", &FeCst),
@@ -125,6 +125,22 @@ fn plate_with_hole_near_hole_error_is_measured() {
             mean[m][2]
         );
     }
+    // What docs/src/kinematics/fe-quad4.md says of these meshes: the Q4 element lowers the
+    // FE-RBSM's σxx error near the hole, by at least 10 % (measured, mean of the three seeds:
+    // 0.268 against 0.348, 23 %), but not to the RBSM's (0.208).
+    let [fe_rbsm, rbsm, quad4] = mean;
+    assert!(
+        quad4[0] <= 0.9 * fe_rbsm[0],
+        "fe-quad4 σxx {:.3} against fe-rbsm {:.3}",
+        quad4[0],
+        fe_rbsm[0]
+    );
+    assert!(
+        quad4[0] > rbsm[0],
+        "fe-quad4 σxx {:.3} against rbsm {:.3}",
+        quad4[0],
+        rbsm[0]
+    );
 }
 
 /// The size the model is meant for: uniaxial tension on a 316 mm square with s = 1 mm (about
