@@ -1414,29 +1414,36 @@ pub fn ellipse_perimeter(a: f64, b: f64) -> f64 {
 pub fn ellipse_vertices(centre: Xy, semi_axes: Xy, angle: f64, n: usize) -> Vec<Xy> {
     let [a, b] = semi_axes;
     let at = |t: f64| (a * t.cos(), b * t.sin());
-    // Arc length on a fine parameter grid, then inverted by linear interpolation.
+    // Arc length on a fine parameter grid, then inverted by linear interpolation. The grid is
+    // walked twice (its length, then the vertices) rather than stored: up to 2^22 points.
     let m = (256 * n.max(1)).min(1 << 22);
-    let mut cum = Vec::with_capacity(m + 1);
-    cum.push(0.0);
+    let point = |k: usize| at(2.0 * PI * k as f64 / m as f64);
+    let chord = |p: (f64, f64), q: (f64, f64)| ((q.0 - p.0).powi(2) + (q.1 - p.1).powi(2)).sqrt();
+    let mut total = 0.0;
     let mut prev = at(0.0);
     for k in 1..=m {
-        let p = at(2.0 * PI * k as f64 / m as f64);
-        let d = ((p.0 - prev.0).powi(2) + (p.1 - prev.1).powi(2)).sqrt();
-        cum.push(cum[k - 1] + d);
+        let p = point(k);
+        total += chord(prev, p);
         prev = p;
     }
-    let total = cum[m];
     let (sa, ca) = angle.sin_cos();
-    let mut j = 0;
+    // The segment j of the grid, from cum[j] to cum[j + 1].
+    let (mut j, mut cum_j) = (0usize, 0.0f64);
+    let mut p_j1 = point(1);
+    let mut cum_j1 = chord(at(0.0), p_j1);
     (0..n)
         .map(|k| {
             let target = total * k as f64 / n as f64;
-            while j + 1 < m && cum[j + 1] < target {
+            while j + 1 < m && cum_j1 < target {
                 j += 1;
+                cum_j = cum_j1;
+                let p = point(j + 1);
+                cum_j1 += chord(p_j1, p);
+                p_j1 = p;
             }
-            let span = cum[j + 1] - cum[j];
+            let span = cum_j1 - cum_j;
             let f = if span > 0.0 {
-                ((target - cum[j]) / span).clamp(0.0, 1.0)
+                ((target - cum_j) / span).clamp(0.0, 1.0)
             } else {
                 0.0
             };

@@ -1792,4 +1792,21 @@ v = 0.0
             assert!(m.contains("conditions[1]") && m.contains("too large"), "{m}");
         }
     }
+
+    /// Malformed case 539 of the long run: an ellipse's semi-axis of 1e30 took the default
+    /// vertex count to its cap of 20 000, and the arc-length table of 2^22 points (32 MB) was
+    /// built before the memory estimate, above its 16 MB; the table is now walked, not stored.
+    #[test]
+    fn a_huge_ellipse_is_refused_by_the_domain_without_its_arc_length_table() {
+        let e = run(
+            "reg-huge-ellipse",
+            &case(&format!(
+                "{SQUARE}\n\n[[domain.holes]]\nkind = \"ellipse\"\ncentre = [5.0, 5.0]\nsemi_axes = [1e30, 1.0]"
+            )),
+        );
+        assert!(matches!(e, CliError::Domain(_)), "{e:?}");
+        let v = rbsm_cli::case::ellipse_vertices([0.0, 0.0], [1e30, 1.0], 0.0, 20_000);
+        assert_eq!(v.len(), 20_000);
+        assert_eq!(v[0], [1e30, 0.0]);
+    }
 }
