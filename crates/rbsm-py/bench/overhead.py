@@ -5,10 +5,13 @@
 
 The case: the FE-RBSM in uniaxial tension on a 316.2 mm square at s = 1 mm (about 10^5 cells),
 every default output (cells.csv, contact_points.csv, reactions.csv, triangles.csv). Alternating
-runs of `rbsm run --quiet` (the process, wall clock) and, in this process, `rbsm.run(case)`
-alone and followed by `result.write(folder)`; the least of each is reported.
+runs of `rbsm run --quiet` (the process) and, in this process, `rbsm.run(case)` alone and
+followed by `result.write(folder)`; the least wall-clock and the least CPU time (user + system,
+all threads: the steadier figure on a loaded machine) of each are reported.
 """
 
+import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -59,22 +62,38 @@ def main():
     case = rbsm.Case.from_toml(case_file)
     cli, py_run, py_write = [], [], []
     cells = None
+
+    def children_cpu():
+        r = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return r.ru_utime + r.ru_stime
+
+    def own_cpu():
+        r = resource.getrusage(resource.RUSAGE_SELF)
+        return r.ru_utime + r.ru_stime
+
     for k in range(repeats):
-        t = time.perf_counter()
-        subprocess.run([str(binary), "run", str(case_file), "--out", str(tmp / "cli"), "--quiet"], check=True)
-        cli.append(time.perf_counter() - t)
-        t = time.perf_counter()
+        t, u = time.perf_counter(), children_cpu()
+        subprocess.run(
+            [str(binary), "run", str(case_file), "--out", str(tmp / "cli"), "--quiet"],
+            check=True,
+            stdout=subprocess.DEVNULL,
+        )
+        cli.append((time.perf_counter() - t, children_cpu() - u))
+        t, u = time.perf_counter(), own_cpu()
         result = rbsm.run(case)
-        py_run.append(time.perf_counter() - t)
+        py_run.append((time.perf_counter() - t, own_cpu() - u))
         result.write(tmp / "py")
-        py_write.append(time.perf_counter() - t)
+        py_write.append((time.perf_counter() - t, own_cpu() - u))
         cells = result.tessellation.cell_count
         del result
-    c, r, w = min(cli), min(py_run), min(py_write)
-    print(f"{cells} cells, best of {repeats}:")
-    print(f"  rbsm run (process)            {c:7.3f} s")
-    print(f"  rbsm.run(case)                {r:7.3f} s  ({100 * (r - c) / c:+.1f} % of the command)")
-    print(f"  rbsm.run(case) + write        {w:7.3f} s  ({100 * (w - c) / c:+.1f} % of the command)")
+    print(f"{cells} cells, best of {repeats} (wall s, CPU s), load average {os.getloadavg()[0]:.1f}:")
+    c = [min(x[i] for x in cli) for i in (0, 1)]
+    for name, runs in (("rbsm run (the command)", cli), ("rbsm.run(case)", py_run), ("rbsm.run(case) + write", py_write)):
+        b = [min(x[i] for x in runs) for i in (0, 1)]
+        print(
+            f"  {name:24s} wall {b[0]:7.3f} ({100 * (b[0] - c[0]) / c[0]:+6.1f} %)"
+            f"  CPU {b[1]:7.3f} ({100 * (b[1] - c[1]) / c[1]:+6.1f} %)"
+        )
     same = all(
         (tmp / "cli" / n).read_bytes() == (tmp / "py" / n).read_bytes()
         for n in ("cells.csv", "contact_points.csv", "reactions.csv", "triangles.csv")

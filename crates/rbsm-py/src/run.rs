@@ -176,9 +176,11 @@ fn solve(
                 }
                 let cps = phases.time("contact points", Some(id), || kin.contact_points(&tess));
                 summary.contact_points = Some(cps.len());
+                // The command computes these while it writes `contact_points.csv`.
+                let states = phases.time("recovery", Some(id), || {
+                    rbsm_solver::recovery::cp_states_recovered(kin, &tess, law, &cps, &sol.q)
+                });
                 let mut a = phases.time("arrays", Some(id), || {
-                    let states =
-                        rbsm_solver::recovery::cp_states_recovered(kin, &tess, law, &cps, &sol.q);
                     let mut a = Arrays {
                         id: id.to_owned(),
                         dofs: sol.q.clone(),
