@@ -201,6 +201,17 @@ pub enum GeometryError {
         /// Nuclei it would get.
         n: usize,
     },
+    /// Splitting the boundary subsegments that other boundary nuclei encroach did not end (two
+    /// boundary components closer than about $10^{-12}\,s$).
+    #[error(
+        "splitting encroached boundary subsegments did not end after {passes} passes ({splits} splits): two boundary parts are closer than about 1e-12 s"
+    )]
+    BoundaryRefinementStalled {
+        /// Passes made.
+        passes: usize,
+        /// Subsegments split.
+        splits: usize,
+    },
     /// Random sequential addition stopped placing nuclei.
     #[error(
         "random sequential addition stalled: {placed} of {target} nuclei placed after {rejections} consecutive rejections (lower d_min or s)"

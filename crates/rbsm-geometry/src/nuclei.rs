@@ -101,14 +101,48 @@ fn uniform01(rng: &mut NucleiRng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-/// Boundary nuclei of every component, their tags, and the region $\Omega_h$ they bound.
-pub(crate) fn boundary_nuclei(domain: &Domain, s: f64) -> Result<(Nuclei, Region), GeometryError> {
-    let mut points = Vec::new();
-    let mut tags: Vec<Vec<PartId>> = Vec::new();
-    let mut outer = None;
-    let mut holes = Vec::new();
+/// Where a boundary nucleus sits on its component: what splitting a subsegment needs.
+#[derive(Debug, Clone, Copy)]
+enum At {
+    /// On edge `edge` of a polygon; `corner`: at its first vertex.
+    Edge { edge: usize, corner: bool },
+    /// On a circle at polar angle `phi`.
+    Arc { phi: f64 },
+}
+
+/// A boundary nucleus during the construction.
+#[derive(Debug, Clone)]
+struct BoundaryNucleus {
+    p: Point2,
+    tags: Vec<PartId>,
+    at: At,
+}
+
+/// The nuclei a circle of radius `radius` gets at spacing `s`: $\mathrm{round}(2\pi r/s)$ (made
+/// even on a disc's rim); a circle smaller than that rule allows (fewer than 3) gets 6, at the
+/// local spacing $r$ of its own size.
+fn circle_count(radius: f64, s: f64, rim: bool) -> usize {
+    let n = if rim {
+        2 * (std::f64::consts::PI * radius / s).round() as usize
+    } else {
+        (std::f64::consts::TAU * radius / s).round() as usize
+    };
+    if n < 3 { SMALL_CIRCLE_NUCLEI } else { n }
+}
+
+/// The nuclei of a circle below the spacing rule's 3 (a hole smaller than about $s/2$).
+const SMALL_CIRCLE_NUCLEI: usize = 6;
+
+/// The most passes of encroachment splitting (each at least halves the subsegments it splits;
+/// a gap of $10^{-12}\,s$ needs about 40).
+const MAX_SPLIT_PASSES: usize = 200;
+
+/// Boundary nuclei of every component at spacing $s$, each component's in order around it.
+fn initial_boundary(domain: &Domain, s: f64) -> Vec<Vec<BoundaryNucleus>> {
+    let mut out = Vec::with_capacity(domain.components.len());
     for (ci, comp) in domain.components.iter().enumerate() {
-        let shape = match &comp.shape {
+        let mut ring = Vec::new();
+        match &comp.shape {
             Shape::Polygon {
                 vertices,
                 edge_parts,
@@ -119,18 +153,21 @@ pub(crate) fn boundary_nuclei(domain: &Domain, s: f64) -> Result<(Nuclei, Region
                     let ne = ((b - a).norm() / s).round().max(1.0) as usize;
                     for m in 0..ne {
                         let t = m as f64 / ne as f64;
-                        points.push(a + t * (b - a));
                         let mut tag = vec![edge_parts[k]];
                         if m == 0 {
                             tag.push(edge_parts[(k + n - 1) % n]);
                         }
                         tag.extend(comp.whole);
                         tag.sort();
-                        tags.push(tag);
+                        ring.push(BoundaryNucleus {
+                            p: a + t * (b - a),
+                            tags: tag,
+                            at: At::Edge {
+                                edge: k,
+                                corner: m == 0,
+                            },
+                        });
                     }
-                }
-                RegionShape::Polygon {
-                    vertices: vertices.clone(),
                 }
             }
             Shape::Circle {
@@ -138,30 +175,151 @@ pub(crate) fn boundary_nuclei(domain: &Domain, s: f64) -> Result<(Nuclei, Region
                 radius,
                 part,
             } => {
-                let n = if ci == 0 {
-                    2 * (std::f64::consts::PI * radius / s).round() as usize
-                } else {
-                    (std::f64::consts::TAU * radius / s).round() as usize
-                };
-                if n < 3 {
-                    return Err(GeometryError::CircleTooFewNuclei {
-                        part: domain.part(*part).name.clone(),
-                        radius: *radius,
-                        s,
-                        n,
+                let n = circle_count(*radius, s, ci == 0);
+                for k in 0..n {
+                    let phi =
+                        std::f64::consts::FRAC_PI_2 + std::f64::consts::TAU * k as f64 / n as f64;
+                    ring.push(BoundaryNucleus {
+                        p: Point2::new(
+                            centre.x + radius * phi.cos(),
+                            centre.y + radius * phi.sin(),
+                        ),
+                        tags: vec![*part],
+                        at: At::Arc { phi },
                     });
                 }
-                let ring: Vec<Point2> = (0..n)
-                    .map(|k| {
-                        let phi = std::f64::consts::FRAC_PI_2
-                            + std::f64::consts::TAU * k as f64 / n as f64;
-                        Point2::new(centre.x + radius * phi.cos(), centre.y + radius * phi.sin())
-                    })
-                    .collect();
-                points.extend_from_slice(&ring);
-                tags.extend(std::iter::repeat_n(vec![*part], n));
-                RegionShape::inscribed(*centre, ring)
             }
+        }
+        out.push(ring);
+    }
+    out
+}
+
+/// The nucleus that splits the subsegment from `a` to `b` (the next nucleus of the ring) of
+/// component `comp`: the midpoint of a straight subsegment with no corner end or two; on a
+/// subsegment with one corner end, the point at distance $2^m s$ from the corner nearest to its
+/// middle (concentric shells: around a corner the nuclei of both edges then sit at the same
+/// distances from it); the arc midpoint on a circle.
+fn split_point(
+    comp: &crate::domain::Component,
+    a: &BoundaryNucleus,
+    b: &BoundaryNucleus,
+    s: f64,
+) -> BoundaryNucleus {
+    match (&comp.shape, a.at) {
+        (Shape::Polygon { edge_parts, .. }, At::Edge { edge, corner }) => {
+            let b_corner = matches!(b.at, At::Edge { corner: true, .. });
+            let len = (b.p - a.p).norm();
+            let p = if corner != b_corner {
+                let (apex, other) = if corner { (a.p, b.p) } else { (b.p, a.p) };
+                let m = (len / (2.0 * s)).log2().round();
+                let d = s * m.exp2();
+                apex + (other - apex) * (d / len)
+            } else {
+                midpoint(a.p, b.p)
+            };
+            let mut tags = vec![edge_parts[edge]];
+            tags.extend(comp.whole);
+            tags.sort();
+            BoundaryNucleus {
+                p,
+                tags,
+                at: At::Edge {
+                    edge,
+                    corner: false,
+                },
+            }
+        }
+        (
+            Shape::Circle {
+                centre,
+                radius,
+                part,
+            },
+            At::Arc { phi: pa },
+        ) => {
+            let At::Arc { phi: pb } = b.at else {
+                unreachable!("a circle's nuclei are on arcs")
+            };
+            let phi = pa + 0.5 * (pb - pa).rem_euclid(std::f64::consts::TAU);
+            BoundaryNucleus {
+                p: Point2::new(centre.x + radius * phi.cos(), centre.y + radius * phi.sin()),
+                tags: vec![*part],
+                at: At::Arc { phi },
+            }
+        }
+        _ => unreachable!("a nucleus's position matches its component's shape"),
+    }
+}
+
+/// Splits every boundary subsegment encroached by a boundary nucleus (one strictly inside its
+/// diametral disc, whatever component it is on) until none is; returns the number of splits.
+fn split_encroached(
+    domain: &Domain,
+    rings: &mut [Vec<BoundaryNucleus>],
+    s: f64,
+) -> Result<usize, GeometryError> {
+    let (lo, hi) = domain.bounding_box();
+    let mut splits = 0;
+    for _ in 0..MAX_SPLIT_PASSES {
+        let max_half = rings
+            .iter()
+            .flat_map(|r| (0..r.len()).map(move |k| 0.5 * (r[(k + 1) % r.len()].p - r[k].p).norm()))
+            .fold(0.0, f64::max);
+        let all: Vec<Point2> = rings.iter().flatten().map(|b| b.p).collect();
+        let mut grid = Grid::new(lo, hi, max_half.max(1e-6 * s));
+        for p in &all {
+            grid.insert(*p);
+        }
+        let mut split_now = 0;
+        for (ci, ring) in rings.iter_mut().enumerate() {
+            let m = ring.len();
+            let mut next = Vec::with_capacity(m);
+            for k in 0..m {
+                let (a, b) = (&ring[k], &ring[(k + 1) % m]);
+                next.push(a.clone());
+                let (pa, pb) = (a.p, b.p);
+                let encroached = grid.any_near(midpoint(pa, pb), |j| {
+                    let c = all[j];
+                    c != pa && c != pb && (pa - c).dot(&(pb - c)) < 0.0
+                });
+                if encroached {
+                    next.push(split_point(&domain.components[ci], a, b, s));
+                    split_now += 1;
+                }
+            }
+            *ring = next;
+        }
+        if split_now == 0 {
+            return Ok(splits);
+        }
+        splits += split_now;
+    }
+    Err(GeometryError::BoundaryRefinementStalled {
+        passes: MAX_SPLIT_PASSES,
+        splits,
+    })
+}
+
+/// Boundary nuclei of every component, their tags, and the region $\Omega_h$ they bound: at
+/// spacing $s$, then every subsegment encroached by another boundary nucleus split (see the
+/// module docs).
+pub(crate) fn boundary_nuclei(domain: &Domain, s: f64) -> Result<(Nuclei, Region), GeometryError> {
+    let mut rings = initial_boundary(domain, s);
+    split_encroached(domain, &mut rings, s)?;
+    let mut points = Vec::new();
+    let mut tags: Vec<Vec<PartId>> = Vec::new();
+    let mut outer = None;
+    let mut holes = Vec::new();
+    for (ci, (comp, ring)) in domain.components.iter().zip(rings).enumerate() {
+        let ring_points: Vec<Point2> = ring.iter().map(|b| b.p).collect();
+        points.extend_from_slice(&ring_points);
+        tags.extend(ring.into_iter().map(|b| b.tags));
+        let shape = match &comp.shape {
+            Shape::Polygon { vertices, .. } => RegionShape::Polygon {
+                vertices: vertices.clone(),
+            },
+            Shape::Circle { centre, .. } => RegionShape::inscribed(*centre, ring_points),
         };
         if ci == 0 {
             outer = Some(shape);

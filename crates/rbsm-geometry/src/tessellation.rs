@@ -270,7 +270,16 @@ impl Tessellation {
                         && tags[v[1] as usize].contains(part)
                         && tags[v[2] as usize].contains(part)
                 });
-                (o != 0.0 && !sliver && region.contains(g)).then_some(v)
+                // So do three boundary nuclei on one straight line across parts (a notch's mouth
+                // in line with the edge it cuts): a triangle of round-off area, never a cell's.
+                let flat = v.iter().all(|&i| !tags[i as usize].is_empty()) && {
+                    let l2 = (p[1] - p[0])
+                        .norm_squared()
+                        .max((p[2] - p[1]).norm_squared())
+                        .max((p[0] - p[2]).norm_squared());
+                    o.abs() <= 1e-12 * l2
+                };
+                (o != 0.0 && !sliver && !flat && region.contains(g)).then_some(v)
             })
             .collect();
         let mut new_id = vec![TriId::NONE; n_old];

@@ -195,10 +195,7 @@ fn random_domain(d: &mut Draw) -> (Domain, f64, String) {
             let half = len * (angle / 2.0).tan();
             let out = m.coords.normalize();
             let tang = (b - a).normalize() * half.min(0.45 * (b - a).norm());
-            outline.splice(
-                k + 1..k + 1,
-                [m - tang, m + out * len, m + tang].into_iter(),
-            );
+            outline.splice(k + 1..k + 1, [m - tang, m + out * len, m + tang]);
             what += &format!(", spike {:.0}°", angle.to_degrees());
         }
         1 => {
@@ -210,7 +207,7 @@ fn random_domain(d: &mut Draw) -> (Domain, f64, String) {
             let tang = (b - a).normalize() * w;
             outline.splice(
                 k + 1..k + 1,
-                [m - tang, m - tang + inward, m + tang + inward, m + tang].into_iter(),
+                [m - tang, m - tang + inward, m + tang + inward, m + tang],
             );
             what += ", slit 0.2 s";
         }

@@ -422,10 +422,10 @@ fn bad_inputs_return_their_errors() {
         }],
     )
     .unwrap();
-    assert!(matches!(
-        generate_nuclei(&small_hole, &NucleiParams::new(5.0, 1)),
-        Err(GeometryError::CircleTooFewNuclei { n: 1, .. })
-    ));
+    // A circle below the spacing rule's 3 nuclei gets 6 at its own size (no longer refused).
+    let n = generate_nuclei(&small_hole, &NucleiParams::new(5.0, 1)).unwrap();
+    let hole = small_hole.part_id("hole0").unwrap();
+    assert_eq!(n.tags.iter().filter(|t| t.contains(&hole)).count(), 6);
     assert!(matches!(
         square_lattice(&plate_with_hole(), 3.0),
         Err(GeometryError::LatticeNeedsRectangle)
@@ -499,7 +499,8 @@ fn bad_inputs_return_their_errors() {
         ),
         "{err}"
     );
-    // A hole very close to an edge: the boundary edges cannot all be Gabriel.
+    // A hole 0.5 mm from an edge at s = 3 mm: the encroached subsegments are split, so the
+    // boundary edges are all Gabriel and it tessellates (it was refused before).
     let tight = Domain::try_new(
         Outline::Rectangle {
             min: p(-50.0, -50.0),
@@ -512,17 +513,7 @@ fn bad_inputs_return_their_errors() {
     )
     .unwrap();
     let n = generate_nuclei(&tight, &NucleiParams::new(3.0, 1)).unwrap();
-    let err = Tessellation::try_from_nuclei(&tight, &n.points, &n.tags).unwrap_err();
-    assert!(
-        matches!(
-            err,
-            GeometryError::BoundaryEdgeNotDelaunay { .. }
-                | GeometryError::NegativeBoundaryHalfFacet { .. }
-                | GeometryError::CircumcentreOutside { .. }
-                | GeometryError::StrayBoundaryEdge { .. }
-        ),
-        "{err}"
-    );
+    Tessellation::try_from_nuclei(&tight, &n.points, &n.tags).unwrap();
     // Collinear nuclei.
     let line = Domain::try_rectangle(0.0, 0.0, 1.0, 1.0).unwrap();
     let pts = [p(0.0, 0.0), p(0.5, 0.0), p(1.0, 0.0)];
