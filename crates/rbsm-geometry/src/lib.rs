@@ -30,13 +30,50 @@
 //! two) halves, and a cell's area is half the sum of the sub-triangle areas around it. The
 //! FE-RBSM's contact points are the half-facets' midpoints; the RBSM's are the facets' midpoints.
 //!
-//! Boundary nuclei sit on the boundary ("G-B" geometry). Interior nuclei are rejected inside the
-//! diametral disc of every boundary edge, which makes every boundary edge a Gabriel edge: it is
-//! then a Delaunay edge (no constrained triangulation is needed), its opposite angle is at most
-//! 90° (no negative boundary half-facet) and the dual cells coincide with the Voronoi cells
-//! clipped to $\Omega_h$. [`Tessellation::try_from_nuclei`] checks all three and reports a typed
-//! error naming the edge or triangle otherwise (a hole too close to an edge or to another hole is
-//! the usual cause).
+//! # The guarantee: every valid domain tessellates
+//! Boundary nuclei sit on the boundary ("G-B" geometry). For every [`Domain`] (any simple polygon,
+//! rectangle or disc with any simple holes inside it and apart from each other) and every $s$
+//! with $s^2$ below its area, [`generate_nuclei`] gives nuclei whose
+//! [`Tessellation::try_from_nuclei`] succeeds: every boundary edge is a Delaunay edge, every
+//! boundary half-facet is non-negative, every Voronoi vertex lies in $\Omega_h$, and the cells
+//! tile $\Omega_h$ exactly. The argument:
+//! 1. **Boundary nuclei.** Each part gets nuclei at spacing about $s$ (a circle too small for
+//!    3 of them gets 6, at its own radius). Then every boundary *subsegment* (two consecutive
+//!    boundary nuclei) with a boundary nucleus of any component strictly inside its diametral
+//!    disc is split — a hole near the edge or near another hole, an acute corner whose edges got
+//!    unequal spacings — pass after pass until none is (Ruppert's and Shewchuk's Delaunay
+//!    refinement, restricted to the boundary). Splitting ends: a subsegment of length $\ell$ is
+//!    encroached only by a nucleus within $\ell/2$ of its midpoint, so subsegments stop
+//!    shrinking at about the distance to the nearest other feature; at a corner, a subsegment
+//!    with one corner end is split at distance $2^m s$ from the corner (concentric shells), so
+//!    the nuclei of both edges sit at the same distances from it and, for any corner angle
+//!    $\theta$, cannot encroach each other (the isosceles triangle they form with the corner has
+//!    base angles $(180° - \theta)/2 < 90°$). More than 200 passes (two parts about
+//!    $10^{-12}\,s$ apart) is a typed error.
+//! 2. **Interior nuclei** are rejected inside the diametral disc of every subsegment. So no
+//!    nucleus is strictly inside any subsegment's diametral disc: every boundary edge is a
+//!    *Gabriel* edge, hence a Delaunay edge (its diametral circle is an empty circle through
+//!    its ends). With all of $\partial\Omega_h$ made of Delaunay edges, the Delaunay triangles
+//!    inside $\Omega_h$ tile it exactly (no constrained triangulation is needed) and the dual cells
+//!    are the Voronoi cells clipped to $\Omega_h$.
+//! 3. **Boundary half-facets.** The triangle on a boundary edge has its third nucleus outside
+//!    the edge's open diametral disc, so the angle there is at most 90° and
+//!    $h = \tfrac l2\cot\gamma \ge 0$; $h = 0$ only for a nucleus exactly on the circle (four
+//!    cocircular nuclei), and then the facet of length $b < 10^{-9}\,s$ is dropped, as every
+//!    zero-length facet is (its half-facets get `FacetId::NONE`), so the cell areas are unchanged.
+//! 4. **Voronoi vertices.** If the circumcentre $\mathbf z$ of a kept triangle $T$ lay outside
+//!    $\Omega_h$, the segment from a point of $T$ to $\mathbf z$ would leave $\Omega_h$ through a
+//!    boundary edge $ab$; its open circumdisc $D$ (centre $\mathbf z$, holding no nucleus) then
+//!    meets the line $ab$ in a chord inside $ab$, and the cap of $D$ on $T$'s side of it — less
+//!    than half of $D$, since $\mathbf z$ is on the other side — lies in the diametral disc of
+//!    $ab$ and holds a vertex of $T$: $ab$ would be encroached (Ruppert 1995; Shewchuk 2002,
+//!    "Delaunay refinement algorithms for triangular mesh generation", Lemma 1).
+//!
+//! Where no subsegment is encroached (the paper's squares, plate and disc; the fracture
+//! benchmarks' specimens) nothing is split and the nuclei are those of the plain spacing rule,
+//! bit for bit. A user's own nuclei ([`nuclei_from_points`]) are not refined: their boundary
+//! edges must be Gabriel already, and [`Tessellation::try_from_nuclei`] checks all of the above,
+//! reporting a typed error naming the edge or triangle otherwise.
 //!
 //! # Determinism
 //! The nuclei depend only on the domain, the parameters and the seed ([`NucleiRng`] is ChaCha8):

@@ -5,7 +5,13 @@
 //!   segments, its end points (corners) included; a circle of radius $r$ gets
 //!   $\mathrm{round}(2\pi r/s)$ equally spaced nuclei starting at the pole $\varphi = \pi/2$ — for
 //!   a disc's rim the count is made even, so that both poles $(0, \pm r)$ are nuclei (the Brazilian
-//!   test loads them).
+//!   test loads them); a circle that rule gives fewer than 3 (a hole of radius below about
+//!   $0.4\,s$) gets 6, at the local spacing $r$. Then every subsegment (two consecutive boundary
+//!   nuclei) with another boundary nucleus strictly inside its diametral disc is split — at its
+//!   midpoint, at its arc midpoint on a circle, or at distance $2^m s$ from a corner it ends at
+//!   (the power of two nearest its middle: concentric shells) — pass after pass, in a fixed
+//!   order, until none is (the crate docs give the argument). Where nothing is encroached
+//!   nothing is split: the nuclei are those of the spacing rule alone.
 //! * **Interior.** Uniform candidates in $\Omega_h$ are accepted if (a) they are at least
 //!   $d_{\min}$ from every accepted nucleus (boundary nuclei included) and (b) they lie outside the
 //!   diametral disc of every boundary edge, which makes every boundary edge a Gabriel edge
