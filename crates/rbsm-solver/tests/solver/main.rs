@@ -5,6 +5,7 @@
 
 mod common;
 
+mod any_geometry;
 mod augmented;
 mod cracking;
 mod fe_allman;
