@@ -24,6 +24,17 @@ use toml::{Table, Value};
 
 use crate::{Csv, Scratch};
 
+/// The geometry's refusals that the meshing guarantee rules out for a valid domain (the
+/// geometry crate's docs): each fails a well-formed case.
+const GEOMETRY_REFUSALS: [&str; 7] = [
+    "NegativeBoundaryHalfFacet",
+    "BoundaryEdgeNotDelaunay",
+    "StrayBoundaryEdge",
+    "CircumcentreOutside",
+    "CircleTooFewNuclei",
+    "NucleusNotTriangulated",
+    "BoundaryRefinementStalled",
+];
 /// Cases in `cargo test` (half of them well-formed).
 const CASES: usize = 500;
 /// The largest number of cells a well-formed case asks for (area / s²) in `cargo test`; runs of
@@ -846,6 +857,14 @@ fn outcome(r: &Result<rbsm_cli::Report, CliError>) -> String {
         Err(e) => {
             let debug = format!("{e:?}");
             let variant: String = debug.chars().take_while(|c| c.is_alphanumeric()).collect();
+            if let CliError::Tessellation(g) = e {
+                // The geometry's own variant: a refusal of a valid domain shows by name.
+                let inner: String = format!("{g:?}")
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric())
+                    .collect();
+                return format!("error {variant}({inner})");
+            }
             format!("error {variant}")
         }
     }
@@ -1054,6 +1073,14 @@ fn fuzz(family: &str, seed: u64, malformed: bool) {
         };
         let text = toml::to_string(&case).unwrap();
         let (t, verdict) = run_case(&dir, k, &text, &expect, &mutation);
+        // The meshing guarantee: a valid domain is never refused for its geometry.
+        let refused = GEOMETRY_REFUSALS
+            .iter()
+            .any(|v| t == format!("error Tessellation({v})"));
+        let verdict = match verdict {
+            Ok(()) if refused && !malformed => Err(format!("a valid domain refused: {t}")),
+            v => v,
+        };
         *tally.entry(t).or_default() += 1;
         if (k + 1) % 1000 == 0 {
             eprintln!(
