@@ -159,7 +159,9 @@ fn pure_bending_recovered_against_raw() {
 }
 
 /// The near-hole error (100 mm plate, s = 3 and 1.5 mm, CPs within 2 mm of the hole), raw and
-/// recovered, for the recovery's options: the measurements behind the defaults.
+/// recovered, for the recovery's options: the measurements behind the defaults, asserted in the
+/// direction they were chosen by (the defaults' error falls with s and is not above the
+/// alternatives', where measured so; the values are beside the assertions).
 #[test]
 fn near_hole_error_raw_and_recovered() {
     let law = law();
@@ -177,6 +179,7 @@ fn near_hole_error_raw_and_recovered() {
     ];
     let cell_variants: [Variant; 2] = [(lin, zz, mean, false), (lin, zz, fit, false)];
     let seeds = [1, 2, 3];
+    let mut tables = Vec::new();
     for s in [3.0, 1.5] {
         let mut table: Vec<(String, String, [f64; 3])> = Vec::new();
         let mut add = |model: &str, what: String, e: [f64; 3]| match table
@@ -255,6 +258,77 @@ fn near_hole_error_raw_and_recovered() {
         println!("s = {s} mm, mean over seeds {seeds:?}: rms error / σ0 within 2 mm of the hole");
         for (model, what, e) in &table {
             println!("{model:>14} {what:62} {:.3} {:.3} {:.3}", e[0], e[1], e[2]);
+        }
+        tables.push(table);
+    }
+    let row = |level: usize, model: &str, what: &str| -> [f64; 3] {
+        tables[level]
+            .iter()
+            .find(|r| r.0 == model && r.1 == what)
+            .unwrap_or_else(|| panic!("{model} {what}"))
+            .2
+    };
+    let mean3 = |e: [f64; 3]| (e[0] + e[1] + e[2]) / 3.0;
+    let fe_default = "Quadratic/InteriorNeighbours/Mean/traction-free false";
+    let cell_default = "Linear/InteriorNeighbours/Mean/traction-free false";
+    let fit = "Linear/InteriorNeighbours/LinearFit/traction-free false";
+    // The defaults' error falls with s in every component, for every model (measured, σxx σyy
+    // σxy at s = 3 → 1.5 mm: fe-rbsm 0.310 0.160 0.130 → 0.117 0.086 0.072, fe-allman 0.247
+    // 0.116 0.125 → 0.085 0.058 0.059, fe-quad4 0.293 0.139 0.123 → 0.140 0.085 0.068, rbsm
+    // 0.252 0.153 0.121 → 0.085 0.058 0.049, spring-network 0.268 0.162 0.127 → 0.120 0.079
+    // 0.057).
+    for (model, _, _) in tables[0].iter().filter(|r| r.1 == "raw") {
+        let default = if model.starts_with("fe") {
+            fe_default
+        } else {
+            cell_default
+        };
+        let (coarse, fine) = (row(0, model, default), row(1, model, default));
+        for m in 0..3 {
+            assert!(
+                fine[m] < coarse[m],
+                "{model} component {m}: {coarse:?} → {fine:?}"
+            );
+        }
+    }
+    // The cell average: the two cells' mean (the default) beats the linear fit in every
+    // component at both sizes (measured, s = 3 / 1.5 mm: rbsm 0.252 0.153 0.121 vs 0.336 0.180
+    // 0.152 / 0.085 0.058 0.049 vs 0.120 0.085 0.074; spring-network 0.268 0.162 0.127 vs 0.346
+    // 0.186 0.152 / 0.120 0.079 0.057 vs 0.131 0.096 0.075).
+    for level in 0..2 {
+        for model in ["rbsm", "spring-network"] {
+            let (d, f) = (row(level, model, cell_default), row(level, model, fit));
+            for m in 0..3 {
+                assert!(
+                    d[m] < f[m],
+                    "{model} s level {level} component {m}: {d:?} vs {f:?}"
+                );
+            }
+        }
+    }
+    // The FE default (quadratic, Zienkiewicz–Zhu's boundary rule, no projection) has the lowest
+    // error averaged over the three components of every variant tried, where the docs say it
+    // does: fe-allman at both sizes (measured 0.163 against 0.184–0.212 at s = 3 mm, 0.067
+    // against 0.074–0.092 at s = 1.5 mm) and fe-rbsm (whose quadratic falls back to linear) at
+    // s = 1.5 mm (0.092 against 0.095–0.148). Not asserted, because it does not hold: fe-rbsm
+    // at s = 3 mm (own patch with the projection 0.191 against 0.200) and fe-quad4 at s = 1.5
+    // mm (own patch with the projection 0.083, linear 0.094, against 0.098); fe-quad4 at 3 mm
+    // is asserted (0.185 against 0.195–0.220).
+    for (level, model) in [
+        (0, "fe-allman"),
+        (1, "fe-allman"),
+        (1, "fe-rbsm"),
+        (0, "fe-quad4"),
+    ] {
+        let d = mean3(row(level, model, fe_default));
+        for (m, what, e) in &tables[level] {
+            if m == model && what != "raw" {
+                assert!(
+                    d <= mean3(*e) * (1.0 + 1e-12),
+                    "{model} s level {level}: default {d} vs {what} {}",
+                    mean3(*e)
+                );
+            }
         }
     }
 }
