@@ -311,9 +311,20 @@ fn the_plate_with_hole_example_runs_and_finds_the_concentration() {
     let results = plate_with_hole::run().unwrap();
     assert_eq!(results.len(), 2);
     for (name, c) in results {
-        // σ0 near E ε0 = 3 MPa (the hole takes a little); next to the poles well above the far
-        // field and below Kirsch's 3 at the hole itself (measured: 2.46 and 2.36).
-        assert!((c.sigma0 / 3.0 - 1.0).abs() < 0.05, "{name}: {c:?}");
-        assert!(c.at_poles > 2.0 && c.at_poles < 3.2, "{name}: {c:?}");
+        // σ0 near E ε0 = 3 MPa, the hole takes a little (measured 2.9408 fe-rbsm, 2.9402 rbsm):
+        // within 1 % of 2.94, since the reduction is the hole's, not the mesh seed's.
+        assert!((c.sigma0 / 2.94 - 1.0).abs() < 0.01, "{name}: {c:?}");
+        // Next to the poles well above the far field and below Kirsch's 3 at the hole itself
+        // (measured, seed 1: 2.588 fe-rbsm, 2.429 rbsm): ±10 % of the measured value, the
+        // spread a CP-sampled peak has over mesh seeds.
+        let measured = match name {
+            "fe-rbsm" => 2.588,
+            "rbsm" => 2.429,
+            other => panic!("unmeasured model {other}"),
+        };
+        assert!(
+            (c.at_poles / measured - 1.0).abs() < 0.10,
+            "{name}: {c:?}, measured {measured}"
+        );
     }
 }
