@@ -18,7 +18,7 @@ fn options(stop: f64) -> SequentialOptions {
 
 /// The disc (D = 100 mm, s = 5 mm, 5° arcs): the splitting crack runs along the loaded diameter.
 /// It starts within |x| < 0.15 D and most of the energy (> 50 %) is dissipated there; every event
-/// balances. It starts at 0.7–0.8 R, not within 0.4 R: the law's tensile limit is on the normal
+/// balances; the splitting strength is within 10 % of what this mesh measured. It starts at 0.7–0.8 R, not within 0.4 R: the law's tensile limit is on the normal
 /// *strain*, and along the loaded diameter the horizontal strain ε_xx = (σ_xx − ν σ_yy)/E of the
 /// elastic solution grows towards the platens with the vertical compression (checked below on
 /// Hondros' solution) although σ_xx does not.
@@ -38,9 +38,17 @@ fn the_disc_splits_along_its_loaded_diameter_and_balances() {
             "{id}: first crack at {first:?}"
         );
         assert!(out.central_share > 0.5, "{id}: {}", out.central_share);
+        // The splitting strength over f_t, measured on this mesh (seed 1): ±10 % of it, the
+        // spread of a peak load over mesh seeds (the band below f_t says only that it cracks).
+        let measured = match id {
+            "spring-network" => 0.4304,
+            "rbsm" => 0.7346,
+            "fe-rbsm" => 0.6890,
+            other => panic!("unmeasured kinematics {other}"),
+        };
         assert!(
-            out.f_sp_over_f_t > 0.3 && out.f_sp_over_f_t < 1.0,
-            "{id}: {out:?}"
+            (out.f_sp_over_f_t / measured - 1.0).abs() < 0.10,
+            "{id}: {out:?}, measured {measured}"
         );
     }
 }
@@ -69,7 +77,8 @@ fn the_elastic_horizontal_strain_peaks_towards_the_platens() {
 
 /// The notched beam (D = 50 mm, s = 5 mm): the crack grows from the notch up the middle and
 /// every event balances; for the kinematics whose dissipation is objective on the notched strip
-/// (`spring-network`, `rbsm`) the work of fracture is of the order of G_F.
+/// (`spring-network`, `rbsm`) the work of fracture is of the order of G_F (each kinematics within
+/// 10 % of what this mesh measured).
 #[test]
 fn the_notched_beam_cracks_from_its_notch_and_balances() {
     let m = Material::concrete(50.0);
@@ -87,15 +96,23 @@ fn the_notched_beam_cracks_from_its_notch_and_balances() {
         let central = run.dissipated_share(|x| (x.x - mid).abs() < 12.5);
         assert!(central > 0.8, "{id}: {central}");
         assert!(out.p_max > 0.0, "{id}: {out:?}");
-        // The FE-RBSM's triangles soften without opening a crack that carries G_F (the
-        // notched strip shows the same): its work of fracture is 0.3 % of G_F here.
+        // The work of fracture over G_F, measured on this mesh (seed 1): ±10 % of it, the
+        // spread over mesh seeds. The FE-RBSM's triangles soften without opening a crack that
+        // carries G_F (the notched strip shows the same): its work of fracture is 12 % of G_F
+        // here, and stays so.
+        let measured = match id {
+            "spring-network" => 0.9261,
+            "rbsm" => 1.1046,
+            "fe-rbsm" => 0.1241,
+            other => panic!("unmeasured kinematics {other}"),
+        };
+        assert!(
+            (out.work_of_fracture / m.g_f / measured - 1.0).abs() < 0.10,
+            "{id}: {out:?}, measured {measured} G_F"
+        );
         if id != "fe-rbsm" {
             assert!(out.sigma_n > 1.0, "{id}: {out:?}");
             assert!(run.dissipation_is_monotonic(), "{id}");
-            assert!(
-                (0.5..1.5).contains(&(out.work_of_fracture / m.g_f)),
-                "{id}: {out:?}"
-            );
         }
     }
 }
