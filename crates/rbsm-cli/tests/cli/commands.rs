@@ -568,7 +568,11 @@ fn an_incremental_run_under_dissipation_control_reaches_its_final_energy() {
         assert!(Csv::f(&w[1], "dissipated_nmm") >= Csv::f(&w[0], "dissipated_nmm"));
     }
     let end = steps.rows.last().unwrap();
-    assert!((Csv::f(end, "dissipated_nmm") / 0.05 - 1.0).abs() < 0.05);
+    // The control ends on the final value to round-off (measured 0.05 exactly); the dissipation
+    // it estimates ends within 1e-3 of it (measured 0.0500224, 4.5e-4 above), as in the
+    // solver's own test of dissipation control.
+    assert!((Csv::f(end, "control") / 0.05 - 1.0).abs() < 1e-9);
+    assert!((Csv::f(end, "dissipated_nmm") / 0.05 - 1.0).abs() < 1e-3);
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path("out/summary.json")).unwrap())
             .unwrap();
@@ -615,9 +619,11 @@ fn a_sequentially_linear_run_traces_the_whole_curve_and_balances() {
         assert!(Csv::f(&w[1], "snap_nmm") >= Csv::f(&w[0], "snap_nmm"));
         assert!(Csv::f(&w[1], "balance_error").abs() < 1e-9);
     }
-    // A crack across the 20 mm ligament dissipates about G_F × 20 mm² = 2 N·mm.
+    // A crack across the 20 mm ligament dissipates of the order of G_F × 20 mm² = 2 N·mm; this
+    // mesh and saw-tooth measured 1.393 N·mm when the load has fallen to 1 % of its peak. ±10 %
+    // of that: the spread a dissipation has over mesh seeds.
     let d = Csv::f(end, "dissipated_nmm");
-    assert!(d > 1.0 && d < 4.0, "D = {d}");
+    assert!((d / 1.393 - 1.0).abs() < 0.10, "D = {d}, measured 1.393");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path("out/summary.json")).unwrap())
             .unwrap();

@@ -143,8 +143,8 @@ fn plate_with_hole_sample_2() {
         assert!((right - 900.0).abs() < 5.0, "{model}: {right}");
         assert!((right + left).abs() < 1e-8 * right, "{model}: balance");
     }
-    // The stress concentration at (0, ±r0): sigma_xx near 3 sigma0 at the CPs next to the hole
-    // (FE-RBSM and fe-allman), and about sigma0 far from it.
+    // The stress concentration at (0, ±r0): sigma_xx towards 3 sigma0 at the CPs next to the
+    // hole (FE-RBSM and fe-allman), and about sigma0 far from it.
     let cps = Csv::read(&dir.path("out/contact_points.csv"));
     let r = |row: &HashMap<String, String>| Csv::f(row, "x_mm").hypot(Csv::f(row, "y_mm"));
     for model in ["fe-rbsm", "fe-allman"] {
@@ -155,9 +155,17 @@ fn plate_with_hole_sample_2() {
             .filter(|c| r(c) < 7.0 && Csv::f(c, "x_mm").abs() < 1.5)
             .map(|c| Csv::f(c, "sigma_xx_mpa"))
             .fold(0.0f64, f64::max);
+        // Below Kirsch's 3 σ0 = 9 MPa at the hole, the CPs being half a cell from it; measured
+        // 7.055 MPa (fe-rbsm) and 6.699 MPa (fe-allman) on sample 2: ±10 % of that, the spread
+        // of a CP-sampled peak over mesh seeds.
+        let measured = match model {
+            "fe-rbsm" => 7.055,
+            "fe-allman" => 6.699,
+            other => panic!("unmeasured model {other}"),
+        };
         assert!(
-            near_pole > 2.0 * 3.0 && near_pole < 3.5 * 3.0,
-            "{model}: {near_pole}"
+            (near_pole / measured - 1.0).abs() < 0.10,
+            "{model}: {near_pole}, measured {measured}"
         );
         let far: Vec<f64> = fe
             .iter()
