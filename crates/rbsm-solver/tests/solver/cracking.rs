@@ -412,8 +412,10 @@ fn dissipation_control_follows_the_released_energy() {
             "{id}: {}",
             last.control
         );
+        // The dissipation ends 1.0235e-4 below the target for all three kinematics (measured;
+        // the same gap for each, so the step's, not the mesh's): twice that, not 1e-3.
         assert!(
-            (last.dissipated - target).abs() <= 1e-3 * target,
+            (last.dissipated - target).abs() <= 2e-4 * target,
             "{id}: D = {} for a target {target}",
             last.dissipated
         );
