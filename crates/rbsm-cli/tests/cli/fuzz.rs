@@ -31,8 +31,9 @@ use crate::{Csv, Scratch};
 
 /// The geometry's refusals that the meshing guarantee rules out for a valid domain (the
 /// geometry crate's docs): each fails a well-formed case.
-const GEOMETRY_REFUSALS: [&str; 7] = [
+const GEOMETRY_REFUSALS: [&str; 8] = [
     "NegativeBoundaryHalfFacet",
+    "TooFewBoundaryNuclei",
     "BoundaryEdgeNotDelaunay",
     "StrayBoundaryEdge",
     "CircumcentreOutside",
@@ -1341,7 +1342,7 @@ fn fuzz(family: &str, seed: u64, malformed: bool) {
             .iter()
             .any(|v| t == format!("error Tessellation({v})"));
         let verdict = match verdict {
-            Ok(()) if refused && !malformed => Err(format!("a valid domain refused: {t}")),
+            Ok(_) if refused && !malformed => Err(format!("a valid domain refused: {t}")),
             v => v,
         };
         *tally.entry(t).or_default() += 1;
