@@ -962,10 +962,54 @@ fn run_incremental(
     Ok((models, stopped))
 }
 
-/// One row per prescribed component of each displacement condition: the prescribed value when
-/// it is the same on every cell of the part (empty otherwise), times `scale` (the load factor of
-/// an incremental run, 1 for a linear one), and `reaction(cells, component)`, the reaction
-/// $\sum(F^{\rm int} - F^{\rm ext})$ over the part (N; for θ, rad and N·mm).
+/// One prescribed component of one displacement condition and its reaction: a row of
+/// `reactions.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reaction<'a> {
+    /// The part (tag or named part) the condition is on.
+    pub part: &'a str,
+    /// The prescribed component.
+    pub component: Component,
+    /// The prescribed value times the scale, when it is the same on every cell of the part.
+    pub prescribed: Option<f64>,
+    /// The reaction $\sum(F^{\rm int} - F^{\rm ext})$ over the part (N; for θ, N·mm).
+    pub value: f64,
+}
+
+/// One [`Reaction`] per prescribed component of each displacement condition that `kin` has a
+/// DOF for: the prescribed value when it is the same on every cell of the part, times `scale`
+/// (the load factor of an incremental run, 1 for a linear one), and `reaction(cells,
+/// component)`, the reaction over the part.
+pub fn reactions<'a>(
+    kin: &dyn Kinematics,
+    applied: &'a [AppliedCondition],
+    scale: f64,
+    reaction: impl Fn(&[CellId], Component) -> f64,
+) -> Vec<Reaction<'a>> {
+    let mut out = Vec::new();
+    for a in applied {
+        for (comp, values) in &a.fixes {
+            if !kin.dof_components().contains(comp) {
+                continue;
+            }
+            let prescribed = values
+                .first()
+                .copied()
+                .filter(|v0| values.iter().all(|v| v == v0))
+                .map(|v| scale * v);
+            out.push(Reaction {
+                part: &a.part,
+                component: *comp,
+                prescribed,
+                value: reaction(&a.cells, *comp),
+            });
+        }
+    }
+    out
+}
+
+/// The [`reactions`] as rows of `reactions.csv` (the prescribed value empty where it is not
+/// uniform).
 ///
 /// # Errors
 /// [`CliError::Output`] if a row cannot be formatted.
@@ -976,27 +1020,17 @@ pub fn reaction_rows(
     reaction: impl Fn(&[CellId], Component) -> f64,
     table: &mut CsvTable,
 ) -> Result<(), CliError> {
-    for a in applied {
-        for (comp, values) in &a.fixes {
-            if !kin.dof_components().contains(comp) {
-                continue;
-            }
-            let uniform = values
-                .first()
-                .copied()
-                .filter(|v0| values.iter().all(|v| v == v0))
-                .map(|v| scale * v);
-            table.push(
-                "reactions.csv",
-                vec![
-                    kin.id().into(),
-                    a.part.clone().into(),
-                    comp.name().into(),
-                    uniform.into(),
-                    reaction(&a.cells, *comp).into(),
-                ],
-            )?;
-        }
+    for r in reactions(kin, applied, scale, reaction) {
+        table.push(
+            "reactions.csv",
+            vec![
+                kin.id().into(),
+                r.part.to_owned().into(),
+                r.component.name().into(),
+                r.prescribed.into(),
+                r.value.into(),
+            ],
+        )?;
     }
     Ok(())
 }

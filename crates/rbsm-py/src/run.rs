@@ -111,8 +111,8 @@ fn fill_cps(a: &mut Arrays, cps: &[ContactPoint], states: &[CpState], thickness:
     }
 }
 
-/// The rows of `reactions.csv` as arrays: as `rbsm_cli::pipeline::reaction_rows`, with NaN for
-/// a prescribed value that is not the same on every cell of the part.
+/// The rows of `reactions.csv` as arrays ([`pipeline::reactions`]), with NaN for a prescribed
+/// value that is not the same on every cell of the part.
 fn fill_reactions(
     a: &mut Arrays,
     kin: &dyn Kinematics,
@@ -120,21 +120,11 @@ fn fill_reactions(
     scale: f64,
     reaction: impl Fn(&[CellId], Component) -> f64,
 ) {
-    for c in applied {
-        for (comp, values) in &c.fixes {
-            if !kin.dof_components().contains(comp) {
-                continue;
-            }
-            let uniform = values
-                .first()
-                .copied()
-                .filter(|v0| values.iter().all(|v| v == v0))
-                .map_or(f64::NAN, |v| scale * v);
-            a.reaction_part.push(c.part.clone());
-            a.reaction_component.push(comp.name().to_owned());
-            a.reaction_prescribed.push(uniform);
-            a.reaction.push(reaction(&c.cells, *comp));
-        }
+    for r in pipeline::reactions(kin, applied, scale, reaction) {
+        a.reaction_part.push(r.part.to_owned());
+        a.reaction_component.push(r.component.name().to_owned());
+        a.reaction_prescribed.push(r.prescribed.unwrap_or(f64::NAN));
+        a.reaction.push(r.value);
     }
 }
 
