@@ -3,12 +3,12 @@
 
 use std::path::PathBuf;
 
+use rbsm_cracking::incremental::IncrementalError;
 use rbsm_geometry::GeometryError;
 use rbsm_io::{IoError, VtuError};
 use rbsm_kinematics::KinematicsError;
 use rbsm_material::MaterialError;
 use rbsm_solver::SolverError;
-use rbsm_solver::incremental::IncrementalError;
 use thiserror::Error;
 
 /// Everything that can go wrong between reading a case file and writing its outputs.

@@ -3,7 +3,7 @@
 //! The case's `[[conditions]]` are the reference load: their prescribed displacements and forces
 //! are scaled by the load factor $\lambda$ ($\lambda = 1$ is the case's values), and the control
 //! (`load-factor`; `opening`: the relative displacement of two nuclei; `dissipation`: the
-//! dissipated energy) grows step by step ([`rbsm_solver::incremental::run`]). Every contact point follows the `[material.damage]` law;
+//! dissipated energy) grows step by step ([`rbsm_cracking::incremental::run`]). Every contact point follows the `[material.damage]` law;
 //! without one the run is elastic (a law whose strength is never reached).
 //!
 //! # Outputs, per kinematics `<id>`
@@ -34,15 +34,15 @@
 
 use std::fmt::Write as _;
 
+use rbsm_cracking::incremental::{
+    self, Control, IncrementalError, IncrementalOptions, StepRecord, StepState,
+};
+use rbsm_cracking::sequential::{self, SequentialOptions};
 use rbsm_geometry::{CellId, Point2, Tessellation};
 use rbsm_io::{Field, UnstructuredGrid};
 use rbsm_kinematics::{Component, ContactPoint, DofId, Kinematics};
 use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, Softening};
 use rbsm_solver::BoundaryConditions;
-use rbsm_solver::incremental::{
-    self, Control, IncrementalError, IncrementalOptions, StepRecord, StepState,
-};
-use rbsm_solver::sequential::{self, SequentialOptions};
 use serde::Serialize;
 
 use crate::case::{ControlSpec, IncrementalSpec, UvComponent};

@@ -304,7 +304,7 @@ pub(crate) fn analysis_mb(case: &Case, models: &[Box<dyn Kinematics>], cells: f6
         .max()
         .unwrap_or(3) as f64;
     let sequential = (a.control == crate::case::ControlSpec::Sequential).then(|| {
-        let d = rbsm_solver::sequential::SequentialOptions::default();
+        let d = rbsm_cracking::sequential::SequentialOptions::default();
         let max_drop = a.max_drop.unwrap_or(d.max_drop);
         // The saw-tooth's levels: the damage and stress levels, the halvings of the stress down
         // to 1e-4 f_t, and the levels that keep every drop within max_drop down to the cap
@@ -864,7 +864,7 @@ fn run_linear(
 type StoppedRun = Option<(
     String,
     usize,
-    rbsm_solver::incremental::IncrementalError,
+    rbsm_cracking::incremental::IncrementalError,
     String,
 )>;
 
@@ -1156,7 +1156,7 @@ pub fn list_text() -> String {
     );
     s.push_str(&format!(
         "      kinematics that can crack: {}\n",
-        rbsm_solver::incremental::cracking_kinematics()
+        rbsm_cracking::incremental::cracking_kinematics()
     ));
     s
 }

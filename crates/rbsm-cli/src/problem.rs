@@ -207,7 +207,7 @@ impl Problem {
                 if kin.cracking().is_none() {
                     return Err(CliError::CannotCrack {
                         kinematics: kin.id().to_owned(),
-                        known: rbsm_solver::incremental::cracking_kinematics(),
+                        known: rbsm_cracking::incremental::cracking_kinematics(),
                     });
                 }
             }

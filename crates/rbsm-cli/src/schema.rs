@@ -1066,7 +1066,7 @@ mod tests {
                     INC,
                     key @ ("teeth_damage" | "teeth_stress" | "max_drop" | "max_update"),
                 ) => {
-                    let d = rbsm_solver::sequential::SequentialOptions::default();
+                    let d = rbsm_cracking::sequential::SequentialOptions::default();
                     let value = match key {
                         "teeth_damage" => d.teeth_damage.to_string(),
                         "teeth_stress" => d.teeth_stress.to_string(),

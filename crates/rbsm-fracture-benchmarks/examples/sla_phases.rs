@@ -9,19 +9,19 @@
 //! Arguments: the kinematics, the specimen (`strip`, `beam:D` with the depth D in mm and the
 //! studies' 4 mm bearing zones, `disc` with D = 100 mm, 5° arcs and the 0.1 D bearing zones),
 //! the cell size s (mm) and the number of events (the run stops there, or earlier by the
-//! studies' stop rule). Seed 1. The phases are those of `rbsm_solver::sequential::run`'s
+//! studies' stop rule). Seed 1. The phases are those of `rbsm_cracking::sequential::run`'s
 //! timings: `solve` holds the updated solutions' backward half-solves and the new DOFs'
 //! forward halves, `update` the capacitance systems and the kinematics' internal force that
 //! checks every updated solution, `law` the CP strains and the critical factor.
 
 use std::process::ExitCode;
 
+use rbsm_cracking::sequential::{self, SequentialOptions};
 use rbsm_fracture_benchmarks::beam::NotchedBeam;
 use rbsm_fracture_benchmarks::brazilian::BrazilianDisc;
 use rbsm_fracture_benchmarks::strip::NotchedStrip;
 use rbsm_fracture_benchmarks::studies::Plan;
 use rbsm_fracture_benchmarks::{Loading, Material, Specimen};
-use rbsm_solver::sequential::{self, SequentialOptions};
 
 fn run(args: &[String]) -> Result<(), String> {
     let [id, what, s, events] = args else {

@@ -6,7 +6,7 @@
 //! $\mathrm{coh} = 2$, $\mathrm{ec} = 10$ ([`Material::concrete`]). The law at the contact
 //! points and how each kinematics carries it are `rbsm-material::damage` and
 //! `rbsm-kinematics::cracking`; the curves are traced by sequentially linear analysis
-//! (`rbsm-solver::sequential`): every CP follows a saw-tooth of the law, each *event* damages the
+//! (`rbsm_cracking::sequential`): every CP follows a saw-tooth of the law, each *event* damages the
 //! one CP that reaches its tooth's strength first at the current load factor, so that snap-backs
 //! need no path control and every event is an exactly balanced linear state
 //! ($W = U + D$ checked at every event, [`FractureRun::worst_balance`]).
@@ -36,11 +36,11 @@ pub mod figures;
 pub mod strip;
 pub mod studies;
 
+use rbsm_cracking::incremental::IncrementalError;
+use rbsm_cracking::sequential::{self, SequentialOptions};
 use rbsm_geometry::{CellId, GeometryError, Point2, Tessellation};
 use rbsm_kinematics::{Component, DofId, Kinematics, KinematicsError, lookup};
 use rbsm_material::{DamageLaw, ElasticLaw, Hypothesis, MaterialError, Softening};
-use rbsm_solver::incremental::IncrementalError;
-use rbsm_solver::sequential::{self, SequentialOptions};
 use rbsm_solver::{BoundaryConditions, SolverError};
 use thiserror::Error;
 

@@ -19,8 +19,8 @@
 //! them.
 
 use rayon::prelude::*;
+use rbsm_cracking::sequential::SequentialOptions;
 use rbsm_io::{CsvTable, Field, IoError};
-use rbsm_solver::sequential::SequentialOptions;
 use rbsm_statistics::Summary;
 
 use std::path::{Path, PathBuf};

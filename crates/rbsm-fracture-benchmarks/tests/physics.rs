@@ -4,10 +4,10 @@
 //! fracture`.
 
 use rbsm_analytic::Hondros;
+use rbsm_cracking::sequential::SequentialOptions;
 use rbsm_fracture_benchmarks::beam::NotchedBeam;
 use rbsm_fracture_benchmarks::brazilian::BrazilianDisc;
 use rbsm_fracture_benchmarks::{BenchmarkError, CRACKING_KINEMATICS, Material, run};
-use rbsm_solver::sequential::SequentialOptions;
 
 fn options(stop: f64) -> SequentialOptions {
     SequentialOptions {

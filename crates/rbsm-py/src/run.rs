@@ -72,7 +72,7 @@ struct Arrays {
     reaction_component: Vec<String>,
     reaction_prescribed: Vec<f64>,
     reaction: Vec<f64>,
-    steps: Option<Vec<rbsm_solver::incremental::StepRecord>>,
+    steps: Option<Vec<rbsm_cracking::incremental::StepRecord>>,
     saved_steps: Vec<i64>,
     damage: Vec<f64>,
     kappa: Vec<f64>,
@@ -230,7 +230,7 @@ fn solve(
                 };
                 let cps = kin.contact_points(&tess);
                 let last = &outcome.last;
-                let states = rbsm_solver::incremental::final_cp_states(
+                let states = rbsm_cracking::incremental::final_cp_states(
                     kin,
                     &tess,
                     law,
@@ -518,10 +518,10 @@ fn model_result(py: Python<'_>, a: Arrays) -> PyResult<PyModelResult> {
     let steps = match &a.steps {
         Some(records) => {
             let d = PyDict::new(py);
-            let col_i = |f: fn(&rbsm_solver::incremental::StepRecord) -> i64| {
+            let col_i = |f: fn(&rbsm_cracking::incremental::StepRecord) -> i64| {
                 array1(py, records.iter().map(f).collect::<Vec<i64>>())
             };
-            let col_f = |f: fn(&rbsm_solver::incremental::StepRecord) -> f64| {
+            let col_f = |f: fn(&rbsm_cracking::incremental::StepRecord) -> f64| {
                 array1(py, records.iter().map(f).collect::<Vec<f64>>())
             };
             d.set_item("step", col_i(|r| r.step as i64))?;

@@ -37,7 +37,7 @@
 //! [`rbsm_kinematics::beam_particle::BeamParticle::volumetric_vector_with`] with the facets'
 //! $1-\omega_f$), and [`AugmentedSolver::factorize`] refactorizes numerically.
 //!
-//! **Wiring into the cracking solver** ([`crate::incremental`], not wired yet). For a symmetric
+//! **Wiring into the cracking solver** (`rbsm_cracking::incremental`, not wired yet). For a symmetric
 //! secant (`Cracking::secant_symmetry` is `Symmetric`) and
 //! [`crate::SolverForm::default_for`] `== Augmented`: build one `AugmentedSolver::try_new(kin,
 //! tess, bcs, ordering)` instead of the [`crate::LinearSolver`]; per iteration call

@@ -14,11 +14,11 @@
 //!    (from the kinematics, moments and volumetric terms included), reactions on any cell set, and
 //!    CP states.
 //!
-//! 4. [`incremental`]: the incremental solver of cracking models (load steps under load-factor,
-//!    indirect or dissipation control, Newton iterations with the consistent tangent, the energy
-//!    balance checked at every step), for a kinematics that carries a contact law.
-//! 5. [`sequential`]: sequentially linear analysis of the same models (a saw-tooth of the law,
-//!    one CP damaged per event, one linear solve per event; no iterations).
+//!
+//! The nonlinear drivers of cracking models (incremental steps, sequentially linear events,
+//! factor updates) are the crate `rbsm-cracking`, above this one: they reuse its pattern, its
+//! symbolic factorization ([`LinearSolver`]), its numeric factors kept across calls
+//! ([`FactorValues`]) and the sparse triangular solves of [`selected`].
 //!
 //! **Determinism.** Blocks are computed in parallel but collected in block order; every sum runs
 //! in a fixed order; the factorization runs sequentially (`Par::Seq`: on two cores faer's parallel
@@ -26,14 +26,10 @@
 //! and thread count).
 
 pub mod augmented;
-pub mod incremental;
-mod krylov;
 mod ordering;
 mod pattern;
 pub mod recovery;
-mod selected;
-pub mod sequential;
-pub(crate) mod update;
+pub mod selected;
 pub mod vtk;
 
 pub use augmented::AugmentedSolver;
@@ -677,8 +673,8 @@ impl LinearSolver {
 }
 
 /// Writes the free-DOF values `x` into `q` (all DOFs; prescribed ones untouched), `free` the
-/// free index of each DOF (`u32::MAX` if prescribed).
-pub(crate) fn scatter(free: &[u32], q: &mut [f64], x: &[f64]) {
+/// free index of each DOF (`u32::MAX` if prescribed; [`Pattern::free_index`]).
+pub fn scatter(free: &[u32], q: &mut [f64], x: &[f64]) {
     for (d, qd) in q.iter_mut().enumerate() {
         if free[d] != u32::MAX {
             *qd = x[free[d] as usize];
@@ -839,6 +835,11 @@ pub struct AssembledSystem {
     pub q_prescribed: Vec<f64>,
 }
 
+/// The values of a numeric factorization without the borrow of its [`LinearSolver`]: what a
+/// driver keeps between calls ([`NumericFactor::into_values`], [`NumericFactor::from_values`]).
+#[derive(Debug)]
+pub struct FactorValues(Numeric);
+
 #[derive(Debug)]
 pub(crate) enum Numeric {
     Cholesky(Vec<f64>),
@@ -857,13 +858,17 @@ pub struct NumericFactor<'a> {
 
 impl<'a> NumericFactor<'a> {
     /// The factor's values without the borrow of its solver (to keep it across calls).
-    pub(crate) fn into_numeric(self) -> Numeric {
-        self.numeric
+    pub fn into_values(self) -> FactorValues {
+        FactorValues(self.numeric)
     }
 
-    /// A factor of `solver` from values kept by [`NumericFactor::into_numeric`].
-    pub(crate) fn from_numeric(solver: &'a LinearSolver, numeric: Numeric) -> Self {
-        Self { solver, numeric }
+    /// A factor of `solver` from values kept by [`NumericFactor::into_values`]; `solver` must be
+    /// the one that factorized them (its symbolic analysis is reused).
+    pub fn from_values(solver: &'a LinearSolver, values: FactorValues) -> Self {
+        Self {
+            solver,
+            numeric: values.0,
+        }
     }
 
     /// Overwrites `rhs` (free DOFs) with the solution.

@@ -5,7 +5,7 @@
 //! nested-dissection order the separators above the entries, a small part of the factor; the
 //! entries of $\mathbf K^{-1}$ between two such vectors are dot products,
 //! $\mathbf b_i^T\mathbf K^{-1}\mathbf b_j = \mathbf s_i^T\mathbf s_j$. The updates of
-//! [`crate::update`] use them so that a DOF entering the update costs a sparse forward solve
+//! factor updates of `rbsm-cracking` use them so that a DOF entering the update costs a sparse forward solve
 //! instead of a full solve, and an updated solution one backward half-solve instead of a pass
 //! over full columns.
 //!
@@ -24,7 +24,7 @@ use faer::{Mat, Par};
 use crate::{Numeric, NumericFactor, SymbolicFactor};
 
 /// A sparse vector of the permuted space: `(position, value)` in increasing position.
-pub(crate) type Forward = Vec<(u32, f64)>;
+pub type Forward = Vec<(u32, f64)>;
 
 /// The columns of a Cholesky factor grouped in nodes: the supernodes of a supernodal factor,
 /// single columns of a simplicial one (the diagonal entry first, then the pattern: the same
@@ -82,7 +82,7 @@ fn parts<'a>(factor: &'a NumericFactor<'_>) -> Option<Parts<'a>> {
 }
 
 /// The elimination tree of a factor's nodes and the scratch of its sparse forward solves.
-pub(crate) struct SparseForward {
+pub struct SparseForward {
     /// The node of each permuted column.
     of: Vec<u32>,
     /// Each node's parent (`u32::MAX` at a root).
@@ -96,7 +96,7 @@ impl SparseForward {
     /// The tree of `factor`'s symbolic structure; `None` unless `factor` is an
     /// $\mathbf L\mathbf L^T$ (an $\mathbf L\mathbf D\mathbf L^T$ or an LU keep the full
     /// solves).
-    pub(crate) fn new(factor: &NumericFactor<'_>) -> Option<Self> {
+    pub fn new(factor: &NumericFactor<'_>) -> Option<Self> {
         let (layout, _, _) = parts(factor)?;
         let ns = layout.n_nodes();
         let mut of = Vec::new();
@@ -127,7 +127,7 @@ impl SparseForward {
     ///
     /// # Panics
     /// If `factor` is not an $\mathbf L\mathbf L^T$ on the structure this tree was built from.
-    pub(crate) fn forward(&mut self, factor: &NumericFactor<'_>, b: &[(u32, f64)]) -> Forward {
+    pub fn forward(&mut self, factor: &NumericFactor<'_>, b: &[(u32, f64)]) -> Forward {
         let (layout, values, inv) = parts(factor).expect("an LLᵀ");
         let mut reached = Vec::new();
         for &(j, v) in b {
@@ -177,7 +177,7 @@ impl SparseForward {
     ///
     /// # Panics
     /// As [`SparseForward::forward`].
-    pub(crate) fn backward(&self, factor: &NumericFactor<'_>, y: &[f64]) -> Vec<f64> {
+    pub fn backward(&self, factor: &NumericFactor<'_>, y: &[f64]) -> Vec<f64> {
         let (layout, values, inv) = parts(factor).expect("an LLᵀ");
         // The solution in the permuted space, then P^T.
         let unpermute = |x: &dyn Fn(usize) -> f64| -> Vec<f64> {
@@ -229,6 +229,6 @@ fn backward_by_nodes(layout: &Layout<'_>, values: &[f64], x: &mut [f64]) {
 }
 
 /// $\mathbf s_a^T\mathbf s_b$ of two forward vectors, `scatter` holding `b` densely.
-pub(crate) fn dot_scattered(a: &Forward, scatter: &[f64]) -> f64 {
+pub fn dot_scattered(a: &Forward, scatter: &[f64]) -> f64 {
     a.iter().map(|&(p, v)| v * scatter[p as usize]).sum()
 }

@@ -1,12 +1,12 @@
 //! Cracking checks that need no reference code: two columns of cells pulled apart (one facet
 //! per row, every kinematics that carries a law), and the determinism of the incremental solver.
 
+use rbsm_cracking::incremental::{self, Control, IncrementalOptions};
 use rbsm_geometry::{CellId, Domain, Tessellation};
 use rbsm_kinematics::{Component, lookup};
 use rbsm_material::damage::OMEGA_MAX;
 use rbsm_material::{DamageLaw, ElasticLaw, Softening};
 use rbsm_solver::BoundaryConditions;
-use rbsm_solver::incremental::{self, Control, IncrementalOptions};
 
 const CRACKING: [&str; 3] = ["spring-network", "rbsm", "fe-rbsm"];
 
@@ -433,7 +433,7 @@ fn dissipation_control_follows_the_released_energy() {
 /// round-off at every event.
 #[test]
 fn sequential_two_columns_release_the_fracture_energy_of_the_saw_tooth() {
-    use rbsm_solver::sequential::{self, SequentialOptions};
+    use rbsm_cracking::sequential::{self, SequentialOptions};
     let tess = two_columns();
     let law = ElasticLaw::try_plane_stress(30_000.0, 0.0).unwrap();
     for softening in [Softening::Linear, Softening::Exponential] {
@@ -494,7 +494,7 @@ fn sequential_two_columns_release_the_fracture_energy_of_the_saw_tooth() {
 /// A sequentially linear run gives the same events bit for bit on one and on two threads.
 #[test]
 fn sequential_runs_are_deterministic_across_thread_counts() {
-    use rbsm_solver::sequential::{self, SequentialOptions};
+    use rbsm_cracking::sequential::{self, SequentialOptions};
     for id in CRACKING {
         let Square {
             tess,
@@ -533,7 +533,7 @@ fn sequential_runs_are_deterministic_across_thread_counts() {
 /// update is discarded and rebuilt many times on the way).
 #[test]
 fn sequential_factor_updates_trace_the_refactorized_path() {
-    use rbsm_solver::sequential::{self, SequentialOptions};
+    use rbsm_cracking::sequential::{self, SequentialOptions};
     for id in CRACKING {
         let Square {
             tess,
@@ -575,8 +575,8 @@ fn sequential_factor_updates_trace_the_refactorized_path() {
 /// its top (s = 4 mm), over its first 300 events; the unbroken run passes both.
 #[test]
 fn sequential_energy_checks_fire_on_a_wrong_released_energy() {
-    use rbsm_solver::incremental::IncrementalError;
-    use rbsm_solver::sequential::{self, EnergyFault, SequentialOptions};
+    use rbsm_cracking::incremental::IncrementalError;
+    use rbsm_cracking::sequential::{self, EnergyFault, SequentialOptions};
     for id in CRACKING {
         let Square {
             tess,

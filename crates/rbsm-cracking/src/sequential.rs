@@ -94,9 +94,9 @@ use crate::incremental::{
     IncrementalError, IncrementalResult, LawSite, SecantSolver, StepRecord, StepState, cracking_of,
     positive, ray_crossing,
 };
-use crate::selected::SparseForward;
 use crate::update::FactorUpdate;
-use crate::{BoundaryConditions, FillOrdering, LinearSolver};
+use rbsm_solver::selected::SparseForward;
+use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver};
 
 /// The options of a sequentially linear run.
 #[derive(Debug, Clone, PartialEq)]
@@ -311,7 +311,7 @@ fn updated_solution(
     let mut r = vec![0.0; nf];
     let mut last = f64::INFINITY;
     for pass in 0..3 {
-        crate::scatter(free, &mut q, &x);
+        rbsm_solver::scatter(free, &mut q, &x);
         solver.internal_force_into(damage, &q, f_hat);
         let scale = f_hat.iter().map(|v| v * v).sum::<f64>().sqrt();
         let mut r_norm = 0.0;

@@ -93,7 +93,7 @@ use rbsm_kinematics::{ContactPoint, CpState, Cracking, Damage, DofId, Kinematics
 use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, MaterialError};
 use thiserror::Error;
 
-use crate::{
+use rbsm_solver::{
     AssembledSystem, BoundaryConditions, FillOrdering, LinearSolver, SolverError, scatter,
 };
 
@@ -688,7 +688,7 @@ pub(crate) struct SecantSolver<'a> {
     /// the secant matrix's own LU solver takes the tangent too.
     tangent: Option<LinearSolver>,
     /// The damage of the kept secant factor, the factor and $\hat{\mathbf q}$.
-    cache: Option<(Vec<f64>, crate::Numeric, Vec<f64>)>,
+    cache: Option<(Vec<f64>, rbsm_solver::FactorValues, Vec<f64>)>,
     /// For [`TangentSolve::SymmetricPart`]: each lower-triangle entry of the secant pattern,
     /// its positions $(i, j)$ and $(j, i)$ in the tangent's full pattern (empty otherwise).
     symmetric_part: Vec<(u32, u32)>,
@@ -745,7 +745,7 @@ impl<'a> SecantSolver<'a> {
     }
 
     fn scatter(&self, q: &mut [f64], x: &[f64]) {
-        scatter(&self.linear.pattern.free_index, q, x);
+        scatter(&self.linear.pattern().free_index, q, x);
     }
 
     /// Assembles (secant blocks, or tangent blocks where `rates` has a loading CP) and
@@ -754,7 +754,7 @@ impl<'a> SecantSolver<'a> {
         &mut self,
         omega: &[f64],
         tangent: Option<(&[[f64; 2]], &[f64])>,
-    ) -> Result<(crate::Numeric, AssembledSystem), SolverError> {
+    ) -> Result<(rbsm_solver::FactorValues, AssembledSystem), SolverError> {
         let system = self.assemble(omega, tangent)?;
         let numeric = self.factorize(&system, tangent.is_some())?;
         Ok((numeric, system))
@@ -765,13 +765,13 @@ impl<'a> SecantSolver<'a> {
         &mut self,
         system: &AssembledSystem,
         tangent: bool,
-    ) -> Result<crate::Numeric, SolverError> {
+    ) -> Result<rbsm_solver::FactorValues, SolverError> {
         let t = std::time::Instant::now();
         let solver = match (&self.tangent, tangent) {
             (Some(lu), true) => lu,
             _ => &self.linear,
         };
-        let numeric = solver.factorize(system)?.into_numeric();
+        let numeric = solver.factorize(system)?.into_values();
         self.t_factorize += t.elapsed().as_secs_f64();
         self.factorizations += 1;
         Ok(numeric)
@@ -811,11 +811,11 @@ impl<'a> SecantSolver<'a> {
         }
         let (numeric, system) = self.factor(omega, None)?;
         let t = std::time::Instant::now();
-        let factor = crate::NumericFactor::from_numeric(&self.linear, numeric);
+        let factor = rbsm_solver::NumericFactor::from_values(&self.linear, numeric);
         let AssembledSystem {
             rhs, q_prescribed, ..
         } = system;
-        let free = &self.linear.pattern.free_index;
+        let free = &self.linear.pattern().free_index;
         let mut x = rhs.clone();
         factor.solve_in_place(&mut x);
         let mut q = q_prescribed;
@@ -847,7 +847,7 @@ impl<'a> SecantSolver<'a> {
             }
             self.scatter(&mut q, &x);
         }
-        let numeric = factor.into_numeric();
+        let numeric = factor.into_values();
         if q.iter().any(|v| !v.is_finite()) {
             return Err(SolverError::Singular {
                 free_dofs: self.free_count(),
@@ -873,35 +873,35 @@ impl<'a> SecantSolver<'a> {
     ///
     /// # Panics
     /// If no factor is kept.
-    fn with_kept<R>(&mut self, f: impl FnOnce(&crate::NumericFactor<'_>) -> R) -> R {
+    fn with_kept<R>(&mut self, f: impl FnOnce(&rbsm_solver::NumericFactor<'_>) -> R) -> R {
         let t = std::time::Instant::now();
         let (omega, numeric, q) = self.cache.take().expect("a kept factor");
-        let factor = crate::NumericFactor::from_numeric(&self.linear, numeric);
+        let factor = rbsm_solver::NumericFactor::from_values(&self.linear, numeric);
         let r = f(&factor);
-        self.cache = Some((omega, factor.into_numeric(), q));
+        self.cache = Some((omega, factor.into_values(), q));
         self.t_solve += t.elapsed().as_secs_f64();
         r
     }
 
     /// The sparse forward solves of the kept factor, if it offers them (an
-    /// $\mathbf L\mathbf L^T$, supernodal or simplicial; [`crate::selected`]).
-    pub(crate) fn sparse_forward_kept(&mut self) -> Option<crate::selected::SparseForward> {
-        self.with_kept(crate::selected::SparseForward::new)
+    /// $\mathbf L\mathbf L^T$, supernodal or simplicial; [`rbsm_solver::selected`]).
+    pub(crate) fn sparse_forward_kept(&mut self) -> Option<rbsm_solver::selected::SparseForward> {
+        self.with_kept(rbsm_solver::selected::SparseForward::new)
     }
 
     /// The forward half $\mathbf L^{-1}\mathbf P\mathbf b$ of a sparse `b` with the kept factor.
     pub(crate) fn forward_kept(
         &mut self,
-        tree: &mut crate::selected::SparseForward,
+        tree: &mut rbsm_solver::selected::SparseForward,
         b: &[(u32, f64)],
-    ) -> crate::selected::Forward {
+    ) -> rbsm_solver::selected::Forward {
         self.with_kept(|f| tree.forward(f, b))
     }
 
     /// The backward half $\mathbf P^T\mathbf L^{-T}\mathbf y$ with the kept factor.
     pub(crate) fn backward_kept(
         &mut self,
-        tree: &crate::selected::SparseForward,
+        tree: &rbsm_solver::selected::SparseForward,
         y: &[f64],
     ) -> Vec<f64> {
         self.with_kept(|f| tree.backward(f, y))
@@ -909,7 +909,7 @@ impl<'a> SecantSolver<'a> {
 
     /// The free index of every DOF (`u32::MAX` where prescribed).
     pub(crate) fn free_index(&self) -> &[u32] {
-        &self.linear.pattern.free_index
+        &self.linear.pattern().free_index
     }
 
     /// Seconds spent so far assembling, factorizing and solving.
@@ -919,7 +919,7 @@ impl<'a> SecantSolver<'a> {
 
     /// The free DOFs.
     pub(crate) fn free_count(&self) -> usize {
-        self.linear.pattern.n_free
+        self.linear.pattern().n_free
     }
 
     /// $\mathbf F^{\rm int} = \mathbf K_s(\omega)\mathbf q$, overwriting `f`.
@@ -940,8 +940,8 @@ impl<'a> SecantSolver<'a> {
     ) -> f64 {
         let damage = Damage::new(self.cps, omega);
         let (ptr, dofs) = (
-            self.linear.pattern.block_ptr(),
-            self.linear.pattern.block_dofs(),
+            self.linear.pattern().block_ptr(),
+            self.linear.pattern().block_dofs(),
         );
         let mut k = Vec::new();
         let mut total = 0.0;
@@ -990,8 +990,8 @@ impl<'a> SecantSolver<'a> {
         let t = std::time::Instant::now();
         let lu = self.tangent.as_ref().expect("the tangent's pattern");
         let a = crate::krylov::Csc {
-            col_ptr: &lu.pattern.col_ptr,
-            row_idx: &lu.pattern.row_idx,
+            col_ptr: &lu.pattern().col_ptr,
+            row_idx: &lu.pattern().row_idx,
             values: &system.values,
         };
         let mut out: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
@@ -1033,15 +1033,17 @@ impl<'a> SecantSolver<'a> {
     ) -> Result<(Vec<f64>, Vec<f64>), SolverError> {
         let loading = rates.iter().any(|r| r[0] != 0.0 || r[1] != 0.0);
         // Solves with a kept factor of `solver`, scattered over all DOFs onto `base`.
-        let solve =
-            |solver: &LinearSolver, numeric: crate::Numeric, rhs: &[f64], base: Vec<f64>| {
-                let factor = crate::NumericFactor::from_numeric(solver, numeric);
-                let mut x = rhs.to_vec();
-                factor.solve_in_place(&mut x);
-                let mut dq = base;
-                scatter(&solver.pattern.free_index, &mut dq, &x);
-                (dq, factor.into_numeric())
-            };
+        let solve = |solver: &LinearSolver,
+                     numeric: rbsm_solver::FactorValues,
+                     rhs: &[f64],
+                     base: Vec<f64>| {
+            let factor = rbsm_solver::NumericFactor::from_values(solver, numeric);
+            let mut x = rhs.to_vec();
+            factor.solve_in_place(&mut x);
+            let mut dq = base;
+            scatter(&solver.pattern().free_index, &mut dq, &x);
+            (dq, factor.into_values())
+        };
         if !loading {
             self.unit_solution(omega)?;
             let t = std::time::Instant::now();
@@ -1733,7 +1735,7 @@ pub fn run<K: Kinematics + ?Sized>(
     };
     let symmetric_part = match (&tangent, options.tangent_solve) {
         (Some(full), TangentSolve::SymmetricPart) => {
-            let (lower, full) = (&linear.pattern, &full.pattern);
+            let (lower, full) = (linear.pattern(), full.pattern());
             let at = |i: u32, j: u32| {
                 let (a, b) = (
                     full.col_ptr[j as usize] as usize,

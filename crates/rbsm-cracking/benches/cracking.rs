@@ -18,10 +18,10 @@
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use rbsm_cracking::sequential::{self, SequentialOptions};
 use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation};
 use rbsm_kinematics::{Component, Damage, Kinematics, Symmetry};
 use rbsm_material::{DamageLaw, ElasticLaw, Softening};
-use rbsm_solver::sequential::{self, SequentialOptions};
 use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver};
 
 fn sizes() -> Vec<usize> {

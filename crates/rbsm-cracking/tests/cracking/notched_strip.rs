@@ -3,12 +3,12 @@
 //! bottom v = 0 (u = 0 at one nucleus), top displaced upwards until the load falls below 1 % of
 //! its peak. Small meshes here; the full study is in docs/src/cracking/.
 
+use rbsm_cracking::incremental::{self, Control, IncrementalOptions, IncrementalResult};
+use rbsm_cracking::sequential::{self, SequentialOptions};
 use rbsm_geometry::{Domain, NucleiParams, Outline, Point2, Tessellation};
 use rbsm_kinematics::{Component, lookup};
 use rbsm_material::{DamageLaw, ElasticLaw, Softening};
 use rbsm_solver::BoundaryConditions;
-use rbsm_solver::incremental::{self, Control, IncrementalOptions, IncrementalResult};
-use rbsm_solver::sequential::{self, SequentialOptions};
 
 fn strip(s: f64, seed: u64) -> Tessellation {
     let v = [
@@ -360,8 +360,8 @@ fn notched_strip_dissipation_is_objective_on_a_coarse_pair() {
 /// `RBSM_STRIP_SLA_TOL` the balance tolerance;
 /// `RBSM_TRACE=1`: a line per step); with s = 1 and 0.5 among them it
 /// asserts the mesh objectivity of the dissipated energy per ligament area (< 15 %) for
-/// `spring-network` and `rbsm`. Too long for CI: `cargo test --release -p rbsm-solver --test
-/// notched_strip -- --ignored --nocapture`.
+/// `spring-network` and `rbsm`. Too long for CI: `cargo test --release -p rbsm-cracking --test
+/// cracking notched_strip:: -- --ignored --nocapture`.
 #[test]
 #[ignore = "minutes per mesh; run with --release -- --ignored"]
 fn notched_strip_study() {

@@ -28,7 +28,7 @@ use faer::Mat;
 use faer::linalg::solvers::{PartialPivLu, SolveCore};
 use rbsm_kinematics::DofId;
 
-use crate::selected::Forward;
+use rbsm_solver::selected::Forward;
 
 /// The accumulated change of a kept factorization and what the updated solve needs.
 pub(crate) struct FactorUpdate {
@@ -46,7 +46,7 @@ pub(crate) struct FactorUpdate {
     z: Vec<f64>,
     /// The forward halves $\mathbf s_j = \mathbf L^{-1}\mathbf P\mathbf e_j$ of the slots that
     /// have them, if the kept factor offers sparse forward solves
-    /// ([`crate::selected`]): then $\mathbf Z$ is never formed, $\mathbf Z_T = \mathbf S^T\mathbf S$
+    /// ([`rbsm_solver::selected`]): then $\mathbf Z$ is never formed, $\mathbf Z_T = \mathbf S^T\mathbf S$
     /// and a solution costs one backward half-solve.
     forward: Option<Vec<Forward>>,
     /// $\mathbf Z_T$ row-major ($t\times t$ once every slot has its column).
@@ -313,7 +313,7 @@ impl FactorUpdate {
                 scatter[p as usize] = v;
             }
             for i in 0..=j {
-                let v = crate::selected::dot_scattered(&s[i], &scatter);
+                let v = rbsm_solver::selected::dot_scattered(&s[i], &scatter);
                 zt[i * t + j] = v;
                 zt[j * t + i] = v;
             }
