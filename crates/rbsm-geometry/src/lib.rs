@@ -79,6 +79,7 @@
 //! The nuclei depend only on the domain, the parameters and the seed ([`NucleiRng`] is ChaCha8):
 //! the same bits on every machine and thread count. The tessellation is built in a fixed order.
 
+pub mod aggregates;
 mod domain;
 mod nuclei;
 mod query;

@@ -103,7 +103,7 @@ pub struct Nuclei {
 }
 
 /// Uniform `f64` in `[0, 1)` from the top 53 bits of one draw.
-fn uniform01(rng: &mut NucleiRng) -> f64 {
+pub(crate) fn uniform01(rng: &mut NucleiRng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
