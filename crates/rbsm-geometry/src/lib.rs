@@ -80,9 +80,11 @@
 //! the same bits on every machine and thread count. The tessellation is built in a fixed order.
 
 mod domain;
+mod graded;
 mod nuclei;
 mod query;
 mod region;
+mod size;
 mod tessellation;
 
 /// A number in a message: the shortest text that reads back to the same value, plain
@@ -103,11 +105,13 @@ impl std::fmt::Display for Num {
 }
 
 pub use domain::{BoundaryPart, Domain, Hole, Outline, PartKind};
+pub use graded::generate_nuclei_sized;
 pub use nuclei::{
     Nuclei, NucleiParams, NucleiRng, Sampler, generate_nuclei, generate_nuclei_with,
     nuclei_from_points, square_lattice,
 };
 pub use query::{Line, Sector, select_in_band, select_near_circle};
+pub use size::{Grading, LFS_FACTOR, LIPSCHITZ, RefineShape, Refinement, SizeField};
 pub use tessellation::{
     BoundarySegment, Facet, FacetGeometry, HalfFacet, Ring, Tessellation, Triangle,
 };
@@ -259,6 +263,24 @@ pub enum GeometryError {
         passes: usize,
         /// Subsegments split.
         splits: usize,
+    },
+    /// A band refinement names a part the domain does not have.
+    #[error(
+        "refine[{refine}] is a band along `{part}`, which is not a boundary part of the domain"
+    )]
+    UnknownRefinePart {
+        /// Index of the refinement.
+        refine: usize,
+        /// The name given.
+        part: String,
+    },
+    /// A size field built for another $s$ than the nuclei's parameters.
+    #[error("the size field has s = {} mm but the nuclei's parameters s = {} mm", crate::Num(*.field), crate::Num(*.s))]
+    SizeFieldMismatch {
+        /// The field's far-field size (mm).
+        field: f64,
+        /// The parameters' s (mm).
+        s: f64,
     },
     /// Random sequential addition stopped placing nuclei.
     #[error(

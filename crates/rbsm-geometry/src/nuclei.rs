@@ -57,6 +57,7 @@ use rand_core::{Rng, SeedableRng};
 
 use crate::domain::{Domain, Outline, Shape};
 use crate::region::{Region, RegionShape};
+use crate::size::SizeField;
 use crate::{GeometryError, PartId, Point2, check_positive};
 
 /// The random generator of the nuclei: ChaCha8, value-stable across platforms and versions.
@@ -103,7 +104,7 @@ pub struct Nuclei {
 }
 
 /// Uniform `f64` in `[0, 1)` from the top 53 bits of one draw.
-fn uniform01(rng: &mut NucleiRng) -> f64 {
+pub(crate) fn uniform01(rng: &mut NucleiRng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
@@ -136,6 +137,118 @@ fn circle_count(radius: f64, s: f64, rim: bool) -> usize {
     if n < 3 { SMALL_CIRCLE_NUCLEI } else { n }
 }
 
+/// The parameters $t \in [0, 1)$ of the nuclei of the edge from `a` to `b` (its first vertex
+/// included, its last excluded): $\max(1, \mathrm{round}(L/s))$ equal segments where $h = s$
+/// along it; otherwise $\mathrm{round}(\int dl/h)$ segments of equal $\int dl/h$.
+fn edge_params(a: Point2, b: Point2, s: f64, field: &SizeField) -> Vec<f64> {
+    let len = (b - a).norm();
+    let graded = (!field.is_uniform())
+        .then(|| graded_params(len, s, |t| field.h(a + t * (b - a))))
+        .flatten();
+    match graded {
+        None => {
+            let ne = (len / s).round().max(1.0) as usize;
+            (0..ne).map(|m| m as f64 / ne as f64).collect()
+        }
+        Some(table) => {
+            let n = table.total().round().max(1.0) as usize;
+            table.positions(n)
+        }
+    }
+}
+
+/// The polar angles of the nuclei of a circle, from the pole $\varphi = \pi/2$ on: equally
+/// spaced ([`circle_count`]) where $h = s$ on it; otherwise $\mathrm{round}(\int dl/h)$ (made
+/// even on a disc's rim) at equal $\int dl/h$, or 6 equally spaced if that is below 3.
+fn circle_angles(centre: Point2, radius: f64, s: f64, rim: bool, field: &SizeField) -> Vec<f64> {
+    let at = |t: f64| {
+        let phi = std::f64::consts::FRAC_PI_2 + std::f64::consts::TAU * t;
+        Point2::new(centre.x + radius * phi.cos(), centre.y + radius * phi.sin())
+    };
+    let graded = (!field.is_uniform())
+        .then(|| graded_params(std::f64::consts::TAU * radius, s, |t| field.h(at(t))))
+        .flatten();
+    let ts: Vec<f64> = match graded {
+        Some(table) => {
+            let f = table.total();
+            let n = if rim {
+                2 * (0.5 * f).round() as usize
+            } else {
+                f.round() as usize
+            };
+            if n < 3 {
+                let n = SMALL_CIRCLE_NUCLEI;
+                (0..n).map(|k| k as f64 / n as f64).collect()
+            } else {
+                table.positions(n)
+            }
+        }
+        None => {
+            let n = circle_count(radius, s, rim);
+            return (0..n)
+                .map(|k| std::f64::consts::FRAC_PI_2 + std::f64::consts::TAU * k as f64 / n as f64)
+                .collect();
+        }
+    };
+    ts.into_iter()
+        .map(|t| std::f64::consts::FRAC_PI_2 + std::f64::consts::TAU * t)
+        .collect()
+}
+
+/// The cumulative $\int dl/h$ along a curve of length `len` parametrised by $t \in [0, 1]$.
+struct Cumulative {
+    t: Vec<f64>,
+    f: Vec<f64>,
+}
+
+impl Cumulative {
+    fn total(&self) -> f64 {
+        *self.f.last().expect("at least two samples")
+    }
+
+    /// The parameters of `n` points at equal steps of the integral, the first at 0.
+    fn positions(&self, n: usize) -> Vec<f64> {
+        let step = self.total() / n as f64;
+        let mut out = Vec::with_capacity(n);
+        let mut k = 0;
+        for m in 0..n {
+            let target = step * m as f64;
+            while k + 2 < self.f.len() && self.f[k + 1] <= target {
+                k += 1;
+            }
+            let (f0, f1) = (self.f[k], self.f[k + 1]);
+            let w = if f1 > f0 {
+                (target - f0) / (f1 - f0)
+            } else {
+                0.0
+            };
+            out.push(self.t[k] + w.clamp(0.0, 1.0) * (self.t[k + 1] - self.t[k]));
+        }
+        out
+    }
+}
+
+/// The integral table of $1/h$ along a curve (trapezoids at steps of $h/8$), or `None` if
+/// $h = s$ at every sample (the uniform rule then applies).
+fn graded_params(len: f64, s: f64, h: impl Fn(f64) -> f64) -> Option<Cumulative> {
+    let h0 = h(0.0);
+    let mut t = vec![0.0];
+    let mut f = vec![0.0];
+    let mut graded = h0 < s;
+    let (mut tk, mut hk) = (0.0f64, h0);
+    while tk < 1.0 {
+        let dt = (0.125 * hk / len).max(1e-9);
+        let tn = (tk + dt).min(1.0);
+        let hn = h(tn);
+        graded |= hn < s;
+        let df = 0.5 * (tn - tk) * len * (1.0 / hk + 1.0 / hn);
+        t.push(tn);
+        f.push(f.last().expect("non-empty") + df);
+        (tk, hk) = (tn, hn);
+    }
+    graded.then_some(Cumulative { t, f })
+}
+
 /// The nuclei of a circle below the spacing rule's 3 (a hole smaller than about $s/2$).
 const SMALL_CIRCLE_NUCLEI: usize = 6;
 
@@ -143,8 +256,10 @@ const SMALL_CIRCLE_NUCLEI: usize = 6;
 /// a gap of $10^{-12}\,s$ needs about 40).
 const MAX_SPLIT_PASSES: usize = 200;
 
-/// Boundary nuclei of every component at spacing $s$, each component's in order around it.
-fn initial_boundary(domain: &Domain, s: f64) -> Vec<Vec<BoundaryNucleus>> {
+/// Boundary nuclei of every component at spacing $h$ ($s$ where the field is uniform), each
+/// component's in order around it.
+fn initial_boundary(domain: &Domain, field: &SizeField) -> Vec<Vec<BoundaryNucleus>> {
+    let s = field.s();
     let mut out = Vec::with_capacity(domain.components.len());
     for (ci, comp) in domain.components.iter().enumerate() {
         let mut ring = Vec::new();
@@ -156,9 +271,8 @@ fn initial_boundary(domain: &Domain, s: f64) -> Vec<Vec<BoundaryNucleus>> {
                 let n = vertices.len();
                 for k in 0..n {
                     let (a, b) = (vertices[k], vertices[(k + 1) % n]);
-                    let ne = ((b - a).norm() / s).round().max(1.0) as usize;
-                    for m in 0..ne {
-                        let t = m as f64 / ne as f64;
+                    let ts = edge_params(a, b, s, field);
+                    for (m, &t) in ts.iter().enumerate() {
                         let mut tag = vec![edge_parts[k]];
                         if m == 0 {
                             tag.push(edge_parts[(k + n - 1) % n]);
@@ -181,10 +295,7 @@ fn initial_boundary(domain: &Domain, s: f64) -> Vec<Vec<BoundaryNucleus>> {
                 radius,
                 part,
             } => {
-                let n = circle_count(*radius, s, ci == 0);
-                for k in 0..n {
-                    let phi =
-                        std::f64::consts::FRAC_PI_2 + std::f64::consts::TAU * k as f64 / n as f64;
+                for phi in circle_angles(*centre, *radius, s, ci == 0, field) {
                     ring.push(BoundaryNucleus {
                         p: Point2::new(
                             centre.x + radius * phi.cos(),
@@ -310,8 +421,12 @@ fn split_encroached(
 /// Boundary nuclei of every component, their tags, and the region $\Omega_h$ they bound: at
 /// spacing $s$, then every subsegment encroached by another boundary nucleus split (see the
 /// module docs).
-pub(crate) fn boundary_nuclei(domain: &Domain, s: f64) -> Result<(Nuclei, Region), GeometryError> {
-    let mut rings = initial_boundary(domain, s);
+pub(crate) fn boundary_nuclei(
+    domain: &Domain,
+    field: &SizeField,
+) -> Result<(Nuclei, Region), GeometryError> {
+    let s = field.s();
+    let mut rings = initial_boundary(domain, field);
     split_encroached(domain, &mut rings, s)?;
     let mut points = Vec::new();
     let mut tags: Vec<Vec<PartId>> = Vec::new();
@@ -341,7 +456,7 @@ pub(crate) fn boundary_nuclei(domain: &Domain, s: f64) -> Result<(Nuclei, Region
 }
 
 /// Consecutive boundary nuclei on each component (the boundary edges of $\Omega_h$).
-fn boundary_edges(domain: &Domain, nuclei: &Nuclei) -> Vec<(Point2, Point2)> {
+pub(crate) fn boundary_edges(domain: &Domain, nuclei: &Nuclei) -> Vec<(Point2, Point2)> {
     // Boundary nuclei are generated component by component, in order around each shape.
     let mut edges = Vec::with_capacity(nuclei.points.len());
     let mut start = 0;
@@ -364,7 +479,7 @@ fn boundary_edges(domain: &Domain, nuclei: &Nuclei) -> Vec<(Point2, Point2)> {
 }
 
 /// A uniform grid of buckets over a box: linked lists of indices per grid cell.
-struct Grid {
+pub(crate) struct Grid {
     lo: Point2,
     size: f64,
     nx: usize,
@@ -374,7 +489,7 @@ struct Grid {
 }
 
 impl Grid {
-    fn new(lo: Point2, hi: Point2, size: f64) -> Self {
+    pub(crate) fn new(lo: Point2, hi: Point2, size: f64) -> Self {
         let nx = (((hi.x - lo.x) / size).ceil() as usize).max(1) + 1;
         let ny = (((hi.y - lo.y) / size).ceil() as usize).max(1) + 1;
         Self {
@@ -398,15 +513,38 @@ impl Grid {
     }
 
     /// Inserts item number `self.next.len()` at `p`.
-    fn insert(&mut self, p: Point2) {
+    pub(crate) fn insert(&mut self, p: Point2) {
         let (i, j) = self.cell(p);
         let id = self.next.len() as u32;
         self.next.push(self.head[j * self.nx + i]);
         self.head[j * self.nx + i] = id;
     }
 
+    /// Whether `pred` holds for any item in the grid cells within `r` of `p` (a box of them).
+    pub(crate) fn any_within(
+        &self,
+        p: Point2,
+        r: f64,
+        mut pred: impl FnMut(usize) -> bool,
+    ) -> bool {
+        let (i0, j0) = self.cell(Point2::new(p.x - r, p.y - r));
+        let (i1, j1) = self.cell(Point2::new(p.x + r, p.y + r));
+        for jj in j0..=j1 {
+            for ii in i0..=i1 {
+                let mut k = self.head[jj * self.nx + ii];
+                while k != u32::MAX {
+                    if pred(k as usize) {
+                        return true;
+                    }
+                    k = self.next[k as usize];
+                }
+            }
+        }
+        false
+    }
+
     /// Whether `pred` holds for any item in the 3 × 3 block of grid cells around `p`.
-    fn any_near(&self, p: Point2, mut pred: impl FnMut(usize) -> bool) -> bool {
+    pub(crate) fn any_near(&self, p: Point2, mut pred: impl FnMut(usize) -> bool) -> bool {
         let (i, j) = self.cell(p);
         for jj in j.saturating_sub(1)..=(j + 1).min(self.ny - 1) {
             for ii in i.saturating_sub(1)..=(i + 1).min(self.nx - 1) {
@@ -437,27 +575,13 @@ pub enum Sampler {
 
 /// Refinements of the background grid of [`Sampler::Grid`] (level 0 has cells of side
 /// $d_{\min}/2$; level 5 of side $d_{\min}/64$).
-const GRID_LEVELS: u32 = 5;
+pub(crate) const GRID_LEVELS: u32 = 5;
 
-/// Boundary nuclei plus interior nuclei by random sequential addition (see the module docs),
-/// with the default [`Sampler::Grid`].
-///
-/// # Errors
-/// Non-finite or non-positive `s` or `d_min`; `s² ≥` the domain's area; $d_{\min} > 0.83\,s$; a
-/// circle with fewer than 3 nuclei; RSA stalled.
-pub fn generate_nuclei(domain: &Domain, params: &NucleiParams) -> Result<Nuclei, GeometryError> {
-    generate_nuclei_with(domain, params, Sampler::default())
-}
-
-/// As [`generate_nuclei`], with the given sampler.
-///
-/// # Errors
-/// As [`generate_nuclei`].
-pub fn generate_nuclei_with(
+/// The checked $s$, $d_{\min}$ and boundary margin of `params`.
+pub(crate) fn checked_params(
     domain: &Domain,
     params: &NucleiParams,
-    sampler: Sampler,
-) -> Result<Nuclei, GeometryError> {
+) -> Result<(f64, f64, f64), GeometryError> {
     let s = params.s;
     check_positive(|| "mean cell size s".into(), s)?;
     let d_min = params.d_min();
@@ -482,7 +606,30 @@ pub fn generate_nuclei_with(
             value: s - margin,
         });
     }
-    let (mut nuclei, region) = boundary_nuclei(domain, s)?;
+    Ok((s, d_min, margin))
+}
+
+/// Boundary nuclei plus interior nuclei by random sequential addition (see the module docs),
+/// with the default [`Sampler::Grid`].
+///
+/// # Errors
+/// Non-finite or non-positive `s` or `d_min`; `s² ≥` the domain's area; $d_{\min} > 0.83\,s$; a
+/// circle with fewer than 3 nuclei; RSA stalled.
+pub fn generate_nuclei(domain: &Domain, params: &NucleiParams) -> Result<Nuclei, GeometryError> {
+    generate_nuclei_with(domain, params, Sampler::default())
+}
+
+/// As [`generate_nuclei`], with the given sampler.
+///
+/// # Errors
+/// As [`generate_nuclei`].
+pub fn generate_nuclei_with(
+    domain: &Domain,
+    params: &NucleiParams,
+    sampler: Sampler,
+) -> Result<Nuclei, GeometryError> {
+    let (s, d_min, margin) = checked_params(domain, params)?;
+    let (mut nuclei, region) = boundary_nuclei(domain, &SizeField::uniform(s))?;
     let target = (region.area() / (s * s)).round() as usize;
     if nuclei.points.len() >= target {
         return Ok(nuclei);
@@ -709,6 +856,12 @@ pub fn generate_nuclei_with(
             }
         }
     }
+    hilbert_order(&mut nuclei, lo, w, h);
+    Ok(nuclei)
+}
+
+/// Numbers the interior nuclei along a Hilbert curve over the box from `lo` of size `w` × `h`.
+pub(crate) fn hilbert_order(nuclei: &mut Nuclei, lo: Point2, w: f64, h: f64) {
     // Number the interior nuclei along a Hilbert curve: neighbouring cells get nearby ids, which
     // keeps every later pass over cells, triangles and matrix columns cache-friendly. (Sorting by
     // an integer key with the RSA index as tie-break is deterministic.)
@@ -726,7 +879,6 @@ pub fn generate_nuclei_with(
     for (k, (_, p)) in keyed.into_iter().enumerate() {
         nuclei.points[nb + k] = p;
     }
-    Ok(nuclei)
 }
 
 /// Removes entry `k` of the level-0 active cells, keeping `pos` (cell → entry) up to date.
@@ -760,7 +912,7 @@ fn hilbert_index(mut x: u32, mut y: u32) -> u64 {
     d
 }
 
-fn midpoint(a: Point2, b: Point2) -> Point2 {
+pub(crate) fn midpoint(a: Point2, b: Point2) -> Point2 {
     Point2::new(0.5 * (a.x + b.x), 0.5 * (a.y + b.y))
 }
 
@@ -901,7 +1053,7 @@ pub fn square_lattice(domain: &Domain, s: f64) -> Result<Nuclei, GeometryError> 
 }
 
 /// The squared distance from `p` to the segment `ab`.
-fn segment_distance_squared(p: Point2, a: Point2, b: Point2) -> f64 {
+pub(crate) fn segment_distance_squared(p: Point2, a: Point2, b: Point2) -> f64 {
     let ab = b - a;
     let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
     (a + t * ab - p).norm_squared()
@@ -930,7 +1082,7 @@ mod tests {
     #[test]
     fn disc_rim_has_an_even_count_and_both_poles() {
         let d = Domain::try_disc(Point2::origin(), 150.0).unwrap();
-        let (n, _) = boundary_nuclei(&d, 3.0).unwrap();
+        let (n, _) = boundary_nuclei(&d, &SizeField::uniform(3.0)).unwrap();
         assert_eq!(n.points.len(), 314);
         assert!(
             n.points

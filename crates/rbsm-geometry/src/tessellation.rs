@@ -590,6 +590,19 @@ impl Tessellation {
         Self::try_from_nuclei(domain, &nuclei.points, &nuclei.tags)
     }
 
+    /// Graded random nuclei ([`crate::generate_nuclei_sized`]) and their tessellation.
+    ///
+    /// # Errors
+    /// Those of both steps.
+    pub fn try_graded(
+        domain: &Domain,
+        params: &crate::NucleiParams,
+        field: &crate::SizeField,
+    ) -> Result<Self, GeometryError> {
+        let nuclei = crate::generate_nuclei_sized(domain, params, field)?;
+        Self::try_from_nuclei(domain, &nuclei.points, &nuclei.tags)
+    }
+
     /// The square lattice ([`crate::square_lattice`]) and its tessellation.
     ///
     /// # Errors

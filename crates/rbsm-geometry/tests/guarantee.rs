@@ -309,3 +309,40 @@ fn random_domains_with_hard_features_all_tessellate() {
     eprintln!("{} of {cases} random domains refused", failures.len());
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The guarantee on graded meshes: automatic grading to the local feature size, and a
+/// refinement disc at a random point with a quarter of `s`.
+#[test]
+fn random_domains_graded_all_tessellate() {
+    let cases = std::env::var("RBSM_GUARANTEE_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(CASES / 3);
+    let mut failures = Vec::new();
+    for k in 0..cases {
+        let mut d = Draw(NucleiRng::seed_from_u64(0x41_0000 + k as u64));
+        let (domain, s, what) = random_domain(&mut d);
+        if domain.area() <= 4.0 * s * s {
+            continue;
+        }
+        let refine = [Refinement {
+            shape: RefineShape::Circle {
+                centre: p(d.range(-30.0, 30.0), d.range(-30.0, 30.0)),
+                radius: d.range(1.0, 10.0),
+            },
+            s: 0.25 * s,
+        }];
+        let field = SizeField::try_new(&domain, s, &refine, Grading::Auto).unwrap();
+        let result = Tessellation::try_graded(&domain, &NucleiParams::new(s, k as u64), &field)
+            .map_err(|e| e.to_string())
+            .and_then(|t| check(&t));
+        if let Err(e) = result {
+            failures.push(format!("case {k} ({what}): {e}"));
+        }
+    }
+    eprintln!(
+        "{} of {cases} graded random domains refused",
+        failures.len()
+    );
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
