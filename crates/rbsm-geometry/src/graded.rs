@@ -13,10 +13,11 @@
 //!   $h^2$ locally), or when no valid point is left.
 //! * **Candidates** come from a quadtree of background cells, each of side at most
 //!   $\rho\,h_{\rm lo}/2$ ($h_{\rm lo}$ the Lipschitz lower bound of $h$ over the cell), so a
-//!   nucleus covers its own cell. A cell is drawn with probability proportional to its area
-//!   (a level of equal cells by its total area, then a cell of it uniformly), then a point
-//!   uniformly in it: each candidate is uniform over the active area. A cell is dropped only
-//!   when it provably holds no valid point (outside $\Omega_h$; or its four corners in one
+//!   nucleus covers its own cell. A cell is drawn uniformly and kept with probability
+//!   $(a/(\rho h/2))^2$ ($a$ its side before any split, $h$ at its centre), then a point is
+//!   drawn uniformly in it: candidates come with a density proportional to $1/h^2$, the density
+//!   of nuclei wanted, so every part of the domain fills at the same pace. A cell is dropped
+//!   only when it provably holds no valid point (outside $\Omega_h$; or its four corners in one
 //!   exclusion disc of radius $\rho\min(h(\mathbf p), h_{\rm lo})$, or in one diametral disc).
 //!   When the rejections since the last split reach the number of active cells, every active
 //!   cell is split into four (5 times at most). Sequential, hence deterministic per seed.

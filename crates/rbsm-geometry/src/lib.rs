@@ -13,6 +13,11 @@
 //!    (another code's mesh, a regular arrangement) and tags those on the boundary by position.
 //!    The computational domain $\Omega_h$ is the polygon
 //!    through the boundary nuclei (circles become inscribed polygons).
+//!    A [`SizeField`] $h(\mathbf x)$ (user [`Refinement`] regions, [`Grading::Auto`] to the local
+//!    feature size; Lipschitz with constant [`LIPSCHITZ`] = 0.4) grades them:
+//!    [`generate_nuclei_sized`] spaces the boundary nuclei by $h$ and adds interior nuclei by
+//!    random sequential addition with $d_{\min}(\mathbf x) = 0.8\,h(\mathbf x)$; where $h = s$
+//!    everywhere it is [`generate_nuclei`], bit for bit.
 //! 3. [`Tessellation::try_from_nuclei`] triangulates the nuclei (Delaunay), keeps the triangles
 //!    inside $\Omega_h$ and builds the dual: circumcentres, half-facets with **signed** lengths,
 //!    facets and cells. It is the one way to build a tessellation, from generated or user nuclei.
@@ -68,6 +73,10 @@
 //!    than half of $D$, since $\mathbf z$ is on the other side — lies in the diametral disc of
 //!    $ab$ and holds a vertex of $T$: $ab$ would be encroached (Ruppert 1995; Shewchuk 2002,
 //!    "Delaunay refinement algorithms for triangular mesh generation", Lemma 1).
+//!
+//! Graded nuclei ([`generate_nuclei_sized`]) keep every step: boundary nuclei at spacing $h$
+//! instead of $s$, the same splitting, the same diametral-disc rejection of interior nuclei, so
+//! the guarantee holds for every size field (the tests check it on graded random domains).
 //!
 //! Where no subsegment is encroached (the paper's squares, plate and disc; the fracture
 //! benchmarks' specimens) nothing is split and the nuclei are those of the plain spacing rule,
@@ -409,9 +418,9 @@ pub enum GeometryError {
     },
     /// A boundary edge has a negative half-facet (its opposite angle is obtuse): the nucleus
     /// opposite it lies in its diametral disc, so the Voronoi vertex falls outside the domain.
-    /// Boundary nuclei do that near an acute or re-entrant corner whose edges get unequal
-    /// spacings, and where a hole comes closer than about $s$ to the boundary or to another hole.
-    #[error("boundary edge {a}–{b} of `{part}` has a negative half-facet h = {} mm (obtuse opposite angle: a nucleus lies in the edge's diametral disc, as near an acute or re-entrant corner, or a hole closer than about s to the boundary or another hole); try a smaller s, or a wider gap", crate::Num(*.h))]
+    /// Generated nuclei never do (see the crate docs); nuclei given to
+    /// [`Tessellation::try_from_nuclei`] directly can.
+    #[error("boundary edge {a}–{b} of `{part}` has a negative half-facet h = {} mm (obtuse opposite angle: a nucleus lies in the edge's diametral disc); generated nuclei never do this, so move that nucleus away from the boundary or add boundary nuclei between {a} and {b}", crate::Num(*.h))]
     NegativeBoundaryHalfFacet {
         /// First nucleus.
         a: usize,
