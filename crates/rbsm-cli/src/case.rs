@@ -516,6 +516,12 @@ pub enum TessellationSpec {
         /// default none (0): interior nuclei keep $d_{\min}$ from the boundary nuclei only.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         boundary_margin: Option<f64>,
+        /// Automatic grading to the local feature size; absent: `none`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        grading: Option<GradingSpec>,
+        /// Refinement regions, each with its own cell size.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        refine: Vec<RefineSpec>,
     },
     /// The square lattice of spacing about $s$ (a rectangle without holes only).
     Lattice {
@@ -534,6 +540,95 @@ pub enum TessellationSpec {
         #[serde(skip)]
         rows: PointRows,
     },
+}
+
+/// `[tessellation] grading`: automatic grading of a random tessellation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GradingSpec {
+    /// $h = s$ but in the refinement regions.
+    None,
+    /// Also $h \le k\,\mathrm{lfs}$ near small features ([`rbsm_geometry::Grading::Auto`]).
+    Auto,
+}
+
+/// `[[tessellation.refine]]`: a region of finer cells, by `kind`, each with its own `s`; the
+/// size grows away from it with slope [`rbsm_geometry::LIPSCHITZ`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RefineSpec {
+    /// A disc.
+    Circle {
+        /// Centre (mm).
+        centre: Xy,
+        /// Radius (mm).
+        radius: f64,
+        /// Cell size inside (mm).
+        s: f64,
+    },
+    /// An axis-aligned rectangle.
+    Rectangle {
+        /// Lower-left corner (mm).
+        min: Xy,
+        /// Upper-right corner (mm).
+        max: Xy,
+        /// Cell size inside (mm).
+        s: f64,
+    },
+    /// A simple polygon.
+    Polygon {
+        /// Vertices (mm).
+        vertices: Vec<Xy>,
+        /// Cell size inside (mm).
+        s: f64,
+    },
+    /// The band within `width` of a boundary tag of the domain (`bottom`, `hole0`, `edge2`, …).
+    Band {
+        /// The domain tag.
+        part: String,
+        /// Half-width of the band (mm).
+        width: f64,
+        /// Cell size inside (mm).
+        s: f64,
+    },
+}
+
+impl RefineSpec {
+    /// The geometry crate's refinement.
+    pub fn refinement(&self) -> rbsm_geometry::Refinement {
+        use rbsm_geometry::{Point2, RefineShape};
+        let pt = |p: &Xy| Point2::new(p[0], p[1]);
+        let (shape, s) = match self {
+            RefineSpec::Circle { centre, radius, s } => (
+                RefineShape::Circle {
+                    centre: pt(centre),
+                    radius: *radius,
+                },
+                *s,
+            ),
+            RefineSpec::Rectangle { min, max, s } => (
+                RefineShape::Rectangle {
+                    min: pt(min),
+                    max: pt(max),
+                },
+                *s,
+            ),
+            RefineSpec::Polygon { vertices, s } => (
+                RefineShape::Polygon {
+                    vertices: vertices.iter().map(pt).collect(),
+                },
+                *s,
+            ),
+            RefineSpec::Band { part, width, s } => (
+                RefineShape::Band {
+                    part: part.clone(),
+                    width: *width,
+                },
+                *s,
+            ),
+        };
+        rbsm_geometry::Refinement { shape, s }
+    }
 }
 
 /// The rows of a `[tessellation] kind = "points"` file.
@@ -785,6 +880,9 @@ pub struct OutputSpec {
     /// the collection `<id>.pvd`); default false.
     #[serde(default)]
     pub vtu: bool,
+    /// `mesh.svg` for `rbsm mesh`: the cells coloured by size; absent: false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub svg: bool,
 }
 
 impl Default for OutputSpec {
@@ -795,6 +893,7 @@ impl Default for OutputSpec {
             triangles: true,
             reactions: true,
             vtu: false,
+            svg: false,
         }
     }
 }
@@ -1487,6 +1586,8 @@ s = 2.0
                 d_min: Some(1.6),
                 seed: 1,
                 boundary_margin: None,
+                grading: None,
+                refine: Vec::new(),
             }
         );
         assert_eq!(r.kinematics.params["rbsm"]["kth_factor"], 1.0);

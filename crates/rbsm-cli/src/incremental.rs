@@ -940,7 +940,7 @@ pub fn pvd(id: &str, steps: &[usize]) -> String {
     s
 }
 
-fn xml_escape(s: &str) -> String {
+pub(crate) fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

@@ -13,7 +13,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use rbsm_geometry::{CellId, Tessellation};
+use rbsm_geometry::{CellId, Point2, Tessellation};
 use rbsm_io::{CsvTable, Field};
 use rbsm_kinematics::{Component, ContactPoint, Kinematics};
 use rbsm_solver::{BoundaryConditions, FillOrdering, Solution, SolverError, StaticSolver};
@@ -623,6 +623,13 @@ pub fn mesh(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliE
         })?;
         files.push("mesh.vtu".to_owned());
     }
+    if p.problem.case.output.svg {
+        let title = p.problem.case.title.clone().unwrap_or_default();
+        phases.time("write mesh.svg", None, || {
+            folder.write_file("mesh.svg", mesh_svg(tess, &title).as_bytes())
+        })?;
+        files.push("mesh.svg".to_owned());
+    }
     let summary = Summary {
         program: "rbsm",
         version: env!("CARGO_PKG_VERSION"),
@@ -651,6 +658,127 @@ pub fn mesh(case_path: &Path, out: &Path, opts: &Options) -> Result<Report, CliE
         )],
         folder: Some(target),
     })
+}
+
+/// The tessellation's cells coloured by their size $\sqrt A$ (logarithmic scale from the smallest
+/// to the largest, dark blue to yellow) with a legend, over the boundary, about 800 px on the
+/// longer side.
+pub fn mesh_svg(tess: &Tessellation, title: &str) -> String {
+    use std::fmt::Write as _;
+    let n = tess.cell_count();
+    let polygons: Vec<Vec<Point2>> = (0..n)
+        .map(|c| tess.cell_polygon(CellId(c as u32)))
+        .collect();
+    let ext = polygons.iter().flatten().fold(
+        (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ),
+        |e, p| (e.0.min(p.x), e.1.max(p.x), e.2.min(p.y), e.3.max(p.y)),
+    );
+    let (wx, wy) = ((ext.1 - ext.0).max(1e-12), (ext.3 - ext.2).max(1e-12));
+    let scale = 800.0 / wx.max(wy);
+    let (m, top, bottom) = (10.0, 30.0, 30.0);
+    let (w, h) = (wx * scale + 2.0 * m, wy * scale + top + bottom);
+    let px = |p: Point2| (m + (p.x - ext.0) * scale, top + (ext.3 - p.y) * scale);
+    let sizes: Vec<f64> = tess
+        .cell_areas()
+        .iter()
+        .map(|a| a.max(0.0).sqrt())
+        .collect();
+    let lo = sizes
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min)
+        .max(1e-300);
+    let hi = sizes.iter().copied().fold(0.0, f64::max).max(lo);
+    // Five stops from dark blue through teal and green to yellow.
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let colour = |x: f64| {
+        let t = if hi > lo {
+            ((x.max(lo).ln() - lo.ln()) / (hi.ln() - lo.ln())).clamp(0.0, 1.0)
+        } else {
+            0.5
+        };
+        let f = t * (STOPS.len() - 1) as f64;
+        let k = (f.floor() as usize).min(STOPS.len() - 2);
+        let u = f - k as f64;
+        let (a, b) = (STOPS[k], STOPS[k + 1]);
+        let mix = |p: f64, q: f64| (p + u * (q - p)).round() as u8;
+        format!(
+            "#{:02x}{:02x}{:02x}",
+            mix(a.0, b.0),
+            mix(a.1, b.1),
+            mix(a.2, b.2)
+        )
+    };
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}" font-family="DejaVu Sans, Arial, Helvetica, sans-serif">"#
+    );
+    let _ = writeln!(
+        out,
+        r##"<rect width="100%" height="100%" fill="#ffffff"/>"##
+    );
+    let _ = writeln!(
+        out,
+        r#"<text x="{:.1}" y="20" font-size="14" text-anchor="middle" font-weight="bold">{}</text>"#,
+        0.5 * w,
+        crate::incremental::xml_escape(title)
+    );
+    let _ = writeln!(
+        out,
+        r##"<g class="cells" data-count="{n}" stroke="#ffffff" stroke-width="0.3" stroke-linejoin="round">"##
+    );
+    for (poly, size) in polygons.iter().zip(&sizes) {
+        let mut d = String::new();
+        for (k, p) in poly.iter().enumerate() {
+            let (x, y) = px(*p);
+            let _ = write!(d, "{}{x:.2},{y:.2}", if k == 0 { 'M' } else { 'L' });
+        }
+        let _ = writeln!(out, r#"<path d="{d}Z" fill="{}"/>"#, colour(*size));
+    }
+    let _ = writeln!(out, "</g>");
+    let mut d = String::new();
+    let segments = tess.all_boundary_segments();
+    for s in segments {
+        let (a, b) = (px(s.a), px(s.b));
+        let _ = write!(d, "M{:.2},{:.2}L{:.2},{:.2}", a.0, a.1, b.0, b.1);
+    }
+    let _ = writeln!(
+        out,
+        r##"<g class="outline" fill="none" stroke="#000000" stroke-width="1"><path d="{d}"/></g>"##
+    );
+    // The legend: the colour ramp from the smallest to the largest cell size.
+    let (lx, ly, lw) = (m, h - 22.0, 200.0);
+    for k in 0..40 {
+        let t = (k as f64 + 0.5) / 40.0;
+        let x = (lo.ln() + t * (hi.ln() - lo.ln())).exp();
+        let _ = writeln!(
+            out,
+            r#"<rect x="{:.2}" y="{ly:.1}" width="{:.2}" height="10" fill="{}"/>"#,
+            lx + lw * k as f64 / 40.0,
+            lw / 40.0 + 0.05,
+            colour(x)
+        );
+    }
+    let _ = writeln!(
+        out,
+        r#"<text x="{:.1}" y="{:.1}" font-size="12">cell size √A: {lo:.3} to {hi:.3} mm ({n} cells)</text>"#,
+        lx + lw + 8.0,
+        ly + 9.5,
+    );
+    let _ = writeln!(out, "</svg>");
+    out
 }
 
 /// `rbsm run`: solves the case with each kinematics on one tessellation and writes the outputs

@@ -33,16 +33,17 @@
 use std::collections::BTreeMap;
 
 use rbsm_geometry::{
-    CellId, Domain, GeometryError, Hole, Line, Nuclei, NucleiParams, Outline, Point2, Sector,
-    Tessellation, Vector2, generate_nuclei, nuclei_from_points, square_lattice,
+    CellId, Domain, GeometryError, Grading, Hole, Line, Nuclei, NucleiParams, Outline, Point2,
+    Sector, SizeField, Tessellation, Vector2, generate_nuclei_sized, nuclei_from_points,
+    square_lattice,
 };
 use rbsm_kinematics::{Component, Kinematics};
 use rbsm_material::{DamageLaw, ElasticLaw, Hypothesis};
 use rbsm_solver::BoundaryConditions;
 
 use crate::case::{
-    Case, ConditionSpec, DomainSpec, HoleSpec, HypothesisSpec, PartSpec, PointRows,
-    TessellationSpec, UvComponent, Xy, ellipse_vertices,
+    Case, ConditionSpec, DomainSpec, GradingSpec, HoleSpec, HypothesisSpec, PartSpec, PointRows,
+    RefineSpec, TessellationSpec, UvComponent, Xy, ellipse_vertices,
 };
 use crate::error::CliError;
 use crate::num::Num;
@@ -393,15 +394,27 @@ impl Problem {
                 d_min,
                 seed,
                 boundary_margin,
-            } => generate_nuclei(
-                &self.domain,
-                &NucleiParams {
-                    s: *s,
-                    d_min: *d_min,
-                    seed: *seed,
-                    boundary_margin: boundary_margin.unwrap_or(0.0),
-                },
-            ),
+                grading,
+                refine,
+            } => {
+                let grading = match grading {
+                    Some(GradingSpec::Auto) => Grading::Auto,
+                    Some(GradingSpec::None) | None => Grading::None,
+                };
+                let refine: Vec<_> = refine.iter().map(RefineSpec::refinement).collect();
+                SizeField::try_new(&self.domain, *s, &refine, grading).and_then(|field| {
+                    generate_nuclei_sized(
+                        &self.domain,
+                        &NucleiParams {
+                            s: *s,
+                            d_min: *d_min,
+                            seed: *seed,
+                            boundary_margin: boundary_margin.unwrap_or(0.0),
+                        },
+                        &field,
+                    )
+                })
+            }
             TessellationSpec::Lattice { s } => square_lattice(&self.domain, *s),
             TessellationSpec::Points { rows, .. } => return self.points_nuclei(rows),
         }

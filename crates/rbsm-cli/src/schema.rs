@@ -106,6 +106,7 @@ const DAMAGE: &str = "[material.damage]";
 const DOMAIN: &str = "[domain]";
 const HOLES: &str = "[[domain.holes]]";
 const TESSELLATION: &str = "[tessellation]";
+const REFINE: &str = "[[tessellation.refine]]";
 const KINEMATICS: &str = "[kinematics]";
 /// The section of one kinematics' parameters, rendered from the registry.
 pub const KINEMATICS_PARAMS: &str = "[kinematics.<id>]";
@@ -181,10 +182,28 @@ pub static SCHEMA: &[Entry] = &[
     key(TESSELLATION, Some("random"), "d_min", FLOAT, Rule("0.8 s"), "mm", "The minimum distance between nuclei, at most 0.83 s."),
     key(TESSELLATION, Some("random"), "seed", INTEGER, Is("1"), "", "The seed of the random generator (ChaCha8); `rbsm ensemble` replaces it."),
     key(TESSELLATION, Some("random"), "boundary_margin", FLOAT, Nothing, "mm", "The least distance of an interior nucleus from the boundary line, in [0, s); absent (0), interior nuclei keep d_min from the boundary nuclei only."),
+    key(TESSELLATION, Some("random"), "grading", Choice(&["none", "auto"]), Nothing, "", "Automatic grading: `auto` also makes the cell size h ≤ 0.5 lfs near small features (lfs: the distance to the nearest non-incident boundary feature); absent or `none`, h = s but in the `refine` regions."),
+    key(TESSELLATION, Some("random"), "refine", Tables(REFINE), Nothing, "", "Regions of finer cells, each with its own s; h grows away from each with slope 0.4 up to s."),
     variant(TESSELLATION, "lattice", "The square lattice of spacing about s (a rectangle without holes only)."),
     key(TESSELLATION, Some("lattice"), "s", FLOAT, Required, "mm", "The spacing."),
     variant(TESSELLATION, "points", "The user's own nuclei, from a CSV file with columns `x_mm,y_mm` and optionally `boundary` (as `rbsm mesh` writes `nuclei.csv`); nucleus k (line k + 2) becomes cell k."),
     key(TESSELLATION, Some("points"), "file", STRING, Required, "", "The CSV file, relative to the case file's folder."),
+    // [[tessellation.refine]]
+    variant(REFINE, "circle", "A disc of finer cells."),
+    key(REFINE, Some("circle"), "centre", XY, Required, "mm", "The centre."),
+    key(REFINE, Some("circle"), "radius", FLOAT, Required, "mm", "The radius."),
+    key(REFINE, Some("circle"), "s", FLOAT, Required, "mm", "The cell size inside."),
+    variant(REFINE, "rectangle", "An axis-aligned rectangle of finer cells."),
+    key(REFINE, Some("rectangle"), "min", XY, Required, "mm", "The lower-left corner."),
+    key(REFINE, Some("rectangle"), "max", XY, Required, "mm", "The upper-right corner."),
+    key(REFINE, Some("rectangle"), "s", FLOAT, Required, "mm", "The cell size inside."),
+    variant(REFINE, "polygon", "A simple polygon of finer cells."),
+    key(REFINE, Some("polygon"), "vertices", V("`[[x, y], …]`"), Required, "mm", "The vertices."),
+    key(REFINE, Some("polygon"), "s", FLOAT, Required, "mm", "The cell size inside."),
+    variant(REFINE, "band", "The band of finer cells within `width` of a boundary tag of the domain."),
+    key(REFINE, Some("band"), "part", STRING, Required, "", "The domain tag (`bottom`, `hole0`, `edge2`, `hole1.edge0`, …)."),
+    key(REFINE, Some("band"), "width", FLOAT, Required, "mm", "The half-width of the band, ≥ 0."),
+    key(REFINE, Some("band"), "s", FLOAT, Required, "mm", "The cell size inside."),
     // [kinematics]
     key(KINEMATICS, None, "ids", V("`[string, …]`"), Is("[\"fe-rbsm\"]"), "", "The kinematics to run, in order (`rbsm list`); `--kinematics` overrides it."),
     key(KINEMATICS, None, "<id>", Table(KINEMATICS_PARAMS), Optional, "", "The parameters of the kinematics `<id>`; those left out take their defaults."),
@@ -242,6 +261,7 @@ pub static SCHEMA: &[Entry] = &[
     key(OUTPUT, None, "triangles", BOOL, Is("true"), "", "`triangles.csv`."),
     key(OUTPUT, None, "reactions", BOOL, Is("true"), "", "`reactions.csv`."),
     key(OUTPUT, None, "vtu", BOOL, Is("false"), "", "`<id>.cells.vtu` and `<id>.cps.vtu` per kinematics (`mesh.vtu` for `rbsm mesh`; an incremental analysis: per saved step, and the collection `<id>.pvd`)."),
+    key(OUTPUT, None, "svg", BOOL, Nothing, "", "`mesh.svg` for `rbsm mesh`: the cells coloured by their size √A on a logarithmic scale, over the boundary; absent, false."),
     // [analysis]
     variant(ANALYSIS, "linear", "One linear elastic solve under the case's conditions."),
     variant(ANALYSIS, "incremental", "Load steps under the `[[conditions]]` scaled by a load factor λ (at λ = 1 the case's values), with the `[material.damage]` law at every contact point if there is one (elastic otherwise)."),
@@ -643,6 +663,10 @@ mod tests {
         (TESSELLATION, Some("random"), RECTANGLE, RANDOM, &[]),
         (TESSELLATION, Some("lattice"), RECTANGLE, LATTICE, &[]),
         (TESSELLATION, Some("points"), RECTANGLE, POINTS, &[]),
+        (REFINE, Some("circle"), RECTANGLE, RANDOM, &["[[tessellation.refine]]\nkind = \"circle\"\ncentre = [5.0, 5.0]\nradius = 2.0\ns = 1.0\n"]),
+        (REFINE, Some("rectangle"), RECTANGLE, RANDOM, &["[[tessellation.refine]]\nkind = \"rectangle\"\nmin = [1.0, 1.0]\nmax = [4.0, 3.0]\ns = 1.0\n"]),
+        (REFINE, Some("polygon"), RECTANGLE, RANDOM, &["[[tessellation.refine]]\nkind = \"polygon\"\nvertices = [[1.0, 1.0], [4.0, 1.0], [2.0, 4.0]]\ns = 1.0\n"]),
+        (REFINE, Some("band"), RECTANGLE, RANDOM, &["[[tessellation.refine]]\nkind = \"band\"\npart = \"bottom\"\nwidth = 1.0\ns = 1.0\n"]),
         (KINEMATICS, None, RECTANGLE, RANDOM, &[]),
         (PARTS, Some("union"), RECTANGLE, RANDOM, &["[parts.p]\nkind = \"union\"\nof = [\"left\", \"top\"]\n"]),
         (PARTS, Some("line"), RECTANGLE, RANDOM, &["[parts.p]\nkind = \"line\"\npoint = [0.0, 0.0]\ndirection = [0.0, 1.0]\n"]),

@@ -427,3 +427,40 @@ fn the_sequential_notched_strip_validates() {
         );
     }
 }
+
+/// The meshes of any geometry: an L-shaped panel, a hole 0.5 s from the edge, a slit, a 5°
+/// wedge, 30 small holes graded automatically, refinement regions. Each runs, and `rbsm mesh`
+/// draws its cells coloured by size.
+#[test]
+fn the_any_geometry_examples_run_and_draw() {
+    for name in [
+        "l_panel",
+        "hole_near_edge",
+        "slit",
+        "wedge",
+        "small_holes",
+        "graded_plate",
+    ] {
+        let (_dir, summary) = run_example(name);
+        let cells = summary["counts"]["cells"].as_u64().unwrap();
+        let dir = Scratch::new(&format!("mesh-{name}"));
+        let o = rbsm(&[
+            "mesh",
+            &example(&format!("{name}.toml")),
+            "--out",
+            &dir.arg("out"),
+            "-q",
+        ]);
+        assert!(o.status.success(), "mesh {name}: {}", texts(&o).1);
+        let svg = std::fs::read_to_string(dir.path("out/mesh.svg")).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{name}"
+        );
+        assert!(
+            svg.contains(&format!(r#"data-count="{cells}""#)),
+            "{name}: {cells} cells"
+        );
+        eprintln!("{name}: {cells} cells");
+    }
+}
