@@ -3,7 +3,10 @@
 //! slit 0.2 s wide, an ellipse of aspect 20. An affine displacement on every boundary nucleus
 //! must give the uniform stress at every CP of every FE kinematics, to 1e-10.
 
-use rbsm_geometry::{CellId, Domain, Hole, NucleiParams, Outline, Point2, Tessellation, Vector2};
+use rbsm_geometry::{
+    CellId, Domain, Grading, Hole, NucleiParams, Outline, Point2, RefineShape, Refinement,
+    SizeField, Tessellation, Vector2,
+};
 use rbsm_kinematics::{Component, FeAllman, FeCst, FeQuad4, Kinematics};
 use rbsm_material::ElasticLaw;
 use rbsm_solver::{BoundaryConditions, cp_states, solve};
@@ -118,8 +121,8 @@ fn domains() -> Vec<(&'static str, Domain)> {
     ]
 }
 
-#[test]
-fn every_fe_kinematics_passes_the_patch_test_on_hard_domains() {
+/// The affine field's worst relative CP stress error of every FE kinematics on `t`.
+fn patch_errors(t: &Tessellation) -> Vec<(&'static str, f64)> {
     let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap();
     let b = [[1e-4, 2e-5], [-3e-5, -5e-5]];
     let (e, nu) = (law.e(), law.nu());
@@ -135,26 +138,73 @@ fn every_fe_kinematics_passes_the_patch_test_on_hard_domains() {
         ("fe-quad4", &FeQuad4),
         ("fe-allman", &FeAllman::default()),
     ];
+    let boundary: Vec<CellId> = (0..t.cell_count() as u32)
+        .map(CellId)
+        .filter(|&c| t.is_boundary_cell(c))
+        .collect();
+    kinematics
+        .iter()
+        .map(|&(kname, k)| {
+            let mut bcs = BoundaryConditions::new(k, t);
+            for comp in [Component::U, Component::V] {
+                bcs.fix_affine(t, &boundary, comp, [0.0; 2], b).unwrap();
+            }
+            let sol = solve(k, t, &law, &bcs).unwrap_or_else(|e| panic!("{kname}: {e}"));
+            let cps = k.contact_points(t);
+            let worst = cp_states(k, t, &law, &cps, &sol.q)
+                .iter()
+                .flat_map(|st| (0..3).map(move |m| (st.sigma_xy[m] - want[m]).abs()))
+                .fold(0.0f64, f64::max)
+                / norm;
+            (kname, worst)
+        })
+        .collect()
+}
+
+/// A graded mesh: a 60 mm plate at s = 3 mm with a hole of radius 0.4 mm near its edge, refined
+/// to 0.5 mm around the hole and graded to the local feature size.
+#[test]
+fn every_fe_kinematics_passes_the_patch_test_on_a_graded_mesh() {
+    let d = plate(
+        60.0,
+        vec![
+            Hole::Circle {
+                centre: p(30.0, 30.0),
+                radius: 0.4,
+            },
+            Hole::Circle {
+                centre: p(3.0, 40.0),
+                radius: 2.0,
+            },
+        ],
+    );
+    let refine = [Refinement {
+        shape: RefineShape::Circle {
+            centre: p(30.0, 30.0),
+            radius: 3.0,
+        },
+        s: 0.5,
+    }];
+    let field = SizeField::try_new(&d, 3.0, &refine, Grading::Auto).unwrap();
+    for seed in [1, 2] {
+        let t = Tessellation::try_graded(&d, &NucleiParams::new(3.0, seed), &field).unwrap();
+        for (kname, worst) in patch_errors(&t) {
+            println!(
+                "graded, seed {seed}, {kname}: {} cells, worst {worst:.1e}",
+                t.cell_count()
+            );
+            assert!(worst <= 1e-10, "graded, seed {seed}, {kname}: {worst:e}");
+        }
+    }
+}
+
+#[test]
+fn every_fe_kinematics_passes_the_patch_test_on_hard_domains() {
     for (name, d) in domains() {
         for seed in [1, 2] {
             let t = Tessellation::try_random(&d, &NucleiParams::new(3.0, seed))
                 .unwrap_or_else(|e| panic!("{name}: {e}"));
-            let boundary: Vec<CellId> = (0..t.cell_count() as u32)
-                .map(CellId)
-                .filter(|&c| t.is_boundary_cell(c))
-                .collect();
-            for (kname, k) in kinematics {
-                let mut bcs = BoundaryConditions::new(k, &t);
-                for comp in [Component::U, Component::V] {
-                    bcs.fix_affine(&t, &boundary, comp, [0.0; 2], b).unwrap();
-                }
-                let sol = solve(k, &t, &law, &bcs).unwrap_or_else(|e| panic!("{name}: {e}"));
-                let cps = k.contact_points(&t);
-                let worst = cp_states(k, &t, &law, &cps, &sol.q)
-                    .iter()
-                    .flat_map(|st| (0..3).map(move |m| (st.sigma_xy[m] - want[m]).abs()))
-                    .fold(0.0f64, f64::max)
-                    / norm;
+            for (kname, worst) in patch_errors(&t) {
                 println!(
                     "{name}, seed {seed}, {kname}: {} cells, worst {worst:.1e}",
                     t.cell_count()
