@@ -13,6 +13,11 @@
 //!    (another code's mesh, a regular arrangement) and tags those on the boundary by position.
 //!    The computational domain $\Omega_h$ is the polygon
 //!    through the boundary nuclei (circles become inscribed polygons).
+//!    A [`SizeField`] $h(\mathbf x)$ (user [`Refinement`] regions, [`Grading::Auto`] to the local
+//!    feature size; Lipschitz with constant [`LIPSCHITZ`] = 0.4) grades them:
+//!    [`generate_nuclei_sized`] spaces the boundary nuclei by $h$ and adds interior nuclei by
+//!    random sequential addition with $d_{\min}(\mathbf x) = 0.8\,h(\mathbf x)$; where $h = s$
+//!    everywhere it is [`generate_nuclei`], bit for bit.
 //! 3. [`Tessellation::try_from_nuclei`] triangulates the nuclei (Delaunay), keeps the triangles
 //!    inside $\Omega_h$ and builds the dual: circumcentres, half-facets with **signed** lengths,
 //!    facets and cells. It is the one way to build a tessellation, from generated or user nuclei.
@@ -69,6 +74,10 @@
 //!    $ab$ and holds a vertex of $T$: $ab$ would be encroached (Ruppert 1995; Shewchuk 2002,
 //!    "Delaunay refinement algorithms for triangular mesh generation", Lemma 1).
 //!
+//! Graded nuclei ([`generate_nuclei_sized`]) keep every step: boundary nuclei at spacing $h$
+//! instead of $s$, the same splitting, the same diametral-disc rejection of interior nuclei, so
+//! the guarantee holds for every size field (the tests check it on graded random domains).
+//!
 //! Where no subsegment is encroached (the paper's squares, plate and disc; the fracture
 //! benchmarks' specimens) nothing is split and the nuclei are those of the plain spacing rule,
 //! bit for bit. A user's own nuclei ([`nuclei_from_points`]) are not refined: their boundary
@@ -81,9 +90,11 @@
 
 pub mod aggregates;
 mod domain;
+mod graded;
 mod nuclei;
 mod query;
 mod region;
+mod size;
 mod tessellation;
 
 /// A number in a message: the shortest text that reads back to the same value, plain
@@ -104,11 +115,13 @@ impl std::fmt::Display for Num {
 }
 
 pub use domain::{BoundaryPart, Domain, Hole, Outline, PartKind};
+pub use graded::generate_nuclei_sized;
 pub use nuclei::{
     Nuclei, NucleiParams, NucleiRng, Sampler, generate_nuclei, generate_nuclei_with,
     nuclei_from_points, square_lattice,
 };
 pub use query::{Line, Sector, select_in_band, select_near_circle};
+pub use size::{Grading, LFS_FACTOR, LIPSCHITZ, RefineShape, Refinement, SizeField};
 pub use tessellation::{
     BoundarySegment, Facet, FacetGeometry, HalfFacet, Ring, Tessellation, Triangle,
 };
@@ -261,6 +274,24 @@ pub enum GeometryError {
         /// Subsegments split.
         splits: usize,
     },
+    /// A band refinement names a part the domain does not have.
+    #[error(
+        "refine[{refine}] is a band along `{part}`, which is not a boundary part of the domain"
+    )]
+    UnknownRefinePart {
+        /// Index of the refinement.
+        refine: usize,
+        /// The name given.
+        part: String,
+    },
+    /// A size field built for another $s$ than the nuclei's parameters.
+    #[error("the size field has s = {} mm but the nuclei's parameters s = {} mm", crate::Num(*.field), crate::Num(*.s))]
+    SizeFieldMismatch {
+        /// The field's far-field size (mm).
+        field: f64,
+        /// The parameters' s (mm).
+        s: f64,
+    },
     /// Random sequential addition stopped placing nuclei.
     #[error(
         "random sequential addition stalled: {placed} of {target} nuclei placed after {rejections} consecutive rejections (lower d_min or s)"
@@ -388,9 +419,9 @@ pub enum GeometryError {
     },
     /// A boundary edge has a negative half-facet (its opposite angle is obtuse): the nucleus
     /// opposite it lies in its diametral disc, so the Voronoi vertex falls outside the domain.
-    /// Boundary nuclei do that near an acute or re-entrant corner whose edges get unequal
-    /// spacings, and where a hole comes closer than about $s$ to the boundary or to another hole.
-    #[error("boundary edge {a}–{b} of `{part}` has a negative half-facet h = {} mm (obtuse opposite angle: a nucleus lies in the edge's diametral disc, as near an acute or re-entrant corner, or a hole closer than about s to the boundary or another hole); try a smaller s, or a wider gap", crate::Num(*.h))]
+    /// Generated nuclei never do (see the crate docs); nuclei given to
+    /// [`Tessellation::try_from_nuclei`] directly can.
+    #[error("boundary edge {a}–{b} of `{part}` has a negative half-facet h = {} mm (obtuse opposite angle: a nucleus lies in the edge's diametral disc); generated nuclei never do this, so move that nucleus away from the boundary or add boundary nuclei between {a} and {b}", crate::Num(*.h))]
     NegativeBoundaryHalfFacet {
         /// First nucleus.
         a: usize,
