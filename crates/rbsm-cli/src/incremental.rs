@@ -250,7 +250,7 @@ pub fn set_up(
     // The solver's own check, before any step: every CP that carries the law (an FE-RBSM
     // half-facet of negative length stays elastic) must not snap back.
     let cps = kin.contact_points(tess);
-    let lengths = rbsm_kinematics::cracking::law_lengths(tess, &cps);
+    let lengths = crack.law_lengths(tess, &cps);
     let carries: Vec<bool> = cps.iter().map(|cp| crack.carries_damage(cp)).collect();
     let longest_cp = lengths
         .iter()
@@ -703,7 +703,10 @@ impl Recorder<'_> {
     fn step(&mut self, r: &StepRecord, st: &StepState<'_>) -> Result<(), CliError> {
         if self.records.is_empty() {
             self.cps = st.contact_points.to_vec();
-            self.lengths = rbsm_kinematics::cracking::law_lengths(self.saver.tess, &self.cps);
+            self.lengths = match self.saver.kin.cracking() {
+                Some(crack) => crack.law_lengths(self.saver.tess, &self.cps),
+                None => rbsm_kinematics::cracking::law_lengths(self.saver.tess, &self.cps),
+            };
         }
         self.steps_csv.write_rows(1, |_| step_row(r))?;
         self.progress.note(&format!(

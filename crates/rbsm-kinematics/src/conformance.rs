@@ -841,7 +841,7 @@ pub fn run_cracking<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw) -> Result<R
     )
     .expect("valid law");
     let e_n = crack.normal_modulus(law);
-    let lengths = crate::cracking::law_lengths(&tess, &cps);
+    let lengths = crack.law_lengths(&tess, &cps);
     let state = |q: &[f64]| -> (Vec<f64>, Vec<[f64; 2]>) {
         let mut st = vec![[0.0; 2]; ncp];
         crack.law_strains_into(&tess, law, &cps, q, &mut st);

@@ -24,6 +24,8 @@
 //! | `spring-network` | normal, shear and rotational springs | symmetric |
 //! | `rbsm` | springs, beam, and the facet's flux in the cells' volumetric strain | symmetric |
 //! | `fe-rbsm` | each half-facet's force $A\,\boldsymbol\sigma_e\mathbf n$ | non-symmetric (LU) |
+//! | `fe-rbsm-cb` | as `fe-rbsm`, the law's length the owner triangle's width along $\mathbf n$ | non-symmetric (LU) |
+//! | `fe-rbsm-iso` | the whole owner triangle, by $1 - \sum_k\alpha_k\omega_k$ over its CPs | symmetric |
 
 use rbsm_geometry::{FacetId, HalfFacetId, Tessellation};
 use rbsm_material::ElasticLaw;
@@ -122,6 +124,13 @@ pub trait Cracking: Sync {
 
     /// Whether the secant stiffness is symmetric for every damage field.
     fn secant_symmetry(&self) -> Symmetry;
+
+    /// The length $l$ each CP's law reads (the opening is $w = \omega\kappa l$), one per CP of
+    /// `cps`. Default: the distance of its two nuclei ([`law_lengths`]); a crack-band kinematics
+    /// returns the width of the band its element smears a crack over.
+    fn law_lengths(&self, tess: &Tessellation, cps: &[ContactPoint]) -> Vec<f64> {
+        law_lengths(tess, cps)
+    }
 
     /// The strains $(\varepsilon_N, \varepsilon_T)$ (tensor shear) the law reads at every CP
     /// of `cps`, overwriting `out`.

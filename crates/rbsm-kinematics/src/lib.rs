@@ -8,6 +8,7 @@
 //! | id | module | DOFs | CPs | uniform strain |
 //! |---|---|---|---|---|
 //! | `fe-rbsm` | [`fe_cst`] | u, v | half-facets | exact |
+//! | `fe-rbsm-cb`, `fe-rbsm-iso` | [`fe_cst_band`] | u, v | half-facets | exact (crack-band damage) |
 //! | `rbsm` | [`beam_particle`] | u, v, θ | facet midpoints | mean only |
 //! | `fe-quad4` | [`fe_quad4`] | u, v | half-facets | exact (non-symmetric K) |
 //! | `fe-allman` | [`fe_allman`] | u, v, θ | half-facets | exact |
@@ -43,6 +44,7 @@ pub mod cracking;
 pub mod facet;
 pub mod fe_allman;
 pub mod fe_cst;
+pub mod fe_cst_band;
 pub mod fe_quad4;
 pub mod guide;
 pub mod spring_network;
@@ -51,6 +53,7 @@ pub use beam_particle::BeamParticle;
 pub use cracking::{Cracking, Damage};
 pub use fe_allman::FeAllman;
 pub use fe_cst::FeCst;
+pub use fe_cst_band::{BandDamage, FeCstBand};
 pub use fe_quad4::FeQuad4;
 pub use spring_network::SpringNetwork;
 
@@ -397,6 +400,26 @@ pub fn registry() -> &'static [RegistryEntry] {
             summary: "FE-RBSM: Voronoi cells with u, v; CP strain from the owner Delaunay triangle (CST)",
             params: &[],
             build_checked: |_| Box::new(FeCst),
+        },
+        RegistryEntry {
+            id: "fe-rbsm-cb",
+            summary: "FE-RBSM with a crack band: as fe-rbsm, each CP's law reading the width of its owner triangle along the CP normal",
+            params: &[],
+            build_checked: |_| {
+                Box::new(FeCstBand {
+                    damage: BandDamage::HalfFacet,
+                })
+            },
+        },
+        RegistryEntry {
+            id: "fe-rbsm-iso",
+            summary: "FE-RBSM with a symmetric crack band: each triangle damaged as a whole by the weighted mean of its CPs' damage, the laws reading the band width",
+            params: &[],
+            build_checked: |_| {
+                Box::new(FeCstBand {
+                    damage: BandDamage::Triangle,
+                })
+            },
         },
         RegistryEntry {
             id: "fe-quad4",

@@ -598,7 +598,7 @@ impl<'a> LawSite<'a> {
         let mut site = LawSite {
             law: damage_law,
             e_n: crack.normal_modulus(law),
-            lengths: rbsm_kinematics::cracking::law_lengths(tess, cps),
+            lengths: crack.law_lengths(tess, cps),
             active: cps.iter().map(|cp| crack.carries_damage(cp)).collect(),
         };
         for &k in elastic {

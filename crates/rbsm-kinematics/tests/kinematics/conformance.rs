@@ -47,5 +47,14 @@ fn kinematics_that_carry_laws_conform() {
             }
         }
     }
-    assert_eq!(carriers, ["fe-rbsm", "rbsm", "spring-network"]);
+    assert_eq!(
+        carriers,
+        [
+            "fe-rbsm",
+            "fe-rbsm-cb",
+            "fe-rbsm-iso",
+            "rbsm",
+            "spring-network"
+        ]
+    );
 }
