@@ -381,6 +381,44 @@ mod tests {
         assert!(wider > 0 && wider < cps.len(), "{wider} of {}", cps.len());
     }
 
+    /// The least eigenvalue of the symmetric part of the secant stiffness, over its largest,
+    /// for a damage field of CPs at ω up to 0.999 (every third CP undamaged).
+    fn least_eigenvalue(k: &dyn Kinematics) -> f64 {
+        let tess = suite_tessellation();
+        let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap();
+        let cps = k.contact_points(&tess);
+        let omega: Vec<f64> = crate::conformance::pseudo_random_vector(cps.len(), 7)
+            .iter()
+            .enumerate()
+            .map(|(i, x)| if i % 3 == 0 { 0.0 } else { 0.4995 * (x + 1.0) })
+            .collect();
+        let damage = Damage::new(&cps, &omega);
+        let ks = crate::conformance::dense_secant_stiffness(
+            k,
+            k.cracking().unwrap(),
+            &tess,
+            &law,
+            &damage,
+        );
+        let sym = 0.5 * (&ks + ks.transpose());
+        let ev = sym.symmetric_eigenvalues();
+        let max = ev.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        ev.iter().fold(f64::INFINITY, |m, &v| m.min(v)) / max
+    }
+
+    #[test]
+    fn the_triangle_damage_stays_definite_where_the_half_facet_damage_does_not() {
+        let iso = least_eigenvalue(&FeCstBand {
+            damage: BandDamage::Triangle,
+        });
+        let cb = least_eigenvalue(&FeCstBand {
+            damage: BandDamage::HalfFacet,
+        });
+        println!("least eigenvalues: fe-rbsm-iso {iso:.3e}, fe-rbsm-cb {cb:.3e}");
+        assert!(iso > -1e-12, "fe-rbsm-iso: least eigenvalue {iso:.3e}");
+        assert!(cb < -1e-6, "fe-rbsm-cb: least eigenvalue {cb:.3e}");
+    }
+
     #[test]
     fn triangle_weights_sum_to_one_and_skip_negative_half_facets() {
         let tess = suite_tessellation();
