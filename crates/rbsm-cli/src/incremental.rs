@@ -7,7 +7,8 @@
 //! without one the run is elastic (a law whose strength is never reached).
 //!
 //! # Outputs, per kinematics `<id>`
-//! * `<id>.steps.csv`: one row per converged step ([`STEPS_HEADER`]): the load factor, the
+//! * `<id>.steps.csv`: step 0, the unloaded state (every column 0, so that a curve plots from
+//!   the origin), then one row per converged step ([`STEPS_HEADER`]): the load factor, the
 //!   controlled quantity, the load $P$ (the reaction of the `load` part, summed over its nuclei,
 //!   in `load_component`, N), the displacement $\delta$ (the mean of that component over the
 //!   part, mm), the work, stored and dissipated energies (N·mm), the damaged ($\omega > 0$) and
@@ -504,7 +505,7 @@ pub struct ModelOutcome {
     pub timings: Vec<(&'static str, f64)>,
     /// The damaged CPs at the last converged step.
     pub damaged: usize,
-    /// The converged steps, the rows of `<id>.steps.csv`.
+    /// The rows of `<id>.steps.csv`: step 0 ([`UNLOADED`]), then the converged steps.
     pub records: Vec<StepRecord>,
     /// The CP state of each saved step, in step order, if [`Loading::keep_states`].
     pub kept: Vec<KeptStep>,
@@ -663,6 +664,27 @@ fn cells_grid(
     Ok(g)
 }
 
+/// Step 0 of `<id>.steps.csv` and of [`ModelOutcome::records`]: the unloaded state (zero
+/// load, displacement and energies).
+pub const UNLOADED: StepRecord = StepRecord {
+    step: 0,
+    load_factor: 0.0,
+    control: 0.0,
+    load: 0.0,
+    displacement: 0.0,
+    work: 0.0,
+    elastic_energy: 0.0,
+    dissipated: 0.0,
+    nonconservative: 0.0,
+    snap_loss: 0.0,
+    balance_error: 0.0,
+    n_damaged: 0,
+    n_cracked: 0,
+    iterations: 0,
+    factorizations: 0,
+    post_peak: false,
+};
+
 fn step_row(r: &StepRecord) -> Vec<Field> {
     vec![
         r.step.into(),
@@ -704,9 +726,11 @@ impl Recorder<'_> {
         if self.records.is_empty() {
             self.cps = st.contact_points.to_vec();
             self.lengths = rbsm_kinematics::cracking::law_lengths(self.saver.tess, &self.cps);
+            // The curve starts from the origin.
+            self.steps_csv.write_rows(1, |_| step_row(&UNLOADED))?;
         }
         self.steps_csv.write_rows(1, |_| step_row(r))?;
-        self.progress.note(&format!(
+        self.progress.step_note(&format!(
             "{} step {}: λ = {:.5e}, control {:.5e}, P = {:.5e} N, D = {:.4e} N·mm, {} cracked, {} iterations",
             self.id, r.step, r.load_factor, r.control, r.load, r.dissipated, r.n_cracked, r.iterations
         ));
@@ -792,9 +816,22 @@ pub fn run_model(
             m
         })
     };
+    let hook = progress.solver_hook(id);
     let result = match &loading.sequential {
-        Some(options) => sequential::run(kin, tess, law, &damage, bcs, options, observe),
-        None => incremental::run(kin, tess, law, &damage, bcs, &loading.options, observe),
+        Some(options) => {
+            let options = SequentialOptions {
+                progress: hook,
+                ..options.clone()
+            };
+            sequential::run(kin, tess, law, &damage, bcs, &options, observe)
+        }
+        None => {
+            let options = IncrementalOptions {
+                progress: hook,
+                ..loading.options.clone()
+            };
+            incremental::run(kin, tess, law, &damage, bcs, &options, observe)
+        }
     };
     let (error, timings, negative, reason) = match result {
         Ok(res) => (
@@ -909,6 +946,8 @@ pub fn run_model(
         negative_release_cps: negative,
         saved_steps: saver.saved.clone(),
     };
+    let mut records = records;
+    records.insert(0, UNLOADED);
     Ok(ModelOutcome {
         summary,
         files,

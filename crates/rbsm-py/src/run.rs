@@ -425,8 +425,9 @@ fn write_folder(st: &RunState, target: &Path) -> Result<PathBuf, CliError> {
 ///   str), `prescribed_mm` and `reaction_n` (float64 arrays; NaN where the prescribed value
 ///   varies over the part);
 /// * an incremental run only (None otherwise): `steps`, a dict of the columns of
-///   `<id>.steps.csv` (`(s,)` arrays: int64 for `step`, `n_damaged`, `n_cracked`,
-///   `iterations`, float64 otherwise; `pandas.DataFrame(m.steps)` makes the table);
+///   `<id>.steps.csv` (`(s,)` arrays, from step 0, the unloaded state: int64 for `step`,
+///   `n_damaged`, `n_cracked`, `iterations`, float64 otherwise; `pandas.DataFrame(m.steps)`
+///   makes the table);
 ///   `saved_steps` `(p,)` int64, the steps with per-step files (every `save_every`, the peak
 ///   and the last); `damage`, `kappa`, `cp_dissipated`: `(p, k)` float64, ω, κ and the energy
 ///   dissipated (N·mm) of every CP at each saved step;

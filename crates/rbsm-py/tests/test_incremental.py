@@ -23,12 +23,15 @@ def test_energy_balance(strip):
     for name, a in s.items():
         assert a.shape == (n,), name
         assert a.dtype == (np.int64 if name in ("step", "n_damaged", "n_cracked", "iterations") else np.float64), name
-    np.testing.assert_array_equal(s["step"], np.arange(1, n + 1))
-    work = s["work_nmm"]
+    # Step 0 is the unloaded state: the curve starts from the origin.
+    np.testing.assert_array_equal(s["step"], np.arange(0, n))
+    for name, a in s.items():
+        assert a[0] == 0, name
+    work = s["work_nmm"][1:]
     # W = U + D + N step by step (D includes snap_nmm, what the relaxations after the
     # sequentially linear events released).
-    residual = work - s["elastic_energy_nmm"] - s["dissipated_nmm"] - s["nonconservative_nmm"]
-    np.testing.assert_allclose(s["balance_error"], residual / work, rtol=1e-9, atol=1e-12)
+    residual = work - (s["elastic_energy_nmm"] + s["dissipated_nmm"] + s["nonconservative_nmm"])[1:]
+    np.testing.assert_allclose(s["balance_error"][1:], residual / work, rtol=1e-9, atol=1e-12)
     assert np.abs(s["balance_error"]).max() < 1e-6
     assert np.all(s["snap_nmm"] <= s["dissipated_nmm"] + 1e-12)
     assert m.summary["incremental"]["worst_abs_balance_error"] == np.abs(s["balance_error"]).max()
@@ -49,7 +52,7 @@ def test_per_step_damage(strip):
     # Damage never heals; the cracked count of each saved step is the steps table's.
     assert np.all(np.diff(m.damage, axis=0) >= 0)
     for row, step in zip(m.damage, m.saved_steps):
-        assert (row > 0.5).sum() == m.steps["n_cracked"][step - 1]
+        assert (row > 0.5).sum() == m.steps["n_cracked"][step]
     np.testing.assert_allclose(m.cp_dissipated[-1].sum(), m.steps["dissipated_nmm"][-1], rtol=1e-9)
     assert m.cp_stress_recovered is None and m.residual is None
 

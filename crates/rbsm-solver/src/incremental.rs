@@ -93,6 +93,7 @@ use rbsm_kinematics::{ContactPoint, CpState, Cracking, Damage, DofId, Kinematics
 use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, MaterialError};
 use thiserror::Error;
 
+use crate::progress::{ProgressHook, Report, fraction_done};
 use crate::{
     AssembledSystem, BoundaryConditions, FillOrdering, LinearSolver, SolverError, scatter,
 };
@@ -321,6 +322,9 @@ pub struct IncrementalOptions {
     /// `false`: an experiment, see the module docs; with the predictor it took 38–48 % of the
     /// factorizations off the s = 4 mm notched-strip curves and none off the s = 2 mm one).
     pub hold: bool,
+    /// Called after every iteration and every converged step (none by default;
+    /// [`crate::progress`]).
+    pub progress: ProgressHook,
 }
 
 impl IncrementalOptions {
@@ -349,6 +353,7 @@ impl IncrementalOptions {
             tangent_solve: TangentSolve::default(),
             predictor: false,
             hold: false,
+            progress: ProgressHook::default(),
         }
     }
 
@@ -1142,6 +1147,7 @@ fn newton_iterations(
     hold: bool,
     f_ext_peak: f64,
     step: usize,
+    tick: &dyn Fn(usize),
 ) -> Result<Result<(Converged, usize), NewtonFailure>, IncrementalError> {
     let n = last.q.len();
     // The weights of the dissipation constraint's reaction term: q_{n−1} at the prescribed DOFs.
@@ -1174,6 +1180,7 @@ fn newton_iterations(
         options.max_iterations
     };
     for it in 1..=max_iterations {
+        tick(it);
         eq.crack
             .law_strains_into(eq.tess, eq.law, eq.cps, &q, &mut strains);
         // A CP whose loading state flips back and forth between iterations (loading, then
@@ -1511,6 +1518,35 @@ fn released(last: &Converged, q: &[f64], f_ext: &[f64]) -> f64 {
         .sum::<f64>()
 }
 
+/// The progress report at the converged steps `steps`, `iterations` into the next one.
+fn standing(
+    steps: &[StepRecord],
+    peak: f64,
+    options: &IncrementalOptions,
+    iterations: usize,
+) -> Report {
+    let (load, load_factor, control, dissipated) = steps.last().map_or((0.0, 0.0, 0.0, 0.0), |r| {
+        (r.load, r.load_factor, r.control, r.dissipated)
+    });
+    Report {
+        done: steps.len(),
+        events: false,
+        iterations,
+        load,
+        peak_load: peak,
+        load_factor,
+        control,
+        dissipated,
+        fraction: fraction_done(
+            control,
+            options.final_value,
+            load,
+            peak,
+            options.stop_load_fraction,
+        ),
+    }
+}
+
 /// The load factor at which the first CP reaches $e_0$ under the elastic unit solution `q_hat`:
 /// per CP, $\varepsilon_{eq}(\lambda\boldsymbol\varepsilon) = e_0$ is the quadratic
 /// $\lambda^2(\varepsilon_N^2/A^2 + \varepsilon_T^2/B^2) + 2\lambda\varepsilon_N C/A^2 + C^2/A^2 - 1 = 0$.
@@ -1831,6 +1867,11 @@ pub fn run<K: Kinematics + ?Sized>(
         // that fails, from the last converged state without them. Where both fail — typically
         // cycling between the loading and unloading of a few CPs — the step is retried with
         // secant iterations before it is halved.
+        let tick = |it: usize| {
+            options
+                .progress
+                .report(|| standing(&steps, peak, options, it))
+        };
         let attempt = |solver: &mut SecantSolver<'_>, fast: bool| {
             newton_iterations(
                 &eq,
@@ -1846,6 +1887,7 @@ pub fn run<K: Kinematics + ?Sized>(
                 fast && options.hold,
                 f_ext_peak,
                 step,
+                &tick,
             )
         };
         let newton = match options.iteration {
@@ -1883,6 +1925,7 @@ pub fn run<K: Kinematics + ?Sized>(
                         options.max_iterations.max(200)
                     };
                     for it in 1..=secant_iterations {
+                        tick(it);
                         let q_hat = solver.unit_solution(&omega)?;
                         let lambda = match control {
                             StepControl::Lambda(t) => t,
@@ -2106,6 +2149,9 @@ pub fn run<K: Kinematics + ?Sized>(
                     )
                     .map_err(IncrementalError::Observer)?;
                     steps.push(record);
+                    options
+                        .progress
+                        .report(|| standing(&steps, peak, options, 0));
                     // The increment for the next step's predictor (none from the step to the
                     // elastic limit: it is not on the dissipative path).
                     increment = match control {

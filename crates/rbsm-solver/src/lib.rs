@@ -30,6 +30,7 @@ pub mod incremental;
 mod krylov;
 mod ordering;
 mod pattern;
+pub mod progress;
 pub mod recovery;
 mod selected;
 pub mod sequential;

@@ -149,6 +149,8 @@ pub struct SequentialOptions {
     /// energy check and the energy balance fire.
     #[doc(hidden)]
     pub fault: Option<EnergyFault>,
+    /// Called after every event (none by default; [`crate::progress`]).
+    pub progress: crate::progress::ProgressHook,
 }
 
 /// A fault in the released energy $\Delta D$ of an event, injected by the tests that show the
@@ -196,6 +198,7 @@ impl Default for SequentialOptions {
             elastic_cps: Vec::new(),
             full_columns: false,
             fault: None,
+            progress: Default::default(),
         }
     }
 }
@@ -608,6 +611,23 @@ pub fn run<K: Kinematics + ?Sized>(
         )
         .map_err(IncrementalError::Observer)?;
         steps.push(record);
+        options.progress.report(|| crate::progress::Report {
+            done: steps.len(),
+            events: true,
+            iterations: 0,
+            load,
+            peak_load: peak,
+            load_factor: lambda,
+            control: lambda,
+            dissipated,
+            fraction: crate::progress::fraction_done(
+                lambda,
+                options.final_value,
+                load,
+                peak,
+                options.stop_load_fraction,
+            ),
+        });
         undo = None;
         q_prev = q;
         f_ext_prev = f_ext;

@@ -373,23 +373,27 @@ fn an_incremental_run_writes_its_steps_cracks_and_collections() {
     assert!(inc["peak_load_n"].as_f64().unwrap() > 0.0);
     assert!(inc["worst_abs_balance_error"].as_f64().unwrap() < 1e-2);
 
-    // The steps: exact header, one row per step, parseable, D non-decreasing, balanced.
+    // The steps: exact header, step 0 (the origin) then one row per step, parseable, D
+    // non-decreasing, balanced.
     let steps = Csv::read(&dir.path("out/spring-network.steps.csv"));
     assert_eq!(
         steps.header.join(","),
         "step,load_factor,control,reaction_n,displacement_mm,work_nmm,elastic_energy_nmm,dissipated_nmm,n_damaged,n_cracked,iterations,nonconservative_nmm,balance_error,snap_nmm"
     );
-    assert_eq!(steps.rows.len(), n_steps);
+    assert_eq!(steps.rows.len(), n_steps + 1);
     assert!(n_steps >= 8, "{n_steps} steps");
+    for key in &steps.header {
+        assert_eq!(Csv::f(&steps.rows[0], key), 0.0, "step 0: {key}");
+    }
     let mut last_d = 0.0;
     let mut peak = 0.0f64;
     for (k, r) in steps.rows.iter().enumerate() {
-        assert_eq!(r["step"].parse::<usize>().unwrap(), k + 1);
+        assert_eq!(r["step"].parse::<usize>().unwrap(), k);
         for key in &steps.header {
             assert!(Csv::f(r, key).is_finite(), "{key}");
         }
         let d = Csv::f(r, "dissipated_nmm");
-        assert!(d >= last_d, "step {}: D {d} < {last_d}", k + 1);
+        assert!(d >= last_d, "step {k}: D {d} < {last_d}");
         last_d = d;
         assert!(Csv::f(r, "balance_error").abs() < 1e-2);
         // Load-factor control of a unit top displacement: λ = control = δ.
@@ -558,11 +562,13 @@ fn an_incremental_run_under_dissipation_control_reaches_its_final_energy() {
     let o = rbsm(&["run", &path, "--out", &dir.arg("out"), "-q"]);
     assert!(o.status.success(), "{}", texts(&o).1);
     let steps = Csv::read(&dir.path("out/spring-network.steps.csv"));
-    // The first step goes to the elastic limit; the dissipation grows by at most `step` after.
-    let first = &steps.rows[0];
+    // Step 0 is the origin; the first step goes to the elastic limit; the dissipation grows by
+    // at most `step` after.
+    assert_eq!(Csv::f(&steps.rows[0], "load_factor"), 0.0);
+    let first = &steps.rows[1];
     assert_eq!(Csv::f(first, "control"), 0.0);
     assert!(Csv::f(first, "load_factor") > 0.0);
-    for w in steps.rows.windows(2) {
+    for w in steps.rows[1..].windows(2) {
         let (c0, c1) = (Csv::f(&w[0], "control"), Csv::f(&w[1], "control"));
         assert!(c1 >= c0 && c1 - c0 <= 0.01 + 1e-12, "{c0} → {c1}");
         assert!(Csv::f(&w[1], "dissipated_nmm") >= Csv::f(&w[0], "dissipated_nmm"));
@@ -613,6 +619,7 @@ fn a_sequentially_linear_run_traces_the_whole_curve_and_balances() {
         .fold(0.0, f64::max);
     let end = steps.rows.last().unwrap();
     assert!(Csv::f(end, "reaction_n") < 0.01 * peak);
+    assert_eq!(steps.rows[0]["step"], "0");
     for w in steps.rows.windows(2) {
         assert_eq!(w[1]["iterations"], "1");
         assert!(Csv::f(&w[1], "dissipated_nmm") >= Csv::f(&w[0], "dissipated_nmm"));
@@ -646,10 +653,10 @@ fn an_elastic_incremental_run_is_linear_in_the_load_factor() {
     let o = rbsm(&["run", &path, "--out", &dir.arg("out"), "-q"]);
     assert!(o.status.success(), "{}", texts(&o).1);
     let steps = Csv::read(&dir.path("out/spring-network.steps.csv"));
-    assert_eq!(steps.rows.len(), 8, "0.004 in steps of 0.0005");
-    let first = &steps.rows[0];
+    assert_eq!(steps.rows.len(), 9, "step 0, then 0.004 in steps of 0.0005");
+    let first = &steps.rows[1];
     let stiffness = Csv::f(first, "reaction_n") / Csv::f(first, "load_factor");
-    for r in &steps.rows {
+    for r in &steps.rows[1..] {
         assert_eq!(Csv::f(r, "dissipated_nmm"), 0.0);
         assert_eq!(r["n_damaged"], "0");
         let p = Csv::f(r, "reaction_n");
@@ -658,4 +665,64 @@ fn an_elastic_incremental_run_is_linear_in_the_load_factor() {
     }
     let svg = std::fs::read_to_string(dir.path("out/spring-network.cracks.svg")).unwrap();
     assert!(svg.contains(r#"class="cracks" data-count="0""#));
+}
+
+/// Runs `rbsm run` on `case` with the progress interval set to `interval` seconds
+/// (`RBSM_PROGRESS_INTERVAL`); returns stderr.
+fn run_with_progress(dir: &Scratch, case: &str, interval: &str, quiet: bool) -> String {
+    let path = dir.case("case.toml", case);
+    let out = dir.arg("out");
+    let mut args = vec!["run", path.as_str(), "--out", out.as_str()];
+    if quiet {
+        args.push("-q");
+    }
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_rbsm"))
+        .args(&args)
+        .env("RBSM_PROGRESS_INTERVAL", interval)
+        .output()
+        .expect("the rbsm binary runs");
+    let (_, err) = texts(&o);
+    assert!(o.status.success(), "{err}");
+    err
+}
+
+#[test]
+fn a_cracking_run_prints_progress_lines_and_none_under_quiet() {
+    let case = CRACKING.replace("vtu = true", "vtu = false");
+    // Every report printed (interval 0): the steps so far, the load and the dissipation.
+    let dir = Scratch::new("progress-lines");
+    let err = run_with_progress(&dir, &case, "0", false);
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("spring-network: ") && l.contains(" steps ("))
+        .collect();
+    assert!(lines.len() >= 8, "{err}");
+    assert!(
+        lines
+            .iter()
+            .all(|l| l.contains("P = ") && l.contains("D = ") && l.contains("% done")),
+        "{err}"
+    );
+    // Some reports come from inside a step, between its iterations.
+    assert!(lines.iter().any(|l| l.contains("at iteration")), "{err}");
+    // The same run under -q prints nothing at all.
+    let dir = Scratch::new("progress-quiet");
+    let err = run_with_progress(&dir, &case, "0", true);
+    assert_eq!(err, "", "-q prints nothing");
+    // A sequentially linear run reports its events.
+    let case = case
+        .replace(
+            "control = \"load-factor\"",
+            "control = \"sequential\"\nteeth_damage = 10\nteeth_stress = 10",
+        )
+        .replace("step = 0.0005\n", "")
+        .replace("final = 0.004\n", "")
+        .replace("save_every = 4", "save_every = 200");
+    let dir = Scratch::new("progress-events");
+    let err = run_with_progress(&dir, &case, "0", false);
+    assert!(
+        err.lines()
+            .any(|l| l.contains("spring-network: ") && l.contains(" events (")),
+        "{err}"
+    );
 }
