@@ -14,9 +14,10 @@
 //! * [`Control::Dissipation`] (*indirect control by energy*): the energy released per step,
 //!   $\tfrac12(\mathbf F_{n-1}\cdot\mathbf q_n - \mathbf F_n\cdot\mathbf q_{n-1})$, grows by the
 //!   step (Gutiérrez 2004), from the elastic limit on. It needs no choice of DOFs and passes
-//!   every snap-back, because a damage model dissipates monotonically. The first dissipative
-//!   step is at most `energy_tol_pre_peak` times the elastic energy at the elastic limit (the
-//!   balance tolerance there), and grows like any other step.
+//!   every snap-back, because a damage model dissipates monotonically. Past the elastic limit
+//!   the load factor is stepped until the structure softens, and the first dissipative step is
+//!   what the last of those steps released, so that it adapts to the mesh
+//!   ([`crate::arclength`]); the steps then grow like any other.
 //!
 //! # Iterations
 //! [`Iteration::Newton`] (default): Newton–Raphson on equilibrium and the constraint, with the
@@ -93,6 +94,7 @@ use rbsm_kinematics::{ContactPoint, CpState, Cracking, Damage, DofId, Kinematics
 use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, MaterialError};
 use thiserror::Error;
 
+use crate::arclength::Phase;
 use crate::progress::{ProgressHook, Report, fraction_done};
 use crate::{
     AssembledSystem, BoundaryConditions, FillOrdering, LinearSolver, SolverError, scatter,
@@ -212,7 +214,8 @@ pub enum Control {
     /// secant damage model, the external work minus the change of the stored energy
     /// $\tfrac12\mathbf F\cdot\mathbf q$ by the trapezoid rule). It grows monotonically through
     /// every snap-back and snap-through. The first step goes to the elastic limit (the load
-    /// factor at which the first CP reaches $e_0$, from the elastic solution).
+    /// factor at which the first CP reaches $e_0$, from the elastic solution), the next ones
+    /// step the load factor until the structure softens ([`crate::arclength`]).
     Dissipation,
 }
 
@@ -1815,6 +1818,8 @@ pub fn run<K: Kinematics + ?Sized>(
     let mut size = options.step;
     let mut good_in_a_row = 0usize;
     let mut increment: Option<(Vec<f64>, f64, f64)> = None;
+    let mut schedule = crate::arclength::Schedule::new();
+    let largest_step = options.max_step.max(options.step);
     let stop_reason;
 
     // Scratch.
@@ -1838,7 +1843,7 @@ pub fn run<K: Kinematics + ?Sized>(
         let control = match &options.control {
             Control::LoadFactor => StepControl::Lambda(target),
             Control::Combination(terms) => StepControl::Combination(terms, target),
-            Control::Dissipation if steps.is_empty() => {
+            Control::Dissipation if schedule.phase == Phase::ToLimit => {
                 // To the elastic limit first: nothing dissipates before it.
                 let zeros = vec![0.0; ncp];
                 let q_hat = solver.unit_solution(&zeros)?.to_vec();
@@ -1847,7 +1852,12 @@ pub fn run<K: Kinematics + ?Sized>(
                     .ok_or(IncrementalError::Uncontrollable { step, value: 0.0 })?;
                 StepControl::Lambda(limit)
             }
-            Control::Dissipation => StepControl::Dissipation(target - last.control),
+            Control::Dissipation => match schedule.phase {
+                // Past it, by load-factor steps until the structure has softened
+                // ([`crate::arclength`]).
+                Phase::Onset { d_lambda, .. } => StepControl::Lambda(last.lambda + d_lambda),
+                _ => StepControl::Dissipation(target - last.control),
+            },
         };
         // The secant predictor: the last step's increment, scaled to this step's size.
         let predicted: Option<(Vec<f64>, f64)> = match (&increment, control) {
@@ -2017,11 +2027,13 @@ pub fn run<K: Kinematics + ?Sized>(
         let reason = match outcome {
             Ok((mut state, iterations)) => {
                 if options.control == Control::Dissipation {
-                    // The control is the cumulative released energy (0 at the elastic limit).
-                    state.control = match control {
-                        StepControl::Dissipation(_) => last.control + state.control,
-                        _ => 0.0,
-                    };
+                    // The control is the cumulative released energy (0 at the elastic limit),
+                    // also over the load-factor steps of the onset.
+                    state.control = last.control
+                        + match control {
+                            StepControl::Dissipation(_) => state.control,
+                            _ => released(&last, &state.q, &state.f_ext),
+                        };
                 }
                 // Energies.
                 let t = std::time::Instant::now();
@@ -2101,6 +2113,13 @@ pub fn run<K: Kinematics + ?Sized>(
                         "energy balance error {:.3e} of W above {tol:e} (W = {w_new:e}, U = {u_new:e}, D = {d_new:e}, N = {n_new:e})",
                         balance.abs()
                     ))
+                } else if options.control == Control::Dissipation
+                    && schedule.too_far(pe.dissipated, largest_step)
+                {
+                    Some(format!(
+                        "the load step of the onset released {:e} N·mm, above the largest step {largest_step:e}",
+                        pe.dissipated
+                    ))
                 } else {
                     // Accept.
                     work = w_new;
@@ -2112,6 +2131,12 @@ pub fn run<K: Kinematics + ?Sized>(
                     for c in pe.negative {
                         negative_release[c] = true;
                     }
+                    let schedule_step = crate::arclength::Accepted {
+                        lambda: [last.lambda, state.lambda],
+                        load: [steps.last().map_or(0.0, |r| r.load), load],
+                        dissipated: pe.dissipated,
+                        iterations,
+                    };
                     peak = peak.max(load);
                     f_ext_peak =
                         f_ext_peak.max(state.f_ext.iter().map(|v| v * v).sum::<f64>().sqrt());
@@ -2175,16 +2200,16 @@ pub fn run<K: Kinematics + ?Sized>(
                         size = (1.5 * size).min(options.max_step.max(options.step));
                         good_in_a_row = 0;
                     }
-                    if options.control == Control::Dissipation && steps.len() == 1 {
-                        // The first dissipative step starts from the elastic limit, where W is
-                        // the elastic energy alone and the balance tolerance a thousandth of it;
-                        // the step's error |τ − ΔD| is of the order of τ (many CPs damage at
-                        // once, along a curved path), so τ starts at the tolerance times W and
-                        // grows from there. On the notched strip at s = 4 mm the nominal first
-                        // step failed the balance four times (6e-2 … 2.7e-3 of W) and cost 656
-                        // of the curve's 2 310 factorizations.
-                        size = size
-                            .min((options.energy_tol_pre_peak * work.abs()).max(options.min_step));
+                    if options.control == Control::Dissipation {
+                        // The elastic limit, the onset and the dissipative steps
+                        // ([`crate::arclength`]): the first dissipative step is what the last
+                        // load step of the onset released.
+                        schedule.accepted(
+                            &schedule_step,
+                            &mut size,
+                            options.min_step,
+                            largest_step,
+                        );
                     }
                     if let Some(fv) = options.final_value
                         && last.control >= fv
@@ -2206,6 +2231,12 @@ pub fn run<K: Kinematics + ?Sized>(
         };
         if let Some(reason) = reason {
             good_in_a_row = 0;
+            let fallback = (options.energy_tol_pre_peak * work.abs()).min(size);
+            if options.control == Control::Dissipation
+                && schedule.rejected(&mut size, options.min_step, largest_step, fallback)
+            {
+                continue;
+            }
             size *= 0.5;
             if size < options.min_step {
                 return Err(IncrementalError::StepTooSmall {

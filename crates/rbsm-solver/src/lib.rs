@@ -25,6 +25,7 @@
 //! sparse Cholesky gains within the noise, and a sequential one gives the same bits on any machine
 //! and thread count).
 
+mod arclength;
 pub mod augmented;
 pub mod incremental;
 mod krylov;
