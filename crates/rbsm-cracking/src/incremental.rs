@@ -14,9 +14,10 @@
 //! * [`Control::Dissipation`] (*indirect control by energy*): the energy released per step,
 //!   $\tfrac12(\mathbf F_{n-1}\cdot\mathbf q_n - \mathbf F_n\cdot\mathbf q_{n-1})$, grows by the
 //!   step (Gutiérrez 2004), from the elastic limit on. It needs no choice of DOFs and passes
-//!   every snap-back, because a damage model dissipates monotonically. The first dissipative
-//!   step is at most `energy_tol_pre_peak` times the elastic energy at the elastic limit (the
-//!   balance tolerance there), and grows like any other step.
+//!   every snap-back, because a damage model dissipates monotonically. Past the elastic limit
+//!   the load factor is stepped until the structure softens, and the first dissipative step is
+//!   what the last of those steps released, so that it adapts to the mesh
+//!   ([`crate::arclength`]); the steps then grow like any other.
 //!
 //! # Iterations
 //! [`Iteration::Newton`] (default): Newton–Raphson on equilibrium and the constraint, with the
@@ -93,6 +94,8 @@ use rbsm_kinematics::{ContactPoint, CpState, Cracking, Damage, DofId, Kinematics
 use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, MaterialError};
 use thiserror::Error;
 
+use crate::arclength::Phase;
+use crate::progress::{ProgressHook, Report, fraction_done};
 use rbsm_solver::{
     AssembledSystem, BoundaryConditions, FillOrdering, LinearSolver, SolverError, scatter,
 };
@@ -211,7 +214,8 @@ pub enum Control {
     /// secant damage model, the external work minus the change of the stored energy
     /// $\tfrac12\mathbf F\cdot\mathbf q$ by the trapezoid rule). It grows monotonically through
     /// every snap-back and snap-through. The first step goes to the elastic limit (the load
-    /// factor at which the first CP reaches $e_0$, from the elastic solution).
+    /// factor at which the first CP reaches $e_0$, from the elastic solution), the next ones
+    /// step the load factor until the structure softens ([`crate::arclength`]).
     Dissipation,
 }
 
@@ -321,6 +325,9 @@ pub struct IncrementalOptions {
     /// `false`: an experiment, see the module docs; with the predictor it took 38–48 % of the
     /// factorizations off the s = 4 mm notched-strip curves and none off the s = 2 mm one).
     pub hold: bool,
+    /// Called after every iteration and every converged step (none by default;
+    /// [`crate::progress`]).
+    pub progress: ProgressHook,
 }
 
 impl IncrementalOptions {
@@ -349,6 +356,7 @@ impl IncrementalOptions {
             tangent_solve: TangentSolve::default(),
             predictor: false,
             hold: false,
+            progress: ProgressHook::default(),
         }
     }
 
@@ -1144,6 +1152,7 @@ fn newton_iterations(
     hold: bool,
     f_ext_peak: f64,
     step: usize,
+    tick: &dyn Fn(usize),
 ) -> Result<Result<(Converged, usize), NewtonFailure>, IncrementalError> {
     let n = last.q.len();
     // The weights of the dissipation constraint's reaction term: q_{n−1} at the prescribed DOFs.
@@ -1176,6 +1185,7 @@ fn newton_iterations(
         options.max_iterations
     };
     for it in 1..=max_iterations {
+        tick(it);
         eq.crack
             .law_strains_into(eq.tess, eq.law, eq.cps, &q, &mut strains);
         // A CP whose loading state flips back and forth between iterations (loading, then
@@ -1513,6 +1523,35 @@ fn released(last: &Converged, q: &[f64], f_ext: &[f64]) -> f64 {
         .sum::<f64>()
 }
 
+/// The progress report at the converged steps `steps`, `iterations` into the next one.
+fn standing(
+    steps: &[StepRecord],
+    peak: f64,
+    options: &IncrementalOptions,
+    iterations: usize,
+) -> Report {
+    let (load, load_factor, control, dissipated) = steps.last().map_or((0.0, 0.0, 0.0, 0.0), |r| {
+        (r.load, r.load_factor, r.control, r.dissipated)
+    });
+    Report {
+        done: steps.len(),
+        events: false,
+        iterations,
+        load,
+        peak_load: peak,
+        load_factor,
+        control,
+        dissipated,
+        fraction: fraction_done(
+            control,
+            options.final_value,
+            load,
+            peak,
+            options.stop_load_fraction,
+        ),
+    }
+}
+
 /// The load factor at which the first CP reaches $e_0$ under the elastic unit solution `q_hat`:
 /// per CP, $\varepsilon_{eq}(\lambda\boldsymbol\varepsilon) = e_0$ is the quadratic
 /// $\lambda^2(\varepsilon_N^2/A^2 + \varepsilon_T^2/B^2) + 2\lambda\varepsilon_N C/A^2 + C^2/A^2 - 1 = 0$.
@@ -1781,6 +1820,8 @@ pub fn run<K: Kinematics + ?Sized>(
     let mut size = options.step;
     let mut good_in_a_row = 0usize;
     let mut increment: Option<(Vec<f64>, f64, f64)> = None;
+    let mut schedule = crate::arclength::Schedule::new();
+    let largest_step = options.max_step.max(options.step);
     let stop_reason;
 
     // Scratch.
@@ -1804,7 +1845,7 @@ pub fn run<K: Kinematics + ?Sized>(
         let control = match &options.control {
             Control::LoadFactor => StepControl::Lambda(target),
             Control::Combination(terms) => StepControl::Combination(terms, target),
-            Control::Dissipation if steps.is_empty() => {
+            Control::Dissipation if schedule.phase == Phase::ToLimit => {
                 // To the elastic limit first: nothing dissipates before it.
                 let zeros = vec![0.0; ncp];
                 let q_hat = solver.unit_solution(&zeros)?.to_vec();
@@ -1813,7 +1854,12 @@ pub fn run<K: Kinematics + ?Sized>(
                     .ok_or(IncrementalError::Uncontrollable { step, value: 0.0 })?;
                 StepControl::Lambda(limit)
             }
-            Control::Dissipation => StepControl::Dissipation(target - last.control),
+            Control::Dissipation => match schedule.phase {
+                // Past it, by load-factor steps until the structure has softened
+                // ([`crate::arclength`]).
+                Phase::Onset { d_lambda, .. } => StepControl::Lambda(last.lambda + d_lambda),
+                _ => StepControl::Dissipation(target - last.control),
+            },
         };
         // The secant predictor: the last step's increment, scaled to this step's size.
         let predicted: Option<(Vec<f64>, f64)> = match (&increment, control) {
@@ -1833,6 +1879,11 @@ pub fn run<K: Kinematics + ?Sized>(
         // that fails, from the last converged state without them. Where both fail — typically
         // cycling between the loading and unloading of a few CPs — the step is retried with
         // secant iterations before it is halved.
+        let tick = |it: usize| {
+            options
+                .progress
+                .report(|| standing(&steps, peak, options, it))
+        };
         let attempt = |solver: &mut SecantSolver<'_>, fast: bool| {
             newton_iterations(
                 &eq,
@@ -1848,6 +1899,7 @@ pub fn run<K: Kinematics + ?Sized>(
                 fast && options.hold,
                 f_ext_peak,
                 step,
+                &tick,
             )
         };
         let newton = match options.iteration {
@@ -1885,6 +1937,7 @@ pub fn run<K: Kinematics + ?Sized>(
                         options.max_iterations.max(200)
                     };
                     for it in 1..=secant_iterations {
+                        tick(it);
                         let q_hat = solver.unit_solution(&omega)?;
                         let lambda = match control {
                             StepControl::Lambda(t) => t,
@@ -1976,11 +2029,13 @@ pub fn run<K: Kinematics + ?Sized>(
         let reason = match outcome {
             Ok((mut state, iterations)) => {
                 if options.control == Control::Dissipation {
-                    // The control is the cumulative released energy (0 at the elastic limit).
-                    state.control = match control {
-                        StepControl::Dissipation(_) => last.control + state.control,
-                        _ => 0.0,
-                    };
+                    // The control is the cumulative released energy (0 at the elastic limit),
+                    // also over the load-factor steps of the onset.
+                    state.control = last.control
+                        + match control {
+                            StepControl::Dissipation(_) => state.control,
+                            _ => released(&last, &state.q, &state.f_ext),
+                        };
                 }
                 // Energies.
                 let t = std::time::Instant::now();
@@ -2060,6 +2115,13 @@ pub fn run<K: Kinematics + ?Sized>(
                         "energy balance error {:.3e} of W above {tol:e} (W = {w_new:e}, U = {u_new:e}, D = {d_new:e}, N = {n_new:e})",
                         balance.abs()
                     ))
+                } else if options.control == Control::Dissipation
+                    && schedule.too_far(pe.dissipated, largest_step)
+                {
+                    Some(format!(
+                        "the load step of the onset released {:e} N·mm, above the largest step {largest_step:e}",
+                        pe.dissipated
+                    ))
                 } else {
                     // Accept.
                     work = w_new;
@@ -2071,6 +2133,12 @@ pub fn run<K: Kinematics + ?Sized>(
                     for c in pe.negative {
                         negative_release[c] = true;
                     }
+                    let schedule_step = crate::arclength::Accepted {
+                        lambda: [last.lambda, state.lambda],
+                        load: [steps.last().map_or(0.0, |r| r.load), load],
+                        dissipated: pe.dissipated,
+                        iterations,
+                    };
                     peak = peak.max(load);
                     f_ext_peak =
                         f_ext_peak.max(state.f_ext.iter().map(|v| v * v).sum::<f64>().sqrt());
@@ -2108,6 +2176,9 @@ pub fn run<K: Kinematics + ?Sized>(
                     )
                     .map_err(IncrementalError::Observer)?;
                     steps.push(record);
+                    options
+                        .progress
+                        .report(|| standing(&steps, peak, options, 0));
                     // The increment for the next step's predictor (none from the step to the
                     // elastic limit: it is not on the dissipative path).
                     increment = match control {
@@ -2131,16 +2202,16 @@ pub fn run<K: Kinematics + ?Sized>(
                         size = (1.5 * size).min(options.max_step.max(options.step));
                         good_in_a_row = 0;
                     }
-                    if options.control == Control::Dissipation && steps.len() == 1 {
-                        // The first dissipative step starts from the elastic limit, where W is
-                        // the elastic energy alone and the balance tolerance a thousandth of it;
-                        // the step's error |τ − ΔD| is of the order of τ (many CPs damage at
-                        // once, along a curved path), so τ starts at the tolerance times W and
-                        // grows from there. On the notched strip at s = 4 mm the nominal first
-                        // step failed the balance four times (6e-2 … 2.7e-3 of W) and cost 656
-                        // of the curve's 2 310 factorizations.
-                        size = size
-                            .min((options.energy_tol_pre_peak * work.abs()).max(options.min_step));
+                    if options.control == Control::Dissipation {
+                        // The elastic limit, the onset and the dissipative steps
+                        // ([`crate::arclength`]): the first dissipative step is what the last
+                        // load step of the onset released.
+                        schedule.accepted(
+                            &schedule_step,
+                            &mut size,
+                            options.min_step,
+                            largest_step,
+                        );
                     }
                     if let Some(fv) = options.final_value
                         && last.control >= fv
@@ -2162,6 +2233,12 @@ pub fn run<K: Kinematics + ?Sized>(
         };
         if let Some(reason) = reason {
             good_in_a_row = 0;
+            let fallback = (options.energy_tol_pre_peak * work.abs()).min(size);
+            if options.control == Control::Dissipation
+                && schedule.rejected(&mut size, options.min_step, largest_step, fallback)
+            {
+                continue;
+            }
             size *= 0.5;
             if size < options.min_step {
                 return Err(IncrementalError::StepTooSmall {

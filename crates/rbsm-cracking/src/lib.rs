@@ -22,7 +22,9 @@
 //! in CP or DOF order and the factorizations are sequential, so a curve gives the same bits on
 //! any thread count.
 
+mod arclength;
 pub mod incremental;
 mod krylov;
+pub mod progress;
 pub mod sequential;
 mod update;
