@@ -169,24 +169,31 @@ fn bench(c: &mut Criterion) {
             });
         }
         // The first events of a sequentially linear run of the square in uniaxial tension (a
-        // factor kept and updated; and the same updates by full columns of K0⁻¹ where the
-        // factor is a Cholesky one, the default using its sparse forward halves).
+        // factor kept and updated; the same updates by full columns of K0⁻¹ where the factor
+        // is a Cholesky one, the default using its sparse forward halves; and the events on
+        // the default process zone).
         for n in sizes() {
             let (t, bcs) = problem(kin, n);
             let damage_law =
                 DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).expect("law");
-            let variants: &[(&str, bool)] = if crack.secant_symmetry() == Symmetry::Symmetric {
+            let variants: &[(&str, bool, bool)] = if crack.secant_symmetry() == Symmetry::Symmetric
+            {
                 &[
-                    ("sla-100-events", false),
-                    ("sla-100-events-full-columns", true),
+                    ("sla-100-events", false, false),
+                    ("sla-100-events-full-columns", true, false),
+                    ("sla-100-events-condensed", false, true),
                 ]
             } else {
-                &[("sla-100-events", false)]
+                &[
+                    ("sla-100-events", false, false),
+                    ("sla-100-events-condensed", false, true),
+                ]
             };
-            for &(name, full_columns) in variants {
+            for &(name, full_columns, condense) in variants {
                 let opts = SequentialOptions {
                     max_events: 100,
                     full_columns,
+                    condense: condense.then(Default::default),
                     ..Default::default()
                 };
                 g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {

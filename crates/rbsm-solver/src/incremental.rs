@@ -873,7 +873,7 @@ impl<'a> SecantSolver<'a> {
     ///
     /// # Panics
     /// If no factor is kept.
-    fn with_kept<R>(&mut self, f: impl FnOnce(&crate::NumericFactor<'_>) -> R) -> R {
+    pub(crate) fn with_kept<R>(&mut self, f: impl FnOnce(&crate::NumericFactor<'_>) -> R) -> R {
         let t = std::time::Instant::now();
         let (omega, numeric, q) = self.cache.take().expect("a kept factor");
         let factor = crate::NumericFactor::from_numeric(&self.linear, numeric);

@@ -26,6 +26,7 @@
 //! and thread count).
 
 pub mod augmented;
+pub mod condensed;
 pub mod incremental;
 mod krylov;
 mod ordering;

@@ -208,6 +208,70 @@ impl SparseForward {
     }
 }
 
+impl SparseForward {
+    /// The nodes on the paths from the free DOFs `free` to the roots of the elimination tree,
+    /// in decreasing order: closed under ancestors, what [`SparseForward::backward_on`] needs.
+    ///
+    /// # Panics
+    /// As [`SparseForward::forward`].
+    pub(crate) fn ancestors(&mut self, factor: &NumericFactor<'_>, free: &[u32]) -> Vec<u32> {
+        let (_, _, inv) = parts(factor).expect("an LLᵀ");
+        let mut reached = Vec::new();
+        for &j in free {
+            let p = inv.map_or(j as usize, |inv| inv[j as usize] as usize);
+            let mut s = self.of[p];
+            while s != u32::MAX && !self.mark[s as usize] {
+                self.mark[s as usize] = true;
+                reached.push(s);
+                s = self.parent[s as usize];
+            }
+        }
+        for &s in &reached {
+            self.mark[s as usize] = false;
+        }
+        reached.sort_unstable_by(|a, b| b.cmp(a));
+        reached
+    }
+
+    /// The backward half-solve $\mathbf P^T\mathbf L^{-T}\mathbf y$ restricted to `nodes`
+    /// ([`SparseForward::ancestors`] of the free DOFs `free`): the values at `free`, written to
+    /// `out` in their order, exact because a node's pattern lies in its ancestors. `work` is a
+    /// scratch of the permuted space (only `nodes`' columns are written).
+    ///
+    /// # Panics
+    /// As [`SparseForward::forward`].
+    pub(crate) fn backward_on(
+        &self,
+        factor: &NumericFactor<'_>,
+        y: &[f64],
+        nodes: &[u32],
+        work: &mut [f64],
+        free: &[u32],
+        out: &mut [f64],
+    ) {
+        let (layout, values, inv) = parts(factor).expect("an LLᵀ");
+        for &s in nodes {
+            let (start, size, pattern, at) = layout.node(s as usize);
+            let rows = size + pattern.len();
+            let l = &values[at..at + rows * size];
+            for c in (0..size).rev() {
+                let col = &l[c * rows..(c + 1) * rows];
+                let mut v = y[start + c];
+                for r in c + 1..size {
+                    v -= col[r] * work[start + r];
+                }
+                for (&row, &lv) in pattern.iter().zip(&col[size..]) {
+                    v -= lv * work[row as usize];
+                }
+                work[start + c] = v / col[c];
+            }
+        }
+        for (o, &j) in out.iter_mut().zip(free) {
+            *o = work[inv.map_or(j as usize, |inv| inv[j as usize] as usize)];
+        }
+    }
+}
+
 /// $\mathbf L^{-T}\mathbf x$ in place, node by node (the simplicial factor's backward solve).
 fn backward_by_nodes(layout: &Layout<'_>, values: &[f64], x: &mut [f64]) {
     for s in (0..layout.n_nodes()).rev() {

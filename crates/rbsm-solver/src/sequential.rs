@@ -90,6 +90,7 @@ use rbsm_geometry::Tessellation;
 use rbsm_kinematics::{Damage, DofId, Kinematics, Symmetry};
 use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, Tooth};
 
+use crate::condensed::{ProcessZone, Zone, ZoneReport};
 use crate::incremental::{
     IncrementalError, IncrementalResult, LawSite, SecantSolver, StepRecord, StepState, cracking_of,
     positive, ray_crossing,
@@ -145,6 +146,14 @@ pub struct SequentialOptions {
     /// halves, the same solutions to round-off at a fraction of the cost; `true` is the
     /// reference the tests compare them with).
     pub full_columns: bool,
+    /// Take in one event every CP whose critical load factor is within $(1 + \delta)$ of the
+    /// smallest (default 0: the critical CP alone, ties to the lowest index).
+    pub delta: f64,
+    /// Run the events on a process zone, checking the far field at an interval and rolling
+    /// back where it would have cracked first (module [`crate::condensed`]; default none: every
+    /// event on the whole model). With a zone the observer's `q` and `f_int` hold the zone's
+    /// rows (zero elsewhere) except at the full events; the result's are the whole model's.
+    pub condense: Option<ProcessZone>,
     /// A fault injected on purpose (default none): for the tests that show that the released
     /// energy check and the energy balance fire.
     #[doc(hidden)]
@@ -195,6 +204,8 @@ impl Default for SequentialOptions {
             max_update: 240,
             elastic_cps: Vec::new(),
             full_columns: false,
+            delta: 0.0,
+            condense: None,
             fault: None,
         }
     }
@@ -211,6 +222,16 @@ impl SequentialOptions {
             });
         }
         positive("energy_tol_pre_peak", self.energy_tol_pre_peak)?;
+        if !(self.delta.is_finite() && self.delta >= 0.0) {
+            return Err(IncrementalError::Option {
+                name: "delta",
+                value: self.delta,
+                why: "it must be finite and ≥ 0",
+            });
+        }
+        if let Some(z) = &self.condense {
+            z.validate()?;
+        }
         if let Some(v) = self.final_value {
             positive("final_value", v)?;
         }
@@ -372,8 +393,103 @@ pub fn run<K: Kinematics + ?Sized>(
     damage_law: &DamageLaw,
     bcs: &BoundaryConditions,
     options: &SequentialOptions,
-    mut observer: impl FnMut(&StepRecord, &StepState<'_>) -> Result<(), String>,
+    observer: impl FnMut(&StepRecord, &StepState<'_>) -> Result<(), String>,
 ) -> Result<IncrementalResult, IncrementalError> {
+    run_reporting(kin, tess, law, damage_law, bcs, options, observer).map(|(r, _)| r)
+}
+
+/// The state a rollback returns to: right after a full event's record, before its event.
+struct Checkpoint {
+    steps: usize,
+    event_cps: Vec<usize>,
+    tooth: Vec<usize>,
+    omega: Vec<f64>,
+    history: Vec<CpHistory>,
+    dissipated_per_cp: Vec<f64>,
+    negative_release: Vec<bool>,
+    q_hat: Vec<f64>,
+    f_hat: Vec<f64>,
+    q_prev: Vec<f64>,
+    f_ext_prev: Vec<f64>,
+    f_int_prev: Vec<f64>,
+    lambda_prev: f64,
+    energies: [f64; 3],
+    peak: f64,
+    below: usize,
+}
+
+/// A record the observer has not seen yet (with a process zone): its index, the CP changes
+/// up to it, and its state on the zone's rows.
+struct Buffered {
+    step: usize,
+    changes: usize,
+    q: Vec<f64>,
+    f_int: Vec<f64>,
+}
+
+/// What the observer has not seen yet with a process zone: the records since the checkpoint,
+/// the CP changes since the last record it saw (CP, history, dissipation), and its copies of
+/// the per-CP state and of the state on the zone's rows (zero elsewhere).
+struct Observed {
+    buffered: Vec<Buffered>,
+    changes: Vec<(usize, CpHistory, f64)>,
+    history: Vec<CpHistory>,
+    dissipated: Vec<f64>,
+    q: Vec<f64>,
+    f_int: Vec<f64>,
+}
+
+impl Observed {
+    /// Calls `observer` for every buffered record, in order, with its state.
+    fn flush(
+        &mut self,
+        observer: &mut impl FnMut(&StepRecord, &StepState<'_>) -> Result<(), String>,
+        steps: &[StepRecord],
+        rows: &[usize],
+        cps: &[rbsm_kinematics::ContactPoint],
+    ) -> Result<(), IncrementalError> {
+        let mut applied = 0;
+        for b in std::mem::take(&mut self.buffered) {
+            for &(k, h, d) in &self.changes[applied..b.changes] {
+                self.history[k] = h;
+                self.dissipated[k] = d;
+            }
+            applied = b.changes;
+            for (i, &d) in rows.iter().enumerate() {
+                self.q[d] = b.q[i];
+                self.f_int[d] = b.f_int[i];
+            }
+            observer(
+                &steps[b.step],
+                &StepState {
+                    q: &self.q,
+                    f_int: &self.f_int,
+                    history: &self.history,
+                    contact_points: cps,
+                    dissipated_per_cp: &self.dissipated,
+                },
+            )
+            .map_err(IncrementalError::Observer)?;
+        }
+        self.changes.clear();
+        Ok(())
+    }
+}
+
+/// [`run`], with what the process zone did ([`SequentialOptions::condense`]; zeros without
+/// one).
+///
+/// # Errors
+/// As [`run`].
+pub fn run_reporting<K: Kinematics + ?Sized>(
+    kin: &K,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    damage_law: &DamageLaw,
+    bcs: &BoundaryConditions,
+    options: &SequentialOptions,
+    mut observer: impl FnMut(&StepRecord, &StepState<'_>) -> Result<(), String>,
+) -> Result<(IncrementalResult, ZoneReport), IncrementalError> {
     let t_setup = std::time::Instant::now();
     tess.keep_facet_geometry();
     options.validate()?;
@@ -422,299 +538,651 @@ pub fn run<K: Kinematics + ?Sized>(
     let (mut q_prev, mut f_ext_prev, mut f_int_prev) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut lambda_prev = 0.0;
     let (mut work, mut dissipated, mut snap_loss) = (0.0f64, 0.0f64, 0.0f64);
-    // The last event's CP and its history before the event (to undo it if no record follows;
-    // `Some` between an event and the next record, while its relaxation is pending).
-    let mut undo: Option<(usize, CpHistory)> = None;
+    // The last event's CPs and their histories before the event (to undo it if no record
+    // follows; not empty between an event and the next record, while its relaxation is
+    // pending).
+    let mut undo: Vec<(usize, CpHistory)> = Vec::new();
     let mut peak = 0.0f64;
     // The events in a row whose load was below the stop fraction.
     let mut below = 0usize;
     let mut steps: Vec<StepRecord> = Vec::new();
+    // The process zone, if any: the zone, what it did, the checkpoint, the records the
+    // observer has not seen, the CP changes since the last record it saw (CP, history,
+    // dissipation) and the observer's copies of the per-CP state.
+    let mut zone = options.condense.as_ref().map(|_| {
+        let mut base: Vec<usize> = (0..n)
+            .filter(|&d| prescribed[d] || forces[d] != 0.0)
+            .chain(options.load.iter().map(|(d, _)| d.index()))
+            .chain(options.displacement.iter().map(|(d, _)| d.index()))
+            .collect();
+        base.sort_unstable();
+        base.dedup();
+        Zone::new(kin, tess, ncp, n, solver.free_count(), base)
+    });
+    if let Some(z) = zone.as_mut() {
+        z.grow(
+            kin,
+            crack,
+            tess,
+            law,
+            &Damage::new(&cps, &omega),
+            &cps,
+            &free_index,
+            std::iter::empty(),
+        );
+    }
+    let (factor, check_every, margin) = options
+        .condense
+        .as_ref()
+        .map_or((1.0, 1, 0.0), |z| (z.factor, z.check_every, z.margin));
+    // The smallest critical factor outside the zone at the last full recovery.
+    let mut far_at_check = f64::INFINITY;
+    let mut report = ZoneReport::default();
+    let mut checkpoint: Option<Checkpoint> = None;
+    let mut observed = Observed {
+        buffered: Vec::new(),
+        changes: Vec::new(),
+        history: history.clone(),
+        dissipated: dissipated_per_cp.clone(),
+        q: vec![0.0; n],
+        f_int: vec![0.0; n],
+    };
+    let mut force_full = true;
+    let mut since_check = 0usize;
+    let mut resume: Option<Vec<usize>> = None;
+    let mut q_hat = vec![0.0; n];
+    let mut lams: Vec<f64> = Vec::new();
     // The external force of a state λ q̂ with internal force λ F̂: applied forces at the free
     // DOFs, reactions at the prescribed ones.
+    let external_at = |d: usize, lambda: f64, f_hat: &[f64]| -> f64 {
+        if prescribed[d] {
+            lambda * f_hat[d]
+        } else {
+            lambda * forces[d]
+        }
+    };
     let external = |lambda: f64, f_hat: &[f64]| -> Vec<f64> {
-        (0..n)
-            .map(|d| {
-                if prescribed[d] {
-                    lambda * f_hat[d]
-                } else {
-                    lambda * forces[d]
-                }
-            })
-            .collect()
+        (0..n).map(|d| external_at(d, lambda, f_hat)).collect()
     };
     let stop_reason = loop {
-        let event = steps.len() + 1;
-        if steps.len() >= options.max_events {
-            break "max_steps";
-        }
-        let (t, in_solver) = (std::time::Instant::now(), solver.solver_seconds());
-        let factorized_before = solver.factorizations;
-        let damage = Damage::new(&cps, &omega);
-        let q_hat = match update
-            .as_mut()
-            .filter(|u| u.len() <= options.max_update)
-            .and_then(|u| {
-                updated_solution(
-                    &mut solver,
-                    u,
-                    tree.as_mut(),
-                    &damage,
-                    &free_index,
-                    forces,
-                    &q_unit,
-                    &mut f_hat,
-                    residual_floor,
-                )
-            }) {
-            Some(q) => q,
-            None => {
-                let q = solver.unit_solution(&omega)?.to_vec();
-                crack.secant_internal_force_into(tess, law, &damage, &q, &mut f_hat);
-                residual_floor = 10.0 * free_residual(&free_index, forces, &f_hat);
-                if tree.is_none() && options.max_update > 0 && !options.full_columns {
-                    tree = solver.sparse_forward_kept();
-                }
-                update = (options.max_update > 0).then(|| {
-                    let free = solver.free_index();
-                    let mut x0 = vec![0.0; solver.free_count()];
-                    for (d, &f) in free.iter().enumerate() {
-                        if f != u32::MAX {
-                            x0[f as usize] = q[d];
+        let (lambda, batch) = if let Some(batch) = resume.take() {
+            // Back at the checkpoint: its event again, on the enlarged zone.
+            (lambda_prev, batch)
+        } else {
+            let event = steps.len() + 1;
+            if steps.len() >= options.max_events {
+                break "max_steps";
+            }
+            let (t, in_solver) = (std::time::Instant::now(), solver.solver_seconds());
+            let factorized_before = solver.factorizations;
+            let damage = Damage::new(&cps, &omega);
+            let kept = update
+                .as_ref()
+                .is_some_and(|u| u.len() <= options.max_update);
+            let full = match zone.as_ref() {
+                None => true,
+                Some(_) => force_full || !kept || since_check + 1 >= check_every,
+            };
+            if let (false, Some(z), Some(u)) = (full, zone.as_mut(), update.as_mut()) {
+                // A zone event: the updated solution on Q alone.
+                let mut x = vec![0.0; z.free_q.len()];
+                match tree.as_mut() {
+                    Some(tree) => {
+                        let halves = u
+                            .pending_rhs()
+                            .iter()
+                            .map(|b| solver.forward_kept(tree, b))
+                            .collect();
+                        u.push_forward(halves);
+                        let y = u.solve_forward();
+                        if z.nodes.is_none() {
+                            let nodes = solver.with_kept(|f| tree.ancestors(f, &z.free_q));
+                            z.nodes = Some(nodes);
+                        }
+                        let (nodes, work) = (z.nodes.as_deref().unwrap_or(&[]), &mut z.work);
+                        solver
+                            .with_kept(|f| tree.backward_on(f, &y, nodes, work, &z.free_q, &mut x));
+                        for (xi, &j) in x.iter_mut().zip(&z.free_q) {
+                            *xi += u.x0()[j as usize];
                         }
                     }
-                    FactorUpdate::new(x0, tree.is_some())
-                });
-                q
+                    None => {
+                        let (mut columns, count) = u.pending_columns();
+                        if count > 0 {
+                            solver.solve_kept(&mut columns, count);
+                            u.push_columns(&columns);
+                        }
+                        u.solve_rows_into(&z.free_q, &mut x);
+                    }
+                }
+                let mut xs = x.iter();
+                for &d in &z.dofs {
+                    q_hat[d] = match free_index[d] {
+                        u32::MAX => q_unit[d],
+                        _ => *xs.next().unwrap_or(&0.0),
+                    };
+                }
+                z.internal_force_into(&q_hat, &mut f_hat);
+                let (mut r2, mut s2) = (0.0f64, 0.0f64);
+                for &d in &z.rows {
+                    s2 += f_hat[d] * f_hat[d];
+                    if free_index[d] != u32::MAX {
+                        r2 += (forces[d] - f_hat[d]) * (forces[d] - f_hat[d]);
+                    }
+                }
+                t_update += t.elapsed().as_secs_f64() - (solver.solver_seconds() - in_solver);
+                // A NaN is not within.
+                let within = r2.sqrt() <= (1e-12 * s2.sqrt()).max(residual_floor);
+                if !within {
+                    // Not what a direct solve attains: this event on the whole model.
+                    force_full = true;
+                    continue;
+                }
+            } else {
+                let solved = update
+                    .as_mut()
+                    .filter(|u| u.len() <= options.max_update)
+                    .and_then(|u| {
+                        updated_solution(
+                            &mut solver,
+                            u,
+                            tree.as_mut(),
+                            &damage,
+                            &free_index,
+                            forces,
+                            &q_unit,
+                            &mut f_hat,
+                            residual_floor,
+                        )
+                    });
+                q_hat = match solved {
+                    Some(q) => q,
+                    None => {
+                        let q = solver.unit_solution(&omega)?.to_vec();
+                        crack.secant_internal_force_into(tess, law, &damage, &q, &mut f_hat);
+                        residual_floor = 10.0 * free_residual(&free_index, forces, &f_hat);
+                        if tree.is_none() && options.max_update > 0 && !options.full_columns {
+                            tree = solver.sparse_forward_kept();
+                        }
+                        update = (options.max_update > 0).then(|| {
+                            let free = solver.free_index();
+                            let mut x0 = vec![0.0; solver.free_count()];
+                            for (d, &f) in free.iter().enumerate() {
+                                if f != u32::MAX {
+                                    x0[f as usize] = q[d];
+                                }
+                            }
+                            FactorUpdate::new(x0, tree.is_some())
+                        });
+                        q
+                    }
+                };
+                t_update += t.elapsed().as_secs_f64() - (solver.solver_seconds() - in_solver);
+                if let Some(z) = zone.as_ref() {
+                    // The rows' internal force from the kept blocks, like a zone event's.
+                    z.internal_force_into(&q_hat, &mut f_hat);
+                }
             }
-        };
-        t_update += t.elapsed().as_secs_f64() - (solver.solver_seconds() - in_solver);
-        let t = std::time::Instant::now();
-        crack.law_strains_into(tess, law, &cps, &q_hat, &mut strains);
-        // The critical CP: the smallest factor at which a CP reaches its tooth's strength.
-        let mut critical: Option<(f64, usize)> = None;
-        for k in 0..ncp {
-            if !site.active[k] {
-                continue;
+            let t = std::time::Instant::now();
+            // The candidates: the zone's CPs on a zone event, every CP otherwise.
+            let zone_cps = zone.as_ref().filter(|_| !full).map(|z| &z.cps[..]);
+            match zone_cps {
+                Some(_) => {
+                    let z = zone.as_ref().expect("a zone event");
+                    crack.law_strains_into(
+                        tess,
+                        law,
+                        &z.cp_list,
+                        &q_hat,
+                        &mut strains[..z.cps.len()],
+                    );
+                }
+                None => crack.law_strains_into(tess, law, &cps, &q_hat, &mut strains),
             }
-            let strength = match &teeth[k] {
-                None => e0,
-                Some(t) => t[tooth[k]].strength,
+            let count = zone_cps.map_or(ncp, <[usize]>::len);
+            lams.clear();
+            // The critical CP: the smallest factor at which a CP reaches its tooth's strength.
+            let mut critical: Option<(f64, usize)> = None;
+            for i in 0..count {
+                let k = zone_cps.map_or(i, |z| z[i]);
+                let strength = match &teeth[k] {
+                    None => e0,
+                    Some(t) => t[tooth[k]].strength,
+                };
+                let l = if site.active[k] && strength.is_finite() {
+                    ray_crossing(&site, strains[i], strength)
+                } else {
+                    None
+                };
+                if let Some(l) = l
+                    && critical.is_none_or(|(m, _)| l < m)
+                {
+                    critical = Some((l, k));
+                }
+                lams.push(l.unwrap_or(f64::INFINITY));
+            }
+            t_law += t.elapsed().as_secs_f64();
+            let Some((lambda, k)) = critical else {
+                if zone_cps.is_some() {
+                    force_full = true;
+                    continue;
+                }
+                if let Some(z) = zone.as_ref() {
+                    // No CP anywhere can crack: the records since the checkpoint stand.
+                    observed.flush(&mut observer, &steps, &z.rows, &cps)?;
+                }
+                break "exhausted";
             };
-            if !strength.is_finite() {
-                continue;
+            // The event's CPs: the critical one, and with δ every CP within (1 + δ) of it.
+            let batch: Vec<usize> = if options.delta > 0.0 {
+                (0..count)
+                    .filter(|&i| lams[i] <= (1.0 + options.delta) * lambda)
+                    .map(|i| zone_cps.map_or(i, |z| z[i]))
+                    .collect()
+            } else {
+                vec![k]
+            };
+            let load_at = |f: &[f64]| -> f64 {
+                options
+                    .load
+                    .iter()
+                    .map(|&(d, w)| w * (lambda * f[d.index()]))
+                    .sum()
+            };
+            let zone_event = zone_cps.is_some();
+            if let Some(z) = zone.as_mut() {
+                if zone_event
+                    && (batch.iter().any(|&i| !z.member[i])
+                        || (1.0 + margin) * lambda >= far_at_check)
+                {
+                    // A CP at the zone's edge cracks first: this event on the whole model.
+                    force_full = true;
+                    continue;
+                }
+                if zone_event {
+                    // Where the run would stop, the far field is checked first.
+                    let load = load_at(&f_hat);
+                    let stops = options.final_value.is_some_and(|fv| lambda >= fv)
+                        || steps.len() + 1 >= options.max_events
+                        || options.stop_load_fraction.is_some_and(|frac| {
+                            load < peak && load < frac * peak && below + 1 >= options.stop_window
+                        });
+                    if stops {
+                        force_full = true;
+                        continue;
+                    }
+                    report.zone_events += 1;
+                    since_check += 1;
+                } else {
+                    report.full_events += 1;
+                    // The far field: a CP outside the zone that cracks below an event taken since
+                    // the checkpoint sends the run back there.
+                    let since = checkpoint.as_ref().map_or(steps.len(), |c| c.steps);
+                    let taken = steps[since..]
+                        .iter()
+                        .map(|s| s.load_factor)
+                        .fold(0.0, f64::max);
+                    let far = (0..ncp)
+                        .filter(|&i| !z.member[i])
+                        .map(|i| lams[i])
+                        .fold(f64::INFINITY, f64::min);
+                    if steps.len() > since && far < (1.0 + margin) * taken {
+                        let ck = checkpoint.as_ref().expect("events since a checkpoint");
+                        report.rollbacks += 1;
+                        report.retraced += steps.len() - since;
+                        let late: Vec<usize> = (0..ncp)
+                            .filter(|&i| !z.member[i] && lams[i] < factor.max(1.0 + margin) * taken)
+                            .collect();
+                        steps.truncate(ck.steps);
+                        tooth.clone_from(&ck.tooth);
+                        omega.clone_from(&ck.omega);
+                        history.clone_from(&ck.history);
+                        dissipated_per_cp.clone_from(&ck.dissipated_per_cp);
+                        negative_release.clone_from(&ck.negative_release);
+                        q_hat.clone_from(&ck.q_hat);
+                        f_hat.clone_from(&ck.f_hat);
+                        q_prev.clone_from(&ck.q_prev);
+                        f_ext_prev.clone_from(&ck.f_ext_prev);
+                        f_int_prev.clone_from(&ck.f_int_prev);
+                        lambda_prev = ck.lambda_prev;
+                        [work, dissipated, snap_loss] = ck.energies;
+                        peak = ck.peak;
+                        below = ck.below;
+                        undo.clear();
+                        observed.buffered.clear();
+                        observed.changes.clear();
+                        update = None;
+                        since_check = 0;
+                        let damage = Damage::new(&cps, &omega);
+                        z.refresh_all(crack, tess, law, &damage);
+                        z.grow(kin, crack, tess, law, &damage, &cps, &free_index, late);
+                        z.internal_force_into(&q_hat, &mut f_hat);
+                        resume = Some(ck.event_cps.clone());
+                        continue;
+                    }
+                    // Confirmed: the observer sees the records since the checkpoint.
+                    observed.flush(&mut observer, &steps, &z.rows, &cps)?;
+                    observed.history.clone_from(&history);
+                    observed.dissipated.clone_from(&dissipated_per_cp);
+                    since_check = 0;
+                    force_full = false;
+                }
             }
-            if let Some(l) = ray_crossing(&site, strains[k], strength)
-                && critical.is_none_or(|(m, _)| l < m)
-            {
-                critical = Some((l, k));
+            // The path: the relaxation at the last event's load factor, then the linear branch.
+            let t = std::time::Instant::now();
+            let rows = zone.as_ref().map(|z| &z.rows[..]);
+            let (relaxation_work, snap, q, f_ext, stored) = match rows {
+                None => {
+                    let q_after: Vec<f64> = q_hat.iter().map(|v| lambda_prev * v).collect();
+                    let f_after = external(lambda_prev, &f_hat);
+                    let relaxation_work = trapezoid(&q_prev, &f_ext_prev, &q_after, &f_after);
+                    // The snap, from its definition (not the remainder of the balance): the
+                    // energy the relaxation at the fixed load factor releases, from the event's
+                    // state q_b = q_prev (internal force with the new damage F_b = λ F_jumped)
+                    // to the new equilibrium q_a = q_after (F_a = λ F̂):
+                    // ½ (q_b − q_a)·(F_b − F_a) = ½ Δqᵀ K(ω_new) Δq, and where the secant
+                    // stiffness is not symmetric the work of its skew part,
+                    // ½ (q_a·F_b − q_b·F_a). It uses neither ΔD nor the work nor a stored
+                    // energy, so W = U + D checks all three.
+                    let snap = if undo.is_empty() {
+                        0.0
+                    } else {
+                        let (mut sym, mut skew) = (0.0f64, 0.0f64);
+                        for d in 0..n {
+                            sym += (q_prev[d] - q_after[d]) * (f_jumped[d] - f_hat[d]);
+                            skew += q_after[d] * f_jumped[d] - q_prev[d] * f_hat[d];
+                        }
+                        let skew = if symmetric { 0.0 } else { skew };
+                        0.5 * lambda_prev * (sym + skew)
+                    };
+                    let q: Vec<f64> = q_hat.iter().map(|v| lambda * v).collect();
+                    let f_ext = external(lambda, &f_hat);
+                    let loading = trapezoid(&q_after, &f_after, &q, &f_ext);
+                    let stored = 0.5 * (0..n).map(|d| q[d] * (lambda * f_hat[d])).sum::<f64>();
+                    ([relaxation_work, loading], snap, q, f_ext, stored)
+                }
+                Some(rows) => {
+                    // The same sums over the zone's rows: elsewhere a DOF is free, unloaded and
+                    // untouched, and its terms are its residual's (the module `condensed`).
+                    let (mut w0, mut w1, mut sym, mut skew, mut stored) =
+                        (0.0f64, 0.0, 0.0, 0.0, 0.0);
+                    for &d in rows {
+                        let (qa, fa) =
+                            (lambda_prev * q_hat[d], external_at(d, lambda_prev, &f_hat));
+                        let (q1, f1) = (lambda * q_hat[d], external_at(d, lambda, &f_hat));
+                        w0 += 0.5 * (f_ext_prev[d] + fa) * (qa - q_prev[d]);
+                        w1 += 0.5 * (fa + f1) * (q1 - qa);
+                        sym += (q_prev[d] - qa) * (f_jumped[d] - f_hat[d]);
+                        skew += qa * f_jumped[d] - q_prev[d] * f_hat[d];
+                        stored += q1 * lambda * f_hat[d];
+                    }
+                    let skew = if symmetric { 0.0 } else { skew };
+                    let snap = if undo.is_empty() {
+                        0.0
+                    } else {
+                        0.5 * lambda_prev * (sym + skew)
+                    };
+                    let (q, f_ext) = if full {
+                        (
+                            q_hat.iter().map(|v| lambda * v).collect(),
+                            external(lambda, &f_hat),
+                        )
+                    } else {
+                        (Vec::new(), Vec::new())
+                    };
+                    ([w0, w1], snap, q, f_ext, 0.5 * stored)
+                }
+            };
+            work += relaxation_work[0];
+            dissipated += snap;
+            snap_loss += snap;
+            if let Some(&(k, _)) = undo.first() {
+                dissipated_per_cp[k] += snap;
+                if zone.is_some() {
+                    observed.changes.push((k, history[k], dissipated_per_cp[k]));
+                }
             }
-        }
-        t_law += t.elapsed().as_secs_f64();
-        let Some((lambda, k)) = critical else {
-            break "exhausted";
-        };
-        // The path: the relaxation at the last event's load factor, then the linear branch.
-        let t = std::time::Instant::now();
-        let q_after: Vec<f64> = q_hat.iter().map(|v| lambda_prev * v).collect();
-        let f_after = external(lambda_prev, &f_hat);
-        let relaxation_work = trapezoid(&q_prev, &f_ext_prev, &q_after, &f_after);
-        work += relaxation_work;
-        // The snap, from its definition (not the remainder of the balance): the energy the
-        // relaxation at the fixed load factor releases, from the event's state q_b = q_prev
-        // (internal force with the new damage F_b = λ F_jumped) to the new equilibrium
-        // q_a = q_after (F_a = λ F̂): ½ (q_b − q_a)·(F_b − F_a) = ½ Δqᵀ K(ω_new) Δq, and where
-        // the secant stiffness is not symmetric the work of its skew part, ½ (q_a·F_b − q_b·F_a).
-        // It uses neither ΔD nor the work nor a stored energy, so W = U + D checks all three.
-        let snap = if undo.is_some() {
-            let (mut sym, mut skew) = (0.0f64, 0.0f64);
-            for d in 0..n {
-                sym += (q_prev[d] - q_after[d]) * (f_jumped[d] - f_hat[d]);
-                skew += q_after[d] * f_jumped[d] - q_prev[d] * f_hat[d];
+            work += relaxation_work[1];
+            let load = load_at(&f_hat);
+            let post_peak = load < peak;
+            let balance = if work.abs() > 0.0 {
+                (work - stored - dissipated) / work
+            } else {
+                0.0
+            };
+            let tol = if post_peak {
+                options.energy_tol
+            } else {
+                options.energy_tol_pre_peak
+            };
+            t_energy += t.elapsed().as_secs_f64();
+            if balance.abs() > tol {
+                return Err(IncrementalError::EnergyBalance {
+                    step: event,
+                    error: balance,
+                    tol,
+                    work,
+                    stored,
+                    dissipated,
+                });
             }
-            let skew = if symmetric { 0.0 } else { skew };
-            0.5 * lambda_prev * (sym + skew)
-        } else {
-            0.0
-        };
-        dissipated += snap;
-        snap_loss += snap;
-        if let Some((k, _)) = undo {
-            dissipated_per_cp[k] += snap;
-        }
-        let q: Vec<f64> = q_hat.iter().map(|v| lambda * v).collect();
-        let f_ext = external(lambda, &f_hat);
-        work += trapezoid(&q_after, &f_after, &q, &f_ext);
-        let f_int: Vec<f64> = f_hat.iter().map(|v| lambda * v).collect();
-        let stored = 0.5 * (0..n).map(|d| q[d] * f_int[d]).sum::<f64>();
-        let load: f64 = options
-            .load
-            .iter()
-            .map(|&(d, w)| w * f_int[d.index()])
-            .sum();
-        let post_peak = load < peak;
-        let balance = if work.abs() > 0.0 {
-            (work - stored - dissipated) / work
-        } else {
-            0.0
-        };
-        let tol = if post_peak {
-            options.energy_tol
-        } else {
-            options.energy_tol_pre_peak
-        };
-        t_energy += t.elapsed().as_secs_f64();
-        if balance.abs() > tol {
-            return Err(IncrementalError::EnergyBalance {
-                step: event,
-                error: balance,
-                tol,
-                work,
-                stored,
-                dissipated,
-            });
-        }
-        peak = peak.max(load);
-        let record = StepRecord {
-            step: event,
-            load_factor: lambda,
-            control: lambda,
-            load,
-            displacement: options
+            peak = peak.max(load);
+            let displacement = options
                 .displacement
                 .iter()
-                .map(|&(d, w)| w * q[d.index()])
-                .sum(),
-            work,
-            elastic_energy: stored,
-            dissipated,
-            nonconservative: 0.0,
-            snap_loss,
-            balance_error: balance,
-            n_damaged: omega.iter().filter(|&&w| w > 0.0).count(),
-            n_cracked: omega.iter().filter(|&&w| w > 0.5).count(),
-            iterations: 1,
-            factorizations: solver.factorizations - factorized_before,
-            post_peak,
-        };
-        observer(
-            &record,
-            &StepState {
-                q: &q,
-                f_int: &f_int,
-                history: &history,
-                contact_points: &cps,
-                dissipated_per_cp: &dissipated_per_cp,
-            },
-        )
-        .map_err(IncrementalError::Observer)?;
-        steps.push(record);
-        undo = None;
-        q_prev = q;
-        f_ext_prev = f_ext;
-        f_int_prev = f_int;
-        lambda_prev = lambda;
-        if let Some(fv) = options.final_value
-            && lambda >= fv
-        {
-            break "final_value";
-        }
-        if let Some(frac) = options.stop_load_fraction {
-            below = if post_peak && load < frac * peak {
-                below + 1
-            } else {
-                0
+                .map(|&(d, w)| w * (lambda * q_hat[d.index()]))
+                .sum();
+            let record = StepRecord {
+                step: event,
+                load_factor: lambda,
+                control: lambda,
+                load,
+                displacement,
+                work,
+                elastic_energy: stored,
+                dissipated,
+                nonconservative: 0.0,
+                snap_loss,
+                balance_error: balance,
+                n_damaged: omega.iter().filter(|&&w| w > 0.0).count(),
+                n_cracked: omega.iter().filter(|&&w| w > 0.5).count(),
+                iterations: 1,
+                factorizations: solver.factorizations - factorized_before,
+                post_peak,
             };
-            if below >= options.stop_window {
-                break "load_fraction";
-            }
-        }
-        // The event: CP k takes its next tooth, releasing energy at the fixed state q_prev.
-        let t = std::time::Instant::now();
-        let teeth_k = match &mut teeth[k] {
-            Some(t) => t,
-            slot => slot.insert(damage_law.saw_tooth(
-                site.e_n,
-                site.lengths[k],
-                options.teeth_damage,
-                options.teeth_stress,
-                options.max_drop,
-            )?),
-        };
-        tooth[k] += 1;
-        let next = teeth_k[tooth[k]];
-        undo = Some((k, history[k]));
-        // The blocks the event changes: their change updates the kept factor, and releases
-        // ΔD = −½ q_bᵀ ΔK q_b at the fixed state (computed block by block, free of the
-        // cancellation of two stored energies).
-        crack.damage_blocks_into(tess, &cps, k, &mut blocks);
-        let mut before = Vec::with_capacity(blocks.len());
-        for &b in &blocks {
-            kin.block_dofs_into(tess, b, &mut dofs);
-            let mut v = vec![0.0; dofs.len() * dofs.len()];
-            let damage = Damage::new(&cps, &omega);
-            crack.secant_block_values_into(tess, law, &damage, b, &mut v);
-            let mut g = Vec::new();
-            let rank_one = crack
-                .rank_one_block(tess, law, &damage, b, &mut g)
-                .map(|alpha| (alpha, g));
-            before.push((dofs.clone(), v, rank_one));
-        }
-        omega[k] = next.omega;
-        history[k] = CpHistory {
-            kappa: next.kappa,
-            omega: next.omega,
-        };
-        // ΔD, and the sum of the moduli of its terms (what its round-off is relative to).
-        let (mut released, mut released_moduli) = (0.0, 0.0f64);
-        for (&b, (dofs, old, old_rank_one)) in blocks.iter().zip(&before) {
-            let m = dofs.len();
-            let mut delta = vec![0.0; m * m];
-            let damage = Damage::new(&cps, &omega);
-            crack.secant_block_values_into(tess, law, &damage, b, &mut delta);
-            for (dv, ov) in delta.iter_mut().zip(old) {
-                *dv -= ov;
-            }
-            for (a, da) in dofs.iter().enumerate() {
-                for (c, dc) in dofs.iter().enumerate() {
-                    let term = 0.5 * q_prev[da.index()] * delta[a * m + c] * q_prev[dc.index()];
-                    released -= term;
-                    released_moduli += term.abs();
+            if full {
+                let f_int: Vec<f64> = f_hat.iter().map(|v| lambda * v).collect();
+                observer(
+                    &record,
+                    &StepState {
+                        q: &q,
+                        f_int: &f_int,
+                        history: &history,
+                        contact_points: &cps,
+                        dissipated_per_cp: &dissipated_per_cp,
+                    },
+                )
+                .map_err(IncrementalError::Observer)?;
+                q_prev = q;
+                f_ext_prev = f_ext;
+                f_int_prev = f_int;
+            } else {
+                let z = zone.as_ref().expect("a zone event");
+                observed.buffered.push(Buffered {
+                    step: steps.len(),
+                    changes: observed.changes.len(),
+                    q: z.rows.iter().map(|&d| lambda * q_hat[d]).collect(),
+                    f_int: z.rows.iter().map(|&d| lambda * f_hat[d]).collect(),
+                });
+                for &d in &z.rows {
+                    q_prev[d] = lambda * q_hat[d];
+                    f_ext_prev[d] = external_at(d, lambda, &f_hat);
                 }
             }
-            if let Some(u) = update.as_mut() {
-                // A rank-one block by its vector where it can, else by its DOFs.
-                let mut g = Vec::new();
-                let by_vector = match (
-                    old_rank_one,
-                    crack.rank_one_block(tess, law, &damage, b, &mut g),
-                ) {
-                    (Some((alpha_old, g_old)), Some(alpha)) if *alpha_old == alpha => {
-                        u.add_rank_one(&free_index, b, dofs, alpha, g_old, &g, &q_unit)
-                    }
-                    _ => false,
+            steps.push(record);
+            undo.clear();
+            lambda_prev = lambda;
+            if let Some(fv) = options.final_value
+                && lambda >= fv
+            {
+                break "final_value";
+            }
+            if let Some(frac) = options.stop_load_fraction {
+                below = if post_peak && load < frac * peak {
+                    below + 1
+                } else {
+                    0
                 };
-                if !by_vector {
-                    u.add_block(&free_index, dofs, &delta, &q_unit);
+                if below >= options.stop_window {
+                    break "load_fraction";
                 }
             }
-        }
-        match options.fault {
-            Some(EnergyFault::Released(f) | EnergyFault::ReleasedUnchecked(f)) => released *= f,
-            None => {}
+            if let (true, Some(z)) = (full, zone.as_mut()) {
+                // The checkpoint: the zone takes the CPs within its factor of this event.
+                let grow: Vec<usize> = (0..ncp)
+                    .filter(|&i| lams[i] <= factor * lambda || omega[i] > 0.0)
+                    .chain(batch.iter().copied())
+                    .collect();
+                let damage = Damage::new(&cps, &omega);
+                z.grow(kin, crack, tess, law, &damage, &cps, &free_index, grow);
+                z.internal_force_into(&q_hat, &mut f_hat);
+                far_at_check = (0..ncp)
+                    .filter(|&i| !z.member[i] && !batch.contains(&i))
+                    .map(|i| lams[i])
+                    .fold(f64::INFINITY, f64::min);
+                checkpoint = Some(Checkpoint {
+                    steps: steps.len(),
+                    event_cps: batch.clone(),
+                    tooth: tooth.clone(),
+                    omega: omega.clone(),
+                    history: history.clone(),
+                    dissipated_per_cp: dissipated_per_cp.clone(),
+                    negative_release: negative_release.clone(),
+                    q_hat: q_hat.clone(),
+                    f_hat: f_hat.clone(),
+                    q_prev: q_prev.clone(),
+                    f_ext_prev: f_ext_prev.clone(),
+                    f_int_prev: f_int_prev.clone(),
+                    lambda_prev,
+                    energies: [work, dissipated, snap_loss],
+                    peak,
+                    below,
+                });
+            }
+            (lambda, batch)
+        };
+        // The event: its CPs take their next teeth, releasing energy at the fixed state q_prev.
+        let t = std::time::Instant::now();
+        let mut changed = Vec::new();
+        let (mut released, mut released_moduli) = (0.0, 0.0f64);
+        let mut released_cp = Vec::with_capacity(batch.len());
+        for &k in &batch {
+            let teeth_k = match &mut teeth[k] {
+                Some(t) => t,
+                slot => slot.insert(damage_law.saw_tooth(
+                    site.e_n,
+                    site.lengths[k],
+                    options.teeth_damage,
+                    options.teeth_stress,
+                    options.max_drop,
+                )?),
+            };
+            tooth[k] += 1;
+            let next = teeth_k[tooth[k]];
+            undo.push((k, history[k]));
+            // The blocks the event changes: their change updates the kept factor, and
+            // releases ΔD = −½ q_bᵀ ΔK q_b at the fixed state (computed block by block, free of
+            // the cancellation of two stored energies).
+            crack.damage_blocks_into(tess, &cps, k, &mut blocks);
+            let mut before = Vec::with_capacity(blocks.len());
+            for &b in &blocks {
+                kin.block_dofs_into(tess, b, &mut dofs);
+                let mut v = vec![0.0; dofs.len() * dofs.len()];
+                let damage = Damage::new(&cps, &omega);
+                crack.secant_block_values_into(tess, law, &damage, b, &mut v);
+                let mut g = Vec::new();
+                let rank_one = crack
+                    .rank_one_block(tess, law, &damage, b, &mut g)
+                    .map(|alpha| (alpha, g));
+                before.push((dofs.clone(), v, rank_one));
+            }
+            omega[k] = next.omega;
+            history[k] = CpHistory {
+                kappa: next.kappa,
+                omega: next.omega,
+            };
+            // ΔD, and the sum of the moduli of its terms (what its round-off is relative to).
+            let mut released_k = 0.0;
+            for (&b, (dofs, old, old_rank_one)) in blocks.iter().zip(&before) {
+                let m = dofs.len();
+                let mut delta = vec![0.0; m * m];
+                let damage = Damage::new(&cps, &omega);
+                crack.secant_block_values_into(tess, law, &damage, b, &mut delta);
+                for (dv, ov) in delta.iter_mut().zip(old) {
+                    *dv -= ov;
+                }
+                for (a, da) in dofs.iter().enumerate() {
+                    for (c, dc) in dofs.iter().enumerate() {
+                        let term = 0.5 * q_prev[da.index()] * delta[a * m + c] * q_prev[dc.index()];
+                        released_k -= term;
+                        released_moduli += term.abs();
+                    }
+                }
+                if let Some(u) = update.as_mut() {
+                    // A rank-one block by its vector where it can, else by its DOFs.
+                    let mut g = Vec::new();
+                    let by_vector = match (
+                        old_rank_one,
+                        crack.rank_one_block(tess, law, &damage, b, &mut g),
+                    ) {
+                        (Some((alpha_old, g_old)), Some(alpha)) if *alpha_old == alpha => {
+                            u.add_rank_one(&free_index, b, dofs, alpha, g_old, &g, &q_unit)
+                        }
+                        _ => false,
+                    };
+                    if !by_vector {
+                        u.add_block(&free_index, dofs, &delta, &q_unit);
+                    }
+                }
+            }
+            match options.fault {
+                Some(EnergyFault::Released(f) | EnergyFault::ReleasedUnchecked(f)) => {
+                    released_k *= f;
+                }
+                None => {}
+            }
+            released += released_k;
+            released_cp.push(released_k);
+            changed.extend_from_slice(&blocks);
         }
         // The same release by an independent evaluation, the kinematics' internal force with
         // the factors 1 − ω: ½ q·(F_int(ω_old, q) − F_int(ω_new, q)), term by term (a term is
-        // exactly 0 where the CP does not act), free of the cancellation of two stored energies.
-        // F_int(ω_new, q̂) is kept: the next relaxation's snap starts from it.
+        // exactly 0 where the CP does not act), free of the cancellation of two stored
+        // energies. F_int(ω_new, q̂) is kept: the next relaxation's snap starts from it. With a
+        // process zone, on its rows by its kept blocks.
         let damage = Damage::new(&cps, &omega);
-        crack.secant_internal_force_into(tess, law, &damage, &q_hat, &mut f_jumped);
         let (mut independent, mut scale) = (0.0f64, 0.0f64);
-        for d in 0..n {
-            let term = 0.5 * q_prev[d] * lambda * (f_hat[d] - f_jumped[d]);
-            independent += term;
-            scale += term.abs();
+        match zone.as_mut() {
+            None => {
+                crack.secant_internal_force_into(tess, law, &damage, &q_hat, &mut f_jumped);
+                for d in 0..n {
+                    let term = 0.5 * q_prev[d] * lambda * (f_hat[d] - f_jumped[d]);
+                    independent += term;
+                    scale += term.abs();
+                }
+            }
+            Some(z) => {
+                z.refresh(crack, tess, law, &damage, &changed);
+                z.internal_force_into(&q_hat, &mut f_jumped);
+                for &d in &z.rows {
+                    let term = 0.5 * q_prev[d] * lambda * (f_hat[d] - f_jumped[d]);
+                    independent += term;
+                    scale += term.abs();
+                }
+            }
         }
         let scale = scale.max(released_moduli);
+        let event = steps.len();
         if !matches!(options.fault, Some(EnergyFault::ReleasedUnchecked(_)))
             // A NaN fails too.
             && !matches!(
@@ -726,7 +1194,7 @@ pub fn run<K: Kinematics + ?Sized>(
         {
             return Err(IncrementalError::ReleasedEnergy {
                 step: event,
-                cp: k,
+                cp: batch[0],
                 blocks: released,
                 independent,
                 scale,
@@ -734,15 +1202,20 @@ pub fn run<K: Kinematics + ?Sized>(
             });
         }
         dissipated += released;
-        dissipated_per_cp[k] += released;
-        if released < 0.0 {
-            negative_release[k] = true;
+        for (&k, &r) in batch.iter().zip(&released_cp) {
+            dissipated_per_cp[k] += r;
+            if r < 0.0 {
+                negative_release[k] = true;
+            }
+            if zone.is_some() {
+                observed.changes.push((k, history[k], dissipated_per_cp[k]));
+            }
         }
         t_energy += t.elapsed().as_secs_f64();
     };
     // The result is the last record's state: a run that stopped before recording the state
     // after an event has that event undone.
-    if let Some((k, h)) = undo {
+    for &(k, h) in undo.iter().rev() {
         history[k] = h;
     }
     let mut timings = solver.timings(setup, t_law, t_energy);
@@ -751,19 +1224,27 @@ pub fn run<K: Kinematics + ?Sized>(
         // Marks a run whose updates used forward halves (the time is in "solve" and "update").
         timings.push(("forward halves", 0.0));
     }
+    if let Some(z) = zone.as_ref() {
+        report.zone_cps = z.member.iter().filter(|&&m| m).count();
+        report.watched_cps = z.cps.len();
+        report.zone_dofs = z.n_dofs();
+    }
     let factorizations = solver.factorizations;
     drop(solver);
-    Ok(IncrementalResult {
-        steps,
-        q: q_prev,
-        f_int: f_int_prev,
-        history,
-        dissipated_per_cp,
-        contact_points: cps,
-        stop_reason,
-        timings,
-        negative_release_cps: negative_release.iter().filter(|&&b| b).count(),
-        factorizations,
-        gmres: Default::default(),
-    })
+    Ok((
+        IncrementalResult {
+            steps,
+            q: q_prev,
+            f_int: f_int_prev,
+            history,
+            dissipated_per_cp,
+            contact_points: cps,
+            stop_reason,
+            timings,
+            negative_release_cps: negative_release.iter().filter(|&&b| b).count(),
+            factorizations,
+            gmres: Default::default(),
+        },
+        report,
+    ))
 }

@@ -449,6 +449,24 @@ impl FactorUpdate {
         }
     }
 
+    /// The updated solution $\mathbf A^{-1}\mathbf b$ at the free indices `rows` only
+    /// (full columns), written to `out` in their order.
+    pub(crate) fn solve_rows_into(&mut self, rows: &[u32], out: &mut [f64]) {
+        let y = self.capacitance_solution();
+        for (o, &r) in out.iter_mut().zip(rows) {
+            *o = self.x0[r as usize];
+        }
+        for j in 0..self.touched.len() {
+            let a = self.d[j] - y[(j, 0)];
+            if a != 0.0 {
+                let col = &self.z[j * self.nf..(j + 1) * self.nf];
+                for (o, &r) in out.iter_mut().zip(rows) {
+                    *o += a * col[r as usize];
+                }
+            }
+        }
+    }
+
     /// Turns `w` $=\mathbf K_0^{-1}\mathbf r$ into $\mathbf A^{-1}\mathbf r$ (a correction of
     /// iterative refinement).
     pub(crate) fn correct(&mut self, w: &mut [f64]) {

@@ -7,6 +7,7 @@ mod common;
 
 mod any_geometry;
 mod augmented;
+mod condensed;
 mod cracking;
 mod fe_allman;
 mod fe_quad4;

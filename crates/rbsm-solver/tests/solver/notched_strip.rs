@@ -10,7 +10,7 @@ use rbsm_solver::BoundaryConditions;
 use rbsm_solver::incremental::{self, Control, IncrementalOptions, IncrementalResult};
 use rbsm_solver::sequential::{self, SequentialOptions};
 
-fn strip(s: f64, seed: u64) -> Tessellation {
+pub(crate) fn strip(s: f64, seed: u64) -> Tessellation {
     let v = [
         (0.0, 0.0),
         (100.0, 0.0),
@@ -43,17 +43,17 @@ struct Run {
 /// The strip's material, law and loading for kinematics `id`: bottom v = 0, u = 0 at its
 /// middle nucleus, top v = 1 mm at λ = 1; the load is the top's reaction, the displacement its
 /// first nucleus's v.
-struct Strip {
-    kin: Box<dyn rbsm_kinematics::Kinematics>,
-    law: ElasticLaw,
-    damage: DamageLaw,
-    bcs: BoundaryConditions,
-    load: Vec<(rbsm_kinematics::DofId, f64)>,
-    displacement: Vec<(rbsm_kinematics::DofId, f64)>,
+pub(crate) struct Strip {
+    pub(crate) kin: Box<dyn rbsm_kinematics::Kinematics>,
+    pub(crate) law: ElasticLaw,
+    pub(crate) damage: DamageLaw,
+    pub(crate) bcs: BoundaryConditions,
+    pub(crate) load: Vec<(rbsm_kinematics::DofId, f64)>,
+    pub(crate) displacement: Vec<(rbsm_kinematics::DofId, f64)>,
 }
 
 impl Strip {
-    fn new(id: &str, tess: &Tessellation) -> Self {
+    pub(crate) fn new(id: &str, tess: &Tessellation) -> Self {
         let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
         let part = |n: &str| tess.cells_on_part(tess.part_id(n).unwrap());
         let (bottom, top) = (part("edge0"), part("edge6"));

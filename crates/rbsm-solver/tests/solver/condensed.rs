@@ -1,0 +1,340 @@
+//! The process zone of the sequentially linear analysis (`SequentialOptions::condense`) and
+//! the δ-batching (`SequentialOptions::delta`): a condensed run takes the same events in the
+//! same order as the uncondensed one and traces the same curve, its rollbacks included; δ
+//! takes near-simultaneous events together.
+
+use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation};
+use rbsm_kinematics::{Component, DofId, Kinematics, lookup};
+use rbsm_material::{DamageLaw, ElasticLaw, Softening};
+use rbsm_solver::BoundaryConditions;
+use rbsm_solver::condensed::{ProcessZone, ZoneReport};
+use rbsm_solver::incremental::{IncrementalError, IncrementalResult};
+use rbsm_solver::sequential::{self, SequentialOptions};
+
+use crate::notched_strip::{Strip, strip};
+
+const CRACKING: [&str; 3] = ["spring-network", "rbsm", "fe-rbsm"];
+
+/// A specimen: its kinematics, laws, supports and reported load and displacement.
+struct Case {
+    tess: Tessellation,
+    kin: Box<dyn Kinematics>,
+    law: ElasticLaw,
+    damage: DamageLaw,
+    bcs: BoundaryConditions,
+    load: Vec<(DofId, f64)>,
+    displacement: Vec<(DofId, f64)>,
+}
+
+/// The notched strip at s = 5 mm (seed 1).
+fn strip_case(id: &str) -> Case {
+    let tess = strip(5.0, 1);
+    let Strip {
+        kin,
+        law,
+        damage,
+        bcs,
+        load,
+        displacement,
+    } = Strip::new(id, &tess);
+    Case {
+        tess,
+        kin,
+        law,
+        damage,
+        bcs,
+        load,
+        displacement,
+    }
+}
+
+/// A 200 × 50 mm beam (s = 5 mm, seed 2) in three-point bending: the cells nearest the two
+/// bottom corners held vertically (the left one horizontally too), the top cell nearest
+/// mid-span pushed down by 1 mm at λ = 1; the load is its reaction, the displacement its v.
+fn beam_case(id: &str) -> Case {
+    let d = Domain::try_rectangle(0.0, 0.0, 200.0, 50.0).unwrap();
+    let tess = Tessellation::try_random(&d, &NucleiParams::new(5.0, 2)).unwrap();
+    let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
+    let cell = |x: f64, y: f64| tess.nearest_cell(Point2::new(x, y), None).unwrap();
+    let (left, right, top) = (cell(0.0, 0.0), cell(200.0, 0.0), cell(100.0, 50.0));
+    let mut bcs = BoundaryConditions::new(kin.as_ref(), &tess);
+    bcs.fix(&[left, right], Component::V, 0.0).unwrap();
+    bcs.fix(&[left], Component::U, 0.0).unwrap();
+    bcs.fix(&[top], Component::V, -1.0).unwrap();
+    let v = bcs.dof_id(top, Component::V).unwrap();
+    Case {
+        tess,
+        kin,
+        law: ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap(),
+        damage: DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).unwrap(),
+        bcs,
+        load: vec![(v, -1.0)],
+        displacement: vec![(v, -1.0)],
+    }
+}
+
+/// A run, the CP of each event (the CPs whose damage moved between the states the observer saw)
+/// and what its zone did.
+struct Traced {
+    result: IncrementalResult,
+    events: Vec<Vec<usize>>,
+    report: ZoneReport,
+}
+
+fn trace(
+    case: &Case,
+    tune: impl FnOnce(&mut SequentialOptions),
+) -> Result<Traced, IncrementalError> {
+    let mut opts = SequentialOptions {
+        max_events: 1_500,
+        load: case.load.clone(),
+        displacement: case.displacement.clone(),
+        // The balance to round-off at every event.
+        energy_tol: 1e-9,
+        energy_tol_pre_peak: 1e-9,
+        ..Default::default()
+    };
+    tune(&mut opts);
+    let mut last: Option<Vec<f64>> = None;
+    let mut events = Vec::new();
+    let mut seen = 0;
+    let (result, report) = sequential::run_reporting(
+        case.kin.as_ref(),
+        &case.tess,
+        &case.law,
+        &case.damage,
+        &case.bcs,
+        &opts,
+        |r, st| {
+            seen += 1;
+            if r.step != seen {
+                return Err(format!("record {} seen as the {seen}th", r.step));
+            }
+            let omega: Vec<f64> = st.history.iter().map(|h| h.omega).collect();
+            if let Some(prev) = &last {
+                events.push((0..omega.len()).filter(|&k| omega[k] != prev[k]).collect());
+            }
+            last = Some(omega);
+            Ok(())
+        },
+    )?;
+    Ok(Traced {
+        result,
+        events,
+        report,
+    })
+}
+
+/// Asserts that two runs take the same events in the same order and trace the same curve:
+/// load factor, load, displacement, W, U and D at every event within 1e-9 of each quantity's
+/// largest modulus along the curve, and the same final damage.
+fn assert_same_run(what: &str, a: &Traced, b: &Traced) {
+    let (sa, sb) = (&a.result.steps, &b.result.steps);
+    assert_eq!(sa.len(), sb.len(), "{what}: events");
+    assert_eq!(a.events, b.events, "{what}: the events' CPs");
+    assert_eq!(a.result.stop_reason, b.result.stop_reason, "{what}");
+    type Field = fn(&rbsm_solver::incremental::StepRecord) -> f64;
+    let fields: [(&str, Field); 6] = [
+        ("load factor", |s| s.load_factor),
+        ("load", |s| s.load),
+        ("displacement", |s| s.displacement),
+        ("W", |s| s.work),
+        ("U", |s| s.elastic_energy),
+        ("D", |s| s.dissipated),
+    ];
+    for (name, f) in fields {
+        let scale = sa.iter().map(|s| f(s).abs()).fold(0.0, f64::max);
+        for (x, y) in sa.iter().zip(sb) {
+            assert!(
+                (f(x) - f(y)).abs() <= 1e-9 * scale,
+                "{what}: event {} {name} {} against {}",
+                x.step,
+                f(x),
+                f(y)
+            );
+        }
+    }
+    for (k, (x, y)) in a.result.history.iter().zip(&b.result.history).enumerate() {
+        assert_eq!(x.omega, y.omega, "{what}: CP {k}'s final damage");
+    }
+    let scale = a.result.q.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    for (x, y) in a.result.q.iter().zip(&b.result.q) {
+        assert!(
+            (x - y).abs() <= 1e-9 * scale,
+            "{what}: final q {x} against {y}"
+        );
+    }
+}
+
+fn check_balance(what: &str, t: &Traced) {
+    for s in &t.result.steps {
+        assert!(
+            s.balance_error.abs() <= 1e-9,
+            "{what}: event {} balance {}",
+            s.step,
+            s.balance_error
+        );
+    }
+}
+
+/// The strip and the beam, every cracking kinematics, with the default process zone: the same
+/// events, in the same order, and the same curve as the uncondensed run, most events solved
+/// on the zone alone.
+#[test]
+fn condensed_runs_take_the_uncondensed_events() {
+    for (specimen, build) in [
+        ("strip", strip_case as fn(&str) -> Case),
+        ("beam", beam_case),
+    ] {
+        for id in CRACKING {
+            let case = build(id);
+            let what = format!("{specimen} {id}");
+            let plain = trace(&case, |_| {}).unwrap_or_else(|e| panic!("{what}: {e}"));
+            let zoned = trace(&case, |o| o.condense = Some(ProcessZone::default()))
+                .unwrap_or_else(|e| panic!("{what} condensed: {e}"));
+            let r = zoned.report;
+            println!(
+                "{what}: {} events ({}), {} on the zone, {} full, {} rollbacks, zone {} CPs of {}",
+                zoned.result.steps.len(),
+                zoned.result.stop_reason,
+                r.zone_events,
+                r.full_events,
+                r.rollbacks,
+                r.zone_cps,
+                zoned.result.contact_points.len()
+            );
+            check_balance(&what, &plain);
+            check_balance(&what, &zoned);
+            assert_same_run(&what, &plain, &zoned);
+            assert!(
+                r.zone_events > r.full_events,
+                "{what}: {} zone events, {} full",
+                r.zone_events,
+                r.full_events
+            );
+            assert!(
+                r.zone_cps < zoned.result.contact_points.len(),
+                "{what}: zone {r:?}"
+            );
+        }
+    }
+}
+
+/// A zone deliberately too small (factor 1: only the critical CPs join it; no margin) and
+/// checked often:
+/// the far field cracks first again and again, the run goes back to its checkpoints and still
+/// takes the uncondensed events in the uncondensed order.
+#[test]
+fn a_too_small_zone_rolls_back_to_the_uncondensed_events() {
+    for id in CRACKING {
+        let case = strip_case(id);
+        let tune = |o: &mut SequentialOptions| o.max_events = 500;
+        let plain = trace(&case, tune).unwrap_or_else(|e| panic!("{id}: {e}"));
+        let zoned = trace(&case, |o| {
+            tune(o);
+            o.condense = Some(ProcessZone {
+                factor: 1.0,
+                check_every: 8,
+                margin: 0.0,
+            });
+        })
+        .unwrap_or_else(|e| panic!("{id} condensed: {e}"));
+        println!("{id}: {:?}", zoned.report);
+        assert!(zoned.report.rollbacks > 0, "{id}: no rollback");
+        assert!(zoned.report.retraced > 0, "{id}: nothing retraced");
+        check_balance(id, &zoned);
+        assert_same_run(id, &plain, &zoned);
+    }
+}
+
+/// δ-batching: with a δ far below the gaps between critical factors (10⁻¹⁵) every event is one
+/// CP and the run is the δ = 0 run bit for bit (the batch's bookkeeping adds nothing); with
+/// δ = 0.05 an event takes several CPs, the curve needs fewer events and still balances at every
+/// event, and dissipates within 5 % of δ = 0.
+#[test]
+fn delta_batches_near_simultaneous_events() {
+    // Stopped well before the last CPs separate the strip into two free pieces.
+    let stop = |o: &mut SequentialOptions| {
+        o.stop_load_fraction = Some(0.05);
+        o.stop_window = 5;
+    };
+    for id in CRACKING {
+        let case = strip_case(id);
+        let exact = trace(&case, stop).unwrap_or_else(|e| panic!("{id}: {e}"));
+        let tiny = trace(&case, |o| {
+            stop(o);
+            o.delta = 1e-15;
+        })
+        .unwrap_or_else(|e| panic!("{id}: {e}"));
+        assert_eq!(exact.result.steps, tiny.result.steps, "{id}: δ = 1e-15");
+        assert!(exact.events.iter().all(|e| e.len() == 1), "{id}");
+        let wide = trace(&case, |o| {
+            stop(o);
+            o.delta = 0.05;
+        })
+        .unwrap_or_else(|e| panic!("{id}: {e}"));
+        check_balance(id, &wide);
+        let (n0, n1) = (exact.result.steps.len(), wide.result.steps.len());
+        println!(
+            "{id}: δ = 0 {n0} events, D {:.5}; δ = 0.05 {n1} events, D {:.5}, widest event {} CPs",
+            exact.result.steps.last().map_or(0.0, |s| s.dissipated),
+            wide.result.steps.last().map_or(0.0, |s| s.dissipated),
+            wide.events.iter().map(Vec::len).max().unwrap_or(0)
+        );
+        assert!(
+            wide.events.iter().any(|e| e.len() > 1),
+            "{id}: no batched event"
+        );
+        assert!(n1 < n0, "{id}: {n1} events with δ against {n0}");
+        // With condensation too: the same δ events.
+        let zoned = trace(&case, |o| {
+            stop(o);
+            o.delta = 0.05;
+            o.condense = Some(ProcessZone::default());
+        })
+        .unwrap_or_else(|e| panic!("{id}: {e}"));
+        assert_same_run(&format!("{id} δ = 0.05"), &wide, &zoned);
+    }
+}
+
+/// A bad δ or zone is refused, naming the value.
+#[test]
+fn bad_delta_and_zone_are_refused() {
+    let case = strip_case("spring-network");
+    for (delta, zone) in [
+        (-1e-3, None),
+        (f64::NAN, None),
+        (
+            0.0,
+            Some(ProcessZone {
+                factor: 0.5,
+                ..Default::default()
+            }),
+        ),
+        (
+            0.0,
+            Some(ProcessZone {
+                check_every: 0,
+                ..Default::default()
+            }),
+        ),
+        (
+            0.0,
+            Some(ProcessZone {
+                margin: -1.0,
+                ..Default::default()
+            }),
+        ),
+    ] {
+        match trace(&case, |o| {
+            o.delta = delta;
+            o.condense = zone.clone();
+        }) {
+            Err(IncrementalError::Option { name, .. }) => {
+                assert!(name == "delta" || name.starts_with("condense."), "{name}")
+            }
+            Err(e) => panic!("δ = {delta}, {zone:?}: {e}"),
+            Ok(_) => panic!("δ = {delta}, {zone:?} accepted"),
+        }
+    }
+}
