@@ -881,7 +881,10 @@ impl<'a> SecantSolver<'a> {
     ///
     /// # Panics
     /// If no factor is kept.
-    fn with_kept<R>(&mut self, f: impl FnOnce(&rbsm_solver::NumericFactor<'_>) -> R) -> R {
+    pub(crate) fn with_kept<R>(
+        &mut self,
+        f: impl FnOnce(&rbsm_solver::NumericFactor<'_>) -> R,
+    ) -> R {
         let t = std::time::Instant::now();
         let (omega, numeric, q) = self.cache.take().expect("a kept factor");
         let factor = rbsm_solver::NumericFactor::from_values(&self.linear, numeric);

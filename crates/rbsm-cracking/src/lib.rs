@@ -23,6 +23,7 @@
 //! any thread count.
 
 mod arclength;
+pub mod condensed;
 pub mod incremental;
 mod krylov;
 pub mod progress;

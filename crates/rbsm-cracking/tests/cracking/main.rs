@@ -5,5 +5,6 @@
 
 mod common;
 
+mod condensed;
 mod laws;
 mod notched_strip;
