@@ -318,7 +318,7 @@ fn gmres_tangent_solves_trace_the_lu_curve() {
 /// default Newton traces: the held states are checked against the law before a step is
 /// accepted. Its steps grow sooner (fewer iterations per step), so the two runs' loads are
 /// compared at equal dissipation, the default's curve interpolated linearly between its steps
-/// (to 2e-3 of the load; the first steps, of equal size, agree to 1e-9).
+/// (to 2e-3 of the load; the first three steps, of equal size, agree to 1e-9).
 #[test]
 fn held_cps_trace_the_curve_of_the_law() {
     for id in ["spring-network", "rbsm"] {
@@ -328,7 +328,8 @@ fn held_cps_trace_the_curve_of_the_law() {
             o.predictor = true;
         })();
         assert!(held.steps.last().unwrap().n_damaged > 0, "{id}: it cracked");
-        let (x0, y0) = (&plain.steps[..4], &held.steps[..4]);
+        // The elastic limit and the first two load steps of the onset (2 % of it each).
+        let (x0, y0) = (&plain.steps[..3], &held.steps[..3]);
         for (x, y) in x0.iter().zip(y0) {
             assert!(
                 (x.load - y.load).abs() <= 1e-9 * x.load,
