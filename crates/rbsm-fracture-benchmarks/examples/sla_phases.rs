@@ -21,6 +21,7 @@ use rbsm_fracture_benchmarks::brazilian::BrazilianDisc;
 use rbsm_fracture_benchmarks::strip::NotchedStrip;
 use rbsm_fracture_benchmarks::studies::Plan;
 use rbsm_fracture_benchmarks::{Loading, Material, Specimen};
+use rbsm_solver::condensed::ProcessZone;
 use rbsm_solver::sequential::{self, SequentialOptions};
 
 fn run(args: &[String]) -> Result<(), String> {
@@ -79,28 +80,54 @@ fn run(args: &[String]) -> Result<(), String> {
         displacement,
         elastic_cps,
     } = specimen.loading(kin.as_ref()).map_err(err)?;
+    // RBSM_CONDENSE=factor runs the events on a process zone (`1` or not a number: the
+    // default's factor), RBSM_DELTA=δ batches them.
+    let env = |name: &str| std::env::var(name).ok().filter(|v| !v.is_empty());
+    let delta = match env("RBSM_DELTA") {
+        Some(v) => v
+            .parse()
+            .map_err(|_| format!("RBSM_DELTA = `{v}` is not a number"))?,
+        None => 0.0,
+    };
     let options = SequentialOptions {
         load,
         displacement,
         elastic_cps,
         max_events: events,
         stop_load_fraction: Some(stop),
+        delta,
+        condense: env("RBSM_CONDENSE").map(|v| ProcessZone {
+            factor: v.parse().unwrap_or(ProcessZone::default().factor),
+            ..Default::default()
+        }),
         ..Default::default()
     };
     let t = std::time::Instant::now();
-    let r = sequential::run(kin.as_ref(), tess, &law, &damage, &bcs, &options, |_, _| {
-        Ok(())
-    })
-    .map_err(|e| e.to_string())?;
+    let (r, zone) =
+        sequential::run_reporting(kin.as_ref(), tess, &law, &damage, &bcs, &options, |_, _| {
+            Ok(())
+        })
+        .map_err(|e| e.to_string())?;
     let wall = t.elapsed().as_secs_f64();
     let n = r.steps.len().max(1) as f64;
+    let worst = r
+        .steps
+        .iter()
+        .map(|s| s.balance_error.abs())
+        .fold(0.0, f64::max);
     println!(
-        "{id}, {what}, s = {s} mm: {} cells, {} events, {} factorizations, {wall:.2} s ({:.2} ms per event)",
+        "{id}, {what}, s = {s} mm, δ = {delta}: {} cells, {} events ({}), {} factorizations, {wall:.2} s ({:.2} ms per event); peak {:.3} N, D {:.5} N·mm, worst |W − U − D| / W {worst:.1e}",
         tess.cell_count(),
         r.steps.len(),
+        r.stop_reason,
         r.factorizations,
-        1e3 * wall / n
+        1e3 * wall / n,
+        r.peak_load(),
+        r.steps.last().map_or(0.0, |s| s.dissipated),
     );
+    if options.condense.is_some() {
+        println!("zone: {zone:?}");
+    }
     println!("{:>16} {:>9} {:>10}", "phase", "s", "ms/event");
     let mut sum = 0.0;
     for (phase, secs) in r.timings.iter().filter(|(p, _)| *p != "forward halves") {

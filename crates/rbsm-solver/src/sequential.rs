@@ -82,6 +82,13 @@
 //! \tfrac12\mathbf q^T\mathbf K\mathbf q$ whatever $\mathbf K$'s symmetry, and the relaxations'
 //! skew work is in the snap, so the non-conservative work $N$ reported is 0.
 //!
+//! # A process zone and batched events
+//! [`SequentialOptions::condense`] runs the events on the CPs that can crack next, the far
+//! field condensed onto them through the kept factor and checked at an interval, with a
+//! rollback where it would have cracked first (module [`crate::condensed`]): the same events
+//! and curve at a cost that grows with the zone. [`SequentialOptions::delta`] takes every CP
+//! within $(1 + \delta)$ of the smallest critical factor in one event.
+//!
 //! # Determinism
 //! The factorizations are sequential, the per-CP loops collect in CP order and the smallest
 //! factor is found sequentially: the same bits on any thread count.
@@ -315,13 +322,7 @@ fn updated_solution(
             update.solve_into(&mut x);
         }
         Some(tree) => {
-            let halves = update
-                .pending_rhs()
-                .iter()
-                .map(|b| solver.forward_kept(tree, b))
-                .collect();
-            update.push_forward(halves);
-            let y = update.solve_forward();
+            let y = forward_update(solver, tree, update);
             let dx = solver.backward_kept(tree, &y);
             for ((xi, x0), d) in x.iter_mut().zip(update.x0()).zip(&dx) {
                 *xi = x0 + d;
@@ -372,6 +373,22 @@ fn updated_solution(
         }
     }
     unreachable!("the loop returns")
+}
+
+/// The forward half of the updated solution's correction (the new slots' forward halves
+/// solved first): its backward half-solve added to the kept solution is the updated one.
+fn forward_update(
+    solver: &mut SecantSolver<'_>,
+    tree: &mut SparseForward,
+    update: &mut FactorUpdate,
+) -> Vec<f64> {
+    let halves = update
+        .pending_rhs()
+        .iter()
+        .map(|b| solver.forward_kept(tree, b))
+        .collect();
+    update.push_forward(halves);
+    update.solve_forward()
 }
 
 /// Runs a sequentially linear analysis of `kin` on `tess` (the module docs), with the elastic
@@ -628,13 +645,7 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                 let mut x = vec![0.0; z.free_q.len()];
                 match tree.as_mut() {
                     Some(tree) => {
-                        let halves = u
-                            .pending_rhs()
-                            .iter()
-                            .map(|b| solver.forward_kept(tree, b))
-                            .collect();
-                        u.push_forward(halves);
-                        let y = u.solve_forward();
+                        let y = forward_update(&mut solver, tree, u);
                         if z.nodes.is_none() {
                             let nodes = solver.with_kept(|f| tree.ancestors(f, &z.free_q));
                             z.nodes = Some(nodes);
