@@ -3,11 +3,18 @@
 //!
 //! Sizes 10^3 and 10^4 always; 10^5 and 10^6 only with `RBSM_BENCH_LARGE=1`, so that
 //! `cargo test --benches` stays quick.
+//!
+//! `graded`: a square with 10 holes of radius 0.3 s meshed with `Grading::Auto` (N cells), against
+//! the uniform mesh of the same square with the same cell count (s chosen for it); 10^4 always,
+//! 10^5 with `RBSM_BENCH_LARGE=1`.
 
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use rbsm_geometry::{Domain, NucleiParams, Tessellation, generate_nuclei};
+use rbsm_geometry::{
+    Domain, Grading, Hole, NucleiParams, Outline, Point2, SizeField, Tessellation, generate_nuclei,
+    generate_nuclei_sized,
+};
 
 fn sizes() -> Vec<usize> {
     let mut v = vec![1_000, 10_000];
@@ -47,5 +54,61 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// A square of side √n with 10 holes of radius 0.3 (s = 1) on a ring around its centre.
+fn holed_square(n: usize) -> Domain {
+    let side = (n as f64).sqrt();
+    let holes = (0..10)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 10.0;
+            Hole::Circle {
+                centre: Point2::new(0.3 * side * a.cos(), 0.3 * side * a.sin()),
+                radius: 0.3,
+            }
+        })
+        .collect();
+    Domain::try_new(
+        Outline::Rectangle {
+            min: Point2::new(-side / 2.0, -side / 2.0),
+            max: Point2::new(side / 2.0, side / 2.0),
+        },
+        holes,
+    )
+    .expect("valid domain")
+}
+
+fn bench_graded(c: &mut Criterion) {
+    let mut sizes = vec![10_000];
+    if std::env::var("RBSM_BENCH_LARGE").is_ok_and(|v| v == "1") {
+        sizes.push(100_000);
+    }
+    let mut g = c.benchmark_group("graded");
+    g.sample_size(10);
+    for n in sizes {
+        let d = holed_square(n);
+        let params = NucleiParams::new(1.0, 1);
+        let field = SizeField::try_new(&d, 1.0, &[], Grading::Auto).expect("field");
+        let cells = generate_nuclei_sized(&d, &params, &field)
+            .expect("nuclei")
+            .points
+            .len();
+        // The uniform mesh of the same cell count.
+        let s_u = (d.area() / cells as f64).sqrt();
+        let uniform = NucleiParams::new(s_u, 1);
+        g.bench_with_input(BenchmarkId::new("auto", n), &n, |b, _| {
+            b.iter(|| {
+                let nuclei = generate_nuclei_sized(black_box(&d), &params, &field).expect("nuclei");
+                Tessellation::try_from_nuclei(&d, &nuclei.points, &nuclei.tags).expect("tess")
+            })
+        });
+        g.bench_with_input(BenchmarkId::new("uniform", n), &n, |b, _| {
+            b.iter(|| {
+                let nuclei = generate_nuclei(black_box(&d), &uniform).expect("nuclei");
+                Tessellation::try_from_nuclei(&d, &nuclei.points, &nuclei.tags).expect("tess")
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_graded);
 criterion_main!(benches);

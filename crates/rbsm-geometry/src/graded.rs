@@ -11,10 +11,11 @@
 //!   $\mathbf p, \mathbf q$ are at least $\rho\min(h(\mathbf p), h(\mathbf q))$ apart. RSA stops
 //!   when the total reaches $N = \mathrm{round}(\int_{\Omega_h} h^{-2}\,dA)$ (mean cell area
 //!   $h^2$ locally), or when no valid point is left.
-//! * **Candidates** come from a quadtree of background cells, each of side at most
-//!   $\rho\,h_{\rm lo}/2$ ($h_{\rm lo}$ the Lipschitz lower bound of $h$ over the cell), so a
-//!   nucleus covers its own cell. A cell is drawn uniformly and kept with probability
-//!   $(a/(\rho h/2))^2$ ($a$ its side before any split, $h$ at its centre), then a point is
+//! * **Candidates** come from a quadtree of background cells (roots of side $\rho s/2$), each of
+//!   side at most $0.7\rho\,h_{\rm lo}$ ($h_{\rm lo}$ the Lipschitz lower bound of $h$ over the
+//!   cell), so a nucleus covers its own cell. A cell is drawn uniformly and kept with
+//!   probability $\min(1, (a/(\rho h/2))^2)$ ($a$ its side before any split, $h$ at its
+//!   centre), then a point is
 //!   drawn uniformly in it: candidates come with a density proportional to $1/h^2$, the density
 //!   of nuclei wanted, so every part of the domain fills at the same pace. A cell is dropped
 //!   only when it provably holds no valid point (outside $\Omega_h$; or its four corners in one
@@ -79,8 +80,8 @@ pub fn generate_nuclei_sized(
     for (a, b) in &edges {
         seg_grid.insert(midpoint(*a, *b));
     }
-    // Buckets of side ρ s/2: a query of radius ρ h(c) ≤ ρ s spans at most 5 × 5 of them.
-    let cell_size = 0.5 * rho * s;
+    // Buckets of side ρ s: a query of radius ρ h(c) ≤ ρ s spans at most 3 × 3 of them.
+    let cell_size = rho * s;
     let mut grid = Grid::new(lo, hi, cell_size);
     let mut hv: Vec<f64> = Vec::with_capacity(nuclei.points.len());
     for p in &nuclei.points {
@@ -119,7 +120,8 @@ pub fn generate_nuclei_sized(
             c.iter().all(|q| (a - q).dot(&(b - q)) < 0.0)
         })
     };
-    // The quadtree: root cells of side ρ s/2, split while larger than ρ h_lo/2. Each active
+    // The quadtree: root cells of side ρ s/2, split while larger than 0.7 ρ h_lo (a nucleus
+    // then covers its own cell: its diagonal is below ρ h_lo). Each active
     // cell: (i, j, level, h at its centre).
     let nx = ((w / a_root).ceil() as u32).max(1);
     let ny = ((hgt / a_root).ceil() as u32).max(1);
@@ -135,7 +137,7 @@ pub fn generate_nuclei_sized(
                 let centre = midpoint(c[0], c[3]);
                 let hc = field.h(centre);
                 let h_lo = hc - LIPSCHITZ * half_diagonal(size);
-                if level < MAX_DEPTH && size > 0.5 * rho * h_lo.max(0.0) {
+                if level < MAX_DEPTH && size > 0.7 * rho * h_lo.max(0.0) {
                     for (di, dj) in [(1, 1), (0, 1), (1, 0), (0, 0)] {
                         stack.push((2 * i + di, 2 * j + dj, level + 1));
                     }
@@ -203,8 +205,8 @@ pub fn generate_nuclei_sized(
             since_split = 0;
             continue;
         }
-        // A cell uniformly, kept with probability (size / (ρ h / 2))² (≤ 1 up to the
-        // quadtree's rounding), at its size before the splits: candidates then come with a
+        // A cell uniformly, kept with probability (size / (ρ h / 2))² (capped at 1) at its size
+        // before the splits: candidates then come with a
         // density proportional to 1/h², the density of nuclei wanted, so every part of the
         // domain fills at the same pace.
         let k = ((uniform01(&mut rng) * active.len() as f64) as usize).min(active.len() - 1);
