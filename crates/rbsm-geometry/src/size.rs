@@ -407,10 +407,7 @@ fn check_point(k: usize, p: Point2) -> Result<(), GeometryError> {
 }
 
 /// The segments and circles of boundary part `id`.
-fn part_features(
-    domain: &Domain,
-    id: crate::PartId,
-) -> (Vec<Segment>, Vec<(Point2, f64)>) {
+fn part_features(domain: &Domain, id: crate::PartId) -> (Vec<Segment>, Vec<(Point2, f64)>) {
     use crate::PartKind;
     match &domain.part(id).kind {
         PartKind::Segment { a, b } => (vec![(*a, *b)], Vec::new()),
