@@ -1246,6 +1246,8 @@ pub fn list_text() -> String {
          \x20                                             also hole<k>.edge0, ...\n\
          \nTessellations ([tessellation] kind = ...):\n\
          \x20 random     s, d_min = 0.8 s, seed = 1, boundary_margin = 0 (mm from the boundary line)\n\
+         \x20            grading = \"none\" | \"auto\" (h <= 0.5 lfs near small features),\n\
+         \x20            refine = [[tessellation.refine]] kind = circle | rectangle | polygon | band, each with s\n\
          \x20 lattice    s (a rectangle without holes)\n\
          \x20 points     file = \"nuclei.csv\" (relative to the case file): columns x_mm, y_mm and an\n\
          \x20            optional boundary (tags joined with ;), the format `rbsm mesh` writes\n\
