@@ -70,6 +70,8 @@ fn colour(model: &str) -> &'static str {
         "spring-network" => "#2ca02c",
         "rbsm" => "#1f77b4",
         "fe-rbsm" => "#d62728",
+        "fe-rbsm-cb" => "#ff7f0e",
+        "fe-rbsm-iso" => "#9467bd",
         _ => "#7f7f7f",
     }
 }

@@ -45,7 +45,13 @@ use rbsm_solver::{BoundaryConditions, SolverError};
 use thiserror::Error;
 
 /// The kinematics that carry a damage law, in the order the studies report them.
-pub const CRACKING_KINEMATICS: [&str; 3] = ["spring-network", "rbsm", "fe-rbsm"];
+pub const CRACKING_KINEMATICS: [&str; 5] = [
+    "spring-network",
+    "rbsm",
+    "fe-rbsm",
+    "fe-rbsm-cb",
+    "fe-rbsm-iso",
+];
 
 /// Why a benchmark could not be built or run.
 #[non_exhaustive]

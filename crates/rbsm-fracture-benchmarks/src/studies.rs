@@ -90,7 +90,9 @@ impl Plan {
     /// bearing zones of 4 mm at the supports; the strip at s = 2, 1 and 0.5 mm, seeds 1–3 (the
     /// s = 0.5 mm strips 56–111 minutes each on one thread, so each was made as a part,
     /// `fracture --only tension --strip-sizes 0.5 --seeds N --kinematics ID --out DIR`, and
-    /// joined the variant by `fracture --assemble results/fracture,DIR`).
+    /// joined the variant by `fracture --assemble results/fracture,DIR`); the crack-band
+    /// variants ([`CRACK_BAND_KINEMATICS`]): `fe-rbsm-cb` on the strips at s = 2 mm, seeds 1
+    /// and 2, only.
     pub fn full() -> Self {
         Self {
             scale: Scale::Full,
@@ -108,7 +110,23 @@ impl Plan {
                 (0.5, vec![1, 2, 3]),
             ],
             kinematics: CRACKING_KINEMATICS.iter().map(|s| s.to_string()).collect(),
-            skip: Vec::new(),
+            skip: CRACK_BAND_KINEMATICS
+                .iter()
+                .flat_map(|m| {
+                    [
+                        Runs::every_seed("brazilian", m, 100.0),
+                        Runs::every_seed("beam", m, 50.0),
+                        Runs::every_seed("beam", m, 100.0),
+                        Runs::every_seed("beam", m, 200.0),
+                        Runs::every_seed("tension", m, 1.0),
+                        Runs::every_seed("tension", m, 0.5),
+                    ]
+                })
+                .chain([
+                    Runs::every_seed("tension", "fe-rbsm-cb", 2.0).seed(3),
+                    Runs::every_seed("tension", "fe-rbsm-iso", 2.0),
+                ])
+                .collect(),
             caps: vec![(Runs::every_seed("beam", "fe-rbsm", 200.0), 20_000)],
             options: SequentialOptions::default(),
         }
@@ -226,6 +244,12 @@ impl Runs {
             && self.seed.is_none_or(|s| s == j.seed())
     }
 }
+
+/// The crack-band variants of the FE-RBSM: in the quick variant everywhere; in the full
+/// variant only `fe-rbsm-cb` on the strips at s = 2 mm, seeds 1 and 2 (9–22 minutes a curve on
+/// the shared machine), the other runs left out ([`Plan::skip`]; `--strip-sizes` asks for the
+/// strips again).
+pub const CRACK_BAND_KINEMATICS: [&str; 2] = ["fe-rbsm-cb", "fe-rbsm-iso"];
 
 /// The studies, by name.
 pub const STUDIES: [&str; 3] = ["brazilian", "beam", "tension"];
@@ -1291,8 +1315,9 @@ impl From<IoError> for BenchmarkError {
 mod tests {
     use super::*;
 
-    /// The full plan's runs: the 57 committed, the nine s = 0.5 mm strips among them; a part at
-    /// s = 0.5 mm asks for those nine, and a run named in [`Plan::skip`] leaves the plan.
+    /// The full plan's runs: the 59 committed (`fe-rbsm-cb`'s two at s = 2 mm among them), the
+    /// nine s = 0.5 mm strips; a part at s = 0.5 mm asks for those nine and the crack-band
+    /// variants' six, and a run named in [`Plan::skip`] leaves the plan.
     #[test]
     fn the_full_plan_runs_every_strip_and_skips_runs_by_kinematics_and_seed() {
         // The plan's run count and its s = 0.5 mm strips, by name.
@@ -1306,7 +1331,7 @@ mod tests {
             (runs.len(), strips)
         };
         let (n, strips) = strips_of(&Plan::full());
-        assert_eq!(n, 57);
+        assert_eq!(n, 59);
         assert_eq!(
             strips,
             [
@@ -1322,13 +1347,13 @@ mod tests {
             ]
         );
         let part = Plan::full().only(&["tension"]).unwrap().strip_sizes(&[0.5]);
-        assert_eq!(plan_runs(&part).len(), 9);
+        assert_eq!(plan_runs(&part).len(), 15);
         let mut fewer = Plan::full();
-        fewer.skip = [("rbsm", 3), ("fe-rbsm", 2)]
-            .map(|(m, n)| Runs::every_seed("tension", m, 0.5).seed(n))
-            .into();
+        fewer.skip.extend(
+            [("rbsm", 3), ("fe-rbsm", 2)].map(|(m, n)| Runs::every_seed("tension", m, 0.5).seed(n)),
+        );
         let (n, left) = strips_of(&fewer);
-        assert_eq!(n, 55);
+        assert_eq!(n, 57);
         assert_eq!(left.len(), 7);
         let gone = [
             "tension s = 0.5 mm, seed 3, rbsm",
