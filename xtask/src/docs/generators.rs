@@ -426,6 +426,7 @@ const WALL: &[(&str, &str, &str, &str)] = &[
     ("tension", "fe-rbsm", "2", "29–209"),
     ("tension", "fe-rbsm", "1", "573–1 122"),
     ("tension", "fe-rbsm", "0.5", "3 534–6 667"),
+    ("tension", "fe-rbsm-cb", "2", "536–1 338"),
 ];
 
 fn wall(study: &str, model: &str, size: f64) -> Result<&'static str, String> {
