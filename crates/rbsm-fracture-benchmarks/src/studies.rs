@@ -134,7 +134,7 @@ impl Plan {
 
     /// The quick variant: the disc at D = 100 mm, s = 5 mm, seeds 1–3; the beams at s = 5 mm,
     /// D = 40, 80 and 160 mm, seed 1 (the same 4 mm bearing zones); the strip at s = 5 and
-    /// 4 mm, seeds 1–2.
+    /// 4 mm, seeds 1–2, without `fe-rbsm-iso` (whose strips take 21 000–35 000 events each).
     pub fn quick() -> Self {
         Self {
             scale: Scale::Quick,
@@ -145,7 +145,11 @@ impl Plan {
                 (160.0, 5.0, vec![1]),
             ],
             strips: vec![(5.0, vec![1, 2]), (4.0, vec![1, 2])],
-            skip: Vec::new(),
+            // 21 000–35 000 events a strip, most of the variant's time: CI checks this variant.
+            skip: vec![
+                Runs::every_seed("tension", "fe-rbsm-iso", 5.0),
+                Runs::every_seed("tension", "fe-rbsm-iso", 4.0),
+            ],
             caps: Vec::new(),
             ..Self::full()
         }
@@ -245,7 +249,8 @@ impl Runs {
     }
 }
 
-/// The crack-band variants of the FE-RBSM: in the quick variant everywhere; in the full
+/// The crack-band variants of the FE-RBSM: in the quick variant everywhere but
+/// `fe-rbsm-iso`'s strips; in the full
 /// variant only `fe-rbsm-cb` on the strips at s = 2 mm, seeds 1 and 2 (9–22 minutes a curve on
 /// the shared machine), the other runs left out ([`Plan::skip`]; `--strip-sizes` asks for the
 /// strips again).
