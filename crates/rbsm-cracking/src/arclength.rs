@@ -22,10 +22,10 @@
 //!    1 239, the hard steps at the peak staying hard and the small steps after them many.)
 
 /// The onset's first load-factor step, as a fraction of the elastic limit.
-pub(crate) const ONSET_STEP: f64 = 0.02;
+pub const ONSET_STEP: f64 = 0.02;
 
 /// The secant slope (a fraction of the elastic one) below which the onset ends.
-pub(crate) const ONSET_SOFTENING: f64 = 0.7;
+pub const ONSET_SOFTENING: f64 = 0.7;
 
 /// The phase of a dissipation-controlled run.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -22,7 +22,7 @@
 //! in CP or DOF order and the factorizations are sequential, so a curve gives the same bits on
 //! any thread count.
 
-mod arclength;
+pub mod arclength;
 pub mod condensed;
 pub mod incremental;
 mod krylov;
