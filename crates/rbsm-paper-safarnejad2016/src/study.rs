@@ -46,17 +46,24 @@ impl StudyConfig {
     }
 
     /// [`StudyConfig::paper`] with every registered kinematics: the paper's two models first,
-    /// then the others in registry order (the default of `reproduce`).
+    /// then the others in registry order (the default of `reproduce`), but the
+    /// [`ELASTIC_TWINS`].
     pub fn every_model(scale: Scale) -> Self {
         let mut config = Self::paper(scale);
         for entry in rbsm_kinematics::registry() {
-            if !config.models.iter().any(|m| m == entry.id) {
+            if !config.models.iter().any(|m| m == entry.id) && !ELASTIC_TWINS.contains(&entry.id) {
                 config.models.push(entry.id.to_owned());
             }
         }
         config
     }
 }
+
+/// Kinematics that are another registered one in elasticity and differ only in how a damage
+/// law enters (the crack-band variants of the FE-RBSM: at ω = 0 they are `fe-rbsm`, the
+/// conformance suite checks it). The paper's study is elastic, so they would repeat
+/// `fe-rbsm`'s rows.
+pub const ELASTIC_TWINS: [&str; 2] = ["fe-rbsm-cb", "fe-rbsm-iso"];
 
 /// Which stress of a CP a row reports: the model's own (`raw`, what the paper plots) or the
 /// recovered one (`rbsm_solver::recovery`: patch recovery for the triangle-based kinematics, the
