@@ -91,7 +91,7 @@ mod study;
 
 pub use reference::Reference;
 pub use statistics::{ErrorStats, Stats};
-pub use study::{CpSample, Run, Stress, Study, StudyConfig, build_tessellation};
+pub use study::{CpSample, ELASTIC_TWINS, Run, Stress, Study, StudyConfig, build_tessellation};
 
 use thiserror::Error;
 

@@ -104,10 +104,14 @@ fn every_registered_model_has_every_row_and_a_manifest_entry() {
         col(header, "component"),
         col(header, "n_cp"),
     );
-    let registry = rbsm_kinematics::registry();
+    // The study's models: every registered kinematics but the elastic twins of `fe-rbsm`.
+    let registry: Vec<_> = rbsm_kinematics::registry()
+        .iter()
+        .filter(|e| !rbsm_paper_safarnejad2016::ELASTIC_TWINS.contains(&e.id))
+        .collect();
     // models × 2 cell sizes × 1 seed × 2 stresses × (5 regions × 3 components + the peak).
     assert_eq!(recs.len() - 1, registry.len() * 2 * 2 * (5 * 3 + 1));
-    for entry in registry {
+    for entry in &registry {
         for (s, stress) in [6.0, 3.0]
             .into_iter()
             .flat_map(|s| ["raw", "recovered"].map(|t| (s, t)))
@@ -277,7 +281,10 @@ fn the_figure_has_a_line_per_model_and_component() {
             )
         })
         .collect();
-    for entry in rbsm_kinematics::registry() {
+    for entry in rbsm_kinematics::registry()
+        .iter()
+        .filter(|e| !rbsm_paper_safarnejad2016::ELASTIC_TWINS.contains(&e.id))
+    {
         assert_eq!(
             series
                 .iter()
