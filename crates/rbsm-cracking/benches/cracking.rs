@@ -170,29 +170,33 @@ fn bench(c: &mut Criterion) {
         }
         // The first events of a sequentially linear run of the square in uniaxial tension (a
         // factor kept and updated; the same updates by full columns of K0⁻¹ where the factor
-        // is a Cholesky one, the default using its sparse forward halves; and the events on
-        // the default process zone).
+        // is a Cholesky one, the default using its sparse forward halves; the released
+        // energy's second evaluation over the whole model instead of the rows an event reaches;
+        // and the events on the default process zone).
         for n in sizes() {
             let (t, bcs) = problem(kin, n);
             let damage_law =
                 DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).expect("law");
-            let variants: &[(&str, bool, bool)] = if crack.secant_symmetry() == Symmetry::Symmetric
-            {
-                &[
-                    ("sla-100-events", false, false),
-                    ("sla-100-events-full-columns", true, false),
-                    ("sla-100-events-condensed", false, true),
-                ]
-            } else {
-                &[
-                    ("sla-100-events", false, false),
-                    ("sla-100-events-condensed", false, true),
-                ]
-            };
-            for &(name, full_columns, condense) in variants {
+            // (name, full columns, full release force, condensed)
+            let variants: &[(&str, bool, bool, bool)] =
+                if crack.secant_symmetry() == Symmetry::Symmetric {
+                    &[
+                        ("sla-100-events", false, false, false),
+                        ("sla-100-events-full-columns", true, false, false),
+                        ("sla-100-events-full-release-force", false, true, false),
+                        ("sla-100-events-condensed", false, false, true),
+                    ]
+                } else {
+                    &[
+                        ("sla-100-events", false, false, false),
+                        ("sla-100-events-condensed", false, false, true),
+                    ]
+                };
+            for &(name, full_columns, full_release_force, condense) in variants {
                 let opts = SequentialOptions {
                     max_events: 100,
                     full_columns,
+                    full_release_force,
                     condense: condense.then(Default::default),
                     ..Default::default()
                 };

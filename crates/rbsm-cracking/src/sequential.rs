@@ -54,6 +54,12 @@
 //! \mathbf F^{\rm int}(\omega_{\rm new}, \mathbf q_b))$, to [`RELEASE_TOL`] of the moduli of its
 //! terms; an event whose two values disagree is [`IncrementalError::ReleasedEnergy`] (the
 //! blocks, hence the factor update, and the internal force describe different matrices).
+//! Where the kinematics offers it
+//! ([`rbsm_kinematics::cracking::Cracking::secant_internal_force_rows_into`]: the spring
+//! network and the RBSM) the internal force with the new damage is evaluated again only at
+//! the DOFs the event can reach, starting from the one that checked the event's solution:
+//! the bits of a full evaluation (every other term of the sum is exactly zero) at the cost of
+//! a few cells instead of a pass over the model.
 //!
 //! The model then relaxes into equilibrium $\mathbf q_a$ with the new damage at the same load
 //! factor, and releases a second amount that no law accounts for: the energy a quasi-static
@@ -129,9 +135,11 @@
 //! within $(1 + \delta)$ of the smallest critical factor in one event.
 //!
 //! # Determinism
-//! The factorizations are sequential, the per-CP loops collect in CP order and the smallest
-//! factor is found sequentially: the same bits on any thread count.
+//! The factorizations are sequential, the per-CP loops collect in CP order (the critical
+//! factors are computed on any thread, each CP's alone) and the smallest factor is found
+//! sequentially: the same bits on any thread count.
 
+use rayon::prelude::*;
 use rbsm_geometry::Tessellation;
 use rbsm_kinematics::{Damage, DofId, Kinematics, Symmetry};
 use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, Tooth};
@@ -192,6 +200,12 @@ pub struct SequentialOptions {
     /// halves, the same solutions to round-off at a fraction of the cost; `true` is the
     /// reference the tests compare them with).
     pub full_columns: bool,
+    /// Evaluate the released energy's second evaluation (the internal force under the event's
+    /// new damage) over the whole model even where the kinematics can evaluate it again at the
+    /// few DOFs the event reaches
+    /// ([`rbsm_kinematics::cracking::Cracking::secant_internal_force_rows_into`], the same
+    /// bits; default `false`; `true` is the reference the tests compare it with).
+    pub full_release_force: bool,
     /// Take in one event every CP whose critical load factor is within $(1 + \delta)$ of the
     /// smallest (default 0: the critical CP alone, ties to the lowest index).
     pub delta: f64,
@@ -396,6 +410,7 @@ impl Default for SequentialOptions {
             max_update: 240,
             elastic_cps: Vec::new(),
             full_columns: false,
+            full_release_force: false,
             delta: 0.0,
             condense: None,
             constant: None,
@@ -467,6 +482,49 @@ impl SequentialOptions {
 /// Work of the straight path from `(q0, f0)` to `(q1, f1)` by the trapezoid rule.
 /// The energy a relaxation at fixed loads releases from the event's state `q_b` (internal
 /// force with the new damage `f_b`) to the new equilibrium `q_a` (`f_a`):
+/// The seconds of an event's finer phases, reported after the coarse ones in the result's
+/// `timings` under names with a `/` (each is part of the coarse phase its name starts with).
+#[derive(Default)]
+struct FinePhases {
+    /// The backward half-solves of the updated solutions (and their corrections).
+    backward: f64,
+    /// The new slots' forward halves.
+    forward: f64,
+    /// The capacitance systems, the panels $\mathbf Z_T$, the combinations of slots.
+    update: [f64; 3],
+    /// The kinematics' internal force that checks every updated solution.
+    residual_force: f64,
+    /// The CPs' strains.
+    strains: f64,
+    /// The released energy's second evaluation (the internal force with the new damage).
+    release_force: f64,
+}
+
+impl FinePhases {
+    /// Adds what `update` spent since it was last asked.
+    fn take(&mut self, update: Option<&mut FactorUpdate>) {
+        if let Some(u) = update {
+            for (a, b) in self.update.iter_mut().zip(u.take_seconds()) {
+                *a += b;
+            }
+        }
+    }
+
+    /// The named timings.
+    fn timings(&self, law: f64) -> [(&'static str, f64); 8] {
+        [
+            ("solve/backward", self.backward),
+            ("solve/forward halves", self.forward),
+            ("update/capacitance", self.update[0]),
+            ("update/panel", self.update[1]),
+            ("update/combine", self.update[2]),
+            ("update/residual force", self.residual_force),
+            ("law/strains", self.strains),
+            ("law/critical", law - self.strains),
+        ]
+    }
+}
+
 /// ½ (q_b − q_a)·(f_b − f_a), plus the work of the secant's skew part ½ (q_a·f_b − q_b·f_a)
 /// where it is not `symmetric`.
 fn relaxation_release(q_b: &[f64], q_a: &[f64], f_b: &[f64], f_a: &[f64], symmetric: bool) -> f64 {
@@ -516,6 +574,7 @@ fn updated_solution(
     q_unit: &[f64],
     f_hat: &mut [f64],
     floor: f64,
+    fine: &mut FinePhases,
 ) -> Option<Vec<f64>> {
     let nf = solver.free_count();
     let mut x = vec![0.0; nf];
@@ -531,8 +590,10 @@ fn updated_solution(
             update.solve_into(&mut x);
         }
         Some(tree) => {
-            let y = forward_update(solver, tree, update);
+            let y = forward_update(solver, tree, update, fine);
+            let clock = std::time::Instant::now();
             let dx = solver.backward_kept(tree, &y);
+            fine.backward += clock.elapsed().as_secs_f64();
             for ((xi, x0), d) in x.iter_mut().zip(update.x0()).zip(&dx) {
                 *xi = x0 + d;
             }
@@ -543,7 +604,9 @@ fn updated_solution(
     let mut last = f64::INFINITY;
     for pass in 0..3 {
         rbsm_solver::scatter(free, &mut q, &x);
+        let clock = std::time::Instant::now();
         solver.internal_force_into(damage, &q, f_hat);
+        fine.residual_force += clock.elapsed().as_secs_f64();
         let scale = f_hat.iter().map(|v| v * v).sum::<f64>().sqrt();
         let mut r_norm = 0.0;
         for (d, &f) in free.iter().enumerate() {
@@ -570,7 +633,9 @@ fn updated_solution(
         match tree.as_deref_mut() {
             Some(t) => {
                 let y = update.correct_forward(&r);
+                let clock = std::time::Instant::now();
                 let dr = solver.backward_kept(t, &y);
+                fine.backward += clock.elapsed().as_secs_f64();
                 for (ri, d) in r.iter_mut().zip(&dr) {
                     *ri -= d;
                 }
@@ -590,12 +655,15 @@ fn forward_update(
     solver: &mut SecantSolver<'_>,
     tree: &mut SparseForward,
     update: &mut FactorUpdate,
+    fine: &mut FinePhases,
 ) -> Vec<f64> {
+    let clock = std::time::Instant::now();
     let halves = update
         .pending_rhs()
         .iter()
         .map(|b| solver.forward_kept(tree, b))
         .collect();
+    fine.forward += clock.elapsed().as_secs_f64();
     update.push_forward(halves);
     update.solve_forward()
 }
@@ -841,6 +909,8 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
     let mut f_hat = vec![0.0; n];
     // The unit-load internal force with an event's new damage (the released energy's check).
     let mut f_jumped = vec![0.0; n];
+    // The DOFs where `f_jumped` was evaluated again (all of them without a restricted form).
+    let mut jumped_rows: Vec<usize> = Vec::new();
     let symmetric = crack.secant_symmetry() == Symmetry::Symmetric;
     // The unit load's prescribed values; the kept factorization's update; scratch.
     let q_unit: Vec<f64> = bcs.prescribed().iter().map(|p| p.unwrap_or(0.0)).collect();
@@ -849,6 +919,7 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
     let mut tree: Option<SparseForward> = None;
     let free_index = solver.free_index().to_vec();
     let mut t_update = 0.0;
+    let mut fine = FinePhases::default();
     let (mut blocks, mut dofs) = (Vec::new(), Vec::new());
     // The last point of the path (the last record's state, before its event), its internal
     // force, and the work so far.
@@ -945,14 +1016,16 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                 let mut x = vec![0.0; z.free_q.len()];
                 match tree.as_mut() {
                     Some(tree) => {
-                        let y = forward_update(&mut solver, tree, u);
+                        let y = forward_update(&mut solver, tree, u, &mut fine);
                         if z.nodes.is_none() {
                             let nodes = solver.with_kept(|f| tree.ancestors(f, &z.free_q));
                             z.nodes = Some(nodes);
                         }
                         let (nodes, work) = (z.nodes.as_deref().unwrap_or(&[]), &mut z.work);
+                        let clock = std::time::Instant::now();
                         solver
                             .with_kept(|f| tree.backward_on(f, &y, nodes, work, &z.free_q, &mut x));
+                        fine.backward += clock.elapsed().as_secs_f64();
                         for (xi, &j) in x.iter_mut().zip(&z.free_q) {
                             *xi += u.x0()[j as usize];
                         }
@@ -1004,11 +1077,13 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                             &q_unit,
                             &mut f_hat,
                             residual_floor,
+                            &mut fine,
                         )
                     });
                 q_hat = match solved {
                     Some(q) => q,
                     None => {
+                        fine.take(update.as_mut());
                         let q = solver.unit_solution(&omega)?.to_vec();
                         crack.secant_internal_force_into(tess, law, &damage, &q, &mut f_hat);
                         residual_floor = 10.0 * free_residual(&free_index, forces, &f_hat);
@@ -1104,6 +1179,7 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                     crack.law_strains_into(tess, law, &cps, &q_con, &mut strains_con);
                 }
             }
+            fine.take(update.as_mut());
             let t = std::time::Instant::now();
             // The candidates: the zone's CPs on a zone event, every CP otherwise.
             let zone_cps = zone.as_ref().filter(|_| !full).map(|z| &z.cps[..]);
@@ -1120,6 +1196,7 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                 }
                 None => crack.law_strains_into(tess, law, &cps, &q_hat, &mut strains),
             }
+            fine.strains += t.elapsed().as_secs_f64();
             let count = zone_cps.map_or(ncp, <[usize]>::len);
             // With a constant load, the path of an event is μ from 0 to 1 at λ = 0, then λ
             // from 0 at μ = 1: a CP that the constant load alone takes beyond its strength
@@ -1155,13 +1232,21 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                 }
             }
             if mu == 1.0 {
-                // The critical CP: the smallest factor at which a CP reaches its tooth's strength.
-                for i in 0..count {
+                // The critical CP: the smallest factor at which a CP reaches its tooth's strength,
+                // each CP's factor on any thread, the smallest found in CP order (the same bits
+                // and ties on any thread count).
+                let factors: Vec<Option<f64>> = (0..count)
+                    .into_par_iter()
+                    .map(|i| {
+                        let k = zone_cps.map_or(i, |z| z[i]);
+                        strength_of(k).and_then(|s| match constant {
+                            None => ray_crossing(&site, k, strains[i], s),
+                            Some(_) => line_crossing(&site, k, strains_con[i], strains[i], s),
+                        })
+                    })
+                    .collect();
+                for (i, l) in factors.into_iter().enumerate() {
                     let k = zone_cps.map_or(i, |z| z[i]);
-                    let l = strength_of(k).and_then(|s| match constant {
-                        None => ray_crossing(&site, k, strains[i], s),
-                        Some(_) => line_crossing(&site, k, strains_con[i], strains[i], s),
-                    });
                     if let Some(l) = l
                         && critical.is_none_or(|(m, _)| l < m)
                     {
@@ -1659,8 +1744,28 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                 }
             }
             None => {
-                crack.secant_internal_force_into(tess, law, &damage, &q_hat, &mut f_jumped);
-                for d in 0..n {
+                let clock = std::time::Instant::now();
+                // F̂ = F_int(ω_old, q̂): only the entries the event reaches can move, and every
+                // other term of the sum is exactly zero.
+                f_jumped.copy_from_slice(&f_hat);
+                let by_rows = !options.full_release_force
+                    && crack.secant_internal_force_rows_into(
+                        tess,
+                        law,
+                        &damage,
+                        &cps,
+                        &batch,
+                        &q_hat,
+                        &mut f_jumped,
+                        &mut jumped_rows,
+                    );
+                if !by_rows {
+                    crack.secant_internal_force_into(tess, law, &damage, &q_hat, &mut f_jumped);
+                    jumped_rows.clear();
+                    jumped_rows.extend(0..n);
+                }
+                fine.release_force += clock.elapsed().as_secs_f64();
+                for &d in &jumped_rows {
                     let term = 0.5 * q_prev[d] * lambda * (f_hat[d] - f_jumped[d]);
                     independent += term;
                     scale += term.abs();
@@ -1715,6 +1820,9 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
     }
     let mut timings = solver.timings(setup, t_law, t_energy);
     timings.push(("update", t_update));
+    fine.take(update.as_mut());
+    timings.extend(fine.timings(t_law));
+    timings.push(("energy/release force", fine.release_force));
     if tree.is_some() {
         // Marks a run whose updates used forward halves (the time is in "solve" and "update").
         timings.push(("forward halves", 0.0));

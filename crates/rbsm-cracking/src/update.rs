@@ -59,6 +59,9 @@ pub(crate) struct FactorUpdate {
     x0: Vec<f64>,
     /// The LU factor of $\mathbf I + \mathbf C\mathbf Z_T$ for the current $\mathbf C$.
     lu: Option<PartialPivLu<f64>>,
+    /// Seconds since the last [`FactorUpdate::take_seconds`]: the capacitance system (formed,
+    /// factorized, solved), the panel $\mathbf Z_T$ of new slots, the combinations of slots.
+    seconds: [f64; 3],
 }
 
 impl FactorUpdate {
@@ -80,7 +83,15 @@ impl FactorUpdate {
             d: Vec::new(),
             x0,
             lu: None,
+            seconds: [0.0; 3],
         }
+    }
+
+    /// The seconds spent since the last call on the capacitance system, on the panel
+    /// $\mathbf Z_T$ of new slots and on combining the slots' columns or forward halves; resets
+    /// them.
+    pub(crate) fn take_seconds(&mut self) -> [f64; 3] {
+        std::mem::take(&mut self.seconds)
     }
 
     /// $t$, the slots (touched free DOFs and vectors).
@@ -298,6 +309,7 @@ impl FactorUpdate {
         if halves.is_empty() {
             return;
         }
+        let clock = std::time::Instant::now();
         let s = self.forward.as_mut().expect("an update by forward halves");
         let old = s.len();
         s.extend(halves);
@@ -323,10 +335,12 @@ impl FactorUpdate {
         }
         self.zt = zt;
         self.lu = None;
+        self.seconds[1] += clock.elapsed().as_secs_f64();
     }
 
     /// $\sum_j a_j\mathbf s_j$ (dense, the permuted space) for `a` on the slots.
-    fn combine_forward(&self, a: impl Fn(usize) -> f64) -> Vec<f64> {
+    fn combine_forward(&mut self, a: impl Fn(usize) -> f64) -> Vec<f64> {
+        let clock = std::time::Instant::now();
         let s = self.forward.as_ref().expect("an update by forward halves");
         let mut out = vec![0.0; self.nf];
         for (j, sj) in s.iter().enumerate() {
@@ -337,6 +351,7 @@ impl FactorUpdate {
                 }
             }
         }
+        self.seconds[2] += clock.elapsed().as_secs_f64();
         out
     }
 
@@ -344,7 +359,10 @@ impl FactorUpdate {
     /// of the returned vector added to [`FactorUpdate::x0`] is the updated solution.
     pub(crate) fn solve_forward(&mut self) -> Vec<f64> {
         let y = self.capacitance_solution();
-        self.combine_forward(|j| self.d[j] - y[(j, 0)])
+        let d = std::mem::take(&mut self.d);
+        let out = self.combine_forward(|j| d[j] - y[(j, 0)]);
+        self.d = d;
+        out
     }
 
     /// The forward half of $\mathbf K_0^{-1}\mathbf r - \mathbf A^{-1}\mathbf r$ for
@@ -421,6 +439,7 @@ impl FactorUpdate {
 
     /// $\mathbf y = (\mathbf I + \mathbf C\mathbf Z_T)^{-1}\mathbf C\,\mathbf v$ for `v` on the slots.
     fn y_of(&mut self, v: &[f64]) -> Mat<f64> {
+        let clock = std::time::Instant::now();
         self.factor();
         let mut y = self.c_times(v);
         if y.nrows() > 0 {
@@ -429,6 +448,7 @@ impl FactorUpdate {
                 .expect("just factorized")
                 .solve_in_place_with_conj(faer::Conj::No, y.as_mut());
         }
+        self.seconds[0] += clock.elapsed().as_secs_f64();
         y
     }
 

@@ -12,7 +12,12 @@
 //! studies' stop rule). Seed 1. The phases are those of `rbsm_cracking::sequential::run`'s
 //! timings: `solve` holds the updated solutions' backward half-solves and the new DOFs'
 //! forward halves, `update` the capacitance systems and the kinematics' internal force that
-//! checks every updated solution, `law` the CP strains and the critical factor.
+//! checks every updated solution, `law` the CP strains and the critical factor. The rows
+//! marked `·` split the phase above them: the backward half-solves and the forward halves of
+//! `solve`; the capacitance system (formed, factorized, solved), the panel of the new slots'
+//! dot products, the combination of the slots' forward halves and the residual check's
+//! internal force of `update`; the strains and the critical-factor search of `law`; the
+//! released energy's second evaluation (an internal force) of `energy`.
 
 use std::process::ExitCode;
 
@@ -81,7 +86,8 @@ fn run(args: &[String]) -> Result<(), String> {
         elastic_cps,
     } = specimen.loading(kin.as_ref()).map_err(err)?;
     // RBSM_CONDENSE=factor runs the events on a process zone (`1` or not a number: the
-    // default's factor), RBSM_DELTA=δ batches them.
+    // default's factor), RBSM_DELTA=δ batches them, RBSM_FULL_RELEASE (any value) evaluates
+    // the released energy's internal force over the whole model (the reference).
     let env = |name: &str| std::env::var(name).ok().filter(|v| !v.is_empty());
     let delta = match env("RBSM_DELTA") {
         Some(v) => v
@@ -96,6 +102,7 @@ fn run(args: &[String]) -> Result<(), String> {
         max_events: events,
         stop_load_fraction: Some(stop),
         delta,
+        full_release_force: env("RBSM_FULL_RELEASE").is_some(),
         condense: env("RBSM_CONDENSE").map(|v| ProcessZone {
             factor: v.parse().unwrap_or(ProcessZone::default().factor),
             ..Default::default()
@@ -128,14 +135,24 @@ fn run(args: &[String]) -> Result<(), String> {
     if options.condense.is_some() {
         println!("zone: {zone:?}");
     }
-    println!("{:>16} {:>9} {:>10}", "phase", "s", "ms/event");
+    println!("{:>24} {:>9} {:>10}", "phase", "s", "ms/event");
     let mut sum = 0.0;
     for (phase, secs) in r.timings.iter().filter(|(p, _)| *p != "forward halves") {
-        println!("{phase:>16} {secs:9.3} {:10.3}", 1e3 * secs / n);
-        sum += secs;
+        // A finer phase (`coarse/part`) is part of its coarse one: indented, not summed.
+        match phase.split_once('/') {
+            Some((_, part)) => println!(
+                "{:>24} {secs:9.3} {:10.3}",
+                format!("· {part}"),
+                1e3 * secs / n
+            ),
+            None => {
+                println!("{phase:>24} {secs:9.3} {:10.3}", 1e3 * secs / n);
+                sum += secs;
+            }
+        }
     }
     println!(
-        "{:>16} {:9.3} {:10.3}",
+        "{:>24} {:9.3} {:10.3}",
         "rest",
         wall - sum,
         1e3 * (wall - sum) / n

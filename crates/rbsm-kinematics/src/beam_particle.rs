@@ -150,7 +150,10 @@ use crate::{
     Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
     conformance::translation_and_rotation_modes,
     cracking::{Cracking, Damage, scaled_stresses},
-    facet::{FacetLink, facet_contact_points, facet_law_strains_into, gather_facet_contributions},
+    facet::{
+        FacetLink, facet_contact_points, facet_law_strains_into, gather_cell,
+        gather_facet_contributions,
+    },
     in_plane_young,
 };
 
@@ -209,12 +212,15 @@ pub fn volumetric_strains_with(
 fn cell_strains_from_fluxes(tess: &Tessellation, flux: &[f64]) -> Vec<f64> {
     (0..tess.cell_count())
         .into_par_iter()
-        .map(|c| {
-            let c = CellId(c as u32);
-            let sum: f64 = tess.cell_facets(c).iter().map(|f| flux[f.index()]).sum();
-            sum / (2.0 * tess.cell_area(c))
-        })
+        .map(|c| cell_strain(tess, CellId(c as u32), |k| flux[k]))
         .collect()
+}
+
+/// One cell's share of [`cell_strains_from_fluxes`], facet `k`'s flux from `flux(k)`: the same
+/// sum in the same order.
+fn cell_strain(tess: &Tessellation, c: CellId, flux: impl Fn(usize) -> f64) -> f64 {
+    let sum: f64 = tess.cell_facets(c).iter().map(|f| flux(f.index())).sum();
+    sum / (2.0 * tess.cell_area(c))
 }
 
 impl BeamParticle {
@@ -337,15 +343,10 @@ impl BeamParticle {
         f: &mut [f64],
     ) {
         let nf = tess.facets().len();
-        let keep = |k: usize| d.map_or(1.0, |d| d.damage_keep_of_facet(k));
         // Pass 1: the jumps and the per-facet fluxes b u_N of the volumetric strains.
         let jumps: Vec<(Vector2, f64)> = (0..nf)
             .into_par_iter()
-            .map(|k| {
-                let link = FacetLink::new(tess, FacetId(k as u32));
-                let jump = link.jump(u);
-                (jump, keep(k) * link.b * jump.dot(&link.normal))
-            })
+            .map(|k| Self::facet_flux(tess, d, k, u))
             .collect();
         let flux: Vec<f64> = jumps.iter().map(|j| j.1).collect();
         let eps_v = cell_strains_from_fluxes(tess, &flux);
@@ -354,23 +355,51 @@ impl BeamParticle {
         let contributions: Vec<[f64; 6]> = jumps
             .par_iter()
             .enumerate()
-            .map(|(k, (jump, _))| {
-                let link = FacetLink::new(tess, FacetId(k as u32));
-                let [i, j] = link.cells.map(|c| c.index());
-                let (w, phi) = Self::facet_factors(d, k);
-                let ev = Self::mean_weighted(d, &eps_v, i, j);
-                let force = w * Self::spring_force_with(&link, law, phi, *jump, ev);
-                let mut g = link.jump_transpose(force);
-                let moment =
-                    w * phi * link.k_theta(law, self.kth_factor) * (u[3 * j + 2] - u[3 * i + 2]);
-                g[2] -= moment;
-                g[5] += moment;
-                g
-            })
+            .map(|(k, (jump, _))| self.facet_force(tess, law, d, k, *jump, |c| eps_v[c], u))
             .collect();
         drop(jumps);
         // Pass 3: gather per cell (deterministic, no write conflicts).
         gather_facet_contributions(tess, &contributions, f);
+    }
+
+    /// Facet `k`'s flux $(1-\omega_f) b_f u_{N,f}$ (pass 1 of the internal force) and its jump.
+    #[inline]
+    fn facet_flux(
+        tess: &Tessellation,
+        d: Option<&Damage<'_>>,
+        k: usize,
+        u: &[f64],
+    ) -> (Vector2, f64) {
+        let keep = d.map_or(1.0, |d| d.damage_keep_of_facet(k));
+        let link = FacetLink::new(tess, FacetId(k as u32));
+        let jump = link.jump(u);
+        (jump, keep * link.b * jump.dot(&link.normal))
+    }
+
+    /// Facet `k`'s generalised force on its cells' DOFs (pass 2 of the internal force) for its
+    /// `jump` and the cells' volumetric strains `eps_v(cell)`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn facet_force(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        d: Option<&Damage<'_>>,
+        k: usize,
+        jump: Vector2,
+        eps_v: impl Fn(usize) -> f64,
+        u: &[f64],
+    ) -> [f64; 6] {
+        let link = FacetLink::new(tess, FacetId(k as u32));
+        let [i, j] = link.cells.map(|c| c.index());
+        let (w, phi) = Self::facet_factors(d, k);
+        let ev = Self::mean_of(d, i, eps_v(i), j, eps_v(j));
+        let force = w * Self::spring_force_with(&link, law, phi, jump, ev);
+        let mut g = link.jump_transpose(force);
+        let moment = w * phi * link.k_theta(law, self.kth_factor) * (u[3 * j + 2] - u[3 * i + 2]);
+        g[2] -= moment;
+        g[5] += moment;
+        g
     }
 
     /// A facet's damage factor $1-\omega_f$ and stiffness factor $\varphi_f$ under `d`.
@@ -392,9 +421,15 @@ impl BeamParticle {
     /// $\lambda A$ times it is the facet's share of the cells' pressures).
     #[inline]
     fn mean_weighted(d: Option<&Damage<'_>>, eps_v: &[f64], i: usize, j: usize) -> f64 {
+        Self::mean_of(d, i, eps_v[i], j, eps_v[j])
+    }
+
+    /// [`BeamParticle::mean_weighted`] for cells `i`, `j` with volumetric strains `ei`, `ej`.
+    #[inline]
+    fn mean_of(d: Option<&Damage<'_>>, i: usize, ei: f64, j: usize, ej: f64) -> f64 {
         match d {
-            None => 0.5 * (eps_v[i] + eps_v[j]),
-            Some(d) => 0.5 * (d.cell_stiffness(i) * eps_v[i] + d.cell_stiffness(j) * eps_v[j]),
+            None => 0.5 * (ei + ej),
+            Some(d) => 0.5 * (d.cell_stiffness(i) * ei + d.cell_stiffness(j) * ej),
         }
     }
 
@@ -736,6 +771,52 @@ impl Cracking for BeamParticle {
         f: &mut [f64],
     ) {
         self.internal_force_with(tess, law, Some(damage), u, f);
+    }
+
+    fn secant_internal_force_rows_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        cps: &[ContactPoint],
+        changed: &[usize],
+        u: &[f64],
+        f: &mut [f64],
+        rows: &mut Vec<usize>,
+    ) -> bool {
+        // A CP's factor enters its facet's force and its two cells' volumetric strains, which
+        // enter the forces of every facet of theirs; those reach the facets' cells: gather
+        // those again, each in full, the volumetric strains summed as the full pass sums them.
+        let d = Some(damage);
+        let facets = tess.facets();
+        let cells_of = |fs: &mut dyn Iterator<Item = usize>| -> Vec<CellId> {
+            let mut c: Vec<CellId> = fs.flat_map(|k| facets[k].cells).collect();
+            c.sort_unstable();
+            c.dedup();
+            c
+        };
+        let strained = cells_of(&mut changed.iter().map(|&c| cps[c].facet.index()));
+        let reached = cells_of(
+            &mut strained
+                .iter()
+                .flat_map(|&c| tess.cell_facets(c).iter().map(|k| k.index())),
+        );
+        let eps_v = |c: usize| {
+            cell_strain(tess, CellId(c as u32), |k| {
+                Self::facet_flux(tess, d, k, u).1
+            })
+        };
+        rows.clear();
+        for cell in reached {
+            let c = cell.index();
+            let acc = gather_cell(tess, cell, |k| {
+                let jump = Self::facet_flux(tess, d, k, u).0;
+                self.facet_force(tess, law, d, k, jump, eps_v, u)
+            });
+            f[3 * c..3 * c + 3].copy_from_slice(&acc);
+            rows.extend(3 * c..3 * c + 3);
+        }
+        true
     }
 
     fn release_rates_into(

@@ -776,6 +776,60 @@ pub fn run_cracking<K: Kinematics + ?Sized>(k: &K, law: &ElasticLaw) -> Result<R
             ));
         }
     }
+    // 4c. The internal force again after an event, where the kinematics offers it: the
+    // entries it rewrites are a full evaluation's, bit for bit, and no other entry moves.
+    let mut rows = Vec::new();
+    let mut restricted = 0;
+    for c in 0..ncp {
+        let mut before = vec![0.0; n];
+        crack.secant_internal_force_into(&tess, law, &damage, &u, &mut before);
+        om[c] = 0.5 * (omega[c] + 1.0);
+        let after = Damage::new(&cps, &om);
+        let mut full = vec![0.0; n];
+        crack.secant_internal_force_into(&tess, law, &after, &u, &mut full);
+        let mut f = before.clone();
+        let offered = crack.secant_internal_force_rows_into(
+            &tess,
+            law,
+            &after,
+            &cps,
+            &[c],
+            &u,
+            &mut f,
+            &mut rows,
+        );
+        om[c] = omega[c];
+        if !offered {
+            continue;
+        }
+        restricted += 1;
+        let bad = (0..n).find(|&d| {
+            f[d].to_bits() != full[d].to_bits()
+                || (f[d].to_bits() != before[d].to_bits()) && !rows.contains(&d)
+        });
+        if let Some(d) = bad {
+            return Err(fail(
+                "internal force by rows",
+                format!(
+                    "CP {c}: DOF {d} is {} by rows, {} in full (rows {rows:?})",
+                    f[d], full[d]
+                ),
+            ));
+        }
+        if rows.windows(2).any(|w| w[0] >= w[1]) {
+            return Err(fail(
+                "internal force by rows",
+                format!("CP {c}: rows {rows:?} not increasing"),
+            ));
+        }
+    }
+    if restricted > 0 {
+        report.checks.push((
+            "internal force by rows",
+            format!("{restricted} CPs' events: a full evaluation's bits"),
+        ));
+    }
+
     // Rank-one blocks: α g gᵀ is the block's value, α the same at every damage.
     let mut g = Vec::new();
     let mut rank_one = 0;

@@ -275,6 +275,27 @@ pub trait Cracking: Sync {
         f: &mut [f64],
     );
 
+    /// [`Cracking::secant_internal_force_into`] again after the damage of the CPs `changed`
+    /// (indices into `cps`) moved, where only a few entries can differ: `f` holds the internal
+    /// force at `u` under the damage before, and this overwrites the entries the change can
+    /// reach with the values a full evaluation under `damage` gives, bit for bit, listing
+    /// them in increasing order in `rows`. Returns `false` (nothing written) where the
+    /// kinematics offers no such evaluation (the default): evaluate in full then.
+    #[allow(clippy::too_many_arguments)]
+    fn secant_internal_force_rows_into(
+        &self,
+        _tess: &Tessellation,
+        _law: &ElasticLaw,
+        _damage: &Damage<'_>,
+        _cps: &[ContactPoint],
+        _changed: &[usize],
+        _u: &[f64],
+        _f: &mut [f64],
+        _rows: &mut Vec<usize>,
+    ) -> bool {
+        false
+    }
+
     /// The energy release rates $r_{cp} = -\partial U/\partial\omega_{cp}$ at fixed $\mathbf u$,
     /// $U = \tfrac12\mathbf u^T\mathbf K_s(\omega)\mathbf u$, overwriting `r` (N·mm).
     fn release_rates_into(

@@ -108,23 +108,33 @@ pub(crate) fn gather_facet_contributions(
     contributions: &[[f64; 6]],
     f: &mut [f64],
 ) {
-    let facets = tess.facets();
     f.par_chunks_mut(3).enumerate().for_each(|(c, out)| {
-        let cell = CellId(c as u32);
-        let mut acc = [0.0; 3];
-        for &fid in tess.cell_facets(cell) {
-            let off = if facets[fid.index()].cells[0] == cell {
-                0
-            } else {
-                3
-            };
-            let g = &contributions[fid.index()];
-            for a in 0..3 {
-                acc[a] += g[off + a];
-            }
-        }
-        out.copy_from_slice(&acc);
+        out.copy_from_slice(&gather_cell(tess, CellId(c as u32), |k| contributions[k]));
     });
+}
+
+/// One cell's share of [`gather_facet_contributions`], the contribution of facet `k` from
+/// `contribution(k)`: the same sums in the same order, so a cell gathered alone has the bits
+/// of the whole gather.
+pub(crate) fn gather_cell(
+    tess: &Tessellation,
+    cell: CellId,
+    contribution: impl Fn(usize) -> [f64; 6],
+) -> [f64; 3] {
+    let facets = tess.facets();
+    let mut acc = [0.0; 3];
+    for &fid in tess.cell_facets(cell) {
+        let off = if facets[fid.index()].cells[0] == cell {
+            0
+        } else {
+            3
+        };
+        let g = contribution(fid.index());
+        for a in 0..3 {
+            acc[a] += g[off + a];
+        }
+    }
+    acc
 }
 
 /// $(\varepsilon_N, \varepsilon_T) = (u_N/l, u_T/l)$ at the facet CPs (`rbsm`, `spring-network`).

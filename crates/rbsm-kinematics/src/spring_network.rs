@@ -145,14 +145,17 @@
 //! the forces.
 
 use rayon::prelude::*;
-use rbsm_geometry::{FacetId, Tessellation, Vector2};
+use rbsm_geometry::{CellId, FacetId, Tessellation, Vector2};
 use rbsm_material::ElasticLaw;
 
 use crate::{
     Component, ContactPoint, CpState, DofId, Kinematics, RigidMode, Symmetry, UniformStrain,
     conformance::translation_and_rotation_modes,
     cracking::{Cracking, Damage, scaled_stresses},
-    facet::{FacetLink, facet_contact_points, facet_law_strains_into, gather_facet_contributions},
+    facet::{
+        FacetLink, facet_contact_points, facet_law_strains_into, gather_cell,
+        gather_facet_contributions,
+    },
     fe_cst::cst_b,
     in_plane_young, to_global,
 };
@@ -295,20 +298,28 @@ impl SpringNetwork {
         // in `cell_facets` order (deterministic, no write conflicts).
         let contributions: Vec<[f64; 6]> = (0..tess.facets().len())
             .into_par_iter()
-            .map(|k| {
-                let link = FacetLink::new(tess, FacetId(k as u32));
-                let [i, j] = link.cells.map(|c| c.index());
-                let w = keep(k);
-                let force =
-                    w * Self::force(&link, self.spring_stiffnesses(&link, law), link.jump(u));
-                let mut g = link.jump_transpose(force);
-                let moment = w * link.k_theta(law, self.rot_factor) * (u[3 * j + 2] - u[3 * i + 2]);
-                g[2] -= moment;
-                g[5] += moment;
-                g
-            })
+            .map(|k| self.facet_force(tess, law, keep(k), k, u))
             .collect();
         gather_facet_contributions(tess, &contributions, f);
+    }
+
+    /// Facet `k`'s generalised force on its cells' DOFs with the secant factor `w`.
+    fn facet_force(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        w: f64,
+        k: usize,
+        u: &[f64],
+    ) -> [f64; 6] {
+        let link = FacetLink::new(tess, FacetId(k as u32));
+        let [i, j] = link.cells.map(|c| c.index());
+        let force = w * Self::force(&link, self.spring_stiffnesses(&link, law), link.jump(u));
+        let mut g = link.jump_transpose(force);
+        let moment = w * link.k_theta(law, self.rot_factor) * (u[3 * j + 2] - u[3 * i + 2]);
+        g[2] -= moment;
+        g[5] += moment;
+        g
     }
 
     /// The facet force $\mathbf f = k_N u_N\mathbf n + k_T u_T\mathbf t$ (N) for a jump.
@@ -533,6 +544,37 @@ impl Cracking for SpringNetwork {
     ) {
         let keep = |k: usize| damage.keep_of_facet(k);
         self.internal_force_with(tess, law, &keep, u, f);
+    }
+
+    fn secant_internal_force_rows_into(
+        &self,
+        tess: &Tessellation,
+        law: &ElasticLaw,
+        damage: &Damage<'_>,
+        cps: &[ContactPoint],
+        changed: &[usize],
+        u: &[f64],
+        f: &mut [f64],
+        rows: &mut Vec<usize>,
+    ) -> bool {
+        // A CP's factor enters its facet's force alone, which reaches the facet's two cells:
+        // gather those again, each in full.
+        let mut cells: Vec<CellId> = changed
+            .iter()
+            .flat_map(|&c| tess.facets()[cps[c].facet.index()].cells)
+            .collect();
+        cells.sort_unstable();
+        cells.dedup();
+        rows.clear();
+        for cell in cells {
+            let c = cell.index();
+            let acc = gather_cell(tess, cell, |k| {
+                self.facet_force(tess, law, damage.keep_of_facet(k), k, u)
+            });
+            f[3 * c..3 * c + 3].copy_from_slice(&acc);
+            rows.extend(3 * c..3 * c + 3);
+        }
+        true
     }
 
     fn release_rates_into(

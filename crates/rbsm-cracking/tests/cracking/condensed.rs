@@ -297,6 +297,49 @@ fn delta_batches_near_simultaneous_events() {
     }
 }
 
+/// The released energy's second evaluation again at the DOFs an event reaches (where the
+/// kinematics offers it: the spring network and the RBSM) is the full evaluation bit for bit:
+/// the same records, events and final state over 200 events on the strip and the beam, one
+/// CP per event and, for those two, with δ = 0.05 (several CPs per event).
+#[test]
+fn the_release_force_by_rows_is_the_full_one() {
+    for (specimen, build) in [
+        ("strip", strip_case as fn(&str) -> Case),
+        ("beam", beam_case),
+    ] {
+        for id in CRACKING {
+            let case = build(id);
+            // δ > 0 for the kinematics that evaluate by rows alone (the FE-RBSM falls back to
+            // the full evaluation at every event).
+            let deltas: &[f64] = if id == "fe-rbsm" {
+                &[0.0]
+            } else {
+                &[0.0, 0.05]
+            };
+            for &delta in deltas {
+                let what = format!("{specimen} {id} δ = {delta}");
+                // Stopped well before the last CPs separate the strip into two free pieces.
+                let tune = |o: &mut SequentialOptions| {
+                    o.max_events = 200;
+                    o.stop_load_fraction = Some(0.05);
+                    o.stop_window = 5;
+                    o.delta = delta;
+                };
+                let full = trace(&case, |o| {
+                    tune(o);
+                    o.full_release_force = true;
+                })
+                .unwrap_or_else(|e| panic!("{what}: {e}"));
+                let rows = trace(&case, tune).unwrap_or_else(|e| panic!("{what}: {e}"));
+                assert_eq!(full.result.steps, rows.result.steps, "{what}");
+                assert_eq!(full.events, rows.events, "{what}");
+                assert_eq!(full.result.q, rows.result.q, "{what}");
+                assert_eq!(full.result.f_int, rows.result.f_int, "{what}");
+            }
+        }
+    }
+}
+
 /// A bad δ or zone is refused, naming the value.
 #[test]
 fn bad_delta_and_zone_are_refused() {

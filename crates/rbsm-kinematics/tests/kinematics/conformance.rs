@@ -42,7 +42,20 @@ fn kinematics_that_carry_laws_conform() {
             ElasticLaw::try_new(30_000.0, 0.3, Hypothesis::PlaneStrain, 2.0).unwrap(),
         ] {
             match conformance::run_cracking(k.as_ref(), &law) {
-                Ok(report) => println!("{} ({:?}):\n{report}", entry.id, law.hypothesis()),
+                Ok(report) => {
+                    println!("{} ({:?}):\n{report}", entry.id, law.hypothesis());
+                    // The facet kinematics evaluate an event's internal force by rows.
+                    let by_rows = report
+                        .checks
+                        .iter()
+                        .any(|(name, _)| *name == "internal force by rows");
+                    assert_eq!(
+                        by_rows,
+                        ["rbsm", "spring-network"].contains(&entry.id),
+                        "{}",
+                        entry.id
+                    );
+                }
                 Err(e) => panic!("{}: {e}", entry.id),
             }
         }
