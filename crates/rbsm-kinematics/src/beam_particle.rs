@@ -151,8 +151,8 @@ use crate::{
     conformance::translation_and_rotation_modes,
     cracking::{Cracking, Damage, scaled_stresses},
     facet::{
-        FacetLink, facet_contact_points, facet_law_strains_into, gather_cell,
-        gather_facet_contributions,
+        FacetLink, cells_of_facets, facet_contact_points, facet_law_strains_into,
+        gather_facet_contributions, regather_cells,
     },
     in_plane_young,
 };
@@ -788,16 +788,10 @@ impl Cracking for BeamParticle {
         // enter the forces of every facet of theirs; those reach the facets' cells: gather
         // those again, each in full, the volumetric strains summed as the full pass sums them.
         let d = Some(damage);
-        let facets = tess.facets();
-        let cells_of = |fs: &mut dyn Iterator<Item = usize>| -> Vec<CellId> {
-            let mut c: Vec<CellId> = fs.flat_map(|k| facets[k].cells).collect();
-            c.sort_unstable();
-            c.dedup();
-            c
-        };
-        let strained = cells_of(&mut changed.iter().map(|&c| cps[c].facet.index()));
-        let reached = cells_of(
-            &mut strained
+        let strained = cells_of_facets(tess, changed.iter().map(|&c| cps[c].facet.index()));
+        let reached = cells_of_facets(
+            tess,
+            strained
                 .iter()
                 .flat_map(|&c| tess.cell_facets(c).iter().map(|k| k.index())),
         );
@@ -806,16 +800,16 @@ impl Cracking for BeamParticle {
                 Self::facet_flux(tess, d, k, u).1
             })
         };
-        rows.clear();
-        for cell in reached {
-            let c = cell.index();
-            let acc = gather_cell(tess, cell, |k| {
+        regather_cells(
+            tess,
+            &reached,
+            |k| {
                 let jump = Self::facet_flux(tess, d, k, u).0;
                 self.facet_force(tess, law, d, k, jump, eps_v, u)
-            });
-            f[3 * c..3 * c + 3].copy_from_slice(&acc);
-            rows.extend(3 * c..3 * c + 3);
-        }
+            },
+            f,
+            rows,
+        );
         true
     }
 

@@ -113,6 +113,35 @@ pub(crate) fn gather_facet_contributions(
     });
 }
 
+/// The cells of the facets `facets`, in increasing order, each once.
+pub(crate) fn cells_of_facets(
+    tess: &Tessellation,
+    facets: impl Iterator<Item = usize>,
+) -> Vec<CellId> {
+    let all = tess.facets();
+    let mut cells: Vec<CellId> = facets.flat_map(|k| all[k].cells).collect();
+    cells.sort_unstable();
+    cells.dedup();
+    cells
+}
+
+/// Gathers the cells `cells` (increasing) again into `f`, each as [`gather_facet_contributions`]
+/// does, listing their DOFs ($u, v, \theta$) in increasing order in `rows`.
+pub(crate) fn regather_cells(
+    tess: &Tessellation,
+    cells: &[CellId],
+    contribution: impl Fn(usize) -> [f64; 6],
+    f: &mut [f64],
+    rows: &mut Vec<usize>,
+) {
+    rows.clear();
+    for &cell in cells {
+        let c = cell.index();
+        f[3 * c..3 * c + 3].copy_from_slice(&gather_cell(tess, cell, &contribution));
+        rows.extend(3 * c..3 * c + 3);
+    }
+}
+
 /// One cell's share of [`gather_facet_contributions`], the contribution of facet `k` from
 /// `contribution(k)`: the same sums in the same order, so a cell gathered alone has the bits
 /// of the whole gather.

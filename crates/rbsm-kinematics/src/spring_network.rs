@@ -145,7 +145,7 @@
 //! the forces.
 
 use rayon::prelude::*;
-use rbsm_geometry::{CellId, FacetId, Tessellation, Vector2};
+use rbsm_geometry::{FacetId, Tessellation, Vector2};
 use rbsm_material::ElasticLaw;
 
 use crate::{
@@ -153,8 +153,8 @@ use crate::{
     conformance::translation_and_rotation_modes,
     cracking::{Cracking, Damage, scaled_stresses},
     facet::{
-        FacetLink, facet_contact_points, facet_law_strains_into, gather_cell,
-        gather_facet_contributions,
+        FacetLink, cells_of_facets, facet_contact_points, facet_law_strains_into,
+        gather_facet_contributions, regather_cells,
     },
     fe_cst::cst_b,
     in_plane_young, to_global,
@@ -559,21 +559,14 @@ impl Cracking for SpringNetwork {
     ) -> bool {
         // A CP's factor enters its facet's force alone, which reaches the facet's two cells:
         // gather those again, each in full.
-        let mut cells: Vec<CellId> = changed
-            .iter()
-            .flat_map(|&c| tess.facets()[cps[c].facet.index()].cells)
-            .collect();
-        cells.sort_unstable();
-        cells.dedup();
-        rows.clear();
-        for cell in cells {
-            let c = cell.index();
-            let acc = gather_cell(tess, cell, |k| {
-                self.facet_force(tess, law, damage.keep_of_facet(k), k, u)
-            });
-            f[3 * c..3 * c + 3].copy_from_slice(&acc);
-            rows.extend(3 * c..3 * c + 3);
-        }
+        let cells = cells_of_facets(tess, changed.iter().map(|&c| cps[c].facet.index()));
+        regather_cells(
+            tess,
+            &cells,
+            |k| self.facet_force(tess, law, damage.keep_of_facet(k), k, u),
+            f,
+            rows,
+        );
         true
     }
 
