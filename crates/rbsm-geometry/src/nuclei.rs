@@ -54,6 +54,7 @@
 //! every machine and thread count.
 
 use rand_core::{Rng, SeedableRng};
+use rayon::prelude::*;
 
 use crate::domain::{Domain, Outline, Shape};
 use crate::region::{Region, RegionShape};
@@ -481,6 +482,7 @@ pub(crate) fn boundary_edges(domain: &Domain, nuclei: &Nuclei) -> Vec<(Point2, P
 /// A uniform grid of buckets over a box: linked lists of indices per grid cell.
 pub(crate) struct Grid {
     lo: Point2,
+    /// The side of a bucket.
     size: f64,
     nx: usize,
     ny: usize,
@@ -503,13 +505,16 @@ impl Grid {
     }
 
     fn cell(&self, p: Point2) -> (usize, usize) {
-        let i = ((p.x - self.lo.x) / self.size)
-            .floor()
-            .clamp(0.0, (self.nx - 1) as f64);
-        let j = ((p.y - self.lo.y) / self.size)
-            .floor()
-            .clamp(0.0, (self.ny - 1) as f64);
+        // Clamped to >= 0 first, the cast's truncation is the floor.
+        let i = ((p.x - self.lo.x) / self.size).clamp(0.0, (self.nx - 1) as f64);
+        let j = ((p.y - self.lo.y) / self.size).clamp(0.0, (self.ny - 1) as f64);
         (i as usize, j as usize)
+    }
+
+    /// Removes every item.
+    fn clear(&mut self) {
+        self.head.fill(u32::MAX);
+        self.next.clear();
     }
 
     /// Inserts item number `self.next.len()` at `p`.
@@ -571,6 +576,9 @@ pub enum Sampler {
     Grid,
     /// Plain RSA: candidates uniform over the bounding box (the reference).
     Plain,
+    /// The grid method tile by tile, tiles of one colour in parallel (opt-in; see the module
+    /// docs): the same nuclei for any thread count, not those of [`Sampler::Grid`].
+    Tiled,
 }
 
 /// Refinements of the background grid of [`Sampler::Grid`] (level 0 has cells of side
@@ -650,29 +658,16 @@ pub fn generate_nuclei_with(
     for (a, b) in &edges {
         edge_grid.insert(midpoint(*a, *b));
     }
-    let mut rng = NucleiRng::seed_from_u64(params.seed);
-    let d2 = d_min * d_min;
     let max_rejections = 1_000_000usize.max(100 * target);
     let (w, h) = (hi.x - lo.x, hi.y - lo.y);
     nuclei.points.reserve(target - nuclei.points.len());
-    let in_diametral_disc = |c: Point2| {
-        edge_grid.any_near(c, |k| {
-            let (a, b) = edges[k];
-            (a - c).dot(&(b - c)) < 0.0
-        })
-    };
-    let near_line = |c: Point2| {
-        margin > 0.0
-            && edge_grid.any_near(c, |k| {
-                let (a, b) = edges[k];
-                segment_distance_squared(c, a, b) < margin * margin
-            })
-    };
-    let valid = |c: Point2, points: &[Point2], grid: &Grid| {
-        region.contains(c)
-            && !grid.any_near(c, |k| (points[k] - c).norm_squared() < d2)
-            && !in_diametral_disc(c)
-            && !near_line(c)
+    let rsa = Rsa {
+        region: &region,
+        edges: &edges,
+        edge_grid: &edge_grid,
+        d2: d_min * d_min,
+        margin,
+        bounded: true,
     };
     let stalled = |placed: usize, rejections: usize| GeometryError::RsaStalled {
         placed,
@@ -681,6 +676,7 @@ pub fn generate_nuclei_with(
     };
     match sampler {
         Sampler::Plain => {
+            let mut rng = NucleiRng::seed_from_u64(params.seed);
             let mut rejections = 0usize;
             while nuclei.points.len() < target {
                 let c = Point2::new(
@@ -690,7 +686,7 @@ pub fn generate_nuclei_with(
                 if !region.contains(c) {
                     continue;
                 }
-                if !valid(c, &nuclei.points, &grid) {
+                if !rsa.valid(c, &nuclei.points, &grid) {
                     rejections += 1;
                     if rejections > max_rejections {
                         return Err(stalled(nuclei.points.len(), rejections));
@@ -700,165 +696,414 @@ pub fn generate_nuclei_with(
                 rejections = 0;
                 grid.insert(c);
                 nuclei.points.push(c);
-                nuclei.tags.push(Vec::new());
             }
         }
         Sampler::Grid => {
-            // Background cells of side a = d_min/2 at level 0 (diagonal 0.71 d_min: a nucleus
-            // covers its own cell), halved at each refinement.
-            let a0 = 0.5 * d_min;
-            let nx = ((w / a0).ceil() as usize).max(1);
-            let ny = ((h / a0).ceil() as usize).max(1);
-            // Cells a boundary segment may cross (a superset: the segment's box, one cell wider).
-            let mut boundary = vec![false; nx * ny];
-            for ring in region.rings() {
-                for k in 0..ring.len() {
-                    let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
-                    let index = |x: f64, n: usize| ((x / a0).floor().max(0.0) as usize).min(n - 1);
-                    let (i0, i1) = (
-                        index(a.x.min(b.x) - lo.x, nx).saturating_sub(1),
-                        (index(a.x.max(b.x) - lo.x, nx) + 1).min(nx - 1),
-                    );
-                    let (j0, j1) = (
-                        index(a.y.min(b.y) - lo.y, ny).saturating_sub(1),
-                        (index(a.y.max(b.y) - lo.y, ny) + 1).min(ny - 1),
-                    );
-                    for j in j0..=j1 {
-                        for i in i0..=i1 {
-                            boundary[j * nx + i] = true;
-                        }
-                    }
-                }
-            }
-            let corners = |i: u32, j: u32, size: f64| {
-                let (x0, y0) = (lo.x + i as f64 * size, lo.y + j as f64 * size);
-                [
-                    Point2::new(x0, y0),
-                    Point2::new(x0 + size, y0),
-                    Point2::new(x0, y0 + size),
-                    Point2::new(x0 + size, y0 + size),
-                ]
-            };
-            // A cell holds no valid point if one exclusion disc or one diametral disc (both
-            // open, both convex) holds its four corners.
-            let covered = |i: u32, j: u32, size: f64, points: &[Point2], grid: &Grid| {
-                let c = corners(i, j, size);
-                let centre = midpoint(c[0], c[3]);
-                grid.any_near(centre, |k| {
-                    c.iter().all(|q| (points[k] - q).norm_squared() < d2)
-                }) || edge_grid.any_near(c[0], |k| {
-                    let (a, b) = edges[k];
-                    c.iter().all(|q| (a - q).dot(&(b - q)) < 0.0)
-                })
-            };
-            // Level 0: the cells inside Ω_h or crossed by its boundary, not yet covered.
-            let mut active: Vec<(u32, u32)> = Vec::new();
-            for j in 0..ny as u32 {
-                for i in 0..nx as u32 {
-                    // Only the boundary nuclei exist yet: a cell no boundary segment crosses is
-                    // at least a0 from every one of them, and covered only if d_min reaches.
-                    let keep = if boundary[j as usize * nx + i as usize] {
-                        !covered(i, j, a0, &nuclei.points, &grid)
-                    } else {
-                        let c = corners(i, j, a0);
-                        region.contains(midpoint(c[0], c[3]))
-                            && !covered(i, j, a0, &nuclei.points, &grid)
-                    };
-                    if keep {
-                        active.push((i, j));
-                    }
-                }
-            }
-            drop(boundary);
-            // Level 0 only: each cell's position in `active` (u32::MAX once dropped), so that the
-            // cells a new nucleus covers by itself are dropped at once.
-            let mut pos = vec![u32::MAX; nx * ny];
-            for (k, &(i, j)) in active.iter().enumerate() {
-                pos[j as usize * nx + i as usize] = k as u32;
-            }
-            let reach = (d_min / a0).ceil() as i64 + 1;
-            let (mut size, mut level, mut level_rejections) = (a0, 0u32, 0usize);
-            let mut rejections = 0usize;
-            while nuclei.points.len() < target {
-                if active.is_empty() {
-                    return Err(stalled(nuclei.points.len(), rejections));
-                }
-                if level_rejections >= active.len() && level < GRID_LEVELS {
-                    // Refine: split every cell not covered into four, keeping those not covered.
-                    let half = 0.5 * size;
-                    let mut next = Vec::with_capacity(2 * active.len());
-                    for &(i, j) in &active {
-                        if covered(i, j, size, &nuclei.points, &grid) {
-                            continue;
-                        }
-                        for (di, dj) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-                            let (ci, cj) = (2 * i + di, 2 * j + dj);
-                            if !covered(ci, cj, half, &nuclei.points, &grid) {
-                                next.push((ci, cj));
-                            }
-                        }
-                    }
-                    if level == 0 {
-                        pos = Vec::new();
-                    }
-                    active = next;
-                    size = half;
-                    level += 1;
-                    level_rejections = 0;
-                    continue;
-                }
-                let k =
-                    ((uniform01(&mut rng) * active.len() as f64) as usize).min(active.len() - 1);
-                let (i, j) = active[k];
-                let c = Point2::new(
-                    lo.x + (i as f64 + uniform01(&mut rng)) * size,
-                    lo.y + (j as f64 + uniform01(&mut rng)) * size,
+            let lattice = Lattice::new(&region, lo, w, h, d_min);
+            let mut rng = NucleiRng::seed_from_u64(params.seed);
+            let all = lattice.all();
+            let active = lattice.active(&rsa, all, &nuclei.points, &grid);
+            lattice
+                .fill(
+                    &rsa,
+                    all,
+                    active,
+                    &mut nuclei.points,
+                    &mut grid,
+                    &mut rng,
+                    target,
+                    max_rejections,
+                    None,
+                )
+                .map_err(|rejections| stalled(nuclei.points.len(), rejections))?;
+        }
+        Sampler::Tiled => {
+            let lattice = Lattice::new(&region, lo, w, h, d_min);
+            tiled(
+                &rsa,
+                &lattice,
+                &mut nuclei.points,
+                &mut grid,
+                params.seed,
+                target,
+            )
+            .map_err(|rejections| stalled(nuclei.points.len(), rejections))?;
+        }
+    }
+    nuclei.tags.resize(nuclei.points.len(), Vec::new());
+    hilbert_order(&mut nuclei, lo, w, h);
+    Ok(nuclei)
+}
+
+/// What the tests of random sequential addition read (fixed while nuclei are added).
+struct Rsa<'a> {
+    region: &'a Region,
+    edges: &'a [(Point2, Point2)],
+    /// The midpoints of `edges`, in buckets at least as large as half an edge plus the margin.
+    edge_grid: &'a Grid,
+    /// $d_{\min}^2$.
+    d2: f64,
+    margin: f64,
+    /// Whether the tests of $\Omega_h$ and its edges apply: `false` only for the points of a
+    /// tile of [`Sampler::Tiled`] that no boundary segment comes near (inside $\Omega_h$, and
+    /// farther from every edge than any of those tests reaches), where they all pass.
+    bounded: bool,
+}
+
+impl Rsa<'_> {
+    /// Whether `c` lies in the open diametral disc of a boundary edge.
+    fn in_diametral_disc(&self, c: Point2) -> bool {
+        self.bounded
+            && self.edge_grid.any_near(c, |k| {
+                let (a, b) = self.edges[k];
+                (a - c).dot(&(b - c)) < 0.0
+            })
+    }
+
+    /// Whether `c` lies closer than the boundary margin to the boundary line.
+    fn near_line(&self, c: Point2) -> bool {
+        self.bounded
+            && self.margin > 0.0
+            && self.edge_grid.any_near(c, |k| {
+                let (a, b) = self.edges[k];
+                segment_distance_squared(c, a, b) < self.margin * self.margin
+            })
+    }
+
+    /// Whether `c` lies in $\Omega_h$.
+    fn inside(&self, c: Point2) -> bool {
+        !self.bounded || self.region.contains(c)
+    }
+
+    /// Whether `c` may be added to `points` (bucketed in `grid`).
+    fn valid(&self, c: Point2, points: &[Point2], grid: &Grid) -> bool {
+        self.inside(c)
+            && !grid.any_near(c, |k| (points[k] - c).norm_squared() < self.d2)
+            && !self.in_diametral_disc(c)
+            && !self.near_line(c)
+    }
+
+    /// Whether the cell of corners `c` holds no valid point: one exclusion disc or one
+    /// diametral disc (both open, both convex) holds its four corners.
+    fn covered(&self, c: &[Point2; 4], points: &[Point2], grid: &Grid) -> bool {
+        let centre = midpoint(c[0], c[3]);
+        grid.any_near(centre, |k| disc_covers(points[k], c, self.d2)) || self.edge_covers(c)
+    }
+
+    /// Whether one diametral disc holds the four corners `c` of a cell.
+    fn edge_covers(&self, c: &[Point2; 4]) -> bool {
+        self.bounded
+            && self.edge_grid.any_near(c[0], |k| {
+                let (a, b) = self.edges[k];
+                c.iter().all(|q| (a - q).dot(&(b - q)) < 0.0)
+            })
+    }
+}
+
+/// Whether the open disc of squared radius `d2` around `p` holds the four corners `c` of a cell:
+/// whether the farthest one is closer than that. Its squared distance is the larger square in x
+/// plus the larger in y (rounding is monotone: exactly the largest of the four corners' sums).
+fn disc_covers(p: Point2, c: &[Point2; 4], d2: f64) -> bool {
+    let far = |p: f64, a: f64, b: f64| ((p - a) * (p - a)).max((p - b) * (p - b));
+    far(p.x, c[0].x, c[3].x) + far(p.y, c[0].y, c[3].y) < d2
+}
+
+/// The level-0 background grid of [`Sampler::Grid`] and [`Sampler::Tiled`]: `nx` × `ny` cells
+/// of side $a_0 = d_{\min}/2$ from `lo` (diagonal $0.71\,d_{\min}$: a nucleus covers its own
+/// cell), and which of them a boundary segment may cross.
+struct Lattice {
+    lo: Point2,
+    a0: f64,
+    nx: usize,
+    ny: usize,
+    /// Cells a boundary segment may cross (a superset: the segment's box, one cell wider).
+    boundary: Vec<bool>,
+}
+
+/// A rectangle of level-0 cells, `i0..i1` × `j0..j1`.
+#[derive(Debug, Clone, Copy)]
+struct CellRect {
+    i0: usize,
+    i1: usize,
+    j0: usize,
+    j1: usize,
+}
+
+impl Lattice {
+    fn new(region: &Region, lo: Point2, w: f64, h: f64, d_min: f64) -> Self {
+        let a0 = 0.5 * d_min;
+        let nx = ((w / a0).ceil() as usize).max(1);
+        let ny = ((h / a0).ceil() as usize).max(1);
+        let mut boundary = vec![false; nx * ny];
+        for ring in region.rings() {
+            for k in 0..ring.len() {
+                let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+                let index = |x: f64, n: usize| ((x / a0).floor().max(0.0) as usize).min(n - 1);
+                let (i0, i1) = (
+                    index(a.x.min(b.x) - lo.x, nx).saturating_sub(1),
+                    (index(a.x.max(b.x) - lo.x, nx) + 1).min(nx - 1),
                 );
-                if !valid(c, &nuclei.points, &grid) {
-                    // A rejection is the moment to test whether the cell is covered.
-                    if covered(i, j, size, &nuclei.points, &grid) {
-                        if level == 0 {
-                            drop_cell(&mut active, &mut pos, nx, k);
+                let (j0, j1) = (
+                    index(a.y.min(b.y) - lo.y, ny).saturating_sub(1),
+                    (index(a.y.max(b.y) - lo.y, ny) + 1).min(ny - 1),
+                );
+                for j in j0..=j1 {
+                    for i in i0..=i1 {
+                        boundary[j * nx + i] = true;
+                    }
+                }
+            }
+        }
+        Self {
+            lo,
+            a0,
+            nx,
+            ny,
+            boundary,
+        }
+    }
+
+    /// Every cell.
+    fn all(&self) -> CellRect {
+        CellRect {
+            i0: 0,
+            i1: self.nx,
+            j0: 0,
+            j1: self.ny,
+        }
+    }
+
+    /// The corners of cell `(i, j)` of side `size` (the cells of a level are numbered from
+    /// `lo` like those of level 0).
+    fn corners(&self, i: u32, j: u32, size: f64) -> [Point2; 4] {
+        let (x0, y0) = (self.lo.x + i as f64 * size, self.lo.y + j as f64 * size);
+        [
+            Point2::new(x0, y0),
+            Point2::new(x0 + size, y0),
+            Point2::new(x0, y0 + size),
+            Point2::new(x0 + size, y0 + size),
+        ]
+    }
+
+    /// The level-0 cells of `rect` inside $\Omega_h$ or crossed by its boundary and not
+    /// covered by `points`, row by row.
+    fn active(
+        &self,
+        rsa: &Rsa<'_>,
+        rect: CellRect,
+        points: &[Point2],
+        grid: &Grid,
+    ) -> Vec<(u32, u32)> {
+        let row = |j: usize| {
+            (rect.i0..rect.i1).filter_map(move |i| {
+                let c = self.corners(i as u32, j as u32, self.a0);
+                // A cell no boundary segment crosses is inside Ω_h if its centre is.
+                let keep = (self.boundary[j * self.nx + i] || rsa.inside(midpoint(c[0], c[3])))
+                    && !rsa.covered(&c, points, grid);
+                keep.then_some((i as u32, j as u32))
+            })
+        };
+        if rect.i1 - rect.i0 >= PARALLEL_ROW {
+            (rect.j0..rect.j1)
+                .into_par_iter()
+                .flat_map_iter(row)
+                .collect()
+        } else {
+            (rect.j0..rect.j1).flat_map(row).collect()
+        }
+    }
+
+    /// Random sequential addition into the cells of `rect` by the grid method (see the module
+    /// docs), from the level-0 cells `active` (every cell of `rect` that may hold a valid
+    /// point, [`Lattice::active`]; cells covered since cost rejections only), until `points`
+    /// holds `target` points, each added to `grid` too. `Err` with the
+    /// count of consecutive rejections if no cell is left (or too many rejections in a row)
+    /// first.
+    #[allow(clippy::too_many_arguments)]
+    fn fill(
+        &self,
+        rsa: &Rsa<'_>,
+        rect: CellRect,
+        mut active: Vec<(u32, u32)>,
+        points: &mut Vec<Point2>,
+        grid: &mut Grid,
+        rng: &mut NucleiRng,
+        target: usize,
+        max_rejections: usize,
+        mut clock: Option<Clock<'_>>,
+    ) -> Result<(), usize> {
+        let (a0, d2) = (self.a0, rsa.d2);
+        let mut now = 0.0f64;
+        // Level 0 only: each cell's position in `active` (u32::MAX once dropped), so that the
+        // cells a new nucleus covers by itself are dropped at once.
+        let rw = rect.i1 - rect.i0;
+        let mut pos = Positions {
+            at: vec![u32::MAX; rw * (rect.j1 - rect.j0)],
+            rect,
+        };
+        for (k, &cell) in active.iter().enumerate() {
+            *pos.get(cell) = k as u32;
+        }
+        // d_min = 2 a0: a cell farther than reach cells holds no point within d_min.
+        let reach = ((2.0 * a0) / a0).ceil() as i64 + 1;
+        let (mut size, mut level, mut level_rejections) = (a0, 0u32, 0usize);
+        let mut rejections = 0usize;
+        while points.len() < target {
+            if active.is_empty() {
+                return Err(rejections);
+            }
+            if level_rejections >= active.len() && level < GRID_LEVELS {
+                // Refine: split every cell not covered into four, keeping those not covered.
+                // Each cell's children depend on that cell alone: in parallel, in order.
+                let half = 0.5 * size;
+                let children = |&(i, j): &(u32, u32)| {
+                    let mut out = [None; 4];
+                    let c = self.corners(i, j, size);
+                    // A nucleus whose disc holds the cell's or a child's corners holds a point
+                    // within round-off of the cell's centre: gather those within d_min + size
+                    // of it once for the five tests.
+                    let centre = midpoint(c[0], c[3]);
+                    let reach2 = (d2.sqrt() + size).powi(2);
+                    let mut near = [Point2::origin(); NEAR];
+                    let mut n = 0;
+                    let overflow = grid.any_near(centre, |k| {
+                        let p = points[k];
+                        if (p - centre).norm_squared() < reach2 {
+                            if n == NEAR {
+                                return true;
+                            }
+                            near[n] = p;
+                            n += 1;
+                        }
+                        false
+                    });
+                    let covered = |c: &[Point2; 4]| {
+                        if overflow {
+                            rsa.covered(c, points, grid)
                         } else {
-                            active.swap_remove(k);
+                            near[..n].iter().any(|p| disc_covers(*p, c, d2)) || rsa.edge_covers(c)
+                        }
+                    };
+                    if !covered(&c) {
+                        for (o, (di, dj)) in out.iter_mut().zip([(0, 0), (1, 0), (0, 1), (1, 1)]) {
+                            let (ci, cj) = (2 * i + di, 2 * j + dj);
+                            if !covered(&self.corners(ci, cj, half)) {
+                                *o = Some((ci, cj));
+                            }
                         }
                     }
-                    rejections += 1;
-                    level_rejections += 1;
-                    if rejections > max_rejections {
-                        return Err(stalled(nuclei.points.len(), rejections));
-                    }
-                    continue;
-                }
-                rejections = 0;
-                grid.insert(c);
-                nuclei.points.push(c);
-                nuclei.tags.push(Vec::new());
+                    out.into_iter().flatten()
+                };
+                active = if active.len() >= PARALLEL_CELLS {
+                    active.par_iter().flat_map_iter(children).collect()
+                } else {
+                    active.iter().flat_map(children).collect()
+                };
                 if level == 0 {
-                    // Drop the level-0 cells the new nucleus covers by itself.
-                    let (ci, cj) = (
-                        ((c.x - lo.x) / a0).floor() as i64,
-                        ((c.y - lo.y) / a0).floor() as i64,
-                    );
-                    for jj in (cj - reach).max(0)..=(cj + reach).min(ny as i64 - 1) {
-                        for ii in (ci - reach).max(0)..=(ci + reach).min(nx as i64 - 1) {
-                            let at = pos[jj as usize * nx + ii as usize];
-                            if at != u32::MAX
-                                && corners(ii as u32, jj as u32, a0)
-                                    .iter()
-                                    .all(|q| (c - q).norm_squared() < d2)
-                            {
-                                drop_cell(&mut active, &mut pos, nx, at as usize);
-                            }
+                    pos.at = Vec::new();
+                }
+                size = half;
+                level += 1;
+                level_rejections = 0;
+                continue;
+            }
+            // One arrival of unit rate per unit area in the active cells' area.
+            now += 1.0 / (active.len() as f64 * size * size);
+            if clock.as_ref().is_some_and(|c| now > c.until) {
+                return Ok(());
+            }
+            let k = ((uniform01(rng) * active.len() as f64) as usize).min(active.len() - 1);
+            let (i, j) = active[k];
+            let c = Point2::new(
+                self.lo.x + (i as f64 + uniform01(rng)) * size,
+                self.lo.y + (j as f64 + uniform01(rng)) * size,
+            );
+            if !rsa.valid(c, points, grid) {
+                // A rejection is the moment to test whether the cell is covered.
+                if rsa.covered(&self.corners(i, j, size), points, grid) {
+                    if level == 0 {
+                        pos.drop_cell(&mut active, k);
+                    } else {
+                        active.swap_remove(k);
+                    }
+                }
+                rejections += 1;
+                level_rejections += 1;
+                if rejections > max_rejections {
+                    return Err(rejections);
+                }
+                continue;
+            }
+            rejections = 0;
+            grid.insert(c);
+            points.push(c);
+            if let Some(c) = clock.as_mut() {
+                c.times.push(now);
+            }
+            if level == 0 {
+                // Drop the level-0 cells the new nucleus covers by itself.
+                let (ci, cj) = (
+                    // c lies in the lattice: the truncation is the floor.
+                    ((c.x - self.lo.x) / a0) as i64,
+                    ((c.y - self.lo.y) / a0) as i64,
+                );
+                for jj in (cj - reach).max(rect.j0 as i64)..=(cj + reach).min(rect.j1 as i64 - 1) {
+                    for ii in
+                        (ci - reach).max(rect.i0 as i64)..=(ci + reach).min(rect.i1 as i64 - 1)
+                    {
+                        let cell = (ii as u32, jj as u32);
+                        let at = *pos.get(cell);
+                        if at != u32::MAX && disc_covers(c, &self.corners(cell.0, cell.1, a0), d2) {
+                            pos.drop_cell(&mut active, at as usize);
                         }
                     }
                 }
             }
         }
+        Ok(())
     }
-    hilbert_order(&mut nuclei, lo, w, h);
-    Ok(nuclei)
 }
+
+/// The time of random sequential addition in [`Lattice::fill`]: Poisson arrivals of unit rate
+/// per unit area, each candidate one arrival in the active cells (the arrivals in dropped cells,
+/// all rejected, are not drawn), counted by its expected spacing $1/|\text{active}|$.
+struct Clock<'a> {
+    /// The fill stops at this time.
+    until: f64,
+    /// The time of each point added.
+    times: &'a mut Vec<f64>,
+}
+
+/// Each level-0 cell's position in the list of active cells (`u32::MAX`: not in it).
+struct Positions {
+    at: Vec<u32>,
+    rect: CellRect,
+}
+
+impl Positions {
+    fn get(&mut self, (i, j): (u32, u32)) -> &mut u32 {
+        let rw = self.rect.i1 - self.rect.i0;
+        &mut self.at[(j as usize - self.rect.j0) * rw + (i as usize - self.rect.i0)]
+    }
+
+    /// Removes entry `k` of the level-0 active cells, keeping the positions up to date.
+    fn drop_cell(&mut self, active: &mut Vec<(u32, u32)>, k: usize) {
+        *self.get(active[k]) = u32::MAX;
+        active.swap_remove(k);
+        if let Some(&moved) = active.get(k) {
+            *self.get(moved) = k as u32;
+        }
+    }
+}
+
+/// The most nuclei a refinement gathers around a cell before it falls back to the grid.
+const NEAR: usize = 24;
+
+/// Rows of at least this many cells are scanned in parallel.
+const PARALLEL_ROW: usize = 256;
+
+/// A refinement of at least this many active cells runs in parallel.
+const PARALLEL_CELLS: usize = 4096;
 
 /// Numbers the interior nuclei along a Hilbert curve over the box from `lo` of size `w` × `h`.
 pub(crate) fn hilbert_order(nuclei: &mut Nuclei, lo: Point2, w: f64, h: f64) {
@@ -881,14 +1126,233 @@ pub(crate) fn hilbert_order(nuclei: &mut Nuclei, lo: Point2, w: f64, h: f64) {
     }
 }
 
-/// Removes entry `k` of the level-0 active cells, keeping `pos` (cell → entry) up to date.
-fn drop_cell(active: &mut Vec<(u32, u32)>, pos: &mut [u32], nx: usize, k: usize) {
-    let (i, j) = active[k];
-    pos[j as usize * nx + i as usize] = u32::MAX;
-    active.swap_remove(k);
-    if let Some(&(mi, mj)) = active.get(k) {
-        pos[mj as usize * nx + mi as usize] = k as u32;
+/// The side of a tile of [`Sampler::Tiled`] in level-0 cells ($16\,d_{\min}$).
+pub(crate) const TILE_CELLS: usize = 32;
+
+/// [`Sampler::Tiled`]: the interior nuclei up to `target` in all, tile by tile (see the module
+/// docs); `points` (bucketed in `grid`) holds the boundary nuclei on entry. `Err` with the
+/// count of consecutive rejections if the final pass over the whole domain stalls.
+fn tiled(
+    rsa: &Rsa<'_>,
+    lattice: &Lattice,
+    points: &mut Vec<Point2>,
+    grid: &mut Grid,
+    seed: u64,
+    target: usize,
+) -> Result<(), usize> {
+    let (tx, ty) = (
+        lattice.nx.div_ceil(TILE_CELLS),
+        lattice.ny.div_ceil(TILE_CELLS),
+    );
+    let rect = |t: usize| {
+        let (ti, tj) = (t % tx, t / tx);
+        CellRect {
+            i0: ti * TILE_CELLS,
+            i1: ((ti + 1) * TILE_CELLS).min(lattice.nx),
+            j0: tj * TILE_CELLS,
+            j1: ((tj + 1) * TILE_CELLS).min(lattice.ny),
+        }
+    };
+    // The tiles a boundary segment comes near: within the reach of the boundary tests (the
+    // edge grid's bucket side) of a cell a segment may cross.
+    let reach = (rsa.edge_grid.size / lattice.a0).ceil() as usize + 1;
+    let mut near = vec![false; tx * ty];
+    for j in 0..lattice.ny {
+        for i in 0..lattice.nx {
+            if lattice.boundary[j * lattice.nx + i] {
+                let tiles = |c: usize, n: usize| {
+                    c.saturating_sub(reach) / TILE_CELLS..=((c + reach) / TILE_CELLS).min(n - 1)
+                };
+                for tj in tiles(j, ty) {
+                    for ti in tiles(i, tx) {
+                        near[tj * tx + ti] = true;
+                    }
+                }
+            }
+        }
     }
+    // A tile no segment comes near lies wholly inside Ω_h or wholly outside it.
+    let inside: Vec<bool> = (0..tx * ty)
+        .map(|t| {
+            let r = rect(t);
+            let (a, b) = (
+                lattice.corners(r.i0 as u32, r.j0 as u32, lattice.a0)[0],
+                lattice.corners(r.i1 as u32, r.j1 as u32, lattice.a0)[0],
+            );
+            near[t] || rsa.region.contains(midpoint(a, b))
+        })
+        .collect();
+    let tile_rsa = |t: usize| Rsa {
+        bounded: near[t],
+        ..*rsa
+    };
+    let d_min = 2.0 * lattice.a0;
+    // The time at which the bulk reaches the density of the interior nuclei over all of Ω_h
+    // (an underestimate near the boundary, whose strip has none: the final pass adds those).
+    let boundary = points.len();
+    let want = target - boundary;
+    let until = rsa_time(rsa, lattice.a0, want as f64 / rsa.region.area(), seed);
+    let max_rejections = 100_000usize;
+    // The interior nuclei with their arrival times and tiles, in the order added.
+    let mut stamped: Vec<(f64, usize)> = Vec::new();
+    // Colours 0..4 by the parities of the tile's column and row: two tiles of one colour are a
+    // whole tile (16 d_min) apart, so neither's nuclei can exclude a point of the other.
+    for colour in 0..4 {
+        let tiles: Vec<usize> = (0..tx * ty)
+            .filter(|&t| inside[t] && (t % tx) % 2 + 2 * ((t / tx) % 2) == colour)
+            .collect();
+        let added: Vec<(Vec<Point2>, Vec<f64>)> = tiles
+            .par_iter()
+            .map(|&t| {
+                let r = rect(t);
+                let c = lattice.corners(r.i0 as u32, r.j0 as u32, lattice.a0);
+                let far = lattice.corners(r.i1 as u32, r.j1 as u32, lattice.a0)[0];
+                // The nuclei that may exclude a point of the tile: within d_min of it.
+                let (lo, hi) = (
+                    Point2::new(c[0].x - d_min, c[0].y - d_min),
+                    Point2::new(far.x + d_min, far.y + d_min),
+                );
+                let mut local = Vec::new();
+                let centre = midpoint(lo, hi);
+                grid.any_within(centre, 0.5 * (hi.x - lo.x).max(hi.y - lo.y), |k| {
+                    let p = points[k];
+                    if (lo.x..=hi.x).contains(&p.x) && (lo.y..=hi.y).contains(&p.y) {
+                        local.push(p);
+                    }
+                    false
+                });
+                let mut local_grid = Grid::new(lo, hi, d_min);
+                for p in &local {
+                    local_grid.insert(*p);
+                }
+                let before = local.len();
+                let rsa = tile_rsa(t);
+                let cells = lattice.active(&rsa, r, &local, &local_grid);
+                let mut rng = NucleiRng::seed_from_u64(seed);
+                rng.set_stream(t as u64 + 1);
+                let mut times = Vec::new();
+                // Until the time, or until no cell is left (the tile is saturated).
+                let _ = lattice.fill(
+                    &rsa,
+                    r,
+                    cells,
+                    &mut local,
+                    &mut local_grid,
+                    &mut rng,
+                    usize::MAX,
+                    max_rejections,
+                    Some(Clock {
+                        until,
+                        times: &mut times,
+                    }),
+                );
+                (local.split_off(before), times)
+            })
+            .collect();
+        for (&t, (p, times)) in tiles.iter().zip(added) {
+            for (p, time) in p.into_iter().zip(times) {
+                grid.insert(p);
+                points.push(p);
+                stamped.push((time, t));
+            }
+        }
+    }
+    if stamped.len() > want {
+        // Too many: keep the earliest arrivals (ties by tile, then order), the state of random
+        // sequential addition at an earlier time.
+        let mut order: Vec<usize> = (0..stamped.len()).collect();
+        // A total order (no two entries equal): the `want` first are one set.
+        order.select_nth_unstable_by(want, |&a, &b| {
+            (stamped[a].0.total_cmp(&stamped[b].0))
+                .then(stamped[a].1.cmp(&stamped[b].1))
+                .then(a.cmp(&b))
+        });
+        let mut keep = vec![false; stamped.len()];
+        for &k in &order[..want] {
+            keep[k] = true;
+        }
+        let mut k = 0;
+        points.retain(|_| {
+            k += 1;
+            k <= boundary || keep[k - 1 - boundary]
+        });
+        grid.clear();
+        for p in points.iter() {
+            grid.insert(*p);
+        }
+    }
+    if points.len() < target {
+        // Too few (a domain whose interior needs a higher density than the estimate): the
+        // grid method over the whole domain adds the rest.
+        let mut rng = NucleiRng::seed_from_u64(seed);
+        rng.set_stream(u64::MAX);
+        let all = lattice.all();
+        lattice.fill(
+            rsa,
+            all,
+            lattice.active(rsa, all, points, grid),
+            points,
+            grid,
+            &mut rng,
+            target,
+            1_000_000usize.max(100 * target),
+            None,
+        )?;
+    }
+    Ok(())
+}
+
+/// The time at which random sequential addition away from any boundary reaches `density`
+/// (nuclei per mm²): the grid method on a free square of 4 × 4 tiles, counted in its central 2 × 2
+/// (farther than a tile from the square's edges), with its own random stream.
+fn rsa_time(rsa: &Rsa<'_>, a0: f64, density: f64, seed: u64) -> f64 {
+    let n = 4 * TILE_CELLS;
+    let side = n as f64 * a0;
+    let pilot = Lattice {
+        lo: Point2::origin(),
+        a0,
+        nx: n,
+        ny: n,
+        boundary: vec![false; n * n],
+    };
+    let free = Rsa {
+        bounded: false,
+        ..*rsa
+    };
+    let mut points = Vec::new();
+    let mut grid = Grid::new(Point2::origin(), Point2::new(side, side), 2.0 * a0);
+    let mut rng = NucleiRng::seed_from_u64(seed);
+    rng.set_stream(u64::MAX - 1);
+    let mut times = Vec::new();
+    let all = pilot.all();
+    let active = pilot.active(&free, all, &points, &grid);
+    let _ = pilot.fill(
+        &free,
+        all,
+        active,
+        &mut points,
+        &mut grid,
+        &mut rng,
+        usize::MAX,
+        100_000,
+        Some(Clock {
+            until: f64::INFINITY,
+            times: &mut times,
+        }),
+    );
+    let (c0, c1) = (0.25 * side, 0.75 * side);
+    let mut central: Vec<f64> = points
+        .iter()
+        .zip(&times)
+        .filter(|(p, _)| (c0..c1).contains(&p.x) && (c0..c1).contains(&p.y))
+        .map(|(_, &t)| t)
+        .collect();
+    central.sort_by(f64::total_cmp);
+    let wanted = (density * (c1 - c0).powi(2)).ceil() as usize;
+    central
+        .get(wanted.saturating_sub(1))
+        .copied()
+        .unwrap_or(f64::INFINITY)
 }
 
 /// Position of grid point `(x, y)` (16-bit coordinates) along the Hilbert curve of order 16.

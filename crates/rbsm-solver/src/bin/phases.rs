@@ -14,7 +14,7 @@
 //!
 //! ```text
 //! phases [--kinematics ID] [--cells N] [--ordering nd|amd] [--form auto|assembled|augmented]
-//!        [--refactorize] [--sampler grid|plain] [--nuclei-only] [--seed S] [--machine]
+//!        [--refactorize] [--sampler grid|plain|tiled] [--nuclei-only] [--seed S] [--machine]
 //! ```
 
 use std::process::ExitCode;
@@ -91,7 +91,8 @@ fn parse() -> Result<Args, String> {
                 a.sampler = match value("--sampler")?.as_str() {
                     "grid" => Sampler::Grid,
                     "plain" => Sampler::Plain,
-                    o => return Err(format!("--sampler {o}: use `grid` or `plain`")),
+                    "tiled" => Sampler::Tiled,
+                    o => return Err(format!("--sampler {o}: use `grid`, `plain` or `tiled`")),
                 }
             }
             "--nuclei-only" => a.nuclei_only = true,
@@ -103,7 +104,7 @@ fn parse() -> Result<Args, String> {
             }
             "--machine" => a.machine = true,
             "--help" | "-h" => {
-                return Err("usage: phases [--kinematics ID] [--cells N] [--ordering nd|amd] [--form auto|assembled|augmented] [--refactorize] [--sampler grid|plain] [--nuclei-only] [--seed S] [--machine]".into());
+                return Err("usage: phases [--kinematics ID] [--cells N] [--ordering nd|amd] [--form auto|assembled|augmented] [--refactorize] [--sampler grid|plain|tiled] [--nuclei-only] [--seed S] [--machine]".into());
             }
             other => return Err(format!("unknown argument `{other}`")),
         }
