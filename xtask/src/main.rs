@@ -20,7 +20,7 @@ commands:
       meshes CI checks, into results/fracture-quick/, minutes), `--all` the paper's artefacts
       and then them
   phases [--kinematics ID] [--cells N[,N...]] [--ordering nd|amd]
-         [--form auto|assembled|augmented] [--refactorize]
+         [--form auto|assembled|augmented] [--refactorize] [--sampler grid|plain|tiled]
       time the pipeline phase by phase (uniaxial tension, square of side sqrt(N) mm, s = 1 mm),
       one fresh release process per size; default sizes 1e4, 1e5, 1e6, kinematics fe-rbsm;
       the form of the linear system as the rbsm command chooses it (augmented for the RBSM)
@@ -197,7 +197,7 @@ fn phases(args: &[String]) -> ExitCode {
                 }
             },
             "--refactorize" => pass.push(a.clone()),
-            "--kinematics" | "--ordering" | "--seed" | "--form" => match it.next() {
+            "--kinematics" | "--ordering" | "--seed" | "--form" | "--sampler" => match it.next() {
                 Some(v) => {
                     pass.push(a.clone());
                     pass.push(v.clone());

@@ -1,5 +1,6 @@
-//! Criterion benchmarks of the geometry phases `nuclei` and `tessellate` on a square of side
-//! √N mm with s = 1 mm (N cells), G-B nuclei, d_min = 0.8 s.
+//! Criterion benchmarks of the geometry phases `nuclei` (the default grid sampler),
+//! `nuclei_tiled` (`Sampler::Tiled`) and `tessellate` on a square of side √N mm with s = 1 mm
+//! (N cells), G-B nuclei, d_min = 0.8 s.
 //!
 //! Sizes 10^3 and 10^4 always; 10^5 and 10^6 only with `RBSM_BENCH_LARGE=1`, so that
 //! `cargo test --benches` stays quick.
@@ -12,8 +13,8 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use rbsm_geometry::{
-    Domain, Grading, Hole, NucleiParams, Outline, Point2, SizeField, Tessellation, generate_nuclei,
-    generate_nuclei_sized,
+    Domain, Grading, Hole, NucleiParams, Outline, Point2, Sampler, SizeField, Tessellation,
+    generate_nuclei, generate_nuclei_sized, generate_nuclei_with,
 };
 
 fn sizes() -> Vec<usize> {
@@ -36,6 +37,18 @@ fn bench(c: &mut Criterion) {
         let d = square(n);
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
             b.iter(|| generate_nuclei(black_box(&d), &NucleiParams::new(1.0, 1)).expect("nuclei"))
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("nuclei_tiled");
+    g.sample_size(10);
+    for n in sizes() {
+        let d = square(n);
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| {
+                generate_nuclei_with(black_box(&d), &NucleiParams::new(1.0, 1), Sampler::Tiled)
+                    .expect("nuclei")
+            })
         });
     }
     g.finish();

@@ -47,7 +47,41 @@
 //!   RSA, and the same stopping rule gives the same point process (in law, not point by point:
 //!   the random numbers are used differently). When the rejections at a level reach the number
 //!   of active cells, every active cell is split into four and the covered children are dropped
-//!   (5 levels at most, down to $d_{\min}/64$). Sequential, hence deterministic per seed.
+//!   (5 levels at most, down to $d_{\min}/64$). Sequential, hence deterministic per seed (the
+//!   level-0 scan and the refinements, which decide each cell alone and keep the cells in order,
+//!   run on all threads and give the same cells for any thread count).
+//! * **Tiles** ([`Sampler::Tiled`], opt-in; the committed results use [`Sampler::Grid`]). The
+//!   level-0 grid is cut into square tiles of $32 \times 32$ cells ($16\,d_{\min}$), coloured
+//!   0–3 by the parities of their column and row; colour by colour, the tiles of one colour are
+//!   filled in parallel (two of them are a whole tile apart, so no nucleus of one can exclude a
+//!   point of the other), each by the grid method above with its own cells, a private exclusion
+//!   grid holding the nuclei already placed within $d_{\min}$ of it, and its own random stream
+//!   (ChaCha8 of the seed, stream = tile index + 1); the new nuclei are merged in tile order.
+//!   Each tile's output depends only on the seed, its index and the nuclei of the earlier
+//!   colours, so the nuclei are bit-identical for any thread count. *When a tile stops* keeps the
+//!   statistics of plain RSA: a count per tile would not (boundary tiles and bulk tiles reach
+//!   different densities, and any split of $N$ by area shifts the bulk's nearest-neighbour
+//!   distances). Instead each tile keeps the time of RSA as a Poisson arrival process of unit
+//!   rate per unit area: a candidate is one arrival in the active cells, $1/|\text{active}|$ after
+//!   the previous one (the arrivals in dropped cells, all rejected, are not drawn). Every tile runs
+//!   to one time $T$, the time at which a pilot — the grid method on a free square of
+//!   $4 \times 4$ tiles with its own stream — reaches, in its central $2 \times 2$ tiles, the
+//!   density of the interior nuclei over $\Omega_h$ (the number left to place over
+//!   $|\Omega_h|$). If that gives more than $N$ in all, the earliest arrivals are kept (ties by
+//!   tile, then order: the state of each tile at an earlier time); if fewer (the boundary's
+//!   strip holds no interior nuclei, so the bulk needs a little more), the grid method over the
+//!   whole domain, with its own stream, adds the rest from that state — random sequential
+//!   addition continued. Tiles that no boundary segment comes near (farther than the edge
+//!   grid's bucket from any cell a segment may cross) skip the tests of $\Omega_h$, the
+//!   diametral discs and the margin, which all pass there; tiles wholly outside are skipped.
+//!   Like the grid sampler it stops at $N$, below the jamming limit: neither is a maximal
+//!   sampling (at $d_{\min} = 0.8\,s$ a few uncovered gaps remain, as in plain RSA).
+//!   `tests/sampler.rs` compares it with plain RSA as the grid sampler is (20 seeds, a 40 mm
+//!   square with a hole, 16 tiles): the same counts and minimum distance, nearest-neighbour
+//!   distances KS $p = 0.11$, radial distribution functions within 0.021 (tolerance 0.05); within
+//!   $d_{\min}$ of a tile edge the density is 0.997 of plain RSA's there and the mean
+//!   nearest-neighbour distance 0.997 (tolerances 3 % and 1 %); 1 and 2 threads give the same
+//!   bits on four domains (with holes, polygons, a margin).
 //!
 //! Candidates are drawn from [`NucleiRng`] (ChaCha8, seeded from a `u64`): a fixed sequence of
 //! bits on every platform, turned into `f64` by the top 53 bits, so the nuclei are identical on
@@ -576,8 +610,9 @@ pub enum Sampler {
     Grid,
     /// Plain RSA: candidates uniform over the bounding box (the reference).
     Plain,
-    /// The grid method tile by tile, tiles of one colour in parallel (opt-in; see the module
-    /// docs): the same nuclei for any thread count, not those of [`Sampler::Grid`].
+    /// The grid method tile by tile, the tiles of one colour in parallel, each to one time of
+    /// random sequential addition (opt-in; see the module docs): the same nuclei for any thread
+    /// count, not those of [`Sampler::Grid`].
     Tiled,
 }
 
@@ -1113,14 +1148,15 @@ pub(crate) fn hilbert_order(nuclei: &mut Nuclei, lo: Point2, w: f64, h: f64) {
     let nb = nuclei.points.len() - nuclei.tags.iter().filter(|t| t.is_empty()).count();
     let scale = (1u32 << 16) as f64 - 1.0;
     let mut keyed: Vec<(u64, Point2)> = nuclei.points[nb..]
-        .iter()
+        .par_iter()
         .map(|p| {
             let i = ((p.x - lo.x) / w * scale).clamp(0.0, scale) as u32;
             let j = ((p.y - lo.y) / h * scale).clamp(0.0, scale) as u32;
             (hilbert_index(i, j), *p)
         })
         .collect();
-    keyed.sort_by_key(|k| k.0);
+    // Stable, as the sequential sort: the same order for any thread count.
+    keyed.par_sort_by_key(|k| k.0);
     for (k, (_, p)) in keyed.into_iter().enumerate() {
         nuclei.points[nb + k] = p;
     }
