@@ -65,7 +65,8 @@
 //!   rate per unit area: a candidate is one arrival in the active cells, $1/|\text{active}|$ after
 //!   the previous one (the arrivals in dropped cells, all rejected, are not drawn). Every tile runs
 //!   to one time $T$, the time at which a pilot — the grid method on a free square of
-//!   $4 \times 4$ tiles with its own stream — reaches, in its central $2 \times 2$ tiles, the
+//!   $4 \times 4$ tiles with its own stream, filled in steps of a count rather than to
+//!   saturation — reaches, in its central $2 \times 2$ tiles, the
 //!   density of the interior nuclei over $\Omega_h$ (the number left to place over
 //!   $|\Omega_h|$). If that gives more than $N$ in all, the earliest arrivals are kept (ties by
 //!   tile, then order: the state of each tile at an earlier time); if fewer (the boundary's
@@ -78,9 +79,10 @@
 //!   sampling (at $d_{\min} = 0.8\,s$ a few uncovered gaps remain, as in plain RSA).
 //!   `tests/sampler.rs` compares it with plain RSA as the grid sampler is (20 seeds, a 40 mm
 //!   square with a hole, 16 tiles): the same counts and minimum distance, nearest-neighbour
-//!   distances KS $p = 0.11$, radial distribution functions within 0.021 (tolerance 0.05); within
-//!   $d_{\min}$ of a tile edge the density is 0.997 of plain RSA's there and the mean
-//!   nearest-neighbour distance 0.997 (tolerances 3 % and 1 %); 1 and 2 threads give the same
+//!   distances KS $p = 0.047$ (grid sampler: 0.125), radial distribution functions within 0.021
+//!   (tolerance 0.05); within $d_{\min}$ of a tile edge the density is 1.000 of plain RSA's
+//!   there and the mean nearest-neighbour distance 0.996 (tolerances 3 % and 1 %), away from the
+//!   edges 0.8766 against 0.8767; 1 and 2 threads give the same
 //!   bits on four domains (with holes, polygons, a margin).
 //!
 //! Candidates are drawn from [`NucleiRng`] (ChaCha8, seeded from a `u64`): a fixed sequence of
@@ -968,7 +970,7 @@ impl Lattice {
         mut clock: Option<Clock<'_>>,
     ) -> Result<(), usize> {
         let (a0, d2) = (self.a0, rsa.d2);
-        let mut now = 0.0f64;
+        let mut now = clock.as_ref().map_or(0.0, |c| c.start);
         // Level 0 only: each cell's position in `active` (u32::MAX once dropped), so that the
         // cells a new nucleus covers by itself are dropped at once.
         let rw = rect.i1 - rect.i0;
@@ -1103,6 +1105,8 @@ impl Lattice {
 /// per unit area, each candidate one arrival in the active cells (the arrivals in dropped cells,
 /// all rejected, are not drawn), counted by its expected spacing $1/|\text{active}|$.
 struct Clock<'a> {
+    /// The time at the start of the fill.
+    start: f64,
     /// The fill stops at this time.
     until: f64,
     /// The time of each point added.
@@ -1278,6 +1282,7 @@ fn tiled(
                     usize::MAX,
                     max_rejections,
                     Some(Clock {
+                        start: 0.0,
                         until,
                         times: &mut times,
                     }),
@@ -1361,30 +1366,41 @@ fn rsa_time(rsa: &Rsa<'_>, a0: f64, density: f64, seed: u64) -> f64 {
     rng.set_stream(u64::MAX - 1);
     let mut times = Vec::new();
     let all = pilot.all();
-    let active = pilot.active(&free, all, &points, &grid);
-    let _ = pilot.fill(
-        &free,
-        all,
-        active,
-        &mut points,
-        &mut grid,
-        &mut rng,
-        usize::MAX,
-        100_000,
-        Some(Clock {
-            until: f64::INFINITY,
-            times: &mut times,
-        }),
-    );
     let (c0, c1) = (0.25 * side, 0.75 * side);
-    let mut central: Vec<f64> = points
-        .iter()
-        .zip(&times)
-        .filter(|(p, _)| (c0..c1).contains(&p.x) && (c0..c1).contains(&p.y))
-        .map(|(_, &t)| t)
-        .collect();
-    central.sort_by(f64::total_cmp);
     let wanted = (density * (c1 - c0).powi(2)).ceil() as usize;
+    // Filled in steps (the free edges are denser than the bulk) rather than to saturation.
+    let mut cap = (1.02 * density * side * side).ceil() as usize;
+    let central = loop {
+        let active = pilot.active(&free, all, &points, &grid);
+        let saturated = pilot
+            .fill(
+                &free,
+                all,
+                active,
+                &mut points,
+                &mut grid,
+                &mut rng,
+                cap,
+                100_000,
+                Some(Clock {
+                    start: times.last().copied().unwrap_or(0.0),
+                    until: f64::INFINITY,
+                    times: &mut times,
+                }),
+            )
+            .is_err();
+        let mut central: Vec<f64> = points
+            .iter()
+            .zip(&times)
+            .filter(|(p, _)| (c0..c1).contains(&p.x) && (c0..c1).contains(&p.y))
+            .map(|(_, &t)| t)
+            .collect();
+        if saturated || central.len() >= wanted {
+            central.sort_by(f64::total_cmp);
+            break central;
+        }
+        cap += cap / 64 + 1;
+    };
     central
         .get(wanted.saturating_sub(1))
         .copied()
