@@ -547,12 +547,6 @@ impl Grid {
         (i as usize, j as usize)
     }
 
-    /// Removes every item.
-    fn clear(&mut self) {
-        self.head.fill(u32::MAX);
-        self.next.clear();
-    }
-
     /// Inserts item number `self.next.len()` at `p`.
     pub(crate) fn insert(&mut self, p: Point2) {
         let (i, j) = self.cell(p);
@@ -1317,10 +1311,8 @@ fn tiled(
             k += 1;
             k <= boundary || keep[k - 1 - boundary]
         });
-        grid.clear();
-        for p in points.iter() {
-            grid.insert(*p);
-        }
+        // N is reached: `grid` (which still holds the dropped nuclei) is not read again.
+        return Ok(());
     }
     if points.len() < target {
         // Too few (a domain whose interior needs a higher density than the estimate): the
