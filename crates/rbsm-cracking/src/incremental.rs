@@ -98,7 +98,8 @@ use thiserror::Error;
 use crate::arclength::Phase;
 use crate::progress::{ProgressHook, Report, fraction_done};
 use rbsm_solver::{
-    AssembledSystem, BoundaryConditions, FillOrdering, LinearSolver, SolverError, scatter,
+    AssembledSystem, AugmentedSolver, BoundaryConditions, FillOrdering, LinearSolver, SolverError,
+    SolverForm, scatter,
 };
 
 /// Errors of the incremental solver.
@@ -809,8 +810,9 @@ pub(crate) struct SecantSolver<'a> {
     cps: &'a [ContactPoint],
     /// The per-CP materials of a multi-phase body.
     phases: Option<&'a CpMaterials>,
-    /// The secant matrix's solver (Cholesky where the secant matrix is symmetric).
-    linear: LinearSolver,
+    /// The secant matrix's solver: the assembled stiffness (Cholesky where the secant matrix is
+    /// symmetric), or the RBSM's augmented form ($\mathbf L\mathbf D\mathbf L^T$).
+    secant: Secant,
     /// The tangent's LU solver where the secant matrix is symmetric (Cholesky); `None` where
     /// the secant matrix's own LU solver takes the tangent too.
     tangent: Option<LinearSolver>,
@@ -819,6 +821,8 @@ pub(crate) struct SecantSolver<'a> {
     /// For [`TangentSolve::SymmetricPart`]: each lower-triangle entry of the secant pattern,
     /// its positions $(i, j)$ and $(j, i)$ in the tangent's full pattern (empty otherwise).
     symmetric_part: Vec<(u32, u32)>,
+    /// The kept factor's solution in its free numbering.
+    kept_free: Vec<f64>,
     pub(crate) factorizations: usize,
     /// GMRES tangent solves, their iterations, and the iterations that fell back to the LU.
     gmres_solves: usize,
@@ -829,7 +833,89 @@ pub(crate) struct SecantSolver<'a> {
     t_solve: f64,
 }
 
+/// The form of the secant matrix a [`SecantSolver`] factorizes.
+pub(crate) enum Secant {
+    /// The assembled secant stiffness $\mathbf K_s(\omega)$.
+    Assembled(LinearSolver),
+    /// The quasi-definite augmented form ([`rbsm_solver::augmented`]): the springs'
+    /// $\mathbf K_s(\omega)$, the cells' volumetric vectors $\mathbf g_I(\omega)$ and
+    /// $-\boldsymbol\Lambda^{-1}$, one pressure per cell after the DOFs.
+    Augmented(AugmentedSolver),
+}
+
 impl<'a> SecantSolver<'a> {
+    /// The assembled form's solver (the incremental solver's iterations run on it alone).
+    ///
+    /// # Panics
+    /// On the augmented form, which only the sequentially linear analysis builds.
+    fn linear(&self) -> &LinearSolver {
+        match &self.secant {
+            Secant::Assembled(l) => l,
+            Secant::Augmented(_) => unreachable!("the incremental solver runs the assembled form"),
+        }
+    }
+
+    /// The form of the secant matrix.
+    pub(crate) fn form(&self) -> SolverForm {
+        match self.secant {
+            Secant::Assembled(_) => SolverForm::Assembled,
+            Secant::Augmented(_) => SolverForm::Augmented,
+        }
+    }
+
+    /// The pattern of the factorized matrix (the augmented one has the DOFs first, then the
+    /// multipliers).
+    fn pattern(&self) -> &rbsm_solver::Pattern {
+        match &self.secant {
+            Secant::Assembled(l) => l.pattern(),
+            Secant::Augmented(a) => a.pattern(),
+        }
+    }
+
+    /// The free index of a factor unknown: a DOF, or (augmented form) the multiplier of
+    /// kinematics block `block` (`None`: the block has none).
+    pub(crate) fn multiplier_free_index(&self, block: usize) -> Option<u32> {
+        match &self.secant {
+            Secant::Assembled(_) => None,
+            Secant::Augmented(a) => a
+                .multiplier_of(block)
+                .map(|m| a.pattern().free_index[m.index()]),
+        }
+    }
+
+    /// The augmented form's row of the multiplier of outer-product block `block` under
+    /// `damage`: $\tilde c$ returned, $\tilde{\mathbf g}$ over the block's DOFs in `g` (resized),
+    /// `None` if the block is not rank one. The block $c\,\mathbf g\mathbf g^T$
+    /// ([`Cracking::rank_one_block`]) enters as $\tilde{\mathbf g} = \sqrt{c\,k_0}\,\mathbf g$ and
+    /// $\tilde c = 1/k_0$, $k_0 = 2\mu t$ (the multiplier $\tilde\pi = \pi/\sqrt{c\,k_0}$): the
+    /// same $\tilde c\,\tilde{\mathbf g}\tilde{\mathbf g}^T$, with the multipliers' diagonal
+    /// $-k_0$ and their rows of the springs' order instead of $-1/(\lambda V)$ and
+    /// $\mathbf g$ (some $10^{-5}$ and $10^{-1}$ of the springs' stiffness on the strip): the
+    /// $\mathbf L\mathbf D\mathbf L^T$ without pivoting keeps its accuracy.
+    pub(crate) fn multiplier_row(
+        &self,
+        damage: &Damage<'_>,
+        block: usize,
+        g: &mut Vec<f64>,
+    ) -> Option<f64> {
+        let c = self
+            .crack
+            .rank_one_block(self.tess, self.law, damage, block, g)?;
+        let k0 = 2.0 * self.law.mu() * self.law.thickness();
+        let s = (c * k0).sqrt();
+        for v in g.iter_mut() {
+            *v *= s;
+        }
+        Some(1.0 / k0)
+    }
+
+    /// The kept factor's solution $\hat{\mathbf q}$ in its free numbering (after the free DOFs,
+    /// on the augmented form, each cell's pressure $\pi_I$), refined like
+    /// [`SecantSolver::unit_solution`]'s.
+    pub(crate) fn kept_free_solution(&self) -> &[f64] {
+        &self.kept_free
+    }
+
     /// Seconds per phase of a run, with the phases this solver does not time.
     pub(crate) fn timings(&self, setup: f64, law: f64, energy: f64) -> Vec<(&'static str, f64)> {
         vec![
@@ -851,6 +937,18 @@ impl<'a> SecantSolver<'a> {
         cps: &'a [ContactPoint],
         linear: LinearSolver,
     ) -> Self {
+        Self::with_secant(crack, tess, law, bcs, cps, Secant::Assembled(linear))
+    }
+
+    /// The secant matrix's solver in either form, nothing factorized yet.
+    pub(crate) fn with_secant(
+        crack: &'a dyn Cracking,
+        tess: &'a Tessellation,
+        law: &'a ElasticLaw,
+        bcs: &'a BoundaryConditions,
+        cps: &'a [ContactPoint],
+        secant: Secant,
+    ) -> Self {
         SecantSolver {
             crack,
             tess,
@@ -858,10 +956,11 @@ impl<'a> SecantSolver<'a> {
             bcs,
             cps,
             phases: None,
-            linear,
+            secant,
             tangent: None,
             cache: None,
             symmetric_part: Vec::new(),
+            kept_free: Vec::new(),
             factorizations: 0,
             gmres_solves: 0,
             gmres_iterations: 0,
@@ -878,7 +977,7 @@ impl<'a> SecantSolver<'a> {
     }
 
     fn scatter(&self, q: &mut [f64], x: &[f64]) {
-        scatter(&self.linear.pattern().free_index, q, x);
+        scatter(self.free_index(), q, x);
     }
 
     /// Assembles (secant blocks, or tangent blocks where `rates` has a loading CP) and
@@ -900,11 +999,11 @@ impl<'a> SecantSolver<'a> {
         tangent: bool,
     ) -> Result<rbsm_solver::FactorValues, SolverError> {
         let t = std::time::Instant::now();
-        let solver = match (&self.tangent, tangent) {
-            (Some(lu), true) => lu,
-            _ => &self.linear,
+        let numeric = match (&self.tangent, tangent, &self.secant) {
+            (Some(lu), true, _) => lu.factorize(system)?.into_values(),
+            (_, _, Secant::Assembled(l)) => l.factorize(system)?.into_values(),
+            (_, _, Secant::Augmented(a)) => a.factorize(system)?.into_values(),
         };
-        let numeric = solver.factorize(system)?.into_values();
         self.t_factorize += t.elapsed().as_secs_f64();
         self.factorizations += 1;
         Ok(numeric)
@@ -920,13 +1019,23 @@ impl<'a> SecantSolver<'a> {
         let t = std::time::Instant::now();
         let damage = with_phases(Damage::new(self.cps, omega), self.phases);
         let (crack, tess, law) = (self.crack, self.tess, self.law);
-        let system: AssembledSystem = match tangent {
-            None => self.linear.assemble_with(
+        let system: AssembledSystem = match (tangent, &self.secant) {
+            (None, Secant::Assembled(linear)) => linear.assemble_with(
                 |b, k| crack.secant_block_values_into(tess, law, &damage, b, k),
                 self.bcs,
             )?,
-            Some((rates, u)) => {
-                let solver = self.tangent.as_ref().unwrap_or(&self.linear);
+            (None, Secant::Augmented(aug)) => aug.assemble_with(
+                |b, k| crack.secant_block_values_into(tess, law, &damage, b, k),
+                |b, g| {
+                    let mut v = Vec::with_capacity(g.len());
+                    let c = self.multiplier_row(&damage, b, &mut v);
+                    g.copy_from_slice(&v);
+                    c.unwrap_or(0.0)
+                },
+                self.bcs,
+            )?,
+            (Some((rates, u)), _) => {
+                let solver = self.tangent.as_ref().unwrap_or(self.linear());
                 solver.assemble_with(
                     |b, k| crack.tangent_block_values_into(tess, law, &damage, rates, u, b, k),
                     self.bcs,
@@ -944,13 +1053,12 @@ impl<'a> SecantSolver<'a> {
         }
         let (numeric, system) = self.factor(omega, None)?;
         let t = std::time::Instant::now();
-        let factor = rbsm_solver::NumericFactor::from_values(&self.linear, numeric);
         let AssembledSystem {
             rhs, q_prescribed, ..
         } = system;
-        let free = &self.linear.pattern().free_index;
         let mut x = rhs.clone();
-        factor.solve_in_place(&mut x);
+        let mut numeric = Some(numeric);
+        self.solve_with(&mut numeric, &mut x, 1);
         let mut q = q_prescribed;
         self.scatter(&mut q, &x);
         // Fixed-precision iterative refinement with the kinematics' own internal force: where
@@ -961,26 +1069,30 @@ impl<'a> SecantSolver<'a> {
         let rhs_norm = rhs.iter().map(|v| v * v).sum::<f64>().sqrt();
         let mut f = vec![0.0; q.len()];
         let damage = with_phases(Damage::new(self.cps, omega), self.phases);
+        // The residual of the free DOFs' rows; on the augmented form the multipliers' rows
+        // get 0: the correction then solves the assembled stiffness's rows exactly (π
+        // eliminated).
+        let mut r = vec![0.0; x.len()];
         for _ in 0..2 {
             self.crack
                 .secant_internal_force_into(self.tess, self.law, &damage, &q, &mut f);
-            let mut r: Vec<f64> = Vec::with_capacity(x.len());
-            for (d, &fd) in f.iter().enumerate() {
-                if free[d] != u32::MAX {
-                    r.push(forces[d] - fd);
+            r.fill(0.0);
+            for (d, &i) in self.free_index().iter().enumerate() {
+                if i != u32::MAX {
+                    r[i as usize] = forces[d] - f[d];
                 }
             }
             let r_norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
             if !r_norm.is_finite() || r_norm <= 1e-14 * rhs_norm {
                 break;
             }
-            factor.solve_in_place(&mut r);
+            self.solve_with(&mut numeric, &mut r, 1);
             for (xi, ri) in x.iter_mut().zip(&r) {
                 *xi += ri;
             }
             self.scatter(&mut q, &x);
         }
-        let numeric = factor.into_values();
+        let numeric = numeric.expect("a factor");
         if q.iter().any(|v| !v.is_finite()) {
             return Err(SolverError::Singular {
                 free_dofs: self.free_count(),
@@ -988,6 +1100,7 @@ impl<'a> SecantSolver<'a> {
             });
         }
         self.t_solve += t.elapsed().as_secs_f64();
+        self.kept_free = x;
         self.cache = Some((omega.to_vec(), numeric, q));
         Ok(&self.cache.as_ref().expect("just set").2)
     }
@@ -998,7 +1111,37 @@ impl<'a> SecantSolver<'a> {
     /// # Panics
     /// If no factor is kept.
     pub(crate) fn solve_kept(&mut self, rhs: &mut [f64], columns: usize) {
-        self.with_kept(|f| f.solve_columns_in_place(rhs, columns));
+        let t = std::time::Instant::now();
+        let (omega, numeric, q) = self.cache.take().expect("a kept factor");
+        let mut numeric = Some(numeric);
+        self.solve_with(&mut numeric, rhs, columns);
+        self.cache = Some((omega, numeric.expect("a factor"), q));
+        self.t_solve += t.elapsed().as_secs_f64();
+    }
+
+    /// Solves `columns` right-hand sides in place with the secant factor `numeric` (taken and
+    /// put back), in either form.
+    fn solve_with(
+        &self,
+        numeric: &mut Option<rbsm_solver::FactorValues>,
+        rhs: &mut [f64],
+        columns: usize,
+    ) {
+        let values = numeric.take().expect("a factor");
+        *numeric = Some(match &self.secant {
+            Secant::Assembled(l) => {
+                let factor = rbsm_solver::NumericFactor::from_values(l, values);
+                factor.solve_columns_in_place(rhs, columns);
+                factor.into_values()
+            }
+            Secant::Augmented(a) => {
+                let factor = a
+                    .factor_from_values(values)
+                    .expect("the augmented solver's own factor");
+                factor.solve_columns_in_place(rhs, columns);
+                factor.into_values()
+            }
+        });
     }
 
     /// Runs `f` on the factor of the last [`SecantSolver::unit_solution`], the time counted
@@ -1012,7 +1155,7 @@ impl<'a> SecantSolver<'a> {
     ) -> R {
         let t = std::time::Instant::now();
         let (omega, numeric, q) = self.cache.take().expect("a kept factor");
-        let factor = rbsm_solver::NumericFactor::from_values(&self.linear, numeric);
+        let factor = rbsm_solver::NumericFactor::from_values(self.linear(), numeric);
         let r = f(&factor);
         self.cache = Some((omega, factor.into_values(), q));
         self.t_solve += t.elapsed().as_secs_f64();
@@ -1022,6 +1165,10 @@ impl<'a> SecantSolver<'a> {
     /// The sparse forward solves of the kept factor, if it offers them (an
     /// $\mathbf L\mathbf L^T$, supernodal or simplicial; [`rbsm_solver::selected`]).
     pub(crate) fn sparse_forward_kept(&mut self) -> Option<rbsm_solver::selected::SparseForward> {
+        if let Secant::Augmented(_) = self.secant {
+            // An LDLᵀ: no forward halves (their dot products would need D's signs).
+            return None;
+        }
         self.with_kept(rbsm_solver::selected::SparseForward::new)
     }
 
@@ -1043,9 +1190,11 @@ impl<'a> SecantSolver<'a> {
         self.with_kept(|f| tree.backward(f, y))
     }
 
-    /// The free index of every DOF (`u32::MAX` where prescribed).
+    /// The free index of every DOF (`u32::MAX` where prescribed), in the factor's numbering
+    /// (on the augmented form the multipliers follow: [`SecantSolver::multiplier_free_index`]).
     pub(crate) fn free_index(&self) -> &[u32] {
-        &self.linear.pattern().free_index
+        let n = self.bcs.prescribed().len();
+        &self.pattern().free_index[..n]
     }
 
     /// Seconds spent so far assembling, factorizing and solving.
@@ -1053,9 +1202,9 @@ impl<'a> SecantSolver<'a> {
         self.t_assemble + self.t_factorize + self.t_solve
     }
 
-    /// The free DOFs.
+    /// The factor's free unknowns: the free DOFs, and on the augmented form the multipliers.
     pub(crate) fn free_count(&self) -> usize {
-        self.linear.pattern().n_free
+        self.pattern().n_free
     }
 
     /// $\mathbf F^{\rm int} = \mathbf K_s(\omega)\mathbf q$, overwriting `f`.
@@ -1076,8 +1225,8 @@ impl<'a> SecantSolver<'a> {
     ) -> f64 {
         let damage = with_phases(Damage::new(self.cps, omega), self.phases);
         let (ptr, dofs) = (
-            self.linear.pattern().block_ptr(),
-            self.linear.pattern().block_dofs(),
+            self.linear().pattern().block_ptr(),
+            self.linear().pattern().block_dofs(),
         );
         let mut k = Vec::new();
         let mut total = 0.0;
@@ -1119,7 +1268,11 @@ impl<'a> SecantSolver<'a> {
             .iter()
             .map(|&(a, b)| 0.5 * (system.values[a as usize] + system.values[b as usize]))
             .collect();
-        let factor = self.linear.factorize_ldlt(&values);
+        let linear = match &self.secant {
+            Secant::Assembled(l) => l,
+            Secant::Augmented(_) => return None,
+        };
+        let factor = linear.factorize_ldlt(&values);
         self.t_factorize += t.elapsed().as_secs_f64();
         self.factorizations += 1;
         let factor = factor.ok()?;
@@ -1184,7 +1337,7 @@ impl<'a> SecantSolver<'a> {
             self.unit_solution(omega)?;
             let t = std::time::Instant::now();
             let (key, numeric, q_hat) = self.cache.take().expect("just computed");
-            let (dq_r, numeric) = solve(&self.linear, numeric, minus_residual, vec![0.0; u.len()]);
+            let (dq_r, numeric) = solve(self.linear(), numeric, minus_residual, vec![0.0; u.len()]);
             self.t_solve += t.elapsed().as_secs_f64();
             let out = (dq_r, q_hat.clone());
             self.cache = Some((key, numeric, q_hat));
@@ -1204,7 +1357,7 @@ impl<'a> SecantSolver<'a> {
         }
         let numeric = self.factorize(&system, true)?;
         let t = std::time::Instant::now();
-        let lu = self.tangent.as_ref().unwrap_or(&self.linear);
+        let lu = self.tangent.as_ref().unwrap_or(self.linear());
         let (dq_r, numeric) = solve(lu, numeric, minus_residual, vec![0.0; u.len()]);
         let (dq_f, _) = solve(lu, numeric, &system.rhs, system.q_prescribed.clone());
         self.t_solve += t.elapsed().as_secs_f64();

@@ -137,13 +137,16 @@ use rbsm_kinematics::{Damage, DofId, Kinematics, Symmetry};
 use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, Tooth};
 
 use crate::condensed::{ProcessZone, Zone, ZoneReport};
+use crate::incremental::Secant;
 use crate::incremental::{
     IncrementalError, IncrementalResult, LawSite, SecantSolver, StepRecord, StepState,
     check_phases, cracking_of, line_crossing, positive, ray_crossing,
 };
 use crate::update::FactorUpdate;
 use rbsm_solver::selected::SparseForward;
-use rbsm_solver::{BoundaryConditions, FillOrdering, LinearSolver};
+use rbsm_solver::{
+    AugmentedSolver, BoundaryConditions, FillOrdering, LinearSolver, SolverError, SolverForm,
+};
 
 /// The options of a sequentially linear run.
 #[derive(Debug, Clone, PartialEq)]
@@ -214,6 +217,12 @@ pub struct SequentialOptions {
     /// each CP's damage law and stiffness factor; default none: one material, the run's damage
     /// law at every CP).
     pub phases: Option<std::sync::Arc<rbsm_material::CpMaterials>>,
+    /// The form of the secant matrix (module docs, "The RBSM's augmented form"; default
+    /// [`SolverForm::Assembled`]): [`SolverForm::Augmented`] factorizes the RBSM's
+    /// first-neighbour augmented form where it applies (a symmetric secant, every cell's
+    /// coefficient $\varphi_I\lambda V_I > 0$: $\nu > 0$) and the assembled stiffness
+    /// elsewhere. The run's timings say which was used (an `"augmented form"` entry).
+    pub form: SolverForm,
 }
 
 /// A fault in the released energy $\Delta D$ of an event, injected by the tests that show the
@@ -402,6 +411,7 @@ impl Default for SequentialOptions {
             fault: None,
             progress: Default::default(),
             phases: None,
+            form: SolverForm::Assembled,
         }
     }
 }
@@ -462,6 +472,113 @@ impl SequentialOptions {
         }
         Ok(())
     }
+}
+
+/// The secant matrix's solver of a run: the augmented form where
+/// [`SequentialOptions::form`] asks for it and it applies (a symmetric secant and
+/// [`SolverForm::default_for`] `Augmented`, every cell's stiffness factor positive), the
+/// assembled stiffness otherwise (Cholesky where the secant is symmetric, LU where not).
+fn secant_matrix<K: Kinematics + ?Sized>(
+    kin: &K,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    bcs: &BoundaryConditions,
+    crack: &dyn rbsm_kinematics::Cracking,
+    options: &SequentialOptions,
+) -> Result<Secant, IncrementalError> {
+    let applies = options.form == SolverForm::Augmented
+        && crack.secant_symmetry() == Symmetry::Symmetric
+        && SolverForm::default_for(kin, tess, law) == SolverForm::Augmented
+        && options
+            .phases
+            .as_ref()
+            .is_none_or(|m| m.cell_stiffness.iter().all(|&p| p.is_finite() && p > 0.0));
+    if applies {
+        match AugmentedSolver::try_new(kin, tess, bcs, options.ordering) {
+            Ok(mut a) => {
+                a.cache_positions();
+                return Ok(Secant::Augmented(a));
+            }
+            // Not quasi-definite after all: the assembled form.
+            Err(SolverError::NotQuasiDefinite { .. }) => {}
+            Err(e) => return Err(e.into()),
+        }
+    }
+    let mut linear = LinearSolver::try_new_with_symmetry(
+        kin,
+        tess,
+        bcs,
+        options.ordering,
+        crack.secant_symmetry(),
+    )?;
+    linear.cache_positions();
+    Ok(Secant::Assembled(linear))
+}
+
+/// A block's rank-one form $(c, \mathbf g)$ as the factor update takes it: the kinematics'
+/// ([`rbsm_kinematics::Cracking::rank_one_block`]) on the assembled form, the multiplier's row
+/// ([`SecantSolver::multiplier_row`]) on the augmented one.
+fn rank_one_of(
+    solver: &SecantSolver<'_>,
+    crack: &dyn rbsm_kinematics::Cracking,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    damage: &Damage<'_>,
+    block: usize,
+    g: &mut Vec<f64>,
+) -> Option<f64> {
+    match solver.multiplier_free_index(block) {
+        Some(_) => solver.multiplier_row(damage, block, g),
+        None => crack.rank_one_block(tess, law, damage, block, g),
+    }
+}
+
+/// Adds to the update `u` an event's change of an outer-product block on the augmented form:
+/// the block $c\,\mathbf g\mathbf g^T$ over `dofs` is the multiplier's row $\mathbf g^T$ (free
+/// index `multiplier`) and its diagonal $-1/c$, so its change from `old` to `new` ($(c,
+/// \mathbf g)$) is $\Delta\mathbf g$ on that row and column (on the DOFs where $\mathbf g$
+/// moved: the event's facet's two cells) and $1/c_{\rm old} - 1/c_{\rm new}$ on the diagonal.
+/// A prescribed DOF's part of $\Delta\mathbf g$ moves the multiplier's right-hand side,
+/// $-\Delta\mathbf g_p^T\mathbf q_p$ (`q_prescribed`). `false` (nothing added) where either
+/// form is missing or a coefficient is not positive: the caller refactorizes.
+fn add_multiplier_change(
+    u: &mut FactorUpdate,
+    free_index: &[u32],
+    q_prescribed: &[f64],
+    dofs: &[DofId],
+    multiplier: u32,
+    old: Option<(f64, &[f64])>,
+    new: Option<(f64, &[f64])>,
+) -> bool {
+    let (Some((c_old, g_old)), Some((c_new, g_new))) = (old, new) else {
+        return false;
+    };
+    if !(c_old > 0.0 && c_new > 0.0) || g_old.len() != dofs.len() || g_new.len() != dofs.len() {
+        return false;
+    }
+    // The block in local numbering: the DOFs where g moved, then the multiplier.
+    let moved: Vec<usize> = (0..dofs.len()).filter(|&a| g_new[a] != g_old[a]).collect();
+    if moved.is_empty() && c_old == c_new {
+        return true;
+    }
+    let m = moved.len() + 1;
+    let mut local_free: Vec<u32> = moved.iter().map(|&a| free_index[dofs[a].index()]).collect();
+    local_free.push(multiplier);
+    let mut local_q: Vec<f64> = moved
+        .iter()
+        .map(|&a| q_prescribed[dofs[a].index()])
+        .collect();
+    local_q.push(0.0);
+    let mut delta = vec![0.0; m * m];
+    for (r, &a) in moved.iter().enumerate() {
+        let dg = g_new[a] - g_old[a];
+        delta[r * m + m - 1] = dg;
+        delta[(m - 1) * m + r] = dg;
+    }
+    delta[m * m - 1] = 1.0 / c_old - 1.0 / c_new;
+    let local: Vec<DofId> = (0..m as u32).map(DofId).collect();
+    u.add_block(&local_free, &local, &delta, &local_q);
+    true
 }
 
 /// Work of the straight path from `(q0, f0)` to `(q1, f1)` by the trapezoid rule.
@@ -790,15 +907,9 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
         &options.elastic_cps,
         phases,
     )?;
-    let mut linear = LinearSolver::try_new_with_symmetry(
-        kin,
-        tess,
-        bcs,
-        options.ordering,
-        crack.secant_symmetry(),
-    )?;
-    linear.cache_positions();
-    let mut solver = SecantSolver::new(crack, tess, law, bcs, &cps, linear).with_phases(phases);
+    let secant = secant_matrix(kin, tess, law, bcs, crack, options)?;
+    let mut solver =
+        SecantSolver::with_secant(crack, tess, law, bcs, &cps, secant).with_phases(phases);
     let setup = t_setup.elapsed().as_secs_f64();
     let (mut t_law, mut t_energy) = (0.0, 0.0);
 
@@ -1016,14 +1127,7 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                             tree = solver.sparse_forward_kept();
                         }
                         update = (options.max_update > 0).then(|| {
-                            let free = solver.free_index();
-                            let mut x0 = vec![0.0; solver.free_count()];
-                            for (d, &f) in free.iter().enumerate() {
-                                if f != u32::MAX {
-                                    x0[f as usize] = q[d];
-                                }
-                            }
-                            FactorUpdate::new(x0, tree.is_some())
+                            FactorUpdate::new(solver.kept_free_solution().to_vec(), tree.is_some())
                         });
                         q
                     }
@@ -1586,8 +1690,7 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                 let damage = site.damage(&cps, &omega);
                 crack.secant_block_values_into(tess, law, &damage, b, &mut v);
                 let mut g = Vec::new();
-                let rank_one = crack
-                    .rank_one_block(tess, law, &damage, b, &mut g)
+                let rank_one = rank_one_of(&solver, crack, tess, law, &damage, b, &mut g)
                     .map(|alpha| (alpha, g));
                 before.push((dofs.clone(), v, rank_one));
             }
@@ -1613,13 +1716,28 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                         released_moduli += term.abs();
                     }
                 }
-                if let Some(u) = update.as_mut() {
+                let mut g = Vec::new();
+                let new_rank_one = rank_one_of(&solver, crack, tess, law, &damage, b, &mut g);
+                if let Some(multiplier) = solver.multiplier_free_index(b) {
+                    // The augmented form: the block's change is its vector's, on the row of
+                    // its multiplier.
+                    let kept = update.as_mut().is_some_and(|u| {
+                        add_multiplier_change(
+                            u,
+                            &free_index,
+                            &q_unit,
+                            dofs,
+                            multiplier,
+                            old_rank_one.as_ref().map(|(a, g)| (*a, &g[..])),
+                            new_rank_one.map(|a| (a, &g[..])),
+                        )
+                    });
+                    if !kept {
+                        update = None;
+                    }
+                } else if let Some(u) = update.as_mut() {
                     // A rank-one block by its vector where it can, else by its DOFs.
-                    let mut g = Vec::new();
-                    let by_vector = match (
-                        old_rank_one,
-                        crack.rank_one_block(tess, law, &damage, b, &mut g),
-                    ) {
+                    let by_vector = match (old_rank_one, new_rank_one) {
                         (Some((alpha_old, g_old)), Some(alpha)) if *alpha_old == alpha => {
                             u.add_rank_one(&free_index, b, dofs, alpha, g_old, &g, &q_unit)
                         }
@@ -1718,6 +1836,10 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
     if tree.is_some() {
         // Marks a run whose updates used forward halves (the time is in "solve" and "update").
         timings.push(("forward halves", 0.0));
+    }
+    if solver.form() == SolverForm::Augmented {
+        // Marks a run on the augmented form.
+        timings.push(("augmented form", 0.0));
     }
     if let Some(z) = zone.as_ref() {
         report.zone_cps = z.member.iter().filter(|&&m| m).count();

@@ -13,6 +13,11 @@
 //! timings: `solve` holds the updated solutions' backward half-solves and the new DOFs'
 //! forward halves, `update` the capacitance systems and the kinematics' internal force that
 //! checks every updated solution, `law` the CP strains and the critical factor.
+//!
+//! `RBSM_FORM=augmented` factorizes the RBSM's first-neighbour augmented form
+//! (`SequentialOptions::form`; `assembled`, the default, the assembled stiffness); the first
+//! line gives both forms' factor values, and the run's CPU seconds (user + system, all
+//! threads) beside its wall time.
 
 use std::process::ExitCode;
 
@@ -23,6 +28,7 @@ use rbsm_fracture_benchmarks::brazilian::BrazilianDisc;
 use rbsm_fracture_benchmarks::strip::NotchedStrip;
 use rbsm_fracture_benchmarks::studies::Plan;
 use rbsm_fracture_benchmarks::{Loading, Material, Specimen};
+use rbsm_solver::{AugmentedSolver, LinearSolver, SolverForm};
 
 fn run(args: &[String]) -> Result<(), String> {
     let [id, what, s, events] = args else {
@@ -89,7 +95,28 @@ fn run(args: &[String]) -> Result<(), String> {
             .map_err(|_| format!("RBSM_DELTA = `{v}` is not a number"))?,
         None => 0.0,
     };
+    let form = match env("RBSM_FORM").as_deref() {
+        None | Some("assembled") => SolverForm::Assembled,
+        Some("augmented") => SolverForm::Augmented,
+        Some(other) => {
+            return Err(format!("RBSM_FORM = `{other}`: `assembled` or `augmented`"));
+        }
+    };
+    // Both forms' factor values (the symbolic analyses alone).
+    let solver_err = |e: rbsm_solver::SolverError| e.to_string();
+    let assembled_len = LinearSolver::try_new(kin.as_ref(), tess, &bcs, Default::default())
+        .map_err(solver_err)?
+        .factor_len();
+    let augmented_len = match SolverForm::default_for(kin.as_ref(), tess, &law) {
+        SolverForm::Augmented => Some(
+            AugmentedSolver::try_new(kin.as_ref(), tess, &bcs, Default::default())
+                .map_err(solver_err)?
+                .factor_len(),
+        ),
+        SolverForm::Assembled => None,
+    };
     let options = SequentialOptions {
+        form,
         load,
         displacement,
         elastic_cps,
@@ -102,19 +129,29 @@ fn run(args: &[String]) -> Result<(), String> {
         }),
         ..Default::default()
     };
-    let t = std::time::Instant::now();
+    let (t, cpu) = (std::time::Instant::now(), cpu_seconds());
     let (r, zone) =
         sequential::run_reporting(kin.as_ref(), tess, &law, &damage, &bcs, &options, |_, _| {
             Ok(())
         })
         .map_err(|e| e.to_string())?;
     let wall = t.elapsed().as_secs_f64();
+    let cpu = cpu_seconds().zip(cpu).map(|(b, a)| b - a);
     let n = r.steps.len().max(1) as f64;
     let worst = r
         .steps
         .iter()
         .map(|s| s.balance_error.abs())
         .fold(0.0, f64::max);
+    let on = if r.timings.iter().any(|(p, _)| *p == "augmented form") {
+        "augmented"
+    } else {
+        "assembled"
+    };
+    println!(
+        "form {on}; factor values assembled {assembled_len:?}, augmented {augmented_len:?}; CPU {}",
+        cpu.map_or("unknown".into(), |c| format!("{c:.2} s"))
+    );
     println!(
         "{id}, {what}, s = {s} mm, δ = {delta}: {} cells, {} events ({}), {} factorizations, {wall:.2} s ({:.2} ms per event); peak {:.3} N, D {:.5} N·mm, worst |W − U − D| / W {worst:.1e}",
         tess.cell_count(),
@@ -130,7 +167,11 @@ fn run(args: &[String]) -> Result<(), String> {
     }
     println!("{:>16} {:>9} {:>10}", "phase", "s", "ms/event");
     let mut sum = 0.0;
-    for (phase, secs) in r.timings.iter().filter(|(p, _)| *p != "forward halves") {
+    for (phase, secs) in r
+        .timings
+        .iter()
+        .filter(|(p, _)| *p != "forward halves" && *p != "augmented form")
+    {
         println!("{phase:>16} {secs:9.3} {:10.3}", 1e3 * secs / n);
         sum += secs;
     }
@@ -141,6 +182,18 @@ fn run(args: &[String]) -> Result<(), String> {
         1e3 * (wall - sum) / n
     );
     Ok(())
+}
+
+/// The process's CPU seconds so far (user and system, every thread), from `/proc/self/stat`
+/// (`None` where there is none); clock ticks taken as 100 per second, Linux's `USER_HZ`.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The fields after the command name (which may hold spaces) in parentheses.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i)?.parse::<f64>().ok();
+    // utime and stime are the 14th and 15th fields, the 12th and 13th after the name.
+    Some((ticks(11)? + ticks(12)?) / 100.0)
 }
 
 fn main() -> ExitCode {

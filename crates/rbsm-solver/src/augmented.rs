@@ -37,27 +37,26 @@
 //! [`rbsm_kinematics::beam_particle::BeamParticle::volumetric_vector_with`] with the facets'
 //! $1-\omega_f$), and [`AugmentedSolver::factorize`] refactorizes numerically.
 //!
-//! **Wiring into the cracking solver** (`rbsm_cracking::incremental`, not wired yet). For a symmetric
-//! secant (`Cracking::secant_symmetry` is `Symmetric`) and
-//! [`crate::SolverForm::default_for`] `== Augmented`: build one `AugmentedSolver::try_new(kin,
-//! tess, bcs, ordering)` instead of the [`crate::LinearSolver`]; per iteration call
-//! `assemble_with(|b, k| cracking.secant_block_values_into(tess, law, &damage, b, k), |b, g|
-//! rbsm.volumetric_vector_with(tess, law, &|f| damage.keep_of_facet(f), CellId((b - nf) as u32), g),
-//! bcs)` (`nf` the facet count; the facet blocks are the plain ones), then
-//! [`AugmentedSolver::factorize`], [`AugmentedFactor::solve_in_place`] on the system's `rhs`, and
-//! [`AugmentedSolver::dofs_from`]. $\boldsymbol\Lambda$ does not change with damage; $\mathbf K_s$
-//! loses the springs of broken facets, and a cell cut free makes it singular: the factorization
-//! or the residual check then fails, and the assembled form is the fallback. Newton's consistent
-//! tangent is non-symmetric and stays on the assembled pattern (LU).
+//! **In the cracking solver.** The sequentially linear analysis (`rbsm_cracking::sequential`,
+//! `SequentialOptions::form`) builds one `AugmentedSolver` instead of the
+//! [`crate::LinearSolver`] where the secant is symmetric and [`crate::SolverForm::default_for`]
+//! is `Augmented`, and assembles the secant with `assemble_with(|b, k|
+//! cracking.secant_block_values_into(tess, law, &damage, b, k), |b, g|
+//! cracking.rank_one_block(tess, law, &damage, b, g))` (the RBSM's
+//! [`rbsm_kinematics::beam_particle::BeamParticle::volumetric_vector_with`] with the facets'
+//! $1-\omega_f$, times the cell's stiffness factor), then [`AugmentedSolver::factorize`], keeps
+//! the factor across events ([`AugmentedFactor::into_values`],
+//! [`AugmentedSolver::factor_from_values`]) and solves with it
+//! ([`AugmentedFactor::solve_columns_in_place`]). $\boldsymbol\Lambda$ does not change with
+//! damage; $\mathbf K_s$ loses the springs of broken facets, and a cell cut free makes it
+//! singular, in both forms. The incremental solver (Newton) stays on the assembled pattern.
 
 use std::ops::Range;
 
 use faer::Side;
-use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::SymbolicSparseColMatRef;
 use faer::sparse::linalg::cholesky::{
-    CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymmetricOrdering,
-    factorize_symbolic_cholesky,
+    CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
 };
 use faer::{Mat, Par};
 use rayon::prelude::*;
@@ -399,6 +398,41 @@ impl AugmentedSolver {
         })
     }
 
+    /// Caches where every block entry goes in the matrix values, for repeated assemblies
+    /// ([`Pattern::cache_positions`]; the cracking solvers do this).
+    pub fn cache_positions(&mut self) {
+        self.pattern.cache_positions();
+    }
+
+    /// The augmented DOF of the multiplier of kinematics block `block`, if it is an
+    /// outer-product block (the kinematics' DOFs are `0..n`, the multipliers follow in block
+    /// order); with [`Pattern::free_index`] its free index.
+    pub fn multiplier_of(&self, block: usize) -> Option<DofId> {
+        self.outer
+            .contains(&block)
+            .then(|| DofId((self.n_q + block - self.outer.start) as u32))
+    }
+
+    /// A factor of this solver from values kept by [`AugmentedFactor::into_values`].
+    ///
+    /// # Errors
+    /// [`SolverError::PatternMismatch`] if the values are not an $\mathbf L\mathbf D\mathbf L^T$
+    /// of this solver's symbolic analysis.
+    pub fn factor_from_values(
+        &self,
+        values: crate::FactorValues,
+    ) -> Result<AugmentedFactor<'_>, SolverError> {
+        match values.0 {
+            crate::Numeric::Ldlt(l_values) if l_values.len() == self.symbolic.len_val() => {
+                Ok(AugmentedFactor {
+                    solver: self,
+                    l_values,
+                })
+            }
+            _ => Err(SolverError::PatternMismatch),
+        }
+    }
+
     /// The kinematics' DOF vector from an augmented solution `x` (free numbering) and the
     /// prescribed values.
     pub fn dofs_from(&self, x: &[f64], q_prescribed: Vec<f64>) -> Vec<f64> {
@@ -441,16 +475,33 @@ pub struct AugmentedFactor<'a> {
 impl AugmentedFactor<'_> {
     /// Overwrites `rhs` (the augmented free numbering: DOFs and multipliers) with the solution.
     pub fn solve_in_place(&self, rhs: &mut [f64]) {
+        self.solve_columns_in_place(rhs, 1);
+    }
+
+    /// Overwrites `rhs`, `columns` right-hand sides of one value per free augmented DOF each,
+    /// stored one after the other, with their solutions (one pass of the factor for all).
+    pub fn solve_columns_in_place(&self, rhs: &mut [f64], columns: usize) {
         let nf = self.solver.pattern.n_free;
-        assert_eq!(rhs.len(), nf, "one value per free augmented DOF");
-        let par = Par::Seq;
-        let sym = &self.solver.symbolic;
-        let mut x = Mat::<f64>::from_fn(nf, 1, |i, _| rhs[i]);
-        let ldlt = LdltRef::new(sym, &self.l_values);
-        let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(1, par));
-        ldlt.solve_in_place_with_conj(faer::Conj::No, x.as_mut(), par, MemStack::new(&mut mem));
-        for (i, r) in rhs.iter_mut().enumerate() {
-            *r = x[(i, 0)];
+        assert_eq!(
+            rhs.len(),
+            nf * columns,
+            "one value per free augmented DOF and column"
+        );
+        if columns == 0 {
+            return;
         }
+        let mut x = Mat::<f64>::from_fn(nf, columns, |i, j| rhs[j * nf + i]);
+        crate::ldlt_solve(&self.solver.symbolic, &self.l_values, &mut x, Par::Seq);
+        for (j, col) in rhs.chunks_exact_mut(nf).enumerate() {
+            for (i, r) in col.iter_mut().enumerate() {
+                *r = x[(i, j)];
+            }
+        }
+    }
+
+    /// The factor's values without the borrow of its solver (to keep it across calls;
+    /// [`AugmentedSolver::factor_from_values`]).
+    pub fn into_values(self) -> crate::FactorValues {
+        crate::FactorValues(crate::Numeric::Ldlt(self.l_values))
     }
 }

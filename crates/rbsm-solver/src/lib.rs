@@ -914,16 +914,7 @@ impl<'a> NumericFactor<'a> {
                     MemStack::new(&mut mem),
                 );
             }
-            (Numeric::Ldlt(l), SymbolicFactor::Cholesky(sym)) => {
-                let ldlt = faer::sparse::linalg::cholesky::LdltRef::new(sym, l);
-                let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(columns, par));
-                ldlt.solve_in_place_with_conj(
-                    faer::Conj::No,
-                    x.as_mut(),
-                    par,
-                    MemStack::new(&mut mem),
-                );
-            }
+            (Numeric::Ldlt(l), SymbolicFactor::Cholesky(sym)) => ldlt_solve(sym, l, &mut x, par),
             (Numeric::Lu(lu), _) => lu.solve_in_place(x.as_mut()),
             _ => unreachable!("the numeric factor matches its symbolic factor"),
         }
@@ -933,6 +924,14 @@ impl<'a> NumericFactor<'a> {
             }
         }
     }
+}
+
+/// Solves the columns of `x` in place with the $\mathbf L\mathbf D\mathbf L^T$ values `l` of
+/// `sym`.
+pub(crate) fn ldlt_solve(sym: &SymbolicCholesky<u32>, l: &[f64], x: &mut Mat<f64>, par: Par) {
+    let ldlt = faer::sparse::linalg::cholesky::LdltRef::new(sym, l);
+    let mut mem = MemBuffer::new(sym.solve_in_place_scratch::<f64>(x.ncols(), par));
+    ldlt.solve_in_place_with_conj(faer::Conj::No, x.as_mut(), par, MemStack::new(&mut mem));
 }
 
 /// The nested-dissection order of the cells expanded to the free DOFs: `(forward, inverse)` with

@@ -16,18 +16,18 @@ use crate::notched_strip::{Strip, strip};
 const CRACKING: [&str; 3] = ["spring-network", "rbsm", "fe-rbsm"];
 
 /// A specimen: its kinematics, laws, supports and reported load and displacement.
-struct Case {
-    tess: Tessellation,
-    kin: Box<dyn Kinematics>,
-    law: ElasticLaw,
-    damage: DamageLaw,
-    bcs: BoundaryConditions,
-    load: Vec<(DofId, f64)>,
-    displacement: Vec<(DofId, f64)>,
+pub(crate) struct Case {
+    pub(crate) tess: Tessellation,
+    pub(crate) kin: Box<dyn Kinematics>,
+    pub(crate) law: ElasticLaw,
+    pub(crate) damage: DamageLaw,
+    pub(crate) bcs: BoundaryConditions,
+    pub(crate) load: Vec<(DofId, f64)>,
+    pub(crate) displacement: Vec<(DofId, f64)>,
 }
 
 /// The notched strip at s = 5 mm (seed 1).
-fn strip_case(id: &str) -> Case {
+pub(crate) fn strip_case(id: &str) -> Case {
     let tess = strip(5.0, 1);
     let Strip {
         kin,
@@ -51,7 +51,7 @@ fn strip_case(id: &str) -> Case {
 /// A 200 × 50 mm beam (s = 5 mm, seed 2) in three-point bending: the cells nearest the two
 /// bottom corners held vertically (the left one horizontally too), the top cell nearest
 /// mid-span pushed down by 1 mm at λ = 1; the load is its reaction, the displacement its v.
-fn beam_case(id: &str) -> Case {
+pub(crate) fn beam_case(id: &str) -> Case {
     let d = Domain::try_rectangle(0.0, 0.0, 200.0, 50.0).unwrap();
     let tess = Tessellation::try_random(&d, &NucleiParams::new(5.0, 2)).unwrap();
     let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
@@ -75,13 +75,13 @@ fn beam_case(id: &str) -> Case {
 
 /// A run, the CP of each event (the CPs whose damage moved between the states the observer saw)
 /// and what its zone did.
-struct Traced {
-    result: IncrementalResult,
-    events: Vec<Vec<usize>>,
-    report: ZoneReport,
+pub(crate) struct Traced {
+    pub(crate) result: IncrementalResult,
+    pub(crate) events: Vec<Vec<usize>>,
+    pub(crate) report: ZoneReport,
 }
 
-fn trace(
+pub(crate) fn trace(
     case: &Case,
     tune: impl FnOnce(&mut SequentialOptions),
 ) -> Result<Traced, IncrementalError> {
@@ -128,7 +128,7 @@ fn trace(
 /// Asserts that two runs take the same events in the same order and trace the same curve:
 /// load factor, load, displacement, W, U and D at every event within 1e-9 of each quantity's
 /// largest modulus along the curve, and the same final damage.
-fn assert_same_run(what: &str, a: &Traced, b: &Traced) {
+pub(crate) fn assert_same_run(what: &str, a: &Traced, b: &Traced) {
     let (sa, sb) = (&a.result.steps, &b.result.steps);
     assert_eq!(sa.len(), sb.len(), "{what}: events");
     assert_eq!(a.events, b.events, "{what}: the events' CPs");
@@ -166,7 +166,7 @@ fn assert_same_run(what: &str, a: &Traced, b: &Traced) {
     }
 }
 
-fn check_balance(what: &str, t: &Traced) {
+pub(crate) fn check_balance(what: &str, t: &Traced) {
     for s in &t.result.steps {
         assert!(
             s.balance_error.abs() <= 1e-9,

@@ -5,6 +5,7 @@
 
 mod common;
 
+mod augmented;
 mod condensed;
 mod laws;
 mod nonproportional;
