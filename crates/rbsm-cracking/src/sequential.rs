@@ -128,6 +128,18 @@
 //! and curve at a cost that grows with the zone. [`SequentialOptions::delta`] takes every CP
 //! within $(1 + \delta)$ of the smallest critical factor in one event.
 //!
+//! # The RBSM's augmented form
+//! [`SequentialOptions::form`] `= Augmented` factorizes, for the RBSM with $\lambda > 0$, the
+//! quasi-definite first-neighbour matrix of [`rbsm_solver::augmented`] instead of the
+//! assembled secant stiffness: the springs' $\mathbf K_s(\omega)$, one pressure per cell with
+//! the row $\tilde{\mathbf g}_I = \sqrt{c_I k_0}\,\mathbf g_I(\omega)$ and the diagonal $-k_0$
+//! ($c_I = \varphi_I\lambda V_I$, $k_0 = 2\mu t$; eliminating the pressures gives the assembled
+//! matrix), as an $\mathbf L\mathbf D\mathbf L^T$. An event changes $\mathbf K_s$ on its
+//! facet's DOFs and the rows of its two cells' pressures there; the factor update takes both as
+//! plain slots (full columns: an $\mathbf L\mathbf D\mathbf L^T$ has no forward halves). The
+//! residual checks, the releases, the snaps and the balance are the assembled form's, from the
+//! displacements, so the run takes the assembled form's events to round-off.
+//!
 //! # Determinism
 //! The factorizations are sequential, the per-CP loops collect in CP order and the smallest
 //! factor is found sequentially: the same bits on any thread count.
@@ -217,7 +229,7 @@ pub struct SequentialOptions {
     /// each CP's damage law and stiffness factor; default none: one material, the run's damage
     /// law at every CP).
     pub phases: Option<std::sync::Arc<rbsm_material::CpMaterials>>,
-    /// The form of the secant matrix (module docs, "The RBSM's augmented form"; default
+    /// The form of the secant matrix (the module docs, "The RBSM's augmented form"; default
     /// [`SolverForm::Assembled`]): [`SolverForm::Augmented`] factorizes the RBSM's
     /// first-neighbour augmented form where it applies (a symmetric secant, every cell's
     /// coefficient $\varphi_I\lambda V_I > 0$: $\nu > 0$) and the assembled stiffness
