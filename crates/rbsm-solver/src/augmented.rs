@@ -281,6 +281,12 @@ impl AugmentedSolver {
         &self.timings
     }
 
+    /// The symbolic analysis (its permutation, for the tests that pin its bits).
+    #[cfg(test)]
+    pub(crate) fn symbolic(&self) -> &SymbolicCholesky<u32> {
+        &self.symbolic
+    }
+
     /// Assembles the augmented matrix and right-hand side with the kinematics' elastic values.
     ///
     /// # Errors
@@ -439,6 +445,12 @@ pub struct AugmentedFactor<'a> {
 }
 
 impl AugmentedFactor<'_> {
+    /// The factor's values (for the tests that pin their bits).
+    #[cfg(test)]
+    pub(crate) fn l_values(&self) -> &[f64] {
+        &self.l_values
+    }
+
     /// Overwrites `rhs` (the augmented free numbering: DOFs and multipliers) with the solution.
     pub fn solve_in_place(&self, rhs: &mut [f64]) {
         let nf = self.solver.pattern.n_free;

@@ -26,6 +26,8 @@
 //! and thread count).
 
 pub mod augmented;
+#[cfg(test)]
+mod bits;
 mod ordering;
 mod pattern;
 pub mod recovery;

@@ -13,6 +13,10 @@
 //!   It needs no graph partitioner, costs $O(n\log n)$, and the geometry gives separators of
 //!   $O(\sqrt n)$ cells, the optimal order for planar meshes.
 
+use std::sync::atomic::AtomicU64;
+use std::sync::atomic::Ordering::Relaxed;
+
+use rayon::prelude::*;
 use rbsm_geometry::Tessellation;
 
 /// Leaf size of the nested dissection (cells).
@@ -37,10 +41,10 @@ pub(crate) fn cell_graph(
     block_ptr: &[u32],
     block_dofs: &[u32],
 ) -> (Vec<u32>, Vec<u32>) {
+    use crate::pattern::par_csr;
     let nb = block_ptr.len() - 1;
-    // cell -> blocks (counting sort; a block is listed once per cell it touches).
-    let cells_of = |b: usize, out: &mut Vec<u32>| {
-        out.clear();
+    // Each block's cells (sorted, once each), in parallel.
+    let (bc_ptr, bc) = par_csr(nb, |b, out: &mut Vec<u32>| {
         out.extend(
             block_dofs[block_ptr[b] as usize..block_ptr[b + 1] as usize]
                 .iter()
@@ -48,37 +52,29 @@ pub(crate) fn cell_graph(
         );
         out.sort_unstable();
         out.dedup();
-    };
+    });
+    let block_cells = |b: u32| &bc[bc_ptr[b as usize] as usize..bc_ptr[b as usize + 1] as usize];
+    // Cell -> blocks (counting sort; a block is listed once per cell it touches).
     let mut ptr = vec![0u32; n_cells + 1];
-    let mut buf = Vec::new();
-    for b in 0..nb {
-        cells_of(b, &mut buf);
-        for &x in &buf {
-            ptr[x as usize + 1] += 1;
-        }
+    for &x in &bc {
+        ptr[x as usize + 1] += 1;
     }
     for k in 0..n_cells {
         ptr[k + 1] += ptr[k];
     }
     let mut pos: Vec<u32> = ptr[..n_cells].to_vec();
     let mut blocks = vec![0u32; ptr[n_cells] as usize];
-    for b in 0..nb {
-        cells_of(b, &mut buf);
-        for &x in &buf {
-            blocks[pos[x as usize] as usize] = b as u32;
+    for b in 0..nb as u32 {
+        for &x in block_cells(b) {
+            blocks[pos[x as usize] as usize] = b;
             pos[x as usize] += 1;
         }
     }
     drop(pos);
     // Neighbours, in chunks of cells (flat buffers, concatenated in order).
-    crate::pattern::par_csr(n_cells, |x, local: &mut Vec<u32>| {
+    par_csr(n_cells, |x, local: &mut Vec<u32>| {
         for &b in &blocks[ptr[x] as usize..ptr[x + 1] as usize] {
-            local.extend(
-                block_dofs[block_ptr[b as usize] as usize..block_ptr[b as usize + 1] as usize]
-                    .iter()
-                    .map(|&d| cell_of(d))
-                    .filter(|&y| y as usize != x),
-            );
+            local.extend(block_cells(b).iter().filter(|&&y| y as usize != x));
         }
         local.sort_unstable();
         local.dedup();
@@ -95,7 +91,6 @@ pub(crate) fn cell_graph(
 /// halves are independent and are ordered in parallel (`rayon::join`); their orders are
 /// concatenated in a fixed order, so the result does not depend on the thread count.
 pub(crate) fn nested_dissection_cells(tess: &Tessellation, gptr: &[u32], gadj: &[u32]) -> Vec<u32> {
-    use rayon::prelude::*;
     let n = tess.cell_count();
     let x = tess.nuclei();
     let lmax = (0..n)
@@ -112,6 +107,8 @@ pub(crate) fn nested_dissection_cells(tess: &Tessellation, gptr: &[u32], gadj: &
         gptr,
         gadj,
         lmax,
+        mark: (0..n).map(|_| AtomicU64::new(0)).collect(),
+        next_tag: AtomicU64::new(0),
     };
     let sorted = |axis: usize| {
         let mut v: Vec<u32> = (0..n as u32).collect();
@@ -124,11 +121,19 @@ pub(crate) fn nested_dissection_cells(tess: &Tessellation, gptr: &[u32], gadj: &
     order
 }
 
+/// Parts smaller than this are split on one thread (their halves in sequence).
+const ND_PAR_MIN: usize = 4096;
+
 struct NdContext<'a> {
     x: &'a [rbsm_geometry::Point2],
     gptr: &'a [u32],
     gadj: &'a [u32],
     lmax: f64,
+    /// Per cell, the tag of the last set it was put in: a set's membership is one load. Tags are
+    /// unique (`next_tag`), and a part only marks its own cells, so the halves processed in
+    /// parallel never see each other's sets: the result does not depend on the thread count.
+    mark: Vec<AtomicU64>,
+    next_tag: AtomicU64,
 }
 
 impl NdContext<'_> {
@@ -148,16 +153,26 @@ impl NdContext<'_> {
         &self.gadj[self.gptr[c as usize] as usize..self.gptr[c as usize + 1] as usize]
     }
 
-    /// Cells of `inner` with a neighbour in `outer` (`outer` sorted by id).
-    fn one_sided(&self, inner: &[u32], outer_sorted: &[u32]) -> Vec<u32> {
+    /// Marks `cells` as one new set; returns its tag.
+    fn mark_set(&self, cells: &[u32]) -> u64 {
+        let tag = self.next_tag.fetch_add(1, Relaxed) + 1;
+        for &c in cells {
+            self.mark[c as usize].store(tag, Relaxed);
+        }
+        tag
+    }
+
+    fn in_set(&self, c: u32, tag: u64) -> bool {
+        self.mark[c as usize].load(Relaxed) == tag
+    }
+
+    /// Cells of `inner` with a neighbour in `outer`.
+    fn one_sided(&self, inner: &[u32], outer: &[u32]) -> Vec<u32> {
+        let tag = self.mark_set(outer);
         inner
             .iter()
             .copied()
-            .filter(|&c| {
-                self.neighbours(c)
-                    .iter()
-                    .any(|y| outer_sorted.binary_search(y).is_ok())
-            })
+            .filter(|&c| self.neighbours(c).iter().any(|&y| self.in_set(y, tag)))
             .collect()
     }
 
@@ -182,12 +197,8 @@ impl NdContext<'_> {
                 while hi < len && self.coord(axis, list[hi]) <= cut + self.lmax {
                     hi += 1;
                 }
-                let mut low_win = list[lo..mid].to_vec();
-                let mut high_win = list[mid..hi].to_vec();
-                low_win.sort_unstable();
-                high_win.sort_unstable();
-                let low = self.one_sided(&list[lo..mid], &high_win);
-                let high = self.one_sided(&list[mid..hi], &low_win);
+                let low = self.one_sided(&list[lo..mid], &list[mid..hi]);
+                let high = self.one_sided(&list[mid..hi], &list[lo..mid]);
                 let sep = if low.len() <= high.len() { low } else { high };
                 if best.as_ref().is_none_or(|b| sep.len() < b.2.len()) {
                     best = Some((axis, mid, sep));
@@ -196,20 +207,29 @@ impl NdContext<'_> {
         }
         let (axis, mid, mut sep) = best.expect("a candidate cut");
         sep.sort_unstable();
-        let pivot = lists[axis][mid];
-        let in_sep = |c: &u32| sep.binary_search(c).is_ok();
-        let low_side = |c: u32| self.cmp(axis, c, pivot) == std::cmp::Ordering::Less;
+        // The low side is the cut list's cells before `mid`; the separator's mark overrides it.
+        let low_tag = self.mark_set(&lists[axis][..mid]);
+        let sep_tag = self.mark_set(&sep);
+        let keep = |c: u32, low: bool| {
+            let m = self.mark[c as usize].load(Relaxed);
+            if low {
+                m == low_tag
+            } else {
+                m != low_tag && m != sep_tag
+            }
+        };
         let split = |list: &[u32], low: bool| -> Vec<u32> {
-            list.iter()
-                .copied()
-                .filter(|c| low_side(*c) == low && !in_sep(c))
-                .collect()
+            if len > ND_PAR_MIN {
+                list.par_iter().copied().filter(|&c| keep(c, low)).collect()
+            } else {
+                list.iter().copied().filter(|&c| keep(c, low)).collect()
+            }
         };
         let first = [split(&lists[0], true), split(&lists[1], true)];
         let second = [split(&lists[0], false), split(&lists[1], false)];
         drop(lists);
         let (mut a, mut b) = (Vec::new(), Vec::new());
-        if len > 4096 {
+        if len > ND_PAR_MIN {
             rayon::join(
                 || self.dissect(first, &mut a),
                 || self.dissect(second, &mut b),

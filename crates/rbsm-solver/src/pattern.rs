@@ -13,6 +13,13 @@
 //!   same bits on any machine and thread count. (Entries are written through `AtomicU64` holding
 //!   `f64` bits; within a colour no two blocks touch the same entry, so these are plain loads and
 //!   stores, never contended.)
+//! * **Tiles.** A colour's blocks are spread over the whole mesh, so scattering colour after
+//!   colour streams the whole matrix once per colour. The assembly therefore runs tile by tile
+//!   (a tile: the blocks whose smallest DOF falls in one range of 4096 DOFs), each tile's blocks
+//!   in colour order with its entries in cache, the tiles in parallel; only the entries that
+//!   blocks of several tiles share wait for a second, colour-by-colour pass. Each entry still
+//!   receives its contributions in colour order: the values are the bits of the untiled
+//!   assembly (pinned by a test).
 
 use std::sync::atomic::{AtomicU64, Ordering as AtomicOrdering};
 
@@ -87,9 +94,96 @@ pub struct Pattern {
     block_dofs: Vec<u32>,
     /// Blocks of each colour, in increasing block order.
     colours: Vec<Vec<u32>>,
+    /// The tiled schedule of the assembly ([`Tiles`]).
+    tiles: Tiles,
     /// Where each block's stored entries go in the values, block after block in row-major
     /// block order (`u32::MAX` for an entry not stored), if cached ([`Pattern::cache_positions`]).
     positions: Option<(Vec<usize>, Vec<u32>)>,
+}
+
+/// DOFs per tile of the assembly (by a block's smallest DOF).
+const TILE_DOFS: u32 = 4096;
+
+/// The assembly's schedule in tiles: each block belongs to the tile of its smallest DOF (DOFs
+/// follow the cells' Hilbert numbering, so a tile is a compact patch); a DOF is *shared* if its
+/// blocks lie in more than one tile. An entry whose row or column is not shared receives all its
+/// contributions from the blocks of one tile: each tile sums them, its blocks in colour order,
+/// the tiles in parallel, with the tile's entries in cache. The entries of two shared DOFs (and
+/// the right-hand side of a shared DOF) are summed afterwards by the blocks that touch a shared
+/// DOF, colour after colour as in the untiled assembly. Every entry thus receives its
+/// contributions in colour order, as if all blocks were scattered colour by colour: the same bits.
+#[derive(Debug, Clone)]
+struct Tiles {
+    /// Tile → range of `order` (CSR).
+    ptr: Vec<u32>,
+    /// The blocks of each tile, by colour, then block.
+    order: Vec<u32>,
+    /// Per DOF: whether its blocks lie in more than one tile.
+    shared: Vec<bool>,
+    /// Per colour, the blocks with a shared DOF, in block order.
+    shared_colours: Vec<Vec<u32>>,
+}
+
+impl Tiles {
+    fn new(
+        n_dofs: usize,
+        block_ptr: &[u32],
+        block_dofs: &[u32],
+        colour_of: &[u8],
+        colours: &[Vec<u32>],
+    ) -> Self {
+        let nb = block_ptr.len() - 1;
+        let dofs = |b: usize| &block_dofs[block_ptr[b] as usize..block_ptr[b + 1] as usize];
+        let tile_of: Vec<u32> = (0..nb)
+            .into_par_iter()
+            .map(|b| dofs(b).iter().min().map_or(0, |&d| d / TILE_DOFS))
+            .collect();
+        let n_tiles = (n_dofs as u32).div_ceil(TILE_DOFS).max(1) as usize;
+        // Per DOF, the tile of its first block, and whether another block is elsewhere.
+        let mut first = vec![u32::MAX; n_dofs];
+        let mut shared = vec![false; n_dofs];
+        for b in 0..nb {
+            for &d in dofs(b) {
+                let f = &mut first[d as usize];
+                if *f == u32::MAX {
+                    *f = tile_of[b];
+                } else if *f != tile_of[b] {
+                    shared[d as usize] = true;
+                }
+            }
+        }
+        drop(first);
+        // Blocks by (tile, colour, block): a counting sort by tile of the blocks taken colour by
+        // colour (each colour in block order).
+        let mut ptr = vec![0u32; n_tiles + 1];
+        for &t in &tile_of {
+            ptr[t as usize + 1] += 1;
+        }
+        for t in 0..n_tiles {
+            ptr[t + 1] += ptr[t];
+        }
+        let mut pos: Vec<u32> = ptr[..n_tiles].to_vec();
+        let mut order = vec![0u32; nb];
+        for colour in colours {
+            for &b in colour {
+                let t = tile_of[b as usize] as usize;
+                order[pos[t] as usize] = b;
+                pos[t] += 1;
+            }
+        }
+        let mut shared_colours = vec![Vec::new(); colours.len()];
+        for b in 0..nb {
+            if dofs(b).iter().any(|&d| shared[d as usize]) {
+                shared_colours[colour_of[b] as usize].push(b as u32);
+            }
+        }
+        Self {
+            ptr,
+            order,
+            shared,
+            shared_colours,
+        }
+    }
 }
 
 impl Pattern {
@@ -205,6 +299,8 @@ impl Pattern {
         for b in 0..nb {
             colours[colour_of[b] as usize].push(b as u32);
         }
+        let tiles = Tiles::new(n_dofs, &block_ptr, &block_dofs, &colour_of, &colours);
+        drop(colour_of);
         Self {
             n_dofs,
             n_free,
@@ -214,6 +310,7 @@ impl Pattern {
             row_idx,
             block_ptr,
             block_dofs,
+            tiles,
             colours,
             positions: None,
         }
@@ -329,7 +426,10 @@ impl Pattern {
             let old = f64::from_bits(cell.load(AtomicOrdering::Relaxed));
             cell.store((old + v).to_bits(), AtomicOrdering::Relaxed);
         };
-        let scatter = |scratch: &mut Vec<f64>, b: u32| {
+        let shared = &self.tiles.shared;
+        // Scatters block `b`'s contributions to the entries of two shared DOFs and the
+        // right-hand side of shared DOFs (`late`), or to the others.
+        let scatter = |scratch: &mut Vec<f64>, b: u32, late: bool| {
             let dofs = &self.block_dofs
                 [self.block_ptr[b as usize] as usize..self.block_ptr[b as usize + 1] as usize];
             let m = dofs.len();
@@ -345,11 +445,16 @@ impl Pattern {
                 if fr == u32::MAX {
                     continue;
                 }
+                let shared_r = shared[dr as usize];
                 for (c, &dc) in dofs.iter().enumerate() {
                     let fc = self.free_index[dc as usize];
                     let v = scratch[r * m + c];
                     if fc == u32::MAX {
-                        add(&rhs[dr as usize], -v * q[dc as usize]);
+                        if shared_r == late {
+                            add(&rhs[dr as usize], -v * q[dc as usize]);
+                        }
+                    } else if (shared_r && shared[dc as usize]) != late {
+                        continue;
                     } else if let Some(p) = cached {
                         let at = p[r * m + c];
                         if at != u32::MAX {
@@ -361,15 +466,23 @@ impl Pattern {
                 }
             }
         };
-        for (k, colour) in self.colours.iter().enumerate() {
+        let tiles = &self.tiles;
+        (0..tiles.ptr.len() - 1)
+            .into_par_iter()
+            .for_each_init(Vec::new, |scratch, t| {
+                for &b in &tiles.order[tiles.ptr[t] as usize..tiles.ptr[t + 1] as usize] {
+                    scatter(scratch, b, false);
+                }
+            });
+        for (k, colour) in tiles.shared_colours.iter().enumerate() {
             if k == 128 {
                 // Blocks that did not fit the colour masks: sequential, in block order.
                 let mut scratch = Vec::new();
-                colour.iter().for_each(|&b| scatter(&mut scratch, b));
+                colour.iter().for_each(|&b| scatter(&mut scratch, b, true));
             } else {
                 colour
                     .par_iter()
-                    .for_each_init(Vec::new, |scratch, &b| scatter(scratch, b));
+                    .for_each_init(Vec::new, |scratch, &b| scatter(scratch, b, true));
             }
         }
         let values = values
