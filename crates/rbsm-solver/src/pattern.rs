@@ -41,6 +41,16 @@ pub(crate) fn par_csr<T: Copy + Send>(
     n: usize,
     fill: impl Fn(usize, &mut Vec<T>) + Sync,
 ) -> (Vec<u32>, Vec<T>) {
+    par_csr_with(n, |i, _: &mut (), list| fill(i, list))
+}
+
+/// As [`par_csr`], with a scratch state per chunk that `fill(item, state, list)` may keep from
+/// one item to the next (items of a chunk come in increasing order, each chunk from a fresh
+/// `S::default()`); the lists must not depend on it.
+pub(crate) fn par_csr_with<T: Copy + Send, S: Default>(
+    n: usize,
+    fill: impl Fn(usize, &mut S, &mut Vec<T>) + Sync,
+) -> (Vec<u32>, Vec<T>) {
     let chunks: Vec<(Vec<u32>, Vec<T>)> = (0..n.div_ceil(CSR_CHUNK))
         .into_par_iter()
         .map(|ch| {
@@ -48,9 +58,10 @@ pub(crate) fn par_csr<T: Copy + Send>(
             let mut lens = Vec::with_capacity(hi - lo);
             let mut flat = Vec::new();
             let mut buf = Vec::new();
+            let mut state = S::default();
             for i in lo..hi {
                 buf.clear();
-                fill(i, &mut buf);
+                fill(i, &mut state, &mut buf);
                 lens.push(u32::try_from(buf.len()).expect("fewer than 2^32 entries per list"));
                 flat.extend_from_slice(&buf);
             }
@@ -260,22 +271,42 @@ impl Pattern {
         let free_dofs: Vec<u32> = (0..n_dofs as u32)
             .filter(|&d| !prescribed[d as usize])
             .collect();
-        let (col_ptr, row_idx) = par_csr(free_dofs.len(), |k, rows: &mut Vec<u32>| {
-            let d = free_dofs[k];
-            let col = free_index[d as usize];
-            for &b in &dof_blocks[dof_ptr[d as usize] as usize..dof_ptr[d as usize + 1] as usize] {
-                for &r in
-                    &block_dofs[block_ptr[b as usize] as usize..block_ptr[b as usize + 1] as usize]
-                {
-                    let fr = free_index[r as usize];
-                    if fr != u32::MAX && (!lower_only || fr >= col) {
-                        rows.push(fr);
+        // A column's candidates are the free rows of its DOF's blocks, sorted; consecutive DOFs
+        // with the same blocks (a cell's DOFs, usually) share them (`state`: the last DOF's
+        // blocks and candidates), and the lower triangle is the candidates' tail from the column.
+        let (col_ptr, row_idx) = par_csr_with(
+            free_dofs.len(),
+            |k, state: &mut (Option<u32>, Vec<u32>), rows: &mut Vec<u32>| {
+                let d = free_dofs[k];
+                let col = free_index[d as usize];
+                let blocks_of = |d: u32| {
+                    &dof_blocks[dof_ptr[d as usize] as usize..dof_ptr[d as usize + 1] as usize]
+                };
+                let (last, cand) = state;
+                if last.is_none_or(|e| blocks_of(e) != blocks_of(d)) {
+                    cand.clear();
+                    for &b in blocks_of(d) {
+                        for &r in &block_dofs
+                            [block_ptr[b as usize] as usize..block_ptr[b as usize + 1] as usize]
+                        {
+                            let fr = free_index[r as usize];
+                            if fr != u32::MAX {
+                                cand.push(fr);
+                            }
+                        }
                     }
+                    cand.sort_unstable();
+                    cand.dedup();
                 }
-            }
-            rows.sort_unstable();
-            rows.dedup();
-        });
+                *last = Some(d);
+                let from = if lower_only {
+                    cand.partition_point(|&r| r < col)
+                } else {
+                    0
+                };
+                rows.extend_from_slice(&cand[from..]);
+            },
+        );
         drop((dof_ptr, dof_blocks, free_dofs));
 
         // Greedy colouring in block order (a bit mask of used colours per DOF; blocks that find
