@@ -19,7 +19,7 @@ commands:
       in target/fracture-runs/ so that an interrupted run resumes; with --quick the small
       meshes CI checks, into results/fracture-quick/, minutes), `--all` the paper's artefacts
       and then them
-  phases [--kinematics ID] [--cells N[,N...]] [--ordering nd|amd]
+  phases [--kinematics ID] [--cells N[,N...]] [--ordering nd|nd-cover|amd]
          [--form auto|assembled|augmented] [--refactorize]
       time the pipeline phase by phase (uniaxial tension, square of side sqrt(N) mm, s = 1 mm),
       one fresh release process per size; default sizes 1e4, 1e5, 1e6, kinematics fe-rbsm;

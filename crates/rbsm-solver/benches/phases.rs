@@ -58,6 +58,7 @@ fn bench(c: &mut Criterion) {
             });
             for (name, ord) in [
                 ("order-nd", FillOrdering::NestedDissection),
+                ("order-nd-cover", FillOrdering::NestedDissectionCover),
                 ("order-amd", FillOrdering::Amd),
             ] {
                 g.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {

@@ -183,7 +183,7 @@ impl AugmentedSolver {
         let nf = pattern.n_free;
         let perm = match ordering {
             FillOrdering::Amd => None,
-            FillOrdering::NestedDissection => {
+            FillOrdering::NestedDissection | FillOrdering::NestedDissectionCover => {
                 // Cell → multipliers (CSR).
                 let n_cells = tess.cell_count();
                 let mut mptr = vec![0u32; n_cells + 1];
@@ -202,6 +202,7 @@ impl AugmentedSolver {
                 Some(cell_dof_permutation(
                     tess,
                     &pattern,
+                    ordering,
                     |d| {
                         if (d as usize) < n_q {
                             d / nc

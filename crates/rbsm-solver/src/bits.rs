@@ -208,3 +208,38 @@ fn default_permutation_values_and_factor_keep_their_bits() {
         "one pinned row per mesh and kinematics"
     );
 }
+
+/// The minimum-vertex-cover separators order the same systems (the solves' residuals are
+/// checked) with less fill than the one-sided ones, for both forms.
+#[test]
+fn cover_separators_solve_with_less_fill() {
+    let law = ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap();
+    for (name, t) in meshes().into_iter().take(1) {
+        for kin_id in ["fe-rbsm", "rbsm"] {
+            let kin = rbsm_kinematics::lookup(kin_id)
+                .unwrap()
+                .build(&Default::default())
+                .unwrap();
+            let kin = kin.as_ref();
+            let bcs = bcs(kin, &t);
+            let fill = |ord| {
+                let s = crate::StaticSolver::try_new(kin, &t, &law, &bcs, ord).unwrap();
+                let sol = s.solve(kin, &t, &law, &bcs).unwrap();
+                (s.factor_len().unwrap(), sol)
+            };
+            let (nd, a) = fill(FillOrdering::NestedDissection);
+            let (cover, b) = fill(FillOrdering::NestedDissectionCover);
+            assert!(
+                (cover as f64) < 0.97 * nd as f64,
+                "{kin_id} on {name}: factor {cover} with covers against {nd}"
+            );
+            let scale = a.q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for (x, y) in a.q.iter().zip(&b.q) {
+                assert!(
+                    (x - y).abs() <= 1e-9 * scale,
+                    "{kin_id} on {name}: {x} against {y}"
+                );
+            }
+        }
+    }
+}

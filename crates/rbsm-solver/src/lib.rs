@@ -490,7 +490,9 @@ impl LinearSolver {
             Symmetry::Symmetric => {
                 let perm = match ordering {
                     FillOrdering::Amd => None,
-                    FillOrdering::NestedDissection => Some(dof_permutation(kin, tess, &pattern)),
+                    FillOrdering::NestedDissection | FillOrdering::NestedDissectionCover => {
+                        Some(dof_permutation(kin, tess, &pattern, ordering))
+                    }
                 };
                 let ord = match &perm {
                     None => SymmetricOrdering::Amd,
@@ -943,11 +945,13 @@ fn dof_permutation<K: Kinematics + ?Sized>(
     kin: &K,
     tess: &Tessellation,
     pattern: &Pattern,
+    ordering: FillOrdering,
 ) -> (Vec<u32>, Vec<u32>) {
     let nc = kin.dof_components().len() as u32;
     cell_dof_permutation(
         tess,
         pattern,
+        ordering,
         |d| d / nc,
         |c, out| {
             out.extend((0..nc).map(|m| nc * c + m));
@@ -957,20 +961,27 @@ fn dof_permutation<K: Kinematics + ?Sized>(
 
 /// The nested-dissection order of the cells of a pattern expanded to its free DOFs, for any
 /// numbering: `cell_of(dof)` is a DOF's cell, `dofs_of(cell, out)` appends a cell's DOFs (in the
-/// order they are to be eliminated). `(forward, inverse)`, `forward[new] = old` (free indices).
+/// order they are to be eliminated), `ordering` a nested dissection. `(forward, inverse)`,
+/// `forward[new] = old` (free indices).
 pub(crate) fn cell_dof_permutation(
     tess: &Tessellation,
     pattern: &Pattern,
+    ordering: FillOrdering,
     cell_of: impl Fn(u32) -> u32 + Sync,
     dofs_of: impl Fn(u32, &mut Vec<u32>),
 ) -> (Vec<u32>, Vec<u32>) {
-    let (gptr, gadj) = ordering::cell_graph(
+    let (gptr, gadj) = crate::ordering::cell_graph(
         tess.cell_count(),
         cell_of,
         pattern.block_ptr(),
         pattern.block_dofs(),
     );
-    let cells = ordering::nested_dissection_cells(tess, &gptr, &gadj);
+    let cells = crate::ordering::nested_dissection_cells(
+        tess,
+        &gptr,
+        &gadj,
+        ordering == FillOrdering::NestedDissectionCover,
+    );
     drop((gptr, gadj));
     let mut fwd = Vec::with_capacity(pattern.n_free);
     let mut buf = Vec::new();

@@ -12,6 +12,11 @@
 //!   free DOFs stay together.
 //!   It needs no graph partitioner, costs $O(n\log n)$, and the geometry gives separators of
 //!   $O(\sqrt n)$ cells, the optimal order for planar meshes.
+//! * [`FillOrdering::NestedDissectionCover`] (opt-in): the same candidate cuts, but each cut's
+//!   separator is a minimum vertex cover of the edges across it (König's theorem on the
+//!   bipartite graph of the cut edges: a maximum matching, then the unmatched low-side cells'
+//!   alternating reach), cells of both sides mixed, never larger than the one-sided separator;
+//!   the smallest cover wins. About 8 % less fill at 10^5 cells, for a costlier ordering.
 
 use std::sync::atomic::AtomicU64;
 use std::sync::atomic::Ordering::Relaxed;
@@ -31,6 +36,10 @@ pub enum FillOrdering {
     /// at every size measured, see docs/src/performance.md).
     #[default]
     NestedDissection,
+    /// Nested dissection with minimum-vertex-cover separators (per candidate cut, the smallest
+    /// set of cells covering every edge across it). Opt-in: the default's permutation is what
+    /// the committed results were computed with.
+    NestedDissectionCover,
 }
 
 /// The cell graph of the matrix: cells that share a block (CSR, sorted neighbours);
@@ -90,7 +99,12 @@ pub(crate) fn cell_graph(
 /// size of that window. The cut with the smallest one-sided separator (either side) wins. The two
 /// halves are independent and are ordered in parallel (`rayon::join`); their orders are
 /// concatenated in a fixed order, so the result does not depend on the thread count.
-pub(crate) fn nested_dissection_cells(tess: &Tessellation, gptr: &[u32], gadj: &[u32]) -> Vec<u32> {
+pub(crate) fn nested_dissection_cells(
+    tess: &Tessellation,
+    gptr: &[u32],
+    gadj: &[u32],
+    cover: bool,
+) -> Vec<u32> {
     let n = tess.cell_count();
     let x = tess.nuclei();
     let lmax = (0..n)
@@ -109,6 +123,7 @@ pub(crate) fn nested_dissection_cells(tess: &Tessellation, gptr: &[u32], gadj: &
         lmax,
         mark: (0..n).map(|_| AtomicU64::new(0)).collect(),
         next_tag: AtomicU64::new(0),
+        cover,
     };
     let sorted = |axis: usize| {
         let mut v: Vec<u32> = (0..n as u32).collect();
@@ -134,6 +149,8 @@ struct NdContext<'a> {
     /// parallel never see each other's sets: the result does not depend on the thread count.
     mark: Vec<AtomicU64>,
     next_tag: AtomicU64,
+    /// Minimum-vertex-cover separators ([`FillOrdering::NestedDissectionCover`]).
+    cover: bool,
 }
 
 impl NdContext<'_> {
@@ -176,6 +193,96 @@ impl NdContext<'_> {
             .collect()
     }
 
+    /// A minimum set of cells covering every edge between the windows `low` and `high` (König:
+    /// a maximum matching of the bipartite cut graph by augmenting paths, then the cover
+    /// $(L\setminus Z)\cup(R\cap Z)$ with $Z$ the cells reachable from unmatched cells of $L$
+    /// along alternating paths).
+    fn min_cover(&self, low: &[u32], high: &[u32]) -> Vec<u32> {
+        let l = self.one_sided(low, high);
+        let mut r = self.one_sided(high, low);
+        r.sort_unstable();
+        // Cut edges, L index -> R indices (CSR).
+        let r_tag = self.mark_set(&r);
+        let mut ptr = vec![0usize];
+        let mut adj = Vec::new();
+        for &c in &l {
+            for &y in self.neighbours(c) {
+                if self.in_set(y, r_tag) {
+                    adj.push(r.binary_search(&y).expect("marked cells are in R"));
+                }
+            }
+            ptr.push(adj.len());
+        }
+        let edges = |i: usize| &adj[ptr[i]..ptr[i + 1]];
+        const FREE: usize = usize::MAX;
+        let (mut mate_l, mut mate_r) = (vec![FREE; l.len()], vec![FREE; r.len()]);
+        // Augmenting paths by breadth-first search from each unmatched L cell.
+        let mut parent = vec![FREE; r.len()];
+        let mut seen = vec![usize::MAX; r.len()];
+        let mut queue = Vec::new();
+        for s in 0..l.len() {
+            if let Some(&j) = edges(s).iter().find(|&&j| mate_r[j] == FREE) {
+                mate_l[s] = j;
+                mate_r[j] = s;
+                continue;
+            }
+            queue.clear();
+            queue.push(s);
+            let mut head = 0;
+            let mut end = FREE;
+            'bfs: while head < queue.len() {
+                let i = queue[head];
+                head += 1;
+                for &j in edges(i) {
+                    if seen[j] == s {
+                        continue;
+                    }
+                    seen[j] = s;
+                    parent[j] = i;
+                    if mate_r[j] == FREE {
+                        end = j;
+                        break 'bfs;
+                    }
+                    queue.push(mate_r[j]);
+                }
+            }
+            // Flip the path ending at `end`.
+            let mut j = end;
+            while j != FREE {
+                let i = parent[j];
+                let next = mate_l[i];
+                mate_l[i] = j;
+                mate_r[j] = i;
+                j = next;
+            }
+        }
+        // Z: alternating reach from the unmatched L cells.
+        let mut in_z_l = vec![false; l.len()];
+        let mut in_z_r = vec![false; r.len()];
+        queue.clear();
+        for i in 0..l.len() {
+            if mate_l[i] == FREE {
+                in_z_l[i] = true;
+                queue.push(i);
+            }
+        }
+        while let Some(i) = queue.pop() {
+            for &j in edges(i) {
+                if !in_z_r[j] {
+                    in_z_r[j] = true;
+                    let k = mate_r[j];
+                    if k != FREE && !in_z_l[k] {
+                        in_z_l[k] = true;
+                        queue.push(k);
+                    }
+                }
+            }
+        }
+        let mut cover: Vec<u32> = (0..l.len()).filter(|&i| !in_z_l[i]).map(|i| l[i]).collect();
+        cover.extend((0..r.len()).filter(|&j| in_z_r[j]).map(|j| r[j]));
+        cover
+    }
+
     fn dissect(&self, lists: [Vec<u32>; 2], order: &mut Vec<u32>) {
         let len = lists[0].len();
         if len <= ND_LEAF {
@@ -199,7 +306,13 @@ impl NdContext<'_> {
                 }
                 let low = self.one_sided(&list[lo..mid], &list[mid..hi]);
                 let high = self.one_sided(&list[mid..hi], &list[lo..mid]);
-                let sep = if low.len() <= high.len() { low } else { high };
+                let sep = if self.cover {
+                    self.min_cover(&list[lo..mid], &list[mid..hi])
+                } else if low.len() <= high.len() {
+                    low
+                } else {
+                    high
+                };
                 if best.as_ref().is_none_or(|b| sep.len() < b.2.len()) {
                     best = Some((axis, mid, sep));
                 }

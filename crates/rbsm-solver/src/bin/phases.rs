@@ -13,7 +13,7 @@
 //! file.
 //!
 //! ```text
-//! phases [--kinematics ID] [--cells N] [--ordering nd|amd] [--form auto|assembled|augmented]
+//! phases [--kinematics ID] [--cells N] [--ordering nd|nd-cover|amd] [--form auto|assembled|augmented]
 //!        [--refactorize] [--sampler grid|plain] [--nuclei-only] [--seed S] [--machine]
 //! ```
 
@@ -71,7 +71,8 @@ fn parse() -> Result<Args, String> {
                 a.ordering = match value("--ordering")?.as_str() {
                     "nd" => FillOrdering::NestedDissection,
                     "amd" => FillOrdering::Amd,
-                    o => return Err(format!("--ordering {o}: use `nd` or `amd`")),
+                    "nd-cover" => FillOrdering::NestedDissectionCover,
+                    o => return Err(format!("--ordering {o}: use `nd`, `nd-cover` or `amd`")),
                 }
             }
             "--form" => {
@@ -103,7 +104,7 @@ fn parse() -> Result<Args, String> {
             }
             "--machine" => a.machine = true,
             "--help" | "-h" => {
-                return Err("usage: phases [--kinematics ID] [--cells N] [--ordering nd|amd] [--form auto|assembled|augmented] [--refactorize] [--sampler grid|plain] [--nuclei-only] [--seed S] [--machine]".into());
+                return Err("usage: phases [--kinematics ID] [--cells N] [--ordering nd|nd-cover|amd] [--form auto|assembled|augmented] [--refactorize] [--sampler grid|plain] [--nuclei-only] [--seed S] [--machine]".into());
             }
             other => return Err(format!("unknown argument `{other}`")),
         }
