@@ -271,34 +271,43 @@ impl Pattern {
         let free_dofs: Vec<u32> = (0..n_dofs as u32)
             .filter(|&d| !prescribed[d as usize])
             .collect();
-        // A column's candidates are the free rows of its DOF's blocks, sorted; consecutive DOFs
-        // with the same blocks (a cell's DOFs, usually) share them (`state`: the last DOF's
-        // blocks and candidates), and the lower triangle is the candidates' tail from the column.
+        // A column is the free rows of its DOF's blocks from the column on, sorted. Consecutive
+        // DOFs with the same blocks (a cell's DOFs, usually) share the sorted candidates
+        // (`state`: the DOF they were gathered for, and them); a lower-triangle column is their
+        // tail from the column on. A DOF that shares nothing sorts its lower rows only.
+        let blocks_of =
+            |d: u32| &dof_blocks[dof_ptr[d as usize] as usize..dof_ptr[d as usize + 1] as usize];
+        let gather = |d: u32, min: u32, out: &mut Vec<u32>| {
+            for &b in blocks_of(d) {
+                for &r in
+                    &block_dofs[block_ptr[b as usize] as usize..block_ptr[b as usize + 1] as usize]
+                {
+                    let fr = free_index[r as usize];
+                    if fr != u32::MAX && fr >= min {
+                        out.push(fr);
+                    }
+                }
+            }
+            out.sort_unstable();
+            out.dedup();
+        };
         let (col_ptr, row_idx) = par_csr_with(
             free_dofs.len(),
             |k, state: &mut (Option<u32>, Vec<u32>), rows: &mut Vec<u32>| {
                 let d = free_dofs[k];
                 let col = free_index[d as usize];
-                let blocks_of = |d: u32| {
-                    &dof_blocks[dof_ptr[d as usize] as usize..dof_ptr[d as usize + 1] as usize]
-                };
                 let (last, cand) = state;
-                if last.is_none_or(|e| blocks_of(e) != blocks_of(d)) {
-                    cand.clear();
-                    for &b in blocks_of(d) {
-                        for &r in &block_dofs
-                            [block_ptr[b as usize] as usize..block_ptr[b as usize + 1] as usize]
-                        {
-                            let fr = free_index[r as usize];
-                            if fr != u32::MAX {
-                                cand.push(fr);
-                            }
-                        }
+                let same = |e: u32| blocks_of(e) == blocks_of(d);
+                if !last.is_some_and(same) {
+                    if !free_dofs.get(k + 1).is_some_and(|&e| same(e)) {
+                        *last = None;
+                        gather(d, if lower_only { col } else { 0 }, rows);
+                        return;
                     }
-                    cand.sort_unstable();
-                    cand.dedup();
+                    cand.clear();
+                    gather(d, 0, cand);
+                    *last = Some(d);
                 }
-                *last = Some(d);
                 let from = if lower_only {
                     cand.partition_point(|&r| r < col)
                 } else {
