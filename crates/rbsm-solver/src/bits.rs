@@ -2,8 +2,9 @@
 //! right-hand side, and the factor values, hashed on a few meshes for the FE-RBSM (assembled
 //! form, Cholesky) and the RBSM (augmented form, LDLᵀ). The committed results depend on these
 //! through round-off (and on the event sequences of cracking), so a speed-up of the ordering,
-//! the pattern or the assembly must leave every hash unchanged; the pinned values were computed
-//! before those passes were parallelised.
+//! the pattern or the assembly must leave every hash unchanged. The pinned values are those of
+//! a plain colour-by-colour scatter and a dissection by sorted windows, which the committed
+//! results were computed with.
 
 use rbsm_geometry::{Domain, Hole, NucleiParams, Outline, Point2, Tessellation};
 use rbsm_kinematics::Component;
@@ -128,8 +129,8 @@ fn default_permutation_values_and_factor_keep_their_bits() {
             got.push((name, kin, h));
         }
     }
-    // Computed before the ordering, pattern and assembly were parallelised further (1 and 2
-    // threads gave the same rows).
+    // The rows of a colour-by-colour scatter and a sorted-window dissection (1 and 2 threads
+    // give the same rows).
     let pinned: [(&str, &str, [u64; 4]); 6] = [
         (
             "square 72",
