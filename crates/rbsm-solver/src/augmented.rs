@@ -182,7 +182,7 @@ impl AugmentedSolver {
         let nf = pattern.n_free;
         let perm = match ordering {
             FillOrdering::Amd => None,
-            FillOrdering::NestedDissection => {
+            FillOrdering::NestedDissection | FillOrdering::NestedDissectionCover => {
                 // Cell → multipliers (CSR).
                 let n_cells = tess.cell_count();
                 let mut mptr = vec![0u32; n_cells + 1];
@@ -201,6 +201,7 @@ impl AugmentedSolver {
                 Some(cell_dof_permutation(
                     tess,
                     &pattern,
+                    ordering,
                     |d| {
                         if (d as usize) < n_q {
                             d / nc
@@ -278,6 +279,12 @@ impl AugmentedSolver {
     /// Seconds spent on `pattern` and `order` (ordering plus symbolic analysis).
     pub fn timings(&self) -> &[(&'static str, f64)] {
         &self.timings
+    }
+
+    /// The symbolic analysis (its permutation, for the tests that pin its bits).
+    #[cfg(test)]
+    pub(crate) fn symbolic(&self) -> &SymbolicCholesky<u32> {
+        &self.symbolic
     }
 
     /// Assembles the augmented matrix and right-hand side with the kinematics' elastic values.
@@ -473,6 +480,12 @@ pub struct AugmentedFactor<'a> {
 }
 
 impl AugmentedFactor<'_> {
+    /// The factor's values (for the tests that pin their bits).
+    #[cfg(test)]
+    pub(crate) fn l_values(&self) -> &[f64] {
+        &self.l_values
+    }
+
     /// Overwrites `rhs` (the augmented free numbering: DOFs and multipliers) with the solution.
     pub fn solve_in_place(&self, rhs: &mut [f64]) {
         self.solve_columns_in_place(rhs, 1);
