@@ -6,9 +6,9 @@
 //! with plain RSA), on domains with and without holes, with and without a boundary margin, and
 //! for several seeds and sizes.
 
-use rbsm_geometry::{
-    Domain, Hole, Nuclei, NucleiParams, Outline, Point2, Sampler, generate_nuclei_with,
-};
+mod common;
+use common::plate_with_holes;
+use rbsm_geometry::{Domain, Nuclei, NucleiParams, Outline, Point2, Sampler, generate_nuclei_with};
 
 fn fnv(nuclei: &Nuclei) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -32,29 +32,6 @@ fn fnv(nuclei: &Nuclei) -> u64 {
 
 fn square(side: f64) -> Domain {
     Domain::try_rectangle(0.0, 0.0, side, side).unwrap()
-}
-
-fn plate_with_holes() -> Domain {
-    Domain::try_new(
-        Outline::Rectangle {
-            min: Point2::new(0.0, 0.0),
-            max: Point2::new(60.0, 30.0),
-        },
-        vec![
-            Hole::Circle {
-                centre: Point2::new(20.0, 15.0),
-                radius: 5.0,
-            },
-            Hole::Polygon {
-                vertices: vec![
-                    Point2::new(40.0, 10.0),
-                    Point2::new(48.0, 12.0),
-                    Point2::new(44.0, 20.0),
-                ],
-            },
-        ],
-    )
-    .unwrap()
 }
 
 fn l_shape() -> Domain {

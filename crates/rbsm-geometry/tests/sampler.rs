@@ -7,6 +7,8 @@
 //! over the uncovered region (say one that drew cells of different sizes with equal
 //! probability) shifts the nearest-neighbour distribution by far more.
 
+mod common;
+use common::plate_with_holes;
 use rbsm_geometry::{
     Domain, Hole, Nuclei, NucleiParams, Outline, Point2, Sampler, generate_nuclei_with,
 };
@@ -291,29 +293,6 @@ fn l_shape() -> Domain {
             ],
         },
         vec![],
-    )
-    .unwrap()
-}
-
-fn plate_with_holes() -> Domain {
-    Domain::try_new(
-        Outline::Rectangle {
-            min: Point2::new(0.0, 0.0),
-            max: Point2::new(60.0, 30.0),
-        },
-        vec![
-            Hole::Circle {
-                centre: Point2::new(20.0, 15.0),
-                radius: 5.0,
-            },
-            Hole::Polygon {
-                vertices: vec![
-                    Point2::new(40.0, 10.0),
-                    Point2::new(48.0, 12.0),
-                    Point2::new(44.0, 20.0),
-                ],
-            },
-        ],
     )
     .unwrap()
 }
