@@ -608,9 +608,6 @@ fn add_multiplier_change(
     true
 }
 
-/// Work of the straight path from `(q0, f0)` to `(q1, f1)` by the trapezoid rule.
-/// The energy a relaxation at fixed loads releases from the event's state `q_b` (internal
-/// force with the new damage `f_b`) to the new equilibrium `q_a` (`f_a`):
 /// The seconds of an event's finer phases, reported after the coarse ones in the result's
 /// `timings` under names with a `/` (each is part of the coarse phase its name starts with).
 #[derive(Default)]
@@ -654,6 +651,8 @@ impl FinePhases {
     }
 }
 
+/// The energy a relaxation at fixed loads releases from the event's state `q_b` (internal
+/// force with the new damage `f_b`) to the new equilibrium `q_a` (`f_a`):
 /// ½ (q_b − q_a)·(f_b − f_a), plus the work of the secant's skew part ½ (q_a·f_b − q_b·f_a)
 /// where it is not `symmetric`.
 fn relaxation_release(q_b: &[f64], q_a: &[f64], f_b: &[f64], f_a: &[f64], symmetric: bool) -> f64 {
@@ -666,6 +665,7 @@ fn relaxation_release(q_b: &[f64], q_a: &[f64], f_b: &[f64], f_a: &[f64], symmet
     0.5 * (sym + skew)
 }
 
+/// Work of the straight path from `(q0, f0)` to `(q1, f1)` by the trapezoid rule.
 fn trapezoid(q0: &[f64], f0: &[f64], q1: &[f64], f1: &[f64]) -> f64 {
     (0..q0.len())
         .map(|d| 0.5 * (f0[d] + f1[d]) * (q1[d] - q0[d]))
