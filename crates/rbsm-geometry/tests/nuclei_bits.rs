@@ -7,8 +7,8 @@
 //! for several seeds and sizes.
 
 mod common;
-use common::plate_with_holes;
-use rbsm_geometry::{Domain, Nuclei, NucleiParams, Outline, Point2, Sampler, generate_nuclei_with};
+use common::{l_shape, plate_with_holes};
+use rbsm_geometry::{Domain, Nuclei, NucleiParams, Sampler, generate_nuclei_with};
 
 fn fnv(nuclei: &Nuclei) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -32,23 +32,6 @@ fn fnv(nuclei: &Nuclei) -> u64 {
 
 fn square(side: f64) -> Domain {
     Domain::try_rectangle(0.0, 0.0, side, side).unwrap()
-}
-
-fn l_shape() -> Domain {
-    Domain::try_new(
-        Outline::Polygon {
-            vertices: vec![
-                Point2::new(0.0, 0.0),
-                Point2::new(50.0, 0.0),
-                Point2::new(50.0, 25.0),
-                Point2::new(25.0, 25.0),
-                Point2::new(25.0, 50.0),
-                Point2::new(0.0, 50.0),
-            ],
-        },
-        vec![],
-    )
-    .unwrap()
 }
 
 fn hash(domain: &Domain, s: f64, seed: u64, margin: f64, sampler: Sampler) -> u64 {

@@ -8,7 +8,7 @@
 //! probability) shifts the nearest-neighbour distribution by far more.
 
 mod common;
-use common::plate_with_holes;
+use common::{l_shape, plate_with_holes};
 use rbsm_geometry::{
     Domain, Hole, Nuclei, NucleiParams, Outline, Point2, Sampler, generate_nuclei_with,
 };
@@ -277,26 +277,9 @@ fn tiled_with_threads(domain: &Domain, params: &NucleiParams, threads: usize) ->
         .install(|| generate_nuclei_with(domain, params, Sampler::Tiled).unwrap())
 }
 
-/// An L-shaped polygon (50 mm legs, 25 mm wide) and a plate with a circular and a triangular
-/// hole: at s = 0.5 mm both span many tiles, some wholly outside Ω_h (the L's missing quadrant,
-/// 25 mm, holds whole tiles of 6.4 mm).
-fn l_shape() -> Domain {
-    Domain::try_new(
-        Outline::Polygon {
-            vertices: vec![
-                Point2::new(0.0, 0.0),
-                Point2::new(50.0, 0.0),
-                Point2::new(50.0, 25.0),
-                Point2::new(25.0, 25.0),
-                Point2::new(25.0, 50.0),
-                Point2::new(0.0, 50.0),
-            ],
-        },
-        vec![],
-    )
-    .unwrap()
-}
-
+/// The domains of `common`, an L-shaped polygon (50 mm legs, 25 mm wide) and a plate with a
+/// circular and a triangular hole: at s = 0.5 mm both span many tiles, some wholly outside Ω_h
+/// (the L's missing quadrant, 25 mm, holds whole tiles of 6.4 mm).
 #[test]
 fn tiled_sampler_is_the_same_for_any_thread_count_and_valid_on_every_domain() {
     let margin = 0.25;

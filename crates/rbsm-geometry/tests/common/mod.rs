@@ -26,3 +26,21 @@ pub fn plate_with_holes() -> Domain {
     )
     .unwrap()
 }
+
+/// An L-shaped polygon with 50 mm legs, 25 mm wide.
+pub fn l_shape() -> Domain {
+    Domain::try_new(
+        Outline::Polygon {
+            vertices: vec![
+                Point2::new(0.0, 0.0),
+                Point2::new(50.0, 0.0),
+                Point2::new(50.0, 25.0),
+                Point2::new(25.0, 25.0),
+                Point2::new(25.0, 50.0),
+                Point2::new(0.0, 50.0),
+            ],
+        },
+        vec![],
+    )
+    .unwrap()
+}
