@@ -380,7 +380,12 @@ impl DamageSpec {
 /// kind = "incremental"
 /// control = "opening"          # or "load-factor", "dissipation", "sequential" (no steps:
 ///                              #   sequentially linear; keys teeth_damage = 20,
-///                              #   teeth_stress = 20, max_drop = 1.5, max_update = 240)
+///                              #   teeth_stress = 20, max_drop = 1.5, max_update = 240,
+///                              #   delta = 0, process_zone = 2 (default none))
+/// implex = false               # not sequential: retry a step Newton ran out of iterations on
+///                              #   from an IMPL-EX predictor
+/// local_control = false        # dissipation only: retry it under the control of the CP
+///                              #   that snaps back
 /// a = [50.0, 40.0]             # opening only: the nuclei nearest a and b;
 /// b = [50.0, 60.0]             #   the controlled quantity is value(b) - value(a)
 /// component = "v"              # opening only: "u" or "v"
@@ -457,6 +462,26 @@ pub struct IncrementalSpec {
     /// secant matrix is refactorized (0: at every event); default 240.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_update: Option<usize>,
+    /// `sequential`: every CP whose critical load factor lies within $(1 + \delta)$ of the
+    /// smallest enters the same event (finite, ≥ 0); default 0, one CP an event.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta: Option<f64>,
+    /// `sequential`: run the events on a process zone, the CPs whose critical load factor is
+    /// at most this times the event's (finite, ≥ 1), the far field checked every 50 events
+    /// with a margin of 0.05 and a rollback where it would have cracked first (the per-step
+    /// files' displacements recomputed by one solve per saved step); default none, every event
+    /// on the whole model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub process_zone: Option<f64>,
+    /// Not `sequential`: retry a step whose Newton attempt ran out of iterations from an
+    /// IMPL-EX predictor (the damage extrapolated from the last two steps); default false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub implex: Option<bool>,
+    /// `dissipation`: retry a step whose Newton attempt ran out of iterations with the
+    /// equivalent strain of the CP that snaps back as its control, the load factor free;
+    /// default false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub local_control: Option<bool>,
     /// The largest step (the step grows by 1.5 after two easy steps); default `step`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_step: Option<f64>,
@@ -1431,6 +1456,14 @@ impl Case {
     }
 }
 
+/// Refuses the first of `keys` that is given (`true`) with `why(key)`, naming `[analysis] key`.
+fn refuse_given(keys: &[(&str, bool)], why: impl Fn(&str) -> String) -> Result<(), CliError> {
+    match keys.iter().find(|(_, given)| *given) {
+        Some((key, _)) => Err(CliError::invalid(format!("[analysis] {key}"), why(key))),
+        None => Ok(()),
+    }
+}
+
 /// Checks `[material.damage]` against `[analysis]` and the numbers of an incremental analysis,
 /// and fills its defaults (`max_step`, `stop_load_fraction`).
 fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
@@ -1463,19 +1496,17 @@ fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
         ControlSpec::Dissipation => " N·mm",
     };
     if a.control == ControlSpec::Sequential {
-        for (key, given) in [
-            ("step", a.step.is_some()),
-            ("max_step", a.max_step.is_some()),
-        ] {
-            if given {
-                return Err(CliError::invalid(
-                    format!("[analysis] {key}"),
-                    format!(
-                        "control = \"sequential\" has no steps (every event is one CP's next tooth); remove `{key}`"
-                    ),
-                ));
-            }
-        }
+        refuse_given(
+            &[
+                ("step", a.step.is_some()),
+                ("max_step", a.max_step.is_some()),
+            ],
+            |key| {
+                format!(
+                    "control = \"sequential\" has no steps (every event is one CP's next tooth); remove `{key}`"
+                )
+            },
+        )?;
         for (key, value) in [
             ("teeth_damage", a.teeth_damage),
             ("teeth_stress", a.teeth_stress),
@@ -1487,14 +1518,32 @@ fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
                 ));
             }
         }
-        if let Some(m) = a.max_drop
-            && !(m.is_finite() && m > 1.0)
-        {
-            return Err(CliError::invalid(
-                "[analysis] max_drop",
-                format!("max_drop = {} must be finite and > 1", Num(m)),
-            ));
+        for (key, value, least, strict) in [
+            ("max_drop", a.max_drop, 1.0, true),
+            ("delta", a.delta, 0.0, false),
+            ("process_zone", a.process_zone, 1.0, false),
+        ] {
+            if let Some(v) = value
+                && !(v.is_finite() && if strict { v > least } else { v >= least })
+            {
+                let bound = if strict { ">" } else { "≥" };
+                return Err(CliError::invalid(
+                    format!("[analysis] {key}"),
+                    format!("{key} = {} must be finite and {bound} {least}", Num(v)),
+                ));
+            }
         }
+        refuse_given(
+            &[
+                ("implex", a.implex.is_some()),
+                ("local_control", a.local_control.is_some()),
+            ],
+            |key| {
+                format!(
+                    "`{key}` retries a Newton step; control = \"sequential\" has no iterations: remove `{key}`"
+                )
+            },
+        )?;
         if !damage {
             return Err(CliError::invalid(
                 "[analysis] control",
@@ -1502,22 +1551,33 @@ fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
             ));
         }
     } else {
-        for (key, given) in [
-            ("teeth_damage", a.teeth_damage.is_some()),
-            ("teeth_stress", a.teeth_stress.is_some()),
-            ("max_drop", a.max_drop.is_some()),
-            ("max_update", a.max_update.is_some()),
-        ] {
-            if given {
-                return Err(CliError::invalid(
-                    format!("[analysis] {key}"),
-                    format!(
-                        "`{key}` belongs to control = \"sequential\"; control = \"{}\" follows the law itself",
-                        a.control.name()
-                    ),
-                ));
-            }
-        }
+        let control = a.control.name();
+        refuse_given(
+            &[
+                ("teeth_damage", a.teeth_damage.is_some()),
+                ("teeth_stress", a.teeth_stress.is_some()),
+                ("max_drop", a.max_drop.is_some()),
+                ("max_update", a.max_update.is_some()),
+                ("delta", a.delta.is_some()),
+                ("process_zone", a.process_zone.is_some()),
+            ],
+            |key| {
+                format!(
+                    "`{key}` belongs to control = \"sequential\"; control = \"{control}\" follows the law itself"
+                )
+            },
+        )?;
+        refuse_given(
+            &[(
+                "local_control",
+                a.local_control.is_some() && a.control != ControlSpec::Dissipation,
+            )],
+            |key| {
+                format!(
+                    "`{key}` belongs to control = \"dissipation\", whose control stays monotonic through a step controlled by one CP; control = \"{control}\" cannot take it"
+                )
+            },
+        )?;
         let Some(step) = a.step else {
             return Err(CliError::invalid(
                 "[analysis] step",
@@ -1597,21 +1657,19 @@ fn resolve_analysis(case: &mut Case) -> Result<(), CliError> {
             }
         }
         ControlSpec::LoadFactor | ControlSpec::Dissipation | ControlSpec::Sequential => {
-            for (key, given) in [
-                ("a", a.a.is_some()),
-                ("b", a.b.is_some()),
-                ("component", a.component.is_some()),
-            ] {
-                if given {
-                    return Err(CliError::invalid(
-                        format!("[analysis] {key}"),
-                        format!(
-                            "`{key}` belongs to control = \"opening\"; control = \"{}\" takes no points",
-                            a.control.name()
-                        ),
-                    ));
-                }
-            }
+            let control = a.control.name();
+            refuse_given(
+                &[
+                    ("a", a.a.is_some()),
+                    ("b", a.b.is_some()),
+                    ("component", a.component.is_some()),
+                ],
+                |key| {
+                    format!(
+                        "`{key}` belongs to control = \"opening\"; control = \"{control}\" takes no points"
+                    )
+                },
+            )?;
         }
     }
     Ok(())

@@ -35,6 +35,7 @@
 
 use std::fmt::Write as _;
 
+use rbsm_cracking::condensed::{ProcessZone, ZoneReport};
 use rbsm_cracking::incremental::{
     self, Control, IncrementalError, IncrementalOptions, StepRecord, StepState,
 };
@@ -232,6 +233,8 @@ pub fn set_up(
     options.final_value = spec.final_value;
     options.stop_load_fraction = spec.stop_load_fraction;
     options.max_steps = spec.max_steps;
+    options.implex = spec.implex.unwrap_or(options.implex);
+    options.local_control = spec.local_control.unwrap_or(options.local_control);
     options.displacement = load.iter().map(|&d| (d, 1.0 / n)).collect();
     options.load = load.into_iter().map(|d| (d, 1.0)).collect();
     let sequential = (spec.control == ControlSpec::Sequential).then(|| {
@@ -241,6 +244,11 @@ pub fn set_up(
             teeth_stress: spec.teeth_stress.unwrap_or(defaults.teeth_stress),
             max_drop: spec.max_drop.unwrap_or(defaults.max_drop),
             max_update: spec.max_update.unwrap_or(defaults.max_update),
+            delta: spec.delta.unwrap_or(defaults.delta),
+            condense: spec.process_zone.map(|factor| ProcessZone {
+                factor,
+                ..ProcessZone::default()
+            }),
             final_value: spec.final_value,
             stop_load_fraction: spec.stop_load_fraction,
             max_events: spec.max_steps,
@@ -461,13 +469,46 @@ pub fn describe(kin: &dyn Kinematics, spec: &IncrementalSpec, l: &Loading) -> St
             l.longest_cp
         ),
     };
-    let steps = match &l.sequential {
+    let mut steps = match &l.sequential {
         Some(o) => format!(
             "saw-tooth of {} damage and {} stress levels, largest stiffness drop {}, factor updated on up to {} DOFs",
             o.teeth_damage, o.teeth_stress, o.max_drop, o.max_update
         ),
         None => format!("step {:e}", spec.step.unwrap_or(f64::NAN)),
     };
+    if let Some(o) = &l.sequential {
+        if o.delta > 0.0 {
+            let _ = write!(
+                steps,
+                ", every CP within 1 + delta = {} of the smallest critical load factor in one event",
+                num::g(1.0 + o.delta)
+            );
+        }
+        if let Some(z) = &o.condense {
+            let _ = write!(
+                steps,
+                ", events on a process zone of factor {} (far field checked every {} events, margin {})",
+                num::g(z.factor),
+                z.check_every,
+                num::g(z.margin)
+            );
+        }
+    } else {
+        let retries: Vec<&str> = [
+            (l.options.implex, "IMPL-EX"),
+            (l.options.local_control, "local control"),
+        ]
+        .into_iter()
+        .filter_map(|(on, what)| on.then_some(what))
+        .collect();
+        if !retries.is_empty() {
+            let _ = write!(
+                steps,
+                ", a step Newton runs out of iterations on retried by {}",
+                retries.join(", then ")
+            );
+        }
+    }
     format!(
         "  {}: incremental, control {control}, {steps}; load = reaction of `{}` ({} nuclei) in {}; {lengths}",
         kin.id(),
@@ -512,6 +553,37 @@ pub struct IncrementalSummary {
     pub negative_release_cps: Option<usize>,
     /// The steps with per-step files.
     pub saved_steps: Vec<usize>,
+    /// What the process zone did (`process_zone` given).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub process_zone: Option<ZoneSummary>,
+}
+
+/// What the process zone of a sequentially linear run did, in `summary.json`
+/// ([`rbsm_cracking::condensed::ZoneReport`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct ZoneSummary {
+    /// Events solved on the zone alone (retraced ones included).
+    pub zone_events: usize,
+    /// Events solved on the whole model (the far field's checks included).
+    pub full_events: usize,
+    /// Returns to a checkpoint.
+    pub rollbacks: usize,
+    /// Events retraced after the rollbacks.
+    pub retraced: usize,
+    /// The zone's CPs at the end.
+    pub zone_cps: usize,
+}
+
+impl From<ZoneReport> for ZoneSummary {
+    fn from(r: ZoneReport) -> Self {
+        Self {
+            zone_events: r.zone_events,
+            full_events: r.full_events,
+            rollbacks: r.rollbacks,
+            retraced: r.retraced,
+            zone_cps: r.zone_cps,
+        }
+    }
 }
 
 /// What one kinematics' incremental run left.
@@ -586,9 +658,42 @@ struct Saver<'a> {
     kept: Vec<KeptStep>,
     /// A mesostructure: the per-CP materials, and the cells' phases and aggregates.
     phases: Option<(Arc<CpMaterials>, Vec<usize>, Vec<i64>)>,
+    /// With a process zone, whose observer sees the zone's rows only: the conditions and
+    /// options that recompute a saved state's whole displacements.
+    zone: Option<(&'a BoundaryConditions, &'a SequentialOptions)>,
 }
 
 impl Saver<'_> {
+    /// The whole model's displacements of a state: `q` itself, or with a process zone
+    /// recomputed from the CP histories and the load factor (one secant solve,
+    /// [`sequential::state_displacements`]).
+    fn whole<'q>(
+        &self,
+        history: &[CpHistory],
+        load_factor: f64,
+        q: &'q [f64],
+    ) -> Result<std::borrow::Cow<'q, [f64]>, CliError> {
+        let Some((bcs, options)) = self.zone else {
+            return Ok(q.into());
+        };
+        sequential::state_displacements(
+            self.kin,
+            self.tess,
+            self.law,
+            bcs,
+            history,
+            load_factor,
+            options,
+        )
+        .map(Into::into)
+        .map_err(|source| CliError::Incremental {
+            kinematics: self.kin.id().to_owned(),
+            source,
+            hint: "; recomputing a saved step's displacements off the process zone".to_owned(),
+        })
+    }
+
+    /// Writes the files of one step; `q` the whole model's ([`Saver::whole`]).
     fn save(
         &mut self,
         step: usize,
@@ -797,12 +902,13 @@ impl Recorder<'_> {
         ));
         let save_now = r.step.is_multiple_of(self.save_every);
         if save_now {
+            let q = self.saver.whole(st.history, r.load_factor, st.q)?;
             self.saver.save(
                 r.step,
                 st.contact_points,
                 &self.lengths,
                 st.history,
-                st.q,
+                &q,
                 st.dissipated_per_cp,
             )?;
         }
@@ -864,6 +970,11 @@ pub fn run_model(
                     crate::meso::cell_phase_indices(tess, problem.aggregates.as_deref());
                 (m, phase, aggregate)
             }),
+            zone: loading
+                .sequential
+                .as_ref()
+                .filter(|o| o.condense.is_some())
+                .map(|o| (bcs, o)),
         },
         progress,
         cps: Vec::new(),
@@ -883,13 +994,22 @@ pub fn run_model(
         })
     };
     let hook = progress.solver_hook(id);
+    let mut zone = None;
     let result = match &loading.sequential {
         Some(options) => {
             let options = SequentialOptions {
                 progress: hook,
                 ..options.clone()
             };
-            sequential::run(kin, tess, law, &damage, bcs, &options, observe)
+            sequential::run_reporting(kin, tess, law, &damage, bcs, &options, observe).map(
+                |(res, report)| {
+                    zone = options
+                        .condense
+                        .is_some()
+                        .then(|| ZoneSummary::from(report));
+                    res
+                },
+            )
         }
         None => {
             let options = IncrementalOptions {
@@ -944,21 +1064,21 @@ pub fn run_model(
         cps,
         lengths,
         records,
-        last,
+        mut last,
         peak,
         peak_load,
         peak_step,
         ..
     } = rec;
     if let Some(p) = peak {
-        saver.save(
-            p.step,
-            &cps,
-            &lengths,
-            &p.history,
-            &p.q,
-            &p.dissipated_per_cp,
-        )?;
+        let q = saver.whole(&p.history, p.load_factor, &p.q)?;
+        saver.save(p.step, &cps, &lengths, &p.history, &q, &p.dissipated_per_cp)?;
+    }
+    // The last state is the outcome's (`cells.csv`, the Python module's displacements).
+    if saver.zone.is_some() {
+        last.q = saver
+            .whole(&last.history, last.load_factor, &last.q)?
+            .into_owned();
     }
     saver.save(
         last.step,
@@ -1011,6 +1131,7 @@ pub fn run_model(
         factorizations: records.iter().map(|r| r.factorizations).sum(),
         negative_release_cps: negative,
         saved_steps: saver.saved.clone(),
+        process_zone: zone,
     };
     let mut records = records;
     records.insert(0, UNLOADED);

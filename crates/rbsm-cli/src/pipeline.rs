@@ -1356,10 +1356,12 @@ pub fn list_text() -> String {
          \x20              control = \"load-factor\" | \"dissipation\" (N·mm per step)\n\
          \x20              | \"opening\" (a = [x, y], b = [x, y], component = \"u\" | \"v\")\n\
          \x20              | \"sequential\" (no steps: one CP damaged per event; teeth_damage = 20,\n\
-         \x20                teeth_stress = 20, max_drop = 1.5, max_update = 240),\n\
+         \x20                teeth_stress = 20, max_drop = 1.5, max_update = 240, delta = 0,\n\
+         \x20                process_zone = none | factor ≥ 1),\n\
          \x20              step (not for sequential), max_step = step, final, stop_load_fraction = 0.01\n\
          \x20              (without final), max_steps = 10000, load = <part>, load_component = \"u\" | \"v\",\n\
-         \x20              save_every = 10\n\
+         \x20              save_every = 10, implex = false (not for sequential),\n\
+         \x20              local_control = false (dissipation only)\n\
          \nDamage laws ([material.damage] law = ..., with an incremental analysis):\n\
          \x20 lattice-damage  f_t (MPa), G_F (N/mm), coh = 2, ec = 10, softening = \"exponential\" | \"linear\"\n",
     );

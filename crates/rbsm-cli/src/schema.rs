@@ -287,6 +287,10 @@ pub static SCHEMA: &[Entry] = &[
     key(ANALYSIS, INC, "teeth_stress", INTEGER, Rule("20 with `sequential`, refused otherwise"), "", "`sequential`: the stress levels of the saw-tooth along the softening branch (≥ 1)."),
     key(ANALYSIS, INC, "max_drop", FLOAT, Rule("1.5 with `sequential`, refused otherwise"), "", "`sequential`: the largest stiffness ratio between two teeth (> 1)."),
     key(ANALYSIS, INC, "max_update", INTEGER, Rule("240 with `sequential`, refused otherwise"), "", "`sequential`: the most free DOFs the kept factorization is updated on before the secant matrix is refactorized (0: at every event)."),
+    key(ANALYSIS, INC, "delta", FLOAT, Rule("0 with `sequential`, refused otherwise"), "", "`sequential`: every CP whose critical load factor lies within (1 + δ) of the smallest enters the same event (finite, ≥ 0); 0 takes the critical CP alone."),
+    key(ANALYSIS, INC, "process_zone", FLOAT, Rule("none with `sequential`, refused otherwise"), "", "`sequential`: run the events on a process zone, the CPs whose critical load factor is at most this times the event's (finite, ≥ 1), the far field checked every 50 events with a margin of 0.05 and rolled back to where it would have cracked first: the same events at a cost that grows with the zone, the displacements of the per-step files recomputed by one solve per saved step; none solves every event on the whole model."),
+    key(ANALYSIS, INC, "implex", BOOL, Rule("false, refused with `sequential`"), "", "Retry a step whose Newton attempt ran out of iterations from an IMPL-EX predictor (the damage extrapolated from the last two steps)."),
+    key(ANALYSIS, INC, "local_control", BOOL, Rule("false with `dissipation`, refused otherwise"), "", "`dissipation`: retry a step whose Newton attempt ran out of iterations with the equivalent strain of the CP that snaps back as its control, the load factor free."),
     // [mesostructure]
     variant(MESOSTRUCTURE, "random", "Circular aggregates of a grading curve placed by take and place, largest first, up to an area fraction (`aggregates.csv` records them)."),
     key(MESOSTRUCTURE, Some("random"), "grading", Choice(&["fuller", "sieve"]), Required, "", "Fuller's curve P(d) = (d/d_max)^q between d_min and d_max, or a sieve table."),
@@ -1150,13 +1154,19 @@ mod tests {
                 (
                     ANALYSIS,
                     INC,
-                    key @ ("teeth_damage" | "teeth_stress" | "max_drop" | "max_update"),
+                    key @ ("teeth_damage" | "teeth_stress" | "max_drop" | "max_update" | "delta"
+                    | "process_zone"),
                 ) => {
                     let d = rbsm_cracking::sequential::SequentialOptions::default();
                     let value = match key {
                         "teeth_damage" => d.teeth_damage.to_string(),
                         "teeth_stress" => d.teeth_stress.to_string(),
                         "max_drop" => d.max_drop.to_string(),
+                        "delta" => d.delta.to_string(),
+                        "process_zone" => {
+                            assert_eq!(d.condense, None, "{what}");
+                            "none".to_owned()
+                        }
                         _ => d.max_update.to_string(),
                     };
                     assert!(
@@ -1170,6 +1180,39 @@ mod tests {
                         m.contains("belongs to control = \"sequential\""),
                         "{what}: {m}"
                     );
+                }
+                (ANALYSIS, INC, key @ ("implex" | "local_control")) => {
+                    let d = rbsm_cracking::incremental::IncrementalOptions::new(
+                        rbsm_cracking::incremental::Control::LoadFactor,
+                        0.01,
+                    );
+                    let default = if key == "implex" {
+                        d.implex
+                    } else {
+                        d.local_control
+                    };
+                    assert!(rule.starts_with(&format!("{default}")), "{what}");
+                    let dissipation = incremental("load-factor", "dissipation");
+                    assert!(
+                        resolve(&format!("{dissipation}{key} = true\n")).is_ok(),
+                        "{what}"
+                    );
+                    let seq = incremental("control = \"load-factor\"\nstep = 0.01", sequential);
+                    let m = resolve(&format!("{seq}{key} = true\n")).unwrap_err();
+                    assert!(
+                        m.contains(&format!("`{key}` retries a Newton step")),
+                        "{what}: {m}"
+                    );
+                    let load_factor = resolve(&format!("{}{key} = true\n", text_of(ANALYSIS, INC)));
+                    if key == "implex" {
+                        assert!(load_factor.is_ok(), "{what}");
+                    } else {
+                        let m = load_factor.unwrap_err();
+                        assert!(
+                            m.contains("belongs to control = \"dissipation\""),
+                            "{what}: {m}"
+                        );
+                    }
                 }
                 _ => panic!("no explicit check of the rule of {what}: add one here"),
             }

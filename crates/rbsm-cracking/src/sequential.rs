@@ -879,6 +879,46 @@ pub fn run<K: Kinematics + ?Sized>(
     run_reporting(kin, tess, law, damage_law, bcs, options, observer).map(|(r, _)| r)
 }
 
+/// The whole model's displacements $\mathbf q = \lambda\hat{\mathbf q}(\omega)$ of a
+/// sequentially linear state: the unit-load solution of the secant stiffness under the damage of
+/// `history` (one assembly and factorization in `options`' form and ordering, on its phases,
+/// refined as an event's solve is), scaled by the load factor `load_factor`. With a process
+/// zone ([`SequentialOptions::condense`]) the observer sees a record's displacements on the
+/// zone's rows only (zero elsewhere) except at full events; this recovers them everywhere from
+/// the record's CP histories and load factor, equal to the uncondensed run's to round-off.
+///
+/// # Errors
+/// [`IncrementalError::ConstantLoad`] with [`SequentialOptions::constant`] (the state is then
+/// not a multiple of one solution), [`IncrementalError::CannotCrack`],
+/// [`IncrementalError::Option`] (phases that do not fit), [`IncrementalError::Solver`].
+pub fn state_displacements<K: Kinematics + ?Sized>(
+    kin: &K,
+    tess: &Tessellation,
+    law: &ElasticLaw,
+    bcs: &BoundaryConditions,
+    history: &[CpHistory],
+    load_factor: f64,
+    options: &SequentialOptions,
+) -> Result<Vec<f64>, IncrementalError> {
+    if options.constant.is_some() {
+        return Err(IncrementalError::ConstantLoad {
+            what: "a state under a constant load is not a multiple of one unit-load solution"
+                .into(),
+        });
+    }
+    tess.keep_facet_geometry();
+    let crack = cracking_of(kin)?;
+    let phases = options.phases.as_deref();
+    check_phases(kin, crack, phases)?;
+    let cps = kin.contact_points(tess);
+    let secant = secant_matrix(kin, tess, law, bcs, crack, options)?;
+    let mut solver =
+        SecantSolver::with_secant(crack, tess, law, bcs, &cps, secant).with_phases(phases);
+    let omega: Vec<f64> = history.iter().map(|h| h.omega).collect();
+    let q_hat = solver.unit_solution(&omega)?;
+    Ok(q_hat.iter().map(|v| load_factor * v).collect())
+}
+
 /// The state a rollback returns to: right after a full event's record, before its event.
 struct Checkpoint {
     steps: usize,

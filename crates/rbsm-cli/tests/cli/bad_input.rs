@@ -334,6 +334,88 @@ fn bad_incremental_analysis_keys_are_named() {
         ),
         &["[analysis] max_drop", "max_drop = 1 must be finite and > 1"],
     );
+    // The cracking solvers' opt-in options: a bad value named with the value, a key of
+    // another control named with that control.
+    let sequential_with = |key: &str| {
+        with("step = 0.0005\n", "").replace(
+            "control = \"load-factor\"",
+            &format!("control = \"sequential\"\n{key}"),
+        )
+    };
+    for (name, key, expect) in [
+        (
+            "inc-delta-negative",
+            "delta = -0.01",
+            "delta = -0.01 must be finite and ≥ 0",
+        ),
+        (
+            "inc-delta-nan",
+            "delta = nan",
+            "delta = NaN must be finite and ≥ 0",
+        ),
+        (
+            "inc-delta-inf",
+            "delta = inf",
+            "delta = inf must be finite and ≥ 0",
+        ),
+        (
+            "inc-zone-below-one",
+            "process_zone = 0.5",
+            "process_zone = 0.5 must be finite and ≥ 1",
+        ),
+        (
+            "inc-zone-nan",
+            "process_zone = nan",
+            "process_zone = NaN must be finite and ≥ 1",
+        ),
+    ] {
+        let k = key.split(' ').next().unwrap();
+        refused(
+            name,
+            &sequential_with(key),
+            &[&format!("[analysis] {k}"), expect],
+        );
+    }
+    for key in ["implex = true", "local_control = false"] {
+        let k = key.split(' ').next().unwrap();
+        refused(
+            &format!("inc-{k}-with-sequential"),
+            &sequential_with(key),
+            &[
+                &format!("[analysis] {k}"),
+                &format!("`{k}` retries a Newton step; control = \"sequential\" has no iterations"),
+            ],
+        );
+    }
+    for key in ["delta = 0.01", "process_zone = 2.0"] {
+        let k = key.split(' ').next().unwrap();
+        refused(
+            &format!("inc-{k}-without-sequential"),
+            &with("step = 0.0005", &format!("step = 0.0005\n{key}")),
+            &[
+                &format!("[analysis] {k}"),
+                &format!("`{k}` belongs to control = \"sequential\"; control = \"load-factor\""),
+            ],
+        );
+    }
+    refused(
+        "inc-local-control-with-load-factor",
+        &with("step = 0.0005", "step = 0.0005\nlocal_control = true"),
+        &[
+            "[analysis] local_control",
+            "`local_control` belongs to control = \"dissipation\"",
+            "control = \"load-factor\" cannot take it",
+        ],
+    );
+    refused(
+        "inc-implex-not-bool",
+        &with("step = 0.0005", "step = 0.0005\nimplex = 1"),
+        // The tagged `[analysis]` table: serde names the table and the value, not the key.
+        &[
+            "[analysis]",
+            "invalid type: integer `1`, expected a boolean",
+        ],
+    );
     refused(
         "inc-teeth-without-sequential",
         &with("step = 0.0005", "step = 0.0005\nteeth_damage = 5"),

@@ -588,18 +588,22 @@ fn an_incremental_run_under_dissipation_control_reaches_its_final_energy() {
     assert!(!dir.path("out/spring-network.pvd").exists(), "no VTU asked");
 }
 
+/// `case` (the [`CRACKING`] square) under `control = "sequential"`: 10 + 10 teeth, no steps,
+/// no `final`, per-step files every 200 events.
+fn sequential(case: &str) -> String {
+    case.replace(
+        "control = \"load-factor\"",
+        "control = \"sequential\"\nteeth_damage = 10\nteeth_stress = 10",
+    )
+    .replace("step = 0.0005\n", "")
+    .replace("final = 0.004\n", "")
+    .replace("save_every = 4", "save_every = 200")
+}
+
 #[test]
 fn a_sequentially_linear_run_traces_the_whole_curve_and_balances() {
     let dir = Scratch::new("incremental-sequential");
-    let case = CRACKING
-        .replace(
-            "control = \"load-factor\"",
-            "control = \"sequential\"\nteeth_damage = 10\nteeth_stress = 10",
-        )
-        .replace("step = 0.0005\n", "")
-        .replace("final = 0.004\n", "")
-        .replace("save_every = 4", "save_every = 200")
-        .replace("vtu = true", "vtu = false");
+    let case = sequential(&CRACKING.replace("vtu = true", "vtu = false"));
     let path = dir.case("case.toml", &case);
     let o = rbsm(&["check", &path]);
     let (out, err) = texts(&o);
@@ -637,6 +641,198 @@ fn a_sequentially_linear_run_traces_the_whole_curve_and_balances() {
     let inc = &summary["models"][0]["incremental"];
     assert_eq!(inc["control"], "sequential");
     assert_eq!(inc["stop_reason"], "load_fraction");
+}
+
+/// The `[analysis]` options of the sequentially linear solver reach it: `delta` takes
+/// near-simultaneous CPs in one event, `process_zone` runs the events on a process zone and
+/// gives the events, the curve and the per-step files of the run without it.
+#[test]
+fn the_sequential_keys_delta_and_process_zone_reach_the_solver() {
+    let dir = Scratch::new("sequential-keys");
+    let base = sequential(&CRACKING.replace("vtu = true", "vtu = false"))
+        .replace(
+            "teeth_stress = 10",
+            "teeth_stress = 10\nstop_load_fraction = 0.05",
+        )
+        .replace("save_every = 200", "save_every = 37");
+    let with = |key: &str| base.replace("teeth_stress = 10", &format!("teeth_stress = 10\n{key}"));
+    let run = |name: &str, case: &str| {
+        let path = dir.case(&format!("{name}.toml"), case);
+        let o = rbsm(&["run", &path, "--out", &dir.arg(name), "-q"]);
+        assert!(o.status.success(), "{name}: {}", texts(&o).1);
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.path(&format!("{name}/summary.json"))).unwrap(),
+        )
+        .unwrap();
+        let steps = Csv::read(&dir.path(&format!("{name}/spring-network.steps.csv")));
+        (summary, steps)
+    };
+    // `check` shows the options the solver was given.
+    let path = dir.case("both.toml", &with("delta = 0.01\nprocess_zone = 1.05"));
+    let o = rbsm(&["check", &path]);
+    let (out, err) = texts(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        out.contains("every CP within 1 + delta = 1.01 of the smallest critical load factor in one event, events on a process zone of factor 1.05 (far field checked every 50 events, margin 0.05)"),
+        "{out}"
+    );
+    let o = rbsm(&["check", &dir.case("plain.toml", &base)]);
+    let (out, _) = texts(&o);
+    assert!(
+        !out.contains("delta") && !out.contains("process zone"),
+        "{out}"
+    );
+
+    let (plain_summary, plain) = run("plain", &base);
+    let (delta_summary, delta) = run("delta", &with("delta = 0.01"));
+    let (zone_summary, zone) = run("zone", &with("process_zone = 1.05"));
+    for s in [&plain_summary, &delta_summary, &zone_summary] {
+        assert_eq!(
+            s["models"][0]["incremental"]["stop_reason"],
+            "load_fraction"
+        );
+    }
+    // δ = 0.01: fewer events (measured 251 against 378), each balanced to round-off.
+    assert!(
+        delta.rows.len() < plain.rows.len(),
+        "{} events with delta, {} without",
+        delta.rows.len(),
+        plain.rows.len()
+    );
+    for r in &delta.rows {
+        assert!(Csv::f(r, "balance_error").abs() < 1e-9, "{r:?}");
+    }
+    let resolved = &delta_summary["resolved_case"]["analysis"];
+    assert_eq!(resolved["delta"], 0.01);
+    assert!(
+        plain_summary["resolved_case"]["analysis"]
+            .get("delta")
+            .is_none()
+    );
+    // The process zone: the same events (the damaged and cracked counts of every record) and
+    // curve (the largest difference measured 7e-13 of a column's largest value), the zone
+    // used (measured 351 zone events, 45 full ones, 4 rollbacks).
+    assert_eq!(zone.rows.len(), plain.rows.len());
+    for key in ["n_damaged", "n_cracked"] {
+        for (a, b) in plain.rows.iter().zip(&zone.rows) {
+            assert_eq!(a[key], b[key], "{key} at step {}", a["step"]);
+        }
+    }
+    for key in [
+        "load_factor",
+        "reaction_n",
+        "displacement_mm",
+        "work_nmm",
+        "elastic_energy_nmm",
+        "dissipated_nmm",
+    ] {
+        let close = columns_agree(&plain.rows, &zone.rows, key, 1e-9);
+        assert!(close.is_ok(), "{key}: {close:?}");
+    }
+    let z = &zone_summary["models"][0]["incremental"]["process_zone"];
+    assert!(
+        z["zone_events"].as_u64().unwrap() > z["full_events"].as_u64().unwrap(),
+        "{z}"
+    );
+    assert!(
+        plain_summary["models"][0]["incremental"]
+            .get("process_zone")
+            .is_none()
+    );
+    // The per-step CP files and `cells.csv` hold the whole model's state, recomputed where
+    // the observer saw the zone's rows only (measured 3e-11 of a column's largest value; the
+    // zone's own state differed by up to 2·10³ of it in the stresses).
+    let mut files: Vec<String> = std::fs::read_dir(dir.path("plain"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.starts_with("spring-network.cps.") || n == "cells.csv")
+        .collect();
+    files.sort();
+    assert!(files.len() > 10, "{files:?}");
+    for name in &files {
+        let a = Csv::read(&dir.path(&format!("plain/{name}")));
+        let b = Csv::read(&dir.path(&format!("zone/{name}")));
+        assert_eq!(a.rows.len(), b.rows.len(), "{name}");
+        for key in a.rows[0].keys() {
+            if a.rows.iter().all(|r| r[key].parse::<f64>().is_ok()) {
+                let close = columns_agree(&a.rows, &b.rows, key, 1e-9);
+                assert!(close.is_ok(), "{name} {key}: {close:?}");
+            } else {
+                let text = |c: &Csv| c.rows.iter().map(|r| r[key].clone()).collect::<Vec<_>>();
+                assert_eq!(text(&a), text(&b), "{name} {key}");
+            }
+        }
+    }
+}
+
+/// Whether column `key` of `b` is within `tol` of the largest |value| of that column of `a`;
+/// the worst difference otherwise.
+fn columns_agree(
+    a: &[std::collections::HashMap<String, String>],
+    b: &[std::collections::HashMap<String, String>],
+    key: &str,
+    tol: f64,
+) -> Result<(), f64> {
+    let scale = a.iter().fold(0.0f64, |m, r| m.max(Csv::f(r, key).abs()));
+    let worst = a.iter().zip(b).fold(0.0f64, |m, (x, y)| {
+        m.max((Csv::f(x, key) - Csv::f(y, key)).abs())
+    });
+    if worst <= tol * scale {
+        Ok(())
+    } else {
+        Err(worst / scale)
+    }
+}
+
+/// The `[analysis]` options of Newton's retries reach `IncrementalOptions`: `check` describes
+/// them from the options it built, and a run with them times the retries (phases
+/// `incremental implex` and `incremental local control`, listed only when the solver was
+/// asked for them). On this small square no step runs out of iterations, so they leave the
+/// curve as it was, bit for bit.
+#[test]
+fn the_newton_keys_implex_and_local_control_reach_the_solver() {
+    let dir = Scratch::new("newton-retries");
+    let base = CRACKING
+        .replace("control = \"load-factor\"", "control = \"dissipation\"")
+        .replace("step = 0.0005", "step = 0.01")
+        .replace("final = 0.004", "final = 0.05")
+        .replace("vtu = true", "vtu = false");
+    let both = base.replace(
+        "step = 0.01",
+        "step = 0.01\nimplex = true\nlocal_control = true",
+    );
+    let implex = CRACKING.replace("step = 0.0005", "step = 0.0005\nimplex = true");
+    for (name, case, expect) in [
+        (
+            "both",
+            &both,
+            Some("retried by IMPL-EX, then local control"),
+        ),
+        ("implex", &implex, Some("retried by IMPL-EX;")),
+        ("none", &base, None),
+    ] {
+        let o = rbsm(&["check", &dir.case(&format!("{name}.toml"), case)]);
+        let (out, err) = texts(&o);
+        assert!(o.status.success(), "{name}: {err}");
+        match expect {
+            Some(e) => assert!(out.contains(e), "{name}: {out}"),
+            None => assert!(!out.contains("retried"), "{name}: {out}"),
+        }
+    }
+    let mut curves = Vec::new();
+    for (name, case) in [("none", &base), ("both", &both)] {
+        let path = dir.case(&format!("{name}.toml"), case);
+        let o = rbsm(&["run", &path, "--out", &dir.arg(name), "-q"]);
+        assert!(o.status.success(), "{name}: {}", texts(&o).1);
+        let summary = std::fs::read_to_string(dir.path(&format!("{name}/summary.json"))).unwrap();
+        for phase in ["\"incremental implex\"", "\"incremental local control\""] {
+            assert_eq!(summary.contains(phase), name == "both", "{name}: {phase}");
+        }
+        curves.push(
+            std::fs::read_to_string(dir.path(&format!("{name}/spring-network.steps.csv"))).unwrap(),
+        );
+    }
+    assert_eq!(curves[0], curves[1]);
 }
 
 #[test]
@@ -710,14 +906,7 @@ fn a_cracking_run_prints_progress_lines_and_none_under_quiet() {
     let err = run_with_progress(&dir, &case, "0", true);
     assert_eq!(err, "", "-q prints nothing");
     // A sequentially linear run reports its events.
-    let case = case
-        .replace(
-            "control = \"load-factor\"",
-            "control = \"sequential\"\nteeth_damage = 10\nteeth_stress = 10",
-        )
-        .replace("step = 0.0005\n", "")
-        .replace("final = 0.004\n", "")
-        .replace("save_every = 4", "save_every = 200");
+    let case = sequential(&case);
     let dir = Scratch::new("progress-events");
     let err = run_with_progress(&dir, &case, "0", false);
     assert!(

@@ -779,10 +779,22 @@ fn incremental_analysis(
         if d.chance(0.5) {
             a.push(("max_drop", Value::Float(d.range(1.05, 3.0))));
         }
+        if d.chance(0.3) {
+            a.push(("delta", Value::Float(d.range(0.0, 0.05))));
+        }
+        if d.chance(0.3) {
+            a.push(("process_zone", Value::Float(d.range(1.0, 3.0))));
+        }
     } else {
         a.push(("step", Value::Float(step)));
         if d.chance(0.3) {
             a.push(("max_step", Value::Float(step * d.range(1.0, 4.0))));
+        }
+        if d.chance(0.2) {
+            a.push(("implex", Value::Boolean(d.chance(0.5))));
+        }
+        if control == "dissipation" && d.chance(0.3) {
+            a.push(("local_control", Value::Boolean(d.chance(0.5))));
         }
     }
     match d.int(0, 2) {

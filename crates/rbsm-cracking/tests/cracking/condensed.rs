@@ -8,7 +8,7 @@ use rbsm_cracking::incremental::{IncrementalError, IncrementalResult};
 use rbsm_cracking::sequential::{self, SequentialOptions};
 use rbsm_geometry::{Domain, NucleiParams, Point2, Tessellation};
 use rbsm_kinematics::{Component, DofId, Kinematics, lookup};
-use rbsm_material::{DamageLaw, ElasticLaw, Softening};
+use rbsm_material::{CpHistory, DamageLaw, ElasticLaw, Softening};
 use rbsm_solver::BoundaryConditions;
 
 use crate::notched_strip::{Strip, strip};
@@ -382,5 +382,93 @@ fn bad_delta_and_zone_are_refused() {
             Err(e) => panic!("δ = {delta}, {zone:?}: {e}"),
             Ok(_) => panic!("δ = {delta}, {zone:?} accepted"),
         }
+    }
+}
+
+/// A record's load factor, CP histories and displacements as the observer saw them.
+type Seen = (f64, Vec<CpHistory>, Vec<f64>);
+
+/// What the observer sees at every 37th record (not a multiple of the zone's check interval,
+/// 50), and what the zone did.
+fn every_37th(case: &Case, opts: &SequentialOptions) -> (Vec<Seen>, ZoneReport) {
+    let mut kept = Vec::new();
+    let (_, report) = sequential::run_reporting(
+        case.kin.as_ref(),
+        &case.tess,
+        &case.law,
+        &case.damage,
+        &case.bcs,
+        opts,
+        |r, st| {
+            if r.step.is_multiple_of(37) {
+                kept.push((r.load_factor, st.history.to_vec(), st.q.to_vec()));
+            }
+            Ok(())
+        },
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", case.kin.id()));
+    (kept, report)
+}
+
+/// `sequential::state_displacements` recovers a record's whole state from its CP histories and
+/// load factor. On the 200 × 50 mm beam (every cracking kinematics, 300 events) the default
+/// zone's observer sees most of every 37th record's displacements as zero (off the zone's
+/// rows; measured 549–1 112 of 800–1 200 DOFs), and the function gives, from that record's
+/// histories and load factor, the uncondensed run's displacements to 10⁻⁹ of their largest
+/// value. A constant load is refused.
+#[test]
+fn state_displacements_recover_the_whole_state_of_a_zone_record() {
+    for id in CRACKING {
+        let case = beam_case(id);
+        let mut opts = SequentialOptions {
+            max_events: 300,
+            load: case.load.clone(),
+            displacement: case.displacement.clone(),
+            ..Default::default()
+        };
+        let (plain, _) = every_37th(&case, &opts);
+        opts.condense = Some(ProcessZone::default());
+        let (zoned, report) = every_37th(&case, &opts);
+        assert_eq!((plain.len(), zoned.len()), (8, 8), "{id}");
+        assert!(report.zone_events > 250, "{id}: {report:?}");
+        let mut partial = 0;
+        for ((lambda, history, z), (_, _, q)) in zoned.iter().zip(&plain) {
+            if z.iter().zip(q).any(|(a, b)| *a == 0.0 && b.abs() > 0.0) {
+                partial += 1;
+            }
+            let whole = sequential::state_displacements(
+                case.kin.as_ref(),
+                &case.tess,
+                &case.law,
+                &case.bcs,
+                history,
+                *lambda,
+                &opts,
+            )
+            .unwrap_or_else(|e| panic!("{id}: {e}"));
+            let scale = q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let worst = q
+                .iter()
+                .zip(&whole)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(worst <= 1e-9 * scale, "{id}: {worst:e} of {scale:e}");
+        }
+        assert!(partial > 0, "{id}: every sampled zone record was whole");
+        let refused = SequentialOptions {
+            constant: Some(Default::default()),
+            ..opts
+        };
+        assert!(matches!(
+            sequential::state_displacements(
+                case.kin.as_ref(),
+                &case.tess,
+                &case.law,
+                &case.bcs,
+                &plain[0].1,
+                1.0,
+                &refused,
+            ),
+            Err(IncrementalError::ConstantLoad { .. })
+        ));
     }
 }
