@@ -64,7 +64,7 @@ pub const CRACKING_KINEMATICS: [&str; 7] = [
 ];
 
 /// The cracking kinematics that the studies run only where asked for by `--kinematics`, but
-/// for the full variant's strips of `fe-rbsm-hybrid-tri`
+/// for the full variant's strips, discs and beams of `fe-rbsm-hybrid-tri`
 /// ([`studies::HYBRID_FULL`]); the crack-band chapter of the docs
 /// gives the other numbers and the commands that make them.
 pub const OPT_IN_KINEMATICS: [&str; 2] = ["fe-rbsm-hybrid", "fe-rbsm-hybrid-tri"];
@@ -500,7 +500,7 @@ mod tests {
     use crate::studies::Plan;
 
     /// The quick variant runs no opt-in kinematics, the full one `fe-rbsm-hybrid-tri` alone
-    /// (and of it only its strips, `studies`' tests).
+    /// (its strips, discs and beams, `studies`' tests).
     #[test]
     fn the_opt_in_kinematics_carry_laws_and_only_the_full_variant_runs_one() {
         for id in OPT_IN_KINEMATICS {

@@ -119,8 +119,9 @@ impl Plan {
     /// `fracture --only tension --strip-sizes 0.5 --seeds N --kinematics ID --out DIR`, and
     /// joined the variant by `fracture --assemble results/fracture,DIR`); the crack-band
     /// variants ([`CRACK_BAND_KINEMATICS`]): `fe-rbsm-cb` on the strips at s = 2 mm, seeds 1
-    /// and 2, only; `fe-rbsm-hybrid-tri` on the strips of [`HYBRID_FULL`] only (s = 2 mm,
-    /// seeds 1–3, and 1 mm, seeds 1 and 2); the L-panel at s = 4 mm in its band, seeds 1–3,
+    /// and 2, on the disc and on the beams, `fe-rbsm-iso` nowhere; `fe-rbsm-hybrid-tri` on the strips of
+    /// [`HYBRID_FULL`] (s = 2 and 1 mm, seeds 1–3), the disc and the beams;
+    /// the L-panel at s = 4 mm in its band, seeds 1–3,
     /// without `fe-rbsm-iso` (more than 5 minutes a panel already at s = 5 mm); Nooru-Mohamed's specimen (`mixed`) at
     /// s = 5 mm, seeds 1–3, `spring-network`, `rbsm` and `fe-rbsm`, the crack-band variants
     /// skipped; the notched beam with
@@ -163,10 +164,6 @@ impl Plan {
                 .iter()
                 .flat_map(|m| {
                     [
-                        Runs::every_seed("brazilian", m, 100.0),
-                        Runs::every_seed("beam", m, 50.0),
-                        Runs::every_seed("beam", m, 100.0),
-                        Runs::every_seed("beam", m, 200.0),
                         Runs::every_seed("tension", m, 1.0),
                         Runs::every_seed("tension", m, 0.5),
                         Runs::every_seed("splitting", m, splitting::DIAMETER),
@@ -175,6 +172,10 @@ impl Plan {
                 .chain([
                     Runs::every_seed("tension", "fe-rbsm-cb", 2.0).seed(3),
                     Runs::every_seed("tension", "fe-rbsm-iso", 2.0),
+                    Runs::every_seed("brazilian", "fe-rbsm-iso", 100.0),
+                    Runs::every_seed("beam", "fe-rbsm-iso", 50.0),
+                    Runs::every_seed("beam", "fe-rbsm-iso", 100.0),
+                    Runs::every_seed("beam", "fe-rbsm-iso", 200.0),
                     // More than 5 minutes a panel already at s = 5 mm.
                     Runs::every_seed("lpanel", "fe-rbsm-iso", LPANEL_S_FULL),
                 ])
@@ -374,19 +375,20 @@ impl Runs {
 }
 
 /// The crack-band variants of the FE-RBSM: in the quick variant everywhere but
-/// `fe-rbsm-iso`'s strips; in the full
-/// variant only `fe-rbsm-cb` on the strips at s = 2 mm, seeds 1 and 2 (9–22 minutes a curve on
-/// the shared machine), the other runs left out ([`Plan::skip`]; `--strip-sizes` asks for the
-/// strips again).
+/// `fe-rbsm-iso`'s strips; in the full variant only `fe-rbsm-cb`, on the strips at s = 2 mm,
+/// seeds 1 and 2, on the disc and on the beams, the other runs left out ([`Plan::skip`];
+/// `--strip-sizes` asks for the strips again).
 pub const CRACK_BAND_KINEMATICS: [&str; 2] = ["fe-rbsm-cb", "fe-rbsm-iso"];
 
 /// The hybrid the full variant runs, and its strips: `fe-rbsm-hybrid-tri` on the strips at
-/// these cell sizes (mm) and seeds only, every other run of it left out ([`Plan::skip`];
-/// `--strip-sizes` and `--kinematics` ask for the others). The quick variant runs no hybrid.
+/// these cell sizes (mm) and seeds, on the disc and on the beams; its other strips, L-panels,
+/// `mixed` and splitting discs left out ([`Plan::skip`]; `--strip-sizes` and `--kinematics`
+/// ask for the strips). The quick variant runs no hybrid.
 pub const HYBRID_FULL: (&str, [(f64, &[u64]); 2]) =
-    ("fe-rbsm-hybrid-tri", [(2.0, &[1, 2, 3]), (1.0, &[1, 2])]);
+    ("fe-rbsm-hybrid-tri", [(2.0, &[1, 2, 3]), (1.0, &[1, 2, 3])]);
 
-/// The full variant's runs of [`HYBRID_FULL`]'s kinematics but its strips.
+/// The full variant's runs of [`HYBRID_FULL`]'s kinematics left out: all but its strips, discs
+/// and beams.
 fn hybrid_full_skips() -> impl Iterator<Item = Runs> {
     let m = HYBRID_FULL.0;
     // The full variant's strips: s = 2, 1 and 0.5 mm, seeds 1–3.
@@ -402,10 +404,6 @@ fn hybrid_full_skips() -> impl Iterator<Item = Runs> {
             .map(move |n| Runs::every_seed("tension", m, s).seed(n))
     });
     [
-        Runs::every_seed("brazilian", m, 100.0),
-        Runs::every_seed("beam", m, 50.0),
-        Runs::every_seed("beam", m, 100.0),
-        Runs::every_seed("beam", m, 200.0),
         Runs::every_seed("lpanel", m, LPANEL_S_FULL),
         Runs::every_seed("mixed", m, MIXED_S_FULL),
         Runs::every_seed("splitting", m, splitting::DIAMETER),
@@ -1858,9 +1856,10 @@ impl From<IoError> for BenchmarkError {
 mod tests {
     use super::*;
 
-    /// The full plan's runs: the 119 committed (`fe-rbsm-cb`'s two at s = 2 mm, the L-panel's
-    /// 12, the `mixed` study's nine, the mesoscale beam's 30 and the splitting disc's 9 among
-    /// them), the nine s = 0.5 mm strips; a part at s = 0.5 mm asks for those nine and the
+    /// The full plan's runs: the 139 committed (`fe-rbsm-cb`'s two at s = 2 mm, its and
+    /// `fe-rbsm-hybrid-tri`'s ten discs and beams, the L-panel's 12, the `mixed` study's nine,
+    /// the mesoscale beam's 30 and the splitting disc's 9 among them), the nine s = 0.5 mm
+    /// strips; a part at s = 0.5 mm asks for those nine and the
     /// crack-band variants' six, and a run named in [`Plan::skip`] leaves the plan.
     #[test]
     fn the_full_plan_runs_every_strip_and_skips_runs_by_kinematics_and_seed() {
@@ -1876,12 +1875,24 @@ mod tests {
         };
         let (n, strips) = strips_of(&Plan::full());
         // The 59 of the disc, beams and strips, the L-panel's 12, the mixed study's 9, the
-        // mesoscale beam's 30, the splitting disc's 9 and `fe-rbsm-hybrid-tri`'s strips.
+        // mesoscale beam's 30, the splitting disc's 9, the disc's 3 and the beams' 7 of
+        // `fe-rbsm-cb` and of `fe-rbsm-hybrid-tri`, and the latter's strips.
         let hybrid: usize = HYBRID_FULL.1.iter().map(|k| k.1.len()).sum();
-        assert_eq!(n, 119 + hybrid);
-        let hybrids: Vec<String> = plan_runs(&Plan::full())
+        assert_eq!(n, 139 + hybrid);
+        let full = Plan::full();
+        let runs = plan_runs(&full);
+        for m in ["fe-rbsm-cb", HYBRID_FULL.0] {
+            for study in ["brazilian", "beam"] {
+                let count = runs
+                    .iter()
+                    .filter(|(j, k)| *k == m && j.study() == study)
+                    .count();
+                assert_eq!(count, if study == "beam" { 7 } else { 3 }, "{m} {study}");
+            }
+        }
+        let hybrids: Vec<String> = runs
             .iter()
-            .filter(|(_, m)| *m == HYBRID_FULL.0)
+            .filter(|(j, m)| *m == HYBRID_FULL.0 && j.study() == "tension")
             .map(|&(j, m)| j.describe(m))
             .collect();
         let expected: Vec<String> = HYBRID_FULL
@@ -1916,7 +1927,7 @@ mod tests {
             [("rbsm", 3), ("fe-rbsm", 2)].map(|(m, n)| Runs::every_seed("tension", m, 0.5).seed(n)),
         );
         let (n, left) = strips_of(&fewer);
-        assert_eq!(n, 117 + hybrid);
+        assert_eq!(n, 137 + hybrid);
         assert_eq!(left.len(), 7);
         let gone = [
             "tension s = 0.5 mm, seed 3, rbsm",

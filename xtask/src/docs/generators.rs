@@ -413,15 +413,23 @@ const WALL: &[(&str, &str, &str, &str)] = &[
     ("brazilian", "spring-network", "100", "214–283"),
     ("brazilian", "rbsm", "100", "347–429"),
     ("brazilian", "fe-rbsm", "100", "130–194"),
+    ("brazilian", "fe-rbsm-cb", "100", "82–125"),
+    ("brazilian", "fe-rbsm-hybrid-tri", "100", "213–263"),
     ("beam", "spring-network", "50", "5–6"),
     ("beam", "rbsm", "50", "6–7"),
     ("beam", "fe-rbsm", "50", "0.6–2.8"),
+    ("beam", "fe-rbsm-cb", "50", "0.9–4.6"),
+    ("beam", "fe-rbsm-hybrid-tri", "50", "24–28"),
     ("beam", "spring-network", "100", "47–130"),
     ("beam", "rbsm", "100", "77–168"),
     ("beam", "fe-rbsm", "100", "26–182"),
+    ("beam", "fe-rbsm-cb", "100", "5.2–17"),
+    ("beam", "fe-rbsm-hybrid-tri", "100", "133–254"),
     ("beam", "spring-network", "200", "1 112"),
     ("beam", "rbsm", "200", "1 819"),
     ("beam", "fe-rbsm", "200", "2 080"),
+    ("beam", "fe-rbsm-cb", "200", "558"),
+    ("beam", "fe-rbsm-hybrid-tri", "200", "2 416"),
     ("tension", "spring-network", "2", "65–68"),
     ("tension", "spring-network", "1", "316–660"),
     ("tension", "spring-network", "0.5", "3 829–4 691"),
@@ -433,7 +441,7 @@ const WALL: &[(&str, &str, &str, &str)] = &[
     ("tension", "fe-rbsm", "0.5", "3 534–6 667"),
     ("tension", "fe-rbsm-cb", "2", "536–1 338"),
     ("tension", "fe-rbsm-hybrid-tri", "2", "80–203"),
-    ("tension", "fe-rbsm-hybrid-tri", "1", "3 520–3 770"),
+    ("tension", "fe-rbsm-hybrid-tri", "1", "1 384–3 770"),
 ];
 
 fn wall(study: &str, model: &str, size: f64) -> Result<&'static str, String> {
@@ -502,7 +510,13 @@ fn disc(root: &Path, dir: &str, full: bool) -> Result<String, String> {
         header.extend(["crack coverage of the diameter", "D monotonic"]);
     }
     let mut t = Table::new(&header);
-    for model in CRACK_MODELS {
+    // The full variant's every kinematics, in the order of its rows; the quick one's three.
+    let models: Vec<String> = if full {
+        distinct(&per_run, "model")?
+    } else {
+        CRACK_MODELS.iter().map(|m| m.to_string()).collect()
+    };
+    for model in models.iter().map(String::as_str) {
         let q = |quantity: &str, d: usize| -> Result<String, String> {
             let get = |suffix: &str| {
                 summary
@@ -624,8 +638,9 @@ fn beams(root: &Path) -> Result<String, String> {
         "worst balance",
         "wall per curve (s)",
     ]);
+    let models = distinct(&csv, "model")?;
     for depth in distinct(&csv, "depth_mm")? {
-        for model in CRACK_MODELS {
+        for model in models.iter().map(String::as_str) {
             let rows = csv.select(&[("model", model), ("depth_mm", &depth)])?;
             let stat = |col: &str, d: usize, group: bool| -> Result<String, String> {
                 let v = column(&rows, col)?;

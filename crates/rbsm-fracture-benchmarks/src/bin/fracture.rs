@@ -46,7 +46,7 @@ options:
                  only these kinematics (comma-separated registry ids; default every one
                  that carries a law but fe-rbsm-hybrid and fe-rbsm-hybrid-tri, which run only
                  when named here, but for the full variant's strips of fe-rbsm-hybrid-tri
-                 at s = 2 mm and at 1 mm, seeds 1 and 2); needs --out
+                 at s = 2 and 1 mm, its discs and its beams); needs --out
   --bearing F    the disc's bearing zones F D deep (default 0.1; 0 for none); needs --out
   --beam-bearing MM
                  the CPs within MM of a beam's support nuclei stay elastic (default
@@ -58,6 +58,9 @@ options:
                  from the runs' rows; a run in no folder or in two is an error. With
                  --check, compared with the committed folder whole (`--check --assemble
                  results/fracture` checks the aggregates of the committed runs)
+  --delta F      take in one event every CP whose critical load factor lies within (1 + F) of
+                 the smallest (default 0: one CP a tooth, the committed variants); fewer
+                 events, another curve (the cracking chapter measures how far); needs --out
   --out DIR      write into DIR
   --cache DIR    keep each finished run in DIR and take the runs found there (default
                  target/fracture-runs/<variant>/; a run is taken only if the same sources
@@ -81,6 +84,7 @@ struct Options {
     kinematics: Option<Vec<String>>,
     bearing: Option<f64>,
     beam_bearing: Option<f64>,
+    delta: Option<f64>,
     out: Option<PathBuf>,
     cache: Option<PathBuf>,
     no_cache: bool,
@@ -118,6 +122,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
         kinematics: None,
         bearing: None,
         beam_bearing: None,
+        delta: None,
         out: None,
         cache: None,
         no_cache: false,
@@ -186,6 +191,16 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
                 }
                 o.beam_bearing = Some(r);
             }
+            "--delta" => {
+                let v = it.next().context("`--delta` needs a value")?;
+                let d: f64 = v
+                    .parse()
+                    .map_err(|_| anyhow::anyhow!("`--delta {v}` is not a number"))?;
+                if !(d.is_finite() && (0.0..1.0).contains(&d)) {
+                    bail!("`--delta {v}`: the band of critical load factors must lie in [0, 1)");
+                }
+                o.delta = Some(d);
+            }
             "--out" => o.out = Some(PathBuf::from(it.next().context("`--out` needs a value")?)),
             "--cache" => {
                 o.cache = Some(PathBuf::from(it.next().context("`--cache` needs a value")?))
@@ -202,15 +217,18 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
             other => bail!("unknown argument `{other}`\n\n{USAGE}"),
         }
     }
-    let partial = is_part(&o) || o.bearing.is_some() || o.beam_bearing.is_some();
+    let partial =
+        is_part(&o) || o.bearing.is_some() || o.beam_bearing.is_some() || o.delta.is_some();
     if o.assemble.is_some() && (partial || o.cache.is_some() || o.no_cache) {
         bail!(
-            "`--assemble` takes the whole variant's runs from its folders; it refuses `--only`, `--seeds`, `--depths`, `--strip-sizes`, `--kinematics`, `--bearing`, `--beam-bearing`, `--cache` and `--no-cache`"
+            "`--assemble` takes the whole variant's runs from its folders; it refuses `--only`, `--seeds`, `--depths`, `--strip-sizes`, `--kinematics`, `--bearing`, `--beam-bearing`, `--delta`, `--cache` and `--no-cache`"
         );
     }
-    if o.check && (o.bearing.is_some() || o.beam_bearing.is_some() || o.out.is_some()) {
+    if o.check
+        && (o.bearing.is_some() || o.beam_bearing.is_some() || o.delta.is_some() || o.out.is_some())
+    {
         bail!(
-            "`--check` compares with the committed variant; it refuses `--bearing`, `--beam-bearing` (another variant) and `--out`"
+            "`--check` compares with the committed variant; it refuses `--bearing`, `--beam-bearing`, `--delta` (another variant) and `--out`"
         );
     }
     if o.check && o.cache.is_some() {
@@ -221,7 +239,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
     }
     if partial && o.out.is_none() && !o.check {
         bail!(
-            "`--only`, `--seeds`, `--depths`, `--strip-sizes`, `--kinematics`, `--bearing` and `--beam-bearing` write a part or a variant of the studies; give it a folder of its own with `--out`"
+            "`--only`, `--seeds`, `--depths`, `--strip-sizes`, `--kinematics`, `--bearing`, `--beam-bearing` and `--delta` write a part or a variant of the studies; give it a folder of its own with `--out`"
         );
     }
     Ok(Some(o))
@@ -310,6 +328,9 @@ fn generate(o: &Options, start: Instant) -> Result<Vec<StudyFile>> {
     }
     if let Some(r) = o.beam_bearing {
         plan.beam_bearing = r;
+    }
+    if let Some(d) = o.delta {
+        plan.options.delta = d;
     }
     let runs = plan.disc.as_ref().map_or(0, |d| d.2.len())
         + plan.beams.iter().map(|b| b.2.len()).sum::<usize>()

@@ -61,6 +61,17 @@ fn bad_part_options_are_refused_by_name() {
         err.contains("refuses `--bearing`, `--beam-bearing`"),
         "{err}"
     );
+    let (ok, err) = fracture(&["--quick", "--check", "--delta", "0.01"]);
+    assert!(!ok);
+    assert!(err.contains("`--delta` (another variant)"), "{err}");
+    for bad in ["1.5", "-0.01", "NaN"] {
+        let (ok, err) = fracture(&["--quick", "--delta", bad, "--out", "/nonexistent"]);
+        assert!(!ok);
+        assert!(err.contains(&format!("`--delta {bad}`: the band")), "{err}");
+    }
+    let (ok, err) = fracture(&["--quick", "--delta", "0.01"]);
+    assert!(!ok);
+    assert!(err.contains("give it a folder of its own"), "{err}");
     let (ok, err) = fracture(&["--quick", "--kinematics", "fe", "--out", "/nonexistent"]);
     assert!(!ok);
     assert!(
