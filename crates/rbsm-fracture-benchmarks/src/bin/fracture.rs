@@ -102,6 +102,12 @@ fn numbers<T: std::str::FromStr>(flag: &str, v: &str) -> Result<Vec<T>> {
         .collect()
 }
 
+/// The one number of `flag`.
+fn number(flag: &str, v: &str) -> Result<f64> {
+    v.parse()
+        .map_err(|_| anyhow::anyhow!("`{flag} {v}` is not a number"))
+}
+
 /// The items of a comma-separated list, trimmed, the empty ones dropped.
 fn items(v: &str) -> Vec<String> {
     v.split(',')
@@ -173,9 +179,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
             }
             "--bearing" => {
                 let v = it.next().context("`--bearing` needs a value")?;
-                let f: f64 = v
-                    .parse()
-                    .map_err(|_| anyhow::anyhow!("`--bearing {v}` is not a number"))?;
+                let f = number("--bearing", v)?;
                 if !(0.0..0.5).contains(&f) {
                     bail!("`--bearing {v}`: the depth over the diameter must lie in [0, 0.5)");
                 }
@@ -183,9 +187,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
             }
             "--beam-bearing" => {
                 let v = it.next().context("`--beam-bearing` needs a value")?;
-                let r: f64 = v
-                    .parse()
-                    .map_err(|_| anyhow::anyhow!("`--beam-bearing {v}` is not a number"))?;
+                let r = number("--beam-bearing", v)?;
                 if !(r.is_finite() && r >= 0.0) {
                     bail!("`--beam-bearing {v}`: the radius must be finite and not negative");
                 }
@@ -193,9 +195,7 @@ fn parse(args: &[String]) -> Result<Option<Options>> {
             }
             "--delta" => {
                 let v = it.next().context("`--delta` needs a value")?;
-                let d: f64 = v
-                    .parse()
-                    .map_err(|_| anyhow::anyhow!("`--delta {v}` is not a number"))?;
+                let d = number("--delta", v)?;
                 if !(d.is_finite() && (0.0..1.0).contains(&d)) {
                     bail!("`--delta {v}`: the band of critical load factors must lie in [0, 1)");
                 }
