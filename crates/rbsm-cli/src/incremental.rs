@@ -525,7 +525,8 @@ pub struct IncrementalSummary {
     pub control: &'static str,
     /// Converged steps.
     pub steps: usize,
-    /// `final_value`, `load_fraction`, `max_steps`, or `error` (then see `error`).
+    /// `final_value`, `load_fraction`, `max_steps`, `exhausted` or `separated` (sequential
+    /// only), or `error` (then see `error`).
     pub stop_reason: String,
     /// Why the run stopped early.
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -413,6 +413,22 @@ pub const RELEASE_TOL: f64 = 1e-7;
 /// $|\Delta D| > 10^{-13} W$.
 pub const RELEASE_FLOOR: f64 = 1e-13;
 
+/// The jump of the load factor that means the body has separated: an event whose critical
+/// factor exceeds this many times the largest factor of the events before it stops the run
+/// (`stop_reason` `separated`; proportional loads only). Once the last CPs holding the load
+/// path are at full separation, only the residual stiffness of the cap
+/// ($1-\omega_{\max} = 10^{-9}$ or $10^{-12}$) carries the load, so the next CP reaches its
+/// strength at a factor $10^{3}$–$10^{12}$ times larger, on a matrix whose condition number has
+/// grown by as much: the states beyond are the residual stiffness's, not the material's, and
+/// their round-off is no longer small (measured on a 20 mm square with `delta = 0.05`: the
+/// factor jumps from 0.31 to $3.1\cdot10^8$ at event 108, after which the dissipation turns
+/// negative and the balance fails by $1.2\cdot10^{-2}$ of $W$ at event 175). A single tooth
+/// lowers a CP's stiffness by at most `max_drop`, so a material path does not jump by $10^3$ in
+/// one event: over the committed fracture studies' recorded events (both variants, every
+/// kinematics) the largest ratio of a factor to the largest before it is 2.5 without a
+/// constant load.
+pub const SEPARATION_JUMP: f64 = 1e3;
+
 impl Default for SequentialOptions {
     fn default() -> Self {
         Self {
@@ -859,8 +875,9 @@ fn constant_solution(
 /// law `law`, the damage law `damage_law` at every CP that carries it and the reference load
 /// `bcs`, calling `observer` after every event (an `Err` from it stops the run).
 ///
-/// The result's `stop_reason` is `final_value`, `load_fraction`, `max_steps` (the events) or
-/// `exhausted` (no CP can damage further).
+/// The result's `stop_reason` is `final_value`, `load_fraction`, `max_steps` (the events),
+/// `exhausted` (no CP can damage further) or `separated` (the load path is cut:
+/// [`SEPARATION_JUMP`]).
 ///
 /// # Errors
 /// [`IncrementalError::CannotCrack`], [`IncrementalError::Material`] (a CP that snaps back),
@@ -1423,6 +1440,24 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                 }
                 break "exhausted";
             };
+            // A body whose load path is cut: the next CP cracks only on the cap's residual
+            // stiffness, at a factor [`SEPARATION_JUMP`] times the largest so far.
+            // (The factor of the last event bounds the largest from below: the scan is rare.)
+            if constant.is_none()
+                && !steps.is_empty()
+                && lambda > SEPARATION_JUMP * lambda_prev
+                && lambda
+                    > SEPARATION_JUMP * steps.iter().map(|s| s.load_factor).fold(0.0, f64::max)
+            {
+                if zone_cps.is_some() {
+                    force_full = true;
+                    continue;
+                }
+                if let Some(z) = zone.as_ref() {
+                    observed.flush(&mut observer, &steps, &z.rows, &cps)?;
+                }
+                break "separated";
+            }
             // The event's CPs: the critical one, and with δ every CP within (1 + δ) of it.
             let batch: Vec<usize> = if options.delta > 0.0 {
                 // On the first leg the factors in `lams` are μ's.

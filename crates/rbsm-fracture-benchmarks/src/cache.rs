@@ -45,7 +45,13 @@ pub const SPECIMEN_SOURCES: [(&str, &str); 7] = [
 const MAGIC: &str = "rbsm fracture run v1";
 
 /// The stop reasons a run may record (the solver's `&'static str`s).
-const STOP_REASONS: [&str; 4] = ["load_fraction", "final_value", "max_steps", "exhausted"];
+const STOP_REASONS: [&str; 5] = [
+    "load_fraction",
+    "final_value",
+    "max_steps",
+    "exhausted",
+    "separated",
+];
 
 /// A folder of finished runs.
 #[derive(Debug, Clone)]

@@ -304,6 +304,87 @@ fn delta_batches_near_simultaneous_events() {
     }
 }
 
+/// A body whose last load-carrying CPs reach full separation stops there (`separated`): δ
+/// batches the strip's and the square's last CPs before the stop rule's window has passed, and
+/// the next CP would crack only on the cap's residual stiffness. Every event before balances to
+/// round-off, no event's factor exceeds `SEPARATION_JUMP` times the largest before it, and a
+/// process zone stops at the same event.
+#[test]
+fn a_separated_body_stops_the_run() {
+    let square = |id: &str| {
+        let d = Domain::try_rectangle(0.0, 0.0, 20.0, 20.0).unwrap();
+        let tess = Tessellation::try_random(&d, &NucleiParams::new(4.0, 1)).unwrap();
+        let kin = lookup(id).unwrap().build(&Default::default()).unwrap();
+        let mut bcs = BoundaryConditions::new(kin.as_ref(), &tess);
+        let part = |n: &str| tess.cells_on_part(tess.part_id(n).unwrap());
+        let (bottom, top) = (part("bottom"), part("top"));
+        bcs.fix(&bottom, Component::V, 0.0).unwrap();
+        let mid = tess
+            .nearest_cell(Point2::new(10.0, 0.0), Some(&bottom))
+            .unwrap();
+        bcs.fix(&[mid], Component::U, 0.0).unwrap();
+        bcs.fix(&top, Component::V, 1.0).unwrap();
+        let w = 1.0 / top.len() as f64;
+        let vs: Vec<(DofId, f64)> = top
+            .iter()
+            .map(|&c| (bcs.dof_id(c, Component::V).unwrap(), 1.0))
+            .collect();
+        Case {
+            tess,
+            kin,
+            law: ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap(),
+            damage: DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).unwrap(),
+            bcs,
+            load: vs.clone(),
+            displacement: vs.iter().map(|&(d, _)| (d, w)).collect(),
+        }
+    };
+    for id in ["spring-network", "rbsm"] {
+        let case = square(id);
+        let run = trace(&case, |o| {
+            o.delta = 0.05;
+            o.teeth_damage = 10;
+            o.teeth_stress = 10;
+        })
+        .unwrap_or_else(|e| panic!("{id}: {e}"));
+        let steps = &run.result.steps;
+        println!(
+            "{id}: {} events, stop {}, last factor {:.4e}, load {:.3e} of the peak",
+            steps.len(),
+            run.result.stop_reason,
+            steps.last().unwrap().load_factor,
+            steps.last().unwrap().load / steps.iter().map(|s| s.load).fold(0.0, f64::max)
+        );
+        assert_eq!(run.result.stop_reason, "separated", "{id}");
+        check_balance(id, &run);
+        let mut largest = 0.0f64;
+        for s in steps {
+            assert!(
+                s.load_factor <= sequential::SEPARATION_JUMP * largest || largest == 0.0,
+                "{id}: event {} at {} after {largest}",
+                s.step,
+                s.load_factor
+            );
+            largest = largest.max(s.load_factor);
+        }
+        for w in steps.windows(2) {
+            assert!(
+                w[1].dissipated >= w[0].dissipated * (1.0 - 1e-12),
+                "{id}: event {}",
+                w[1].step
+            );
+        }
+        let zoned = trace(&case, |o| {
+            o.delta = 0.05;
+            o.teeth_damage = 10;
+            o.teeth_stress = 10;
+            o.condense = Some(ProcessZone::default());
+        })
+        .unwrap_or_else(|e| panic!("{id} zone: {e}"));
+        assert_same_run(&format!("{id} separated, zone"), &run, &zoned);
+    }
+}
+
 /// The released energy's second evaluation again at the DOFs an event reaches (every
 /// kinematics that carries a law offers it) is the full evaluation bit for bit: the same
 /// records, events and final state over 200 events on the strip and the beam, one CP per
