@@ -1088,6 +1088,82 @@ pub const MAX_ELLIPSE_VERTICES: usize = 20_000;
 /// toml's message with its last line (what is wrong) in words where it speaks of Rust types:
 /// an integer beyond 64 bits ("invalid type: integer `…` as i128", "integer number overflowed")
 /// and a negative count ("invalid value: integer `-1`, expected u64").
+/// A wrong type or value that toml can place only at its table's header (the tables with a
+/// `kind`, whose keys serde reads after the tag): the message again, at the key's line and
+/// naming it, where exactly one key of that table holds the value the message quotes.
+fn the_key_of(text: &str, e: &toml::de::Error) -> Option<String> {
+    let span = e.span()?;
+    let header = text.get(span.clone())?.trim();
+    let name = header.trim_start_matches('[').trim_end_matches(']').trim();
+    if !header.starts_with('[') || name.is_empty() {
+        return None;
+    }
+    let message = e.message().trim_end();
+    let quoted = |v: &toml::Value| -> String {
+        match v {
+            toml::Value::Integer(i) => format!("integer `{i}`"),
+            toml::Value::Float(f) => {
+                let d = f.to_string();
+                if d.contains(['.', 'e', 'i', 'N']) {
+                    format!("floating point `{d}`")
+                } else {
+                    format!("floating point `{d}.0`")
+                }
+            }
+            toml::Value::String(s) => format!("string \"{}\"", s.escape_debug()),
+            toml::Value::Boolean(b) => format!("boolean `{b}`"),
+            toml::Value::Array(_) => "sequence".to_owned(),
+            _ => "map".to_owned(),
+        }
+    };
+    // The header's table, or for an array of tables (whose error toml places at its first
+    // header) every table of that array.
+    let array = header.starts_with("[[");
+    let mut inside = false;
+    let mut found = None;
+    for (k, line) in text.lines().enumerate() {
+        let t = line.trim_start();
+        if t.starts_with('[') {
+            let this = t.split('#').next().unwrap_or("").trim();
+            inside = if array {
+                this == header
+            } else {
+                // The one table: where the span starts.
+                let start = line.as_ptr() as usize - text.as_ptr() as usize;
+                start + (line.len() - t.len()) == span.start
+            };
+            continue;
+        }
+        if !inside {
+            continue;
+        }
+        let Ok(entry) = toml::from_str::<toml::Table>(line) else {
+            continue;
+        };
+        let Some((key, value)) = entry.iter().next() else {
+            continue;
+        };
+        let what = quoted(value);
+        if [
+            format!("invalid type: {what},"),
+            format!("invalid value: {what},"),
+        ]
+        .iter()
+        .any(|p| message.starts_with(p.as_str()))
+        {
+            if found.is_some() {
+                return None;
+            }
+            found = Some((k + 1, key.clone()));
+        }
+    }
+    let (line, key) = found?;
+    Some(format!(
+        "line {line}, `{key}` of {header}: {}",
+        plain_toml_message(message)
+    ))
+}
+
 fn plain_toml_message(message: &str) -> String {
     let (head, last) = message.rsplit_once('\n').unwrap_or(("", message));
     let beyond = "is beyond 64 bits: integers in a case file lie between -9223372036854775808 and 9223372036854775807 (a seed or a count between 0 and 18446744073709551615)";
@@ -1145,7 +1221,8 @@ impl Case {
     pub fn from_toml(text: &str, path: &str) -> Result<Self, CliError> {
         toml::from_str(text).map_err(|e| CliError::Syntax {
             path: path.to_owned(),
-            message: plain_toml_message(e.to_string().trim_end()),
+            message: the_key_of(text, &e)
+                .unwrap_or_else(|| plain_toml_message(e.to_string().trim_end())),
         })
     }
 

@@ -410,11 +410,24 @@ fn bad_incremental_analysis_keys_are_named() {
     refused(
         "inc-implex-not-bool",
         &with("step = 0.0005", "step = 0.0005\nimplex = 1"),
-        // The tagged `[analysis]` table: serde names the table and the value, not the key.
-        &[
-            "[analysis]",
-            "invalid type: integer `1`, expected a boolean",
-        ],
+        // The tagged `[analysis]` table: toml places the error at its header; the message
+        // names the one key holding the quoted value, and its line.
+        &["`implex` of [analysis]: invalid type: integer `1`, expected a boolean"],
+    );
+    refused(
+        "inc-delta-not-number",
+        &with("step = 0.0005", "step = 0.0005\ndelta = \"x\""),
+        &["`delta` of [analysis]: invalid type: string \"x\", expected f64"],
+    );
+    refused(
+        "condition-value-not-number",
+        &with("v = 1.0", "v = \"up\""),
+        &["`v` of [[conditions]]: invalid type: string \"up\", expected f64"],
+    );
+    refused(
+        "inc-max-steps-float",
+        &with("step = 0.0005", "step = 0.0005\nmax_steps = 2.5"),
+        &["`max_steps` of [analysis]: invalid type: floating point `2.5`"],
     );
     refused(
         "inc-teeth-without-sequential",
