@@ -55,6 +55,15 @@ pub(crate) fn strip_case(id: &str) -> Case {
     }
 }
 
+/// Concrete's constants: E = 30 000 MPa, ν = 0.2 (plane stress), f_t = 3 MPa, G_F = 0.1 N/mm,
+/// exponential softening.
+fn concrete() -> (ElasticLaw, DamageLaw) {
+    (
+        ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap(),
+        DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).unwrap(),
+    )
+}
+
 /// A 200 × 50 mm beam (s = 5 mm, seed 2) in three-point bending: the cells nearest the two
 /// bottom corners held vertically (the left one horizontally too), the top cell nearest
 /// mid-span pushed down by 1 mm at λ = 1; the load is its reaction, the displacement its v.
@@ -69,11 +78,12 @@ pub(crate) fn beam_case(id: &str) -> Case {
     bcs.fix(&[left], Component::U, 0.0).unwrap();
     bcs.fix(&[top], Component::V, -1.0).unwrap();
     let v = bcs.dof_id(top, Component::V).unwrap();
+    let (law, damage) = concrete();
     Case {
         tess,
         kin,
-        law: ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap(),
-        damage: DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).unwrap(),
+        law,
+        damage,
         bcs,
         load: vec![(v, -1.0)],
         displacement: vec![(v, -1.0)],
@@ -329,11 +339,12 @@ fn a_separated_body_stops_the_run() {
             .iter()
             .map(|&c| (bcs.dof_id(c, Component::V).unwrap(), 1.0))
             .collect();
+        let (law, damage) = concrete();
         Case {
             tess,
             kin,
-            law: ElasticLaw::try_plane_stress(30_000.0, 0.2).unwrap(),
-            damage: DamageLaw::try_new(3.0, 0.1, 2.0, 10.0, Softening::Exponential).unwrap(),
+            law,
+            damage,
             bcs,
             load: vs.clone(),
             displacement: vs.iter().map(|&(d, _)| (d, w)).collect(),
