@@ -494,19 +494,18 @@ pub fn describe(kin: &dyn Kinematics, spec: &IncrementalSpec, l: &Loading) -> St
             );
         }
     } else {
-        let retries: Vec<&str> = [
-            (l.options.implex, "IMPL-EX"),
-            (l.options.local_control, "local control"),
-        ]
-        .into_iter()
-        .filter_map(|(on, what)| on.then_some(what))
-        .collect();
-        if !retries.is_empty() {
-            let _ = write!(
-                steps,
-                ", a step Newton runs out of iterations on retried by {}",
-                retries.join(", then ")
-            );
+        match (l.options.implex, l.options.local_control) {
+            (true, true) => steps.push_str(
+                ", a step Newton runs out of iterations on retried by IMPL-EX, then local \
+                 control, one it diverges on by local control",
+            ),
+            (true, false) => {
+                steps.push_str(", a step Newton runs out of iterations on retried by IMPL-EX");
+            }
+            (false, true) => steps.push_str(
+                ", a step Newton runs out of iterations or diverges on retried by local control",
+            ),
+            (false, false) => {}
         }
     }
     format!(

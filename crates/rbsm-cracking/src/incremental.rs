@@ -57,11 +57,12 @@
 //! s = 2 mm took as many (3 854 against 3 861), and at s = 1 mm many of its pre-peak attempts
 //! failed (a step of 160 iterations where the default took 5). Hence off. With either, the accepted states are the law's, to the same tolerances.
 //!
-//! Two more options, off by default, retry a step whose Newton attempt ran out of iterations
-//! (one that diverged is halved as before): [`IncrementalOptions::implex`] starts Newton again
-//! from the secant solution under the damage extrapolated from the last two steps (IMPL-EX),
-//! and [`IncrementalOptions::local_control`] makes the equivalent strain of the CP that snaps
-//! back (the first to flip three times) the step's control, the load factor free
+//! Two more options, off by default, retry a step whose Newton attempt failed:
+//! [`IncrementalOptions::implex`] (an attempt that ran out of iterations; one that diverged is
+//! halved as before) starts Newton again from the secant solution under the damage
+//! extrapolated from the last two steps (IMPL-EX), and [`IncrementalOptions::local_control`]
+//! (an attempt that ran out of iterations or diverged) makes the equivalent strain of the CP
+//! that snaps back (the first to flip three times) the step's control, the load factor free
 //! ([`LOCAL_STRAIN_STEPS`]). On the notched strip at s = 2 mm (`spring-network`) the default
 //! stops at a snap after the peak (step 73, the step below its floor), and local control takes
 //! the curve to its end (100 steps, 3 953 factorizations in all); the IMPL-EX retry rescued no
@@ -375,8 +376,8 @@ pub struct IncrementalOptions {
     /// step is retried from the last converged state as usual (default `false`; measured in
     /// the cracking chapter's *The incremental solver*).
     pub implex: bool,
-    /// Whether a step that Newton fails is retried under *local control* before the secant
-    /// fallback: the equivalent strain of the CP that flipped most often between loading and
+    /// Whether a step that Newton fails (out of iterations, or diverged) is retried under
+    /// *local control* before the secant fallback: the equivalent strain of the CP that flipped most often between loading and
     /// unloading (the CP that snaps back) is the step's control, raised by
     /// [`LOCAL_STRAIN_STEPS`] of its $e_0$ in turn, the load factor free, so that the rest of
     /// the structure may unload wholesale while that CP softens. Only under
@@ -2414,13 +2415,16 @@ pub fn run<K: Kinematics + ?Sized>(
             }
             newton => newton,
         };
-        // Local control: where Newton failed, the CP that snaps controls the step.
+        // Local control: where Newton failed (ran out of iterations or diverged), the CP that
+        // snaps controls the step.
         let mut used = control;
         let newton = match (newton, snapping) {
-            (Some(Err(failure @ NewtonFailure::Unconverged(_))), Some(k))
-                if options.local_control
-                    && options.control == Control::Dissipation
-                    && schedule.phase != Phase::ToLimit =>
+            (
+                Some(Err(failure @ (NewtonFailure::Unconverged(_) | NewtonFailure::Diverged(_)))),
+                Some(k),
+            ) if options.local_control
+                && options.control == Control::Dissipation
+                && schedule.phase != Phase::ToLimit =>
             {
                 let t = std::time::Instant::now();
                 let mut out = Err(failure);

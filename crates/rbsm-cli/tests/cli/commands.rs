@@ -802,11 +802,17 @@ fn the_newton_keys_implex_and_local_control_reach_the_solver() {
         "step = 0.01\nimplex = true\nlocal_control = true",
     );
     let implex = CRACKING.replace("step = 0.0005", "step = 0.0005\nimplex = true");
+    let local = base.replace("step = 0.01", "step = 0.01\nlocal_control = true");
     for (name, case, expect) in [
         (
             "both",
             &both,
-            Some("retried by IMPL-EX, then local control"),
+            Some("retried by IMPL-EX, then local control, one it diverges on by local control"),
+        ),
+        (
+            "local",
+            &local,
+            Some("a step Newton runs out of iterations or diverges on retried by local control"),
         ),
         ("implex", &implex, Some("retried by IMPL-EX;")),
         ("none", &base, None),
