@@ -376,13 +376,13 @@ pub struct IncrementalOptions {
     /// step is retried from the last converged state as usual (default `false`; measured in
     /// the cracking chapter's *The incremental solver*).
     pub implex: bool,
-    /// Whether a step that Newton fails (out of iterations, or diverged) is retried under
-    /// *local control* before the secant fallback: the equivalent strain of the CP that flipped most often between loading and
-    /// unloading (the CP that snaps back) is the step's control, raised by
-    /// [`LOCAL_STRAIN_STEPS`] of its $e_0$ in turn, the load factor free, so that the rest of
-    /// the structure may unload wholesale while that CP softens. Only under
-    /// [`Control::Dissipation`] past the elastic limit, whose control (the released energy)
-    /// stays monotonic through such a step (default `false`).
+    /// Whether a step that Newton fails (out of iterations, or diverged) is retried under *local
+    /// control* before the secant fallback: the equivalent strain of the CP that flipped most often
+    /// between loading and unloading (the CP that snaps back) is the step's control, raised by
+    /// [`LOCAL_STRAIN_STEPS`] of its $e_0$ in turn, the load factor free, so that the rest of the
+    /// structure may unload wholesale while that CP softens. Only under [`Control::Dissipation`]
+    /// past the elastic limit, whose control (the released energy) stays monotonic through such a
+    /// step (default `false`).
     pub local_control: bool,
     /// Called after every iteration and every converged step (none by default;
     /// [`crate::progress`]).

@@ -422,11 +422,12 @@ pub const RELEASE_FLOOR: f64 = 1e-13;
 /// grown by as much: the states beyond are the residual stiffness's, not the material's, and
 /// their round-off is no longer small (measured on a 20 mm square with `delta = 0.05`: the
 /// factor jumps from 0.31 to $3.1\cdot10^8$ at event 108, after which the dissipation turns
-/// negative and the balance fails by $1.2\cdot10^{-2}$ of $W$ at event 175). A single tooth
-/// lowers a CP's stiffness by at most `max_drop`, so a material path does not jump by $10^3$ in
-/// one event: over the committed fracture studies' recorded events (both variants, every
-/// kinematics) the largest ratio of a factor to the largest before it is 2.5 without a
-/// constant load.
+/// negative and the balance fails by $1.2\cdot10^{-2}$ of $W$ at event 175). A tooth lowers a
+/// CP's stiffness by at most `max_drop`, except its last, to full separation, so the body's
+/// stiffness along the load falls by $10^3$ in one event only where the CPs taking their last
+/// teeth were all that held the load path: over the committed fracture studies' recorded
+/// events (both variants, every kinematics) the largest ratio of a factor to the largest
+/// before it is 2.5 without a constant load.
 pub const SEPARATION_JUMP: f64 = 1e3;
 
 impl Default for SequentialOptions {
