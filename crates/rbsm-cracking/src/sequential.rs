@@ -1430,26 +1430,26 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                 }
             }
             t_law += t.elapsed().as_secs_f64();
-            let Some((lambda, k)) = critical else {
-                if zone_cps.is_some() {
-                    force_full = true;
-                    continue;
+            // Where the run stops at this event: no CP anywhere can crack (`exhausted`), or the
+            // body's load path is cut and the next CP cracks only on the cap's residual
+            // stiffness, at a factor [`SEPARATION_JUMP`] times the largest so far (the factor of
+            // the last event bounds the largest from below: the scan is rare). A zone event
+            // asks the whole model first; a full one keeps the records since the checkpoint.
+            let stop = match critical {
+                None => Some("exhausted"),
+                Some((lambda, _))
+                    if constant.is_none()
+                        && !steps.is_empty()
+                        && lambda > SEPARATION_JUMP * lambda_prev
+                        && lambda
+                            > SEPARATION_JUMP
+                                * steps.iter().map(|s| s.load_factor).fold(0.0, f64::max) =>
+                {
+                    Some("separated")
                 }
-                if let Some(z) = zone.as_ref() {
-                    // No CP anywhere can crack: the records since the checkpoint stand.
-                    observed.flush(&mut observer, &steps, &z.rows, &cps)?;
-                }
-                break "exhausted";
+                Some(_) => None,
             };
-            // A body whose load path is cut: the next CP cracks only on the cap's residual
-            // stiffness, at a factor [`SEPARATION_JUMP`] times the largest so far.
-            // (The factor of the last event bounds the largest from below: the scan is rare.)
-            if constant.is_none()
-                && !steps.is_empty()
-                && lambda > SEPARATION_JUMP * lambda_prev
-                && lambda
-                    > SEPARATION_JUMP * steps.iter().map(|s| s.load_factor).fold(0.0, f64::max)
-            {
+            if let Some(reason) = stop {
                 if zone_cps.is_some() {
                     force_full = true;
                     continue;
@@ -1457,8 +1457,9 @@ pub fn run_reporting<K: Kinematics + ?Sized>(
                 if let Some(z) = zone.as_ref() {
                     observed.flush(&mut observer, &steps, &z.rows, &cps)?;
                 }
-                break "separated";
+                break reason;
             }
+            let (lambda, k) = critical.expect("a critical CP where the run goes on");
             // The event's CPs: the critical one, and with δ every CP within (1 + δ) of it.
             let batch: Vec<usize> = if options.delta > 0.0 {
                 // On the first leg the factors in `lams` are μ's.
